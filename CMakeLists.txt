@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.20)
+project(ribbonlap VERSION 0.1.0 DESCRIPTION "Minimum lap time of a racing motorcycle on a 3D ribbon road"
+        LANGUAGES C CXX)
+
+# ---- options ----
+option(RBL_WERROR "Treat compiler warnings as errors" OFF)
+option(RBL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RBL_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(RBL_BUILD_CLI "Build the ribbonlap command-line program" ON)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(RibbonlapDependencies)
+include(RibbonlapWarnings)
+include(GNUInstallDirs)
+
+# ---- the modules, as layers: base <- road, vehicle <- profile <- sim ----
+add_subdirectory(base)
+add_subdirectory(road)
+add_subdirectory(vehicle)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/profile/CMakeLists.txt)
+  add_subdirectory(profile)
+endif()
+add_subdirectory(sim)
+
+# ---- one installable library from all module objects ----
+add_library(ribbonlap_lib SHARED
+  $<TARGET_OBJECTS:rbl_base> $<TARGET_OBJECTS:rbl_road> $<TARGET_OBJECTS:rbl_vehicle>
+  $<$<TARGET_EXISTS:rbl_profile>:$<TARGET_OBJECTS:rbl_profile>> $<TARGET_OBJECTS:rbl_sim>)
+add_library(ribbonlap::ribbonlap ALIAS ribbonlap_lib)
+set_target_properties(ribbonlap_lib PROPERTIES OUTPUT_NAME ribbonlap VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR} EXPORT_NAME ribbonlap LINKER_LANGUAGE CXX)
+target_link_libraries(ribbonlap_lib PRIVATE rbl_deps_all)
+target_include_directories(ribbonlap_lib INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/ribbonlap>)
+
+install(TARGETS ribbonlap_lib EXPORT ribbonlapTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+get_property(RBL_PUBLIC_HEADERS GLOBAL PROPERTY RBL_PUBLIC_HEADERS_LIST)
+install(FILES ${RBL_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ribbonlap)
+install(EXPORT ribbonlapTargets NAMESPACE ribbonlap:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ribbonlap)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/ribbonlapConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/ribbonlapConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ribbonlap)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ribbonlapConfigVersion.cmake
+                                 COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ribbonlapConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/ribbonlapConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ribbonlap)
+
+if(RBL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+  add_subdirectory(examples)
+endif()

@@ -1,0 +1,4 @@
+rbl_module(rbl_road
+  SOURCES rbl_road.c rbl_road_io.c rbl_road_build.c rbl_road_input.c rbl_sparse.cpp
+  HEADERS rbl_road.h rbl_road_build.h rbl_road_input.h rbl_sparse.h
+  DEPS rbl_base Eigen3::Eigen GDAL::GDAL PROJ::proj)

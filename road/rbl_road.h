@@ -1,0 +1,118 @@
+/* road/: the 3D ribbon road (MODEL.md §1) and the flat 2D road (§1.6).
+ *
+ * Inside, the ribbon follows MODEL.md's z-down convention (§0.1-0.3): X north, Y east, Z down; yaw theta
+ * clockwise from north, pitch mu > 0 uphill, roll phi > 0 with the right edge lower; n to the right.
+ * Files use ENU and TUM's signs (§0.5); the conversion lives in rbl_road_io.c (rbl_enu_to_ned and the
+ * column mapping) and nowhere else.
+ *
+ * A road is built once (from a ribbon file or by rbl_road_build from edge data) and then only read:
+ * rbl_road_eval gives the frame, angles, curvatures and their derivatives at any s, from C2 cubic splines
+ * (periodic on a closed circuit). */
+#ifndef RBL_ROAD_H
+#define RBL_ROAD_H
+
+#include <stddef.h>
+
+#include "rbl_status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One station of a ribbon, on nodes, in the internal (z-down) convention. */
+typedef struct rbl_ribbon_node {
+    double s;                 /* m, spine arc length */
+    double pos[3];            /* m, (X north, Y east, Z down) */
+    double theta, mu, phi;    /* rad: yaw (unwrapped), pitch, roll */
+    double w_right, w_left;   /* m, distances from the spine to the right and left edges (>= 0) */
+} rbl_ribbon_node;
+
+/* Georeference of the ENU frame: the origin's WGS84 coordinates and the projected CRS the track was
+ * built in (0 when unknown). */
+typedef struct rbl_georef {
+    int valid;
+    double lat, lon;  /* deg */
+    double height;    /* m, elevation of the origin */
+    int epsg;         /* projected CRS, e.g. 32632 for UTM 32N; 0 if local */
+    double easting, northing; /* m, origin in that CRS */
+} rbl_georef;
+
+/* Evaluated ribbon at one s (internal convention). */
+typedef struct rbl_road_point {
+    double s;
+    double pos[3];                 /* spine point p(s) */
+    double t[3], n[3], m[3];       /* frame: tangent, right normal, down normal (inertial components) */
+    double theta, mu, phi;         /* rad */
+    double dtheta, dmu, dphi;      /* rad/m */
+    double ddtheta, ddmu, ddphi;   /* rad/m^2 */
+    double omega[3];               /* Omega_x, Omega_y, Omega_z, rad/m (§1.2) */
+    double domega[3];              /* their derivatives d/ds, rad/m^2 */
+    double w_right, w_left;        /* m */
+    double dw_right, dw_left;      /* d/ds */
+} rbl_road_point;
+
+typedef struct rbl_road rbl_road;
+
+/* Create a road from nodes (copied). closed: a circuit whose last node connects back to the first
+ * (the first node is not repeated; length = the closing s). turns: for a closed road, the number of
+ * full turns of theta per lap (+1 clockwise, -1 counter-clockwise); theta must be unwrapped.
+ * Needs count >= 4 and strictly increasing s. */
+rbl_status rbl_road_create(const rbl_ribbon_node *nodes, size_t count, int closed, double length,
+                           rbl_road **out, rbl_error *err);
+void rbl_road_destroy(rbl_road *road);
+
+int rbl_road_closed(const rbl_road *road);
+double rbl_road_length(const rbl_road *road);     /* m, spine length (one lap) */
+size_t rbl_road_node_count(const rbl_road *road);
+const rbl_ribbon_node *rbl_road_nodes(const rbl_road *road);
+int rbl_road_turns(const rbl_road *road);
+const rbl_georef *rbl_road_georef(const rbl_road *road);
+void rbl_road_set_georef(rbl_road *road, const rbl_georef *geo);
+
+/* Evaluate at s (wrapped on a closed road, clamped on an open one). hint may be NULL. */
+void rbl_road_eval(const rbl_road *road, double s, rbl_road_point *out, size_t *hint);
+
+/* The surface point P(s, n) = p(s) + n n^(s) (internal frame). */
+void rbl_road_point_at(const rbl_road *road, double s, double n, double out[3]);
+
+/* Project a world point (internal frame) to (s, n): the nearest spine point, then n along n^.
+ * Returns the distance off the road plane in *height (may be NULL). */
+void rbl_road_project(const rbl_road *road, const double p[3], double *s, double *n, double *height);
+
+/* ---- conventions at the boundary (§0.4/§0.5) ---- */
+
+/* ENU (x east, y north, z up) -> internal NED (X = y, Y = x, Z = -z), and back (the same map). */
+void rbl_enu_to_ned(const double enu[3], double ned[3]);
+void rbl_ned_to_enu(const double ned[3], double enu[3]);
+
+/* ---- files ---- */
+
+/* Read a ribbon in TUM's 3D track columns (s_m, x_m, y_m, z_m, theta_rad, mu_rad, phi_rad, ...,
+ * w_tr_right_m, w_tr_left_m, ...), ribbonlap's own or TUM's. A file whose last point does not come back
+ * to its first is an open road unless closed = 1 is forced (then it is an error when the gap exceeds
+ * 5 % of the length); closed = -1 decides from the data. */
+rbl_status rbl_road_read(const char *path, int closed, rbl_road **out, rbl_error *err);
+
+/* Write the ribbon at the given step (m, <= 0: at the nodes) in TUM's columns (ENU, TUM signs), with
+ * the georeference in header comments. Atomic. */
+rbl_status rbl_road_write(const rbl_road *road, const char *path, double step, rbl_error *err);
+
+/* Summary statistics (MODEL.md §6 style) of a road. */
+typedef struct rbl_road_stats {
+    double length;               /* m */
+    double plan_length;          /* m, length of the horizontal projection */
+    double z_min, z_max;         /* m, elevation (up) range */
+    double s_z_min, s_z_max;
+    double phi_min, phi_max, s_phi_min, s_phi_max;  /* rad, camber (TUM/§0.3 sign: > 0 right edge lower) */
+    double mu_min, mu_max, s_mu_min, s_mu_max;      /* rad, pitch, > 0 uphill */
+    double width_min, width_max, s_width_min, s_width_max; /* m, full width */
+    double omega_z_max_abs;      /* 1/m */
+    double omega_y_min, omega_y_max; /* 1/m */
+} rbl_road_stats;
+
+void rbl_road_statistics(const rbl_road *road, double step, rbl_road_stats *stats);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

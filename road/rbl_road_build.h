@@ -1,0 +1,82 @@
+/* Ribbon identification from measured track edges (MODEL.md §1.5), and the flat road (§1.6).
+ *
+ * Inputs are two polylines, right and left edge, in the internal z-down frame (rbl_enu_to_ned converts
+ * ENU). The fit is the penalised Perantoni-Limebeer problem on a uniform grid, solved by
+ * Gauss-Newton/Levenberg-Marquardt with a sparse LDL^T (road/rbl_sparse.h): unknowns are the ten states
+ * (X, Y, Z, theta, mu, phi, theta', mu', phi', t_w) at every node plus the grid step; the controls are the
+ * node-to-node differences of the rates; collocation defects enter as heavy quadratic penalties. */
+#ifndef RBL_ROAD_BUILD_H
+#define RBL_ROAD_BUILD_H
+
+#include <stddef.h>
+
+#include "rbl_road.h"
+#include "rbl_status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct rbl_edges {
+    size_t right_count, left_count;
+    double *right; /* right_count x 3, internal frame (NED), owned */
+    double *left;  /* left_count x 3 */
+    int has_z;     /* 0: elevation unknown (z = 0) */
+    rbl_georef geo;
+    char source[512]; /* for messages: the input file(s) */
+} rbl_edges;
+
+void rbl_edges_free(rbl_edges *edges);
+
+typedef struct rbl_road_build_options {
+    double step;          /* m, grid step (default 2) */
+    int flat;             /* 1: the 2D road of §1.6 */
+    int open;             /* 1: an open road (free ends), else a closed circuit */
+    double w_theta;       /* weight on theta'' (default 4e6) */
+    double w_theta_low;   /* weight in tight corners when auto_weights (default 4e4) */
+    double w_mu, w_phi;   /* weights on mu'', phi'' (4e6) */
+    double w_width;       /* weight on t_w' (1e4) */
+    int auto_weights;     /* 1: lower w_theta where the smooth fit misses the edges (default 1) */
+    double corner_tol;    /* m, edge error above which w_theta is lowered (default 0.25) */
+    int max_iterations;   /* Gauss-Newton iterations per pass (default 40) */
+} rbl_road_build_options;
+
+rbl_road_build_options rbl_road_build_options_default(void);
+
+#define RBL_MAX_CORNERS 64
+
+typedef struct rbl_corner_report {
+    double s_start, s_end;     /* m */
+    double omega_z_peak;       /* 1/m, signed (> 0 right-hand) */
+    double rms_error, max_error; /* m, edge error */
+    double w_theta;            /* smallest weight used in the corner */
+} rbl_corner_report;
+
+typedef struct rbl_road_build_report {
+    size_t node_count;
+    double length;             /* m */
+    double step;               /* m, fitted grid step */
+    double preprocess_length;  /* m, centreline estimate before the fit */
+    double rms_error, max_error, s_max_error; /* m, edge error of the fit */
+    double max_defect;         /* m or rad, largest collocation defect left by the penalty */
+    int iterations;
+    int passes;
+    double seconds;
+    size_t duplicates_removed;
+    int swapped;               /* 1 if left/right were swapped and fixed */
+    int reversed_left;         /* 1 if the left edge ran the other way and was reversed */
+    size_t lowered_nodes;      /* nodes where w_theta was lowered */
+    size_t corner_count;
+    rbl_corner_report corners[RBL_MAX_CORNERS];
+    rbl_road_build_options options;
+} rbl_road_build_report;
+
+/* Fit a ribbon to the edges. Errors: too few points, edges of very different lengths, crossed or
+ * self-intersecting edges, an open track given as closed (ends far apart), solver failure. */
+rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *options, rbl_road **out,
+                          rbl_road_build_report *report, rbl_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,659 @@
+/* Track inputs: CSV (TUM bounds, centreline + widths, lat/lon), GDAL/OGR vector edges, GDAL DEM rasters,
+ * PROJ projections. Points are gathered in a projected CRS (UTM for geographic input, the file's own
+ * frame for local ENU), then shifted to the origin and turned into the internal frame (rbl_enu_to_ned). */
+#define _POSIX_C_SOURCE 200809L
+#include "rbl_road_input.h"
+
+#include <cpl_conv.h>
+#include <gdal.h>
+#include <math.h>
+#include <ogr_api.h>
+#include <ogr_srs_api.h>
+#include <proj.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rbl_csv.h"
+#include "rbl_math.h"
+
+rbl_input_options rbl_input_options_default(void) {
+    rbl_input_options o;
+    memset(&o, 0, sizeof o);
+    return o;
+}
+
+int rbl_utm_epsg(double lat, double lon) {
+    int zone = (int)floor((lon + 180.0) / 6.0) + 1;
+    if (zone < 1) zone = 1;
+    if (zone > 60) zone = 60;
+    return (lat >= 0.0 ? 32600 : 32700) + zone;
+}
+
+/* A PROJ transformation between two CRS definitions, normalised to x = lon/easting, y = lat/northing. */
+static PJ *make_transform(PJ_CONTEXT *ctx, const char *from, const char *to) {
+    PJ *p = proj_create_crs_to_crs(ctx, from, to, NULL);
+    if (!p) return NULL;
+    PJ *n = proj_normalize_for_visualization(ctx, p);
+    proj_destroy(p);
+    return n;
+}
+
+static rbl_status transform_points(const char *from, const char *to, const double *x, const double *y, size_t n,
+                                   double *ox, double *oy, rbl_error *err) {
+    PJ_CONTEXT *ctx = proj_context_create();
+    PJ *p = ctx ? make_transform(ctx, from, to) : NULL;
+    if (!p) {
+        if (ctx) proj_context_destroy(ctx);
+        return rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, "a valid CRS pair", "PROJ cannot transform %s to %s", from,
+                             to);
+    }
+    rbl_status st = RBL_OK;
+    for (size_t i = 0; i < n; ++i) {
+        PJ_COORD c = proj_coord(x[i], y[i], 0.0, 0.0);
+        PJ_COORD r = proj_trans(p, PJ_FWD, c);
+        if (!isfinite(r.xy.x) || !isfinite(r.xy.y) || r.xy.x == HUGE_VAL) {
+            st = rbl_error_set(err, RBL_ERR_VALUE, NULL, -1, "a point PROJ can transform",
+                               "point %zu (%.8f, %.8f) from %s to %s", i, x[i], y[i], from, to);
+            break;
+        }
+        ox[i] = r.xy.x;
+        oy[i] = r.xy.y;
+    }
+    proj_destroy(p);
+    proj_context_destroy(ctx);
+    return st;
+}
+
+rbl_status rbl_utm_forward(int epsg, const double *lat, const double *lon, size_t n, double *e, double *no,
+                           rbl_error *err) {
+    char to[32];
+    snprintf(to, sizeof to, "EPSG:%d", epsg);
+    return transform_points("EPSG:4326", to, lon, lat, n, e, no, err);
+}
+
+rbl_status rbl_utm_inverse(int epsg, const double *e, const double *no, size_t n, double *lat, double *lon,
+                           rbl_error *err) {
+    char from[32];
+    snprintf(from, sizeof from, "EPSG:%d", epsg);
+    return transform_points(from, "EPSG:4326", e, no, n, lon, lat, err);
+}
+
+/* ---- DEM ---- */
+
+struct rbl_dem {
+    char path[512];
+    int width, height;
+    double gt[6];      /* geotransform */
+    double *data;      /* band 1, height x width */
+    int has_nodata;
+    double nodata;
+    PJ_CONTEXT *ctx;
+    PJ *to_raster;     /* WGS84 (lon, lat) -> raster CRS */
+};
+
+rbl_status rbl_dem_open(const char *path, rbl_dem **out, rbl_error *err) {
+    *out = NULL;
+    GDALAllRegister();
+    FILE *probe = fopen(path, "rb");
+    if (!probe) return rbl_error_set(err, RBL_ERR_IO, path, -1, "a readable DEM raster", "cannot open");
+    fclose(probe);
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    GDALDatasetH ds = GDALOpen(path, GA_ReadOnly);
+    CPLPopErrorHandler();
+    if (!ds) return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a raster GDAL can read (GeoTIFF, SRTM .hgt)",
+                                  "not a raster");
+    rbl_dem *d = calloc(1, sizeof *d);
+    if (!d) {
+        GDALClose(ds);
+        return rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
+    }
+    snprintf(d->path, sizeof d->path, "%s", path);
+    d->width = GDALGetRasterXSize(ds);
+    d->height = GDALGetRasterYSize(ds);
+    rbl_status st = RBL_OK;
+    if (GDALGetGeoTransform(ds, d->gt) != CE_None || d->gt[2] != 0.0 || d->gt[4] != 0.0)
+        st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a north-up georeferenced raster", "no usable geotransform");
+    const char *wkt = GDALGetProjectionRef(ds);
+    if (!st && (!wkt || !wkt[0]))
+        st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a raster with a CRS", "the raster has no CRS");
+    if (!st && (double)d->width * d->height > 2.0e8)
+        st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "a raster of at most 2e8 pixels", "%d x %d pixels", d->width,
+                           d->height);
+    if (!st) {
+        d->ctx = proj_context_create();
+        d->to_raster = make_transform(d->ctx, "EPSG:4326", wkt);
+        if (!d->to_raster)
+            st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a CRS PROJ understands", "cannot use the raster's CRS");
+    }
+    if (!st) {
+        GDALRasterBandH band = GDALGetRasterBand(ds, 1);
+        int has = 0;
+        d->nodata = GDALGetRasterNoDataValue(band, &has);
+        d->has_nodata = has;
+        d->data = malloc((size_t)d->width * (size_t)d->height * sizeof(double));
+        if (!d->data)
+            st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory reading the raster");
+        else if (GDALRasterIO(band, GF_Read, 0, 0, d->width, d->height, d->data, d->width, d->height, GDT_Float64, 0,
+                              0) != CE_None)
+            st = rbl_error_set(err, RBL_ERR_IO, path, -1, "a readable raster band", "read error");
+    }
+    GDALClose(ds);
+    if (st) {
+        rbl_dem_close(d);
+        return st;
+    }
+    *out = d;
+    return RBL_OK;
+}
+
+void rbl_dem_close(rbl_dem *d) {
+    if (!d) return;
+    free(d->data);
+    if (d->to_raster) proj_destroy(d->to_raster);
+    if (d->ctx) proj_context_destroy(d->ctx);
+    free(d);
+}
+
+rbl_status rbl_dem_sample(rbl_dem *d, double lat, double lon, const char *label, double *elev, rbl_error *err) {
+    PJ_COORD r = proj_trans(d->to_raster, PJ_FWD, proj_coord(lon, lat, 0.0, 0.0));
+    /* pixel coordinates of pixel centres: col = (x - gt0)/gt1 - 0.5 */
+    double col = (r.xy.x - d->gt[0]) / d->gt[1] - 0.5, row = (r.xy.y - d->gt[3]) / d->gt[5] - 0.5;
+    if (!(col >= 0.0 && row >= 0.0 && col <= d->width - 1 && row <= d->height - 1))
+        return rbl_error_set(err, RBL_ERR_GEOMETRY, d->path, -1, "a DEM that covers the whole track",
+                             "%s (lat %.6f, lon %.6f) is outside the raster", label, lat, lon);
+    int c0 = (int)floor(col), r0 = (int)floor(row);
+    if (c0 >= d->width - 1) c0 = d->width - 2;
+    if (r0 >= d->height - 1) r0 = d->height - 2;
+    if (c0 < 0) c0 = 0;
+    if (r0 < 0) r0 = 0;
+    double fc = col - c0, fr = row - r0;
+    double v[4];
+    for (int k = 0; k < 4; ++k) {
+        int cc = c0 + (k & 1), rr = r0 + (k >> 1);
+        if (cc >= d->width) cc = d->width - 1;
+        if (rr >= d->height) rr = d->height - 1;
+        v[k] = d->data[(size_t)rr * (size_t)d->width + (size_t)cc];
+        if ((d->has_nodata && v[k] == d->nodata) || !isfinite(v[k]) || v[k] < -1000.0)
+            return rbl_error_set(err, RBL_ERR_VALUE, d->path, -1, "valid elevation (not nodata)",
+                                 "%s (lat %.6f, lon %.6f) falls on nodata", label, lat, lon);
+    }
+    *elev = (1 - fr) * ((1 - fc) * v[0] + fc * v[1]) + fr * ((1 - fc) * v[2] + fc * v[3]);
+    return RBL_OK;
+}
+
+/* ---- polylines ---- */
+
+typedef struct poly {
+    size_t count;
+    double *x, *y, *z; /* lon/lat/elev for geographic, metres for local */
+    int has_z;
+    int geographic;
+} poly;
+
+static void poly_free(poly *p) {
+    free(p->x);
+    free(p->y);
+    free(p->z);
+    memset(p, 0, sizeof *p);
+}
+
+static int poly_alloc(poly *p, size_t n) {
+    p->x = malloc(n * sizeof(double));
+    p->y = malloc(n * sizeof(double));
+    p->z = calloc(n, sizeof(double));
+    p->count = n;
+    return p->x && p->y && p->z ? 0 : -1;
+}
+
+static int ends_with(const char *s, const char *suffix) {
+    size_t n = strlen(s), m = strlen(suffix);
+    if (m > n) return 0;
+    for (size_t i = 0; i < m; ++i) {
+        char a = s[n - m + i], b = suffix[i];
+        if (a >= 'A' && a <= 'Z') a = (char)(a - 'A' + 'a');
+        if (a != b) return 0;
+    }
+    return 1;
+}
+
+/* The longest LineString (or part of a MultiLineString) over all layers of an OGR dataset. */
+static rbl_status read_ogr(const char *path, poly *out, rbl_error *err) {
+    memset(out, 0, sizeof *out);
+    GDALAllRegister();
+    CPLSetConfigOption("GPX_ELE_AS_25D", "YES");
+    FILE *probe = fopen(path, "rb");
+    if (!probe) return rbl_error_set(err, RBL_ERR_IO, path, -1, "a readable file", "cannot open");
+    fclose(probe);
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_VECTOR | GDAL_OF_READONLY, NULL, NULL, NULL);
+    CPLPopErrorHandler();
+    if (!ds) return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "KML, GPX or GeoJSON with a LineString",
+                                  "GDAL cannot read it as vector data");
+    OGRGeometryH best = NULL;
+    OGRFeatureH best_feature = NULL;
+    int best_n = 0;
+    OGRSpatialReferenceH best_srs = NULL;
+    int layers = GDALDatasetGetLayerCount(ds);
+    for (int li = 0; li < layers; ++li) {
+        OGRLayerH layer = GDALDatasetGetLayer(ds, li);
+        OGR_L_ResetReading(layer);
+        OGRFeatureH f;
+        while ((f = OGR_L_GetNextFeature(layer)) != NULL) {
+            OGRGeometryH g = OGR_F_GetGeometryRef(f);
+            int keep = 0;
+            if (g) {
+                OGRwkbGeometryType t = wkbFlatten(OGR_G_GetGeometryType(g));
+                if (t == wkbLineString) {
+                    if (OGR_G_GetPointCount(g) > best_n) {
+                        if (best_feature) OGR_F_Destroy(best_feature);
+                        best_feature = f;
+                        best = g;
+                        best_n = OGR_G_GetPointCount(g);
+                        best_srs = OGR_L_GetSpatialRef(layer);
+                        keep = 1;
+                    }
+                } else if (t == wkbMultiLineString || t == wkbGeometryCollection) {
+                    for (int k = 0; k < OGR_G_GetGeometryCount(g); ++k) {
+                        OGRGeometryH part = OGR_G_GetGeometryRef(g, k);
+                        if (wkbFlatten(OGR_G_GetGeometryType(part)) == wkbLineString && OGR_G_GetPointCount(part) > best_n) {
+                            if (best_feature && best_feature != f) OGR_F_Destroy(best_feature);
+                            best_feature = f;
+                            best = part;
+                            best_n = OGR_G_GetPointCount(part);
+                            best_srs = OGR_L_GetSpatialRef(layer);
+                            keep = 1;
+                        }
+                    }
+                }
+            }
+            if (!keep) OGR_F_Destroy(f);
+        }
+    }
+    rbl_status st = RBL_OK;
+    if (!best || best_n < 2) {
+        st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a LineString with the track edge", "no LineString found");
+    } else if (poly_alloc(out, (size_t)best_n) != 0) {
+        st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
+    } else {
+        out->has_z = OGR_G_Is3D(best);
+        out->geographic = !best_srs || OSRIsGeographic(best_srs);
+        if (!out->geographic) {
+            st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "WGS84 coordinates", "the layer is in a projected CRS");
+        }
+        for (int i = 0; i < best_n && !st; ++i) {
+            double x, y, z;
+            OGR_G_GetPoint(best, i, &x, &y, &z);
+            out->x[i] = x;
+            out->y[i] = y;
+            out->z[i] = z;
+            if (!isfinite(x) || !isfinite(y) || fabs(y) > 90.0 || fabs(x) > 180.0)
+                st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "lon in [-180, 180] and lat in [-90, 90]",
+                                   "point %d = (%g, %g)", i, x, y);
+        }
+    }
+    if (best_feature) OGR_F_Destroy(best_feature);
+    GDALClose(ds);
+    if (st) poly_free(out);
+    return st;
+}
+
+/* CSV lat,lon[,elev] */
+static rbl_status read_latlon_csv(const rbl_csv *csv, poly *out, rbl_error *err) {
+    static const char *const lat_names[] = {"lat", "latitude", "lat_deg", "Latitude", NULL};
+    static const char *const lon_names[] = {"lon", "lng", "longitude", "lon_deg", "Longitude", NULL};
+    static const char *const z_names[] = {"elev", "ele", "elevation", "alt", "altitude", "z", "elev_m", "alt_m", NULL};
+    int clat = rbl_csv_column_any(csv, lat_names), clon = rbl_csv_column_any(csv, lon_names);
+    int cz = rbl_csv_column_any(csv, z_names);
+    memset(out, 0, sizeof *out);
+    if (poly_alloc(out, csv->row_count) != 0) return rbl_error_set(err, RBL_ERR_NOMEM, csv->path, -1, NULL, "out of memory");
+    out->geographic = 1;
+    out->has_z = cz >= 0;
+    for (size_t r = 0; r < csv->row_count; ++r) {
+        rbl_status st = rbl_csv_number(csv, r, (size_t)clat, &out->y[r], err);
+        if (!st) st = rbl_csv_number(csv, r, (size_t)clon, &out->x[r], err);
+        if (!st && cz >= 0) st = rbl_csv_number(csv, r, (size_t)cz, &out->z[r], err);
+        if (!st && (fabs(out->y[r]) > 90.0 || fabs(out->x[r]) > 180.0))
+            st = rbl_error_set(err, RBL_ERR_VALUE, csv->path, csv->lines[r], "lat in [-90, 90], lon in [-180, 180]",
+                               "lat = %g, lon = %g", out->y[r], out->x[r]);
+        if (st) {
+            poly_free(out);
+            return st;
+        }
+    }
+    return RBL_OK;
+}
+
+/* Fill edges from two polylines in a common frame: geographic ones are projected to UTM. */
+typedef struct frame {
+    int geographic;
+    int epsg;
+    double e0, n0, h0; /* origin in the projected frame */
+    double lat0, lon0;
+} frame;
+
+static rbl_status polys_to_edges(poly *left, poly *right, const rbl_input_options *o, rbl_edges *edges,
+                                 rbl_error *err) {
+    poly *ps[2] = {left, right};
+    frame fr;
+    memset(&fr, 0, sizeof fr);
+    fr.geographic = left->geographic;
+    double *E[2] = {NULL, NULL}, *Nn[2] = {NULL, NULL}, *H[2] = {NULL, NULL};
+    rbl_status st = RBL_OK;
+    rbl_dem *dem = NULL;
+    if (o->dem) {
+        st = rbl_dem_open(o->dem, &dem, err);
+        if (st) return st;
+    }
+    if (!fr.geographic && !o->has_origin && o->dem) {
+        rbl_dem_close(dem);
+        return rbl_error_set(err, RBL_ERR_USAGE, o->dem, -1, "--origin LAT,LON to georeference a local ENU input",
+                             "a DEM needs geographic coordinates");
+    }
+    for (int k = 0; k < 2 && !st; ++k) {
+        size_t n = ps[k]->count;
+        E[k] = malloc(n * sizeof(double));
+        Nn[k] = malloc(n * sizeof(double));
+        H[k] = malloc(n * sizeof(double));
+        if (!E[k] || !Nn[k] || !H[k]) st = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    }
+    if (!st) {
+        if (fr.geographic) {
+            fr.lat0 = left->y[0];
+            fr.lon0 = left->x[0];
+            fr.epsg = rbl_utm_epsg(fr.lat0, fr.lon0);
+            for (int k = 0; k < 2 && !st; ++k)
+                st = rbl_utm_forward(fr.epsg, ps[k]->y, ps[k]->x, ps[k]->count, E[k], Nn[k], err);
+            if (!st) {
+                fr.e0 = E[0][0];
+                fr.n0 = Nn[0][0];
+            }
+        } else {
+            /* local ENU: keep the file's frame; georeference it from --origin when given */
+            for (int k = 0; k < 2; ++k)
+                for (size_t i = 0; i < ps[k]->count; ++i) {
+                    E[k][i] = ps[k]->x[i];
+                    Nn[k][i] = ps[k]->y[i];
+                }
+            if (o->has_origin) {
+                fr.lat0 = o->origin_lat;
+                fr.lon0 = o->origin_lon;
+                fr.epsg = rbl_utm_epsg(fr.lat0, fr.lon0);
+                double e = 0.0, n = 0.0;
+                st = rbl_utm_forward(fr.epsg, &fr.lat0, &fr.lon0, 1, &e, &n, err);
+                fr.e0 = e;
+                fr.n0 = n;
+            }
+        }
+    }
+    /* elevation: the DEM overrides the input's own z */
+    for (int k = 0; k < 2 && !st; ++k) {
+        size_t n = ps[k]->count;
+        if (dem) {
+            double *lat = malloc(n * sizeof *lat), *lon = malloc(n * sizeof *lon);
+            if (!lat || !lon) st = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+            if (!st) {
+                if (fr.geographic) {
+                    memcpy(lat, ps[k]->y, n * sizeof *lat);
+                    memcpy(lon, ps[k]->x, n * sizeof *lon);
+                } else {
+                    double *ee = malloc(n * sizeof *ee), *nn = malloc(n * sizeof *nn);
+                    if (!ee || !nn) st = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+                    for (size_t i = 0; i < n && !st; ++i) {
+                        ee[i] = fr.e0 + E[k][i];
+                        nn[i] = fr.n0 + Nn[k][i];
+                    }
+                    if (!st) st = rbl_utm_inverse(fr.epsg, ee, nn, n, lat, lon, err);
+                    free(ee);
+                    free(nn);
+                }
+            }
+            for (size_t i = 0; i < n && !st; ++i) {
+                char label[64];
+                snprintf(label, sizeof label, "%s edge point %zu", k == 0 ? "left" : "right", i);
+                st = rbl_dem_sample(dem, lat[i], lon[i], label, &H[k][i], err);
+            }
+            free(lat);
+            free(lon);
+        } else {
+            for (size_t i = 0; i < n; ++i) H[k][i] = ps[k]->z[i];
+        }
+    }
+    if (!st && (dem || fr.geographic)) {
+        fr.h0 = H[0][0];
+        if (!fr.geographic && dem) {
+            /* the origin's own height, for the record */
+            double h;
+            if (rbl_dem_sample(dem, fr.lat0, fr.lon0, "origin", &h, NULL) == RBL_OK) fr.h0 = h;
+        }
+    }
+    int has_z = dem || (left->has_z && right->has_z);
+    if (!st) {
+        memset(edges, 0, sizeof *edges);
+        edges->left_count = left->count;
+        edges->right_count = right->count;
+        edges->left = malloc(3 * left->count * sizeof(double));
+        edges->right = malloc(3 * right->count * sizeof(double));
+        if (!edges->left || !edges->right) st = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+        edges->has_z = has_z;
+        for (int k = 0; k < 2 && !st; ++k) {
+            double *dst = k == 0 ? edges->left : edges->right;
+            for (size_t i = 0; i < ps[k]->count; ++i) {
+                double enu[3];
+                if (fr.geographic) {
+                    enu[0] = E[k][i] - fr.e0;
+                    enu[1] = Nn[k][i] - fr.n0;
+                    enu[2] = has_z ? H[k][i] - fr.h0 : 0.0;
+                } else {
+                    enu[0] = E[k][i];
+                    enu[1] = Nn[k][i];
+                    enu[2] = has_z ? H[k][i] - (dem ? fr.h0 : 0.0) : 0.0;
+                }
+                rbl_enu_to_ned(enu, &dst[3 * i]);
+            }
+        }
+        if (!st && (fr.geographic || o->has_origin)) {
+            edges->geo.valid = 1;
+            edges->geo.lat = fr.lat0;
+            edges->geo.lon = fr.lon0;
+            edges->geo.height = fr.h0;
+            edges->geo.epsg = fr.epsg;
+            edges->geo.easting = fr.e0;
+            edges->geo.northing = fr.n0;
+        }
+    }
+    for (int k = 0; k < 2; ++k) {
+        free(E[k]);
+        free(Nn[k]);
+        free(H[k]);
+    }
+    rbl_dem_close(dem);
+    if (st) rbl_edges_free(edges);
+    return st;
+}
+
+/* TUM bounds: right_bound_x,...,left_bound_z (local ENU). */
+static rbl_status bounds_csv(const rbl_csv *csv, poly *left, poly *right, rbl_error *err) {
+    static const char *const names[6] = {"right_bound_x", "right_bound_y", "right_bound_z",
+                                         "left_bound_x",  "left_bound_y",  "left_bound_z"};
+    int col[6];
+    for (int k = 0; k < 6; ++k) col[k] = rbl_csv_column(csv, names[k]);
+    memset(left, 0, sizeof *left);
+    memset(right, 0, sizeof *right);
+    if (poly_alloc(left, csv->row_count) || poly_alloc(right, csv->row_count)) {
+        poly_free(left);
+        poly_free(right);
+        return rbl_error_set(err, RBL_ERR_NOMEM, csv->path, -1, NULL, "out of memory");
+    }
+    left->has_z = right->has_z = col[2] >= 0 && col[5] >= 0;
+    for (size_t r = 0; r < csv->row_count; ++r) {
+        double v[6] = {0};
+        for (int k = 0; k < 6; ++k) {
+            if (col[k] < 0) continue;
+            rbl_status st = rbl_csv_number(csv, r, (size_t)col[k], &v[k], err);
+            if (st) {
+                poly_free(left);
+                poly_free(right);
+                return st;
+            }
+        }
+        right->x[r] = v[0];
+        right->y[r] = v[1];
+        right->z[r] = v[2];
+        left->x[r] = v[3];
+        left->y[r] = v[4];
+        left->z[r] = v[5];
+    }
+    return RBL_OK;
+}
+
+/* Centreline with widths (TUM 2D, optional banking_rad and z_m). With the horizontal right direction r_h
+ * and the camber phi (> 0: right edge lower, §0.3), the edges lie along the road-plane normal:
+ *   right = c + w_r (r_h cos phi - up sin phi),   left = c - w_l (r_h cos phi - up sin phi)   (ENU). */
+static rbl_status centreline_csv(const rbl_csv *csv, double width, poly *left, poly *right, rbl_error *err) {
+    size_t n = csv->row_count;
+    int cx = rbl_csv_column(csv, "x_m"), cy = rbl_csv_column(csv, "y_m");
+    int cwr = rbl_csv_column(csv, "w_tr_right_m"), cwl = rbl_csv_column(csv, "w_tr_left_m");
+    int cb = rbl_csv_column(csv, "banking_rad"), cz = rbl_csv_column(csv, "z_m");
+    if ((cwr < 0 || cwl < 0) && !(width > 0.0))
+        return rbl_error_set(err, RBL_ERR_USAGE, csv->path, -1, "w_tr_right_m and w_tr_left_m columns, or --width",
+                             "a centreline without widths");
+    if (n < 4) return rbl_error_set(err, RBL_ERR_GEOMETRY, csv->path, -1, "at least 4 points", "%zu rows", n);
+    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *wr = malloc(n * sizeof *wr),
+           *wl = malloc(n * sizeof *wl), *b = calloc(n, sizeof *b), *z = calloc(n, sizeof *z);
+    rbl_status st = RBL_OK;
+    memset(left, 0, sizeof *left);
+    memset(right, 0, sizeof *right);
+    if (!x || !y || !wr || !wl || !b || !z || poly_alloc(left, n) || poly_alloc(right, n))
+        st = rbl_error_set(err, RBL_ERR_NOMEM, csv->path, -1, NULL, "out of memory");
+    for (size_t r = 0; r < n && !st; ++r) {
+        st = rbl_csv_number(csv, r, (size_t)cx, &x[r], err);
+        if (!st) st = rbl_csv_number(csv, r, (size_t)cy, &y[r], err);
+        if (!st && cwr >= 0) st = rbl_csv_number(csv, r, (size_t)cwr, &wr[r], err);
+        if (!st && cwl >= 0) st = rbl_csv_number(csv, r, (size_t)cwl, &wl[r], err);
+        if (!st && cb >= 0) st = rbl_csv_number(csv, r, (size_t)cb, &b[r], err);
+        if (!st && cz >= 0) st = rbl_csv_number(csv, r, (size_t)cz, &z[r], err);
+        if (!st && (cwr < 0 || width > 0.0)) wr[r] = wl[r] = 0.5 * width;
+        if (!st && (wr[r] <= 0.0 || wl[r] <= 0.0))
+            st = rbl_error_set(err, RBL_ERR_VALUE, csv->path, csv->lines[r], "positive widths",
+                               "w_tr_right_m = %g, w_tr_left_m = %g", wr[r], wl[r]);
+    }
+    /* closed if the ends are close */
+    int closed = !st && hypot(x[n - 1] - x[0], y[n - 1] - y[0]) < 20.0;
+    for (size_t i = 0; i < n && !st; ++i) {
+        size_t ip = i + 1 < n ? i + 1 : (closed ? 0 : i), im = i > 0 ? i - 1 : (closed ? n - 1 : i);
+        if (closed && i + 1 == n && hypot(x[n - 1] - x[0], y[n - 1] - y[0]) < 1e-6) ip = 1;
+        double tx = x[ip] - x[im], ty = y[ip] - y[im], tn = hypot(tx, ty);
+        if (tn <= 0.0) {
+            st = rbl_error_set(err, RBL_ERR_GEOMETRY, csv->path, csv->lines[i], "distinct consecutive points",
+                               "duplicate point (%g, %g)", x[i], y[i]);
+            break;
+        }
+        tx /= tn;
+        ty /= tn;
+        double rx = ty, ry = -tx; /* horizontal right in ENU */
+        double cp = cos(b[i]), sp = sin(b[i]);
+        right->x[i] = x[i] + wr[i] * rx * cp;
+        right->y[i] = y[i] + wr[i] * ry * cp;
+        right->z[i] = z[i] - wr[i] * sp;
+        left->x[i] = x[i] - wl[i] * rx * cp;
+        left->y[i] = y[i] - wl[i] * ry * cp;
+        left->z[i] = z[i] + wl[i] * sp;
+    }
+    left->has_z = right->has_z = cb >= 0 || cz >= 0;
+    free(x);
+    free(y);
+    free(wr);
+    free(wl);
+    free(b);
+    free(z);
+    if (st) {
+        poly_free(left);
+        poly_free(right);
+    }
+    return st;
+}
+
+static int contains_ci(const char *s, const char *w) {
+    size_t m = strlen(w);
+    for (; *s; ++s) {
+        size_t i = 0;
+        while (i < m && s[i] && ((s[i] | 32) == w[i])) ++i;
+        if (i == m) return 1;
+    }
+    return 0;
+}
+
+rbl_status rbl_edges_read(const char *const *paths, size_t count, const rbl_input_options *o_in, rbl_edges *edges,
+                          rbl_error *err) {
+    rbl_input_options o = o_in ? *o_in : rbl_input_options_default();
+    memset(edges, 0, sizeof *edges);
+    poly left, right;
+    memset(&left, 0, sizeof left);
+    memset(&right, 0, sizeof right);
+    rbl_status st = RBL_OK;
+    if (count == 1) {
+        const char *p = paths[0];
+        if (!ends_with(p, ".csv"))
+            return rbl_error_set(err, RBL_ERR_USAGE, p, -1,
+                                 "one CSV (TUM bounds or centreline), or a left and a right edge file",
+                                 "a single non-CSV input");
+        rbl_csv csv;
+        st = rbl_csv_read(p, &csv, err);
+        if (st) return st;
+        if (rbl_csv_column(&csv, "right_bound_x") >= 0 && rbl_csv_column(&csv, "left_bound_x") >= 0)
+            st = bounds_csv(&csv, &left, &right, err);
+        else if (rbl_csv_column(&csv, "x_m") >= 0 && rbl_csv_column(&csv, "y_m") >= 0)
+            st = centreline_csv(&csv, o.width, &left, &right, err);
+        else
+            st = rbl_error_set(err, RBL_ERR_FORMAT, p, -1,
+                               "TUM bounds (right_bound_x,...,left_bound_z) or a centreline (x_m,y_m,w_tr_right_m,"
+                               "w_tr_left_m)",
+                               "unknown CSV columns");
+        rbl_csv_free(&csv);
+        if (st) return st;
+    } else if (count == 2) {
+        int li = 0, ri = 1;
+        if (contains_ci(paths[0], "right") || contains_ci(paths[1], "left")) {
+            li = 1;
+            ri = 0;
+        }
+        const int idx[2] = {li, ri};
+        poly *dst[2] = {&left, &right};
+        for (int k = 0; k < 2 && !st; ++k) {
+            const char *p = paths[idx[k]];
+            if (ends_with(p, ".csv")) {
+                rbl_csv csv;
+                st = rbl_csv_read(p, &csv, err);
+                if (!st) {
+                    static const char *const lat_names[] = {"lat", "latitude", "lat_deg", "Latitude", NULL};
+                    if (rbl_csv_column_any(&csv, lat_names) < 0)
+                        st = rbl_error_set(err, RBL_ERR_FORMAT, p, -1, "columns lat,lon[,elev]", "no lat column");
+                    else
+                        st = read_latlon_csv(&csv, dst[k], err);
+                    rbl_csv_free(&csv);
+                }
+            } else if (ends_with(p, ".kml") || ends_with(p, ".gpx") || ends_with(p, ".geojson") || ends_with(p, ".json") ||
+                       ends_with(p, ".kmz")) {
+                st = read_ogr(p, dst[k], err);
+            } else {
+                st = rbl_error_set(err, RBL_ERR_FORMAT, p, -1, "a .kml, .gpx, .geojson or .csv edge file",
+                                   "unknown format");
+            }
+        }
+    } else {
+        return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "one or two input files", "%zu inputs", count);
+    }
+    if (!st && left.geographic != right.geographic)
+        st = rbl_error_set(err, RBL_ERR_FORMAT, paths[0], -1, "both edges in the same kind of coordinates",
+                           "one edge is geographic, the other local");
+    if (!st) st = polys_to_edges(&left, &right, &o, edges, err);
+    if (!st) {
+        size_t k = 0;
+        for (size_t i = 0; i < count && k < sizeof edges->source - 2; ++i)
+            k += (size_t)snprintf(edges->source + k, sizeof edges->source - k, "%s%s", i ? "," : "", paths[i]);
+    }
+    poly_free(&left);
+    poly_free(&right);
+    return st;
+}

@@ -1,0 +1,50 @@
+/* Track edge inputs for the road builder: TUM 3D bounds CSV, TUM centreline + widths CSV, WGS84 edges
+ * (KML, GPX, GeoJSON through GDAL/OGR; CSV lat,lon[,elev]), and elevation from a DEM raster (GeoTIFF,
+ * SRTM .hgt) through GDAL with PROJ transforms. Everything lands in rbl_edges in the internal frame,
+ * relative to a recorded origin. */
+#ifndef RBL_ROAD_INPUT_H
+#define RBL_ROAD_INPUT_H
+
+#include "rbl_road_build.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct rbl_input_options {
+    double width;          /* m, constant full width for a centreline without widths (0: none) */
+    int has_origin;        /* 1: origin_lat/lon georeference a local ENU input */
+    double origin_lat, origin_lon; /* deg */
+    const char *dem;       /* DEM raster path, or NULL; overrides the input's own z */
+} rbl_input_options;
+
+rbl_input_options rbl_input_options_default(void);
+
+/* Read one or two input files into edges: one CSV (TUM bounds, or a centreline with widths), or a left
+ * and a right edge file in WGS84 (KML/GPX/GeoJSON/CSV). Which is which is told by the file names when
+ * they contain "left"/"right", else the first is the left edge. */
+rbl_status rbl_edges_read(const char *const *paths, size_t path_count, const rbl_input_options *options,
+                          rbl_edges *edges, rbl_error *err);
+
+/* A DEM raster opened for bilinear sampling in any CRS. */
+typedef struct rbl_dem rbl_dem;
+
+rbl_status rbl_dem_open(const char *path, rbl_dem **out, rbl_error *err);
+void rbl_dem_close(rbl_dem *dem);
+
+/* Elevation (m) at WGS84 lat/lon (deg); an error naming the point when it is outside the raster or on
+ * nodata. label names the point in messages (e.g. "left edge point 12"). */
+rbl_status rbl_dem_sample(rbl_dem *dem, double lat, double lon, const char *label, double *elevation,
+                          rbl_error *err);
+
+/* WGS84 <-> UTM (zone from lon; EPSG 326zz north / 327zz south) through PROJ. */
+rbl_status rbl_utm_forward(int epsg, const double *lat, const double *lon, size_t count, double *easting,
+                           double *northing, rbl_error *err);
+rbl_status rbl_utm_inverse(int epsg, const double *easting, const double *northing, size_t count, double *lat,
+                           double *lon, rbl_error *err);
+int rbl_utm_epsg(double lat, double lon);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,12 @@
+rbl_module(rbl_sim
+  SOURCES rbl_plot.c
+  HEADERS rbl_plot.h
+  DEPS rbl_road rbl_vehicle $<$<TARGET_EXISTS:rbl_profile>:rbl_profile> PkgConfig::PLPLOT)
+
+if(RBL_BUILD_CLI)
+  add_executable(ribbonlap_cli main.c rbl_cli.c cmd_road.c cmd_envelope.c)
+  set_target_properties(ribbonlap_cli PROPERTIES OUTPUT_NAME ribbonlap)
+  target_compile_definitions(ribbonlap_cli PRIVATE RBL_VERSION="${PROJECT_VERSION}")
+  target_link_libraries(ribbonlap_cli PRIVATE rbl_sim rbl_flags)
+  install(TARGETS ribbonlap_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

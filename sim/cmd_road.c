@@ -1,0 +1,253 @@
+/* ribbonlap road build | info */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rbl_cli.h"
+#include "rbl_csv.h"
+#include "rbl_json.h"
+#include "rbl_math.h"
+#include "rbl_road.h"
+#include "rbl_road_build.h"
+#include "rbl_road_input.h"
+
+static const char *const build_help =
+    "usage: ribbonlap road build INPUT... -o ROAD.csv [options]\n\n"
+    "Fit a smooth 3D ribbon (MODEL.md §1.5) to track edges and write it in TUM's 3D track columns.\n\n"
+    "INPUT is one of:\n"
+    "  BOUNDS.csv               TUM 3D bounds: right_bound_x,right_bound_y,right_bound_z,left_bound_x,... (ENU m)\n"
+    "  CENTRE.csv               centreline x_m,y_m,w_tr_right_m,w_tr_left_m[,banking_rad][,z_m] (ENU m)\n"
+    "  LEFT.kml RIGHT.kml       WGS84 edges (KML, GPX, GeoJSON, or CSV lat,lon[,elev]); names with\n"
+    "                           'left'/'right' decide the side, otherwise the first file is the left edge\n\n"
+    "options:\n"
+    "  -o ROAD.csv              output ribbon (required)\n"
+    "  --dem DEM                elevation raster (GeoTIFF, SRTM .hgt); overrides the input's z\n"
+    "  --origin LAT,LON         georeference a local ENU input (needed with --dem)\n"
+    "  --2d                     the flat road of MODEL.md §1.6\n"
+    "  --open                   an open road (hill climb): free ends instead of cyclic closure\n"
+    "  --step M                 grid step in m (default 2)\n"
+    "  --width M                constant full width for a centreline without widths\n"
+    "  --w-theta W              weight on theta'' (default 4e6); --w-theta-low W in tight corners (4e4)\n"
+    "  --w-mu W, --w-phi W      weights on mu'', phi'' (4e6); --w-width W on the width rate (1e4)\n"
+    "  --no-auto-weights        keep w_theta uniform\n"
+    "  --corner-tol M           edge error that lowers w_theta (default 0.25 m)\n"
+    "  --report REPORT.json     length, elevation, camber, pitch, width, edge errors per corner, weights\n"
+    "  --output-step M          spacing of the written ribbon (default: the fit grid)\n";
+
+static const char *const info_help =
+    "usage: ribbonlap road info ROAD.csv [--json]\n\n"
+    "Summary of a ribbon in TUM's 3D columns (ribbonlap's own or TUM's): length, elevation range, camber and\n"
+    "pitch extremes with their positions, width range, curvature extremes.\n";
+
+static void stats_json(rbl_text *t, const rbl_road *road, const rbl_road_stats *st) {
+    const rbl_georef *g = rbl_road_georef(road);
+    double h0 = g->valid ? g->height : 0.0;
+    rbl_json_number(t, "length_m", st->length);
+    rbl_json_number(t, "plan_length_m", st->plan_length);
+    rbl_json_bool(t, "closed", rbl_road_closed(road));
+    rbl_json_number(t, "elevation_min_m", st->z_min + h0);
+    rbl_json_number(t, "elevation_max_m", st->z_max + h0);
+    rbl_json_number(t, "elevation_range_m", st->z_max - st->z_min);
+    rbl_json_number(t, "s_elevation_min_m", st->s_z_min);
+    rbl_json_number(t, "s_elevation_max_m", st->s_z_max);
+    rbl_json_number(t, "camber_min_deg", st->phi_min * 180 / RBL_PI);
+    rbl_json_number(t, "s_camber_min_m", st->s_phi_min);
+    rbl_json_number(t, "camber_max_deg", st->phi_max * 180 / RBL_PI);
+    rbl_json_number(t, "s_camber_max_m", st->s_phi_max);
+    rbl_json_number(t, "pitch_min_deg", st->mu_min * 180 / RBL_PI);
+    rbl_json_number(t, "s_pitch_min_m", st->s_mu_min);
+    rbl_json_number(t, "pitch_max_deg", st->mu_max * 180 / RBL_PI);
+    rbl_json_number(t, "s_pitch_max_m", st->s_mu_max);
+    rbl_json_number(t, "width_min_m", st->width_min);
+    rbl_json_number(t, "s_width_min_m", st->s_width_min);
+    rbl_json_number(t, "width_max_m", st->width_max);
+    rbl_json_number(t, "s_width_max_m", st->s_width_max);
+    rbl_json_number(t, "omega_z_max_abs_radpm", st->omega_z_max_abs);
+    if (g->valid) {
+        rbl_json_number(t, "origin_lat_deg", g->lat);
+        rbl_json_number(t, "origin_lon_deg", g->lon);
+        rbl_json_number(t, "origin_elevation_m", g->height);
+        rbl_json_int(t, "epsg", g->epsg);
+    }
+}
+
+static void print_stats(const rbl_road *road, const rbl_road_stats *st) {
+    const rbl_georef *g = rbl_road_georef(road);
+    double h0 = g->valid ? g->height : 0.0;
+    printf("%s ribbon, %zu stations\n", rbl_road_closed(road) ? "closed" : "open", rbl_road_node_count(road));
+    printf("  length      %.2f m (plan %.2f m)\n", st->length, st->plan_length);
+    printf("  elevation   %.2f .. %.2f m (range %.2f m; lowest at s = %.0f m, highest at %.0f m)%s\n", st->z_min + h0,
+           st->z_max + h0, st->z_max - st->z_min, st->s_z_min, st->s_z_max, g->valid ? "" : " (relative)");
+    printf("  camber      %+.2f deg at s = %.0f m .. %+.2f deg at s = %.0f m (> 0: right edge lower)\n",
+           st->phi_min * 180 / RBL_PI, st->s_phi_min, st->phi_max * 180 / RBL_PI, st->s_phi_max);
+    printf("  pitch       %+.2f deg at s = %.0f m .. %+.2f deg at s = %.0f m (> 0: uphill)\n", st->mu_min * 180 / RBL_PI,
+           st->s_mu_min, st->mu_max * 180 / RBL_PI, st->s_mu_max);
+    printf("  width       %.2f m at s = %.0f m .. %.2f m at s = %.0f m\n", st->width_min, st->s_width_min,
+           st->width_max, st->s_width_max);
+    printf("  curvature   max |Omega_z| %.4f 1/m (R = %.1f m); Omega_y %.5f .. %.5f 1/m\n", st->omega_z_max_abs,
+           st->omega_z_max_abs > 0 ? 1.0 / st->omega_z_max_abs : INFINITY, st->omega_y_min, st->omega_y_max);
+    if (g->valid)
+        printf("  origin      lat %.7f, lon %.7f, elevation %.2f m, EPSG:%d\n", g->lat, g->lon, g->height, g->epsg);
+}
+
+static int road_info(int argc, char **argv) {
+    static const char *const flags[] = {"json", "help", NULL};
+    rbl_optspec spec = {NULL, flags};
+    rbl_args a;
+    rbl_error err;
+    rbl_error_clear(&err);
+    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
+    if (rbl_args_flag(&a, "help")) {
+        fputs(info_help, stdout);
+        return 0;
+    }
+    const char *pos[4];
+    if (rbl_args_positional(&a, pos, 4) != 1) return rbl_cli_usage("road info", "expected one ribbon file");
+    rbl_road *road = NULL;
+    if (rbl_road_read(pos[0], -1, &road, &err)) return rbl_cli_fail(&err);
+    rbl_road_stats st;
+    rbl_road_statistics(road, 1.0, &st);
+    if (rbl_args_flag(&a, "json")) {
+        rbl_text t;
+        rbl_text_init(&t);
+        rbl_json_begin(&t);
+        stats_json(&t, road, &st);
+        rbl_json_end(&t);
+        fputs(t.data, stdout);
+        rbl_text_free(&t);
+    } else {
+        print_stats(road, &st);
+    }
+    rbl_road_destroy(road);
+    return 0;
+}
+
+static int parse_latlon(const char *s, double *lat, double *lon) {
+    char *end;
+    *lat = strtod(s, &end);
+    if (end == s || *end != ',') return -1;
+    const char *q = end + 1;
+    *lon = strtod(q, &end);
+    if (end == q || *end) return -1;
+    return fabs(*lat) <= 90.0 && fabs(*lon) <= 180.0 ? 0 : -1;
+}
+
+static int road_build(int argc, char **argv) {
+    static const char *const vals[] = {"o", "dem", "origin", "step", "width", "w-theta", "w-theta-low", "w-mu",
+                                       "w-phi", "w-width", "corner-tol", "report", "output-step", NULL};
+    static const char *const flags[] = {"2d", "open", "no-auto-weights", "help", NULL};
+    rbl_optspec spec = {vals, flags};
+    rbl_args a;
+    rbl_error err;
+    rbl_error_clear(&err);
+    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
+    if (rbl_args_flag(&a, "help")) {
+        fputs(build_help, stdout);
+        return 0;
+    }
+    const char *inputs[4];
+    int n_in = rbl_args_positional(&a, inputs, 4);
+    const char *out = rbl_args_get(&a, "o");
+    if (n_in < 1 || n_in > 2) return rbl_cli_usage("road build", "expected one or two input files");
+    if (!out) return rbl_cli_usage("road build", "missing -o ROAD.csv");
+    rbl_road_build_options o = rbl_road_build_options_default();
+    rbl_input_options in = rbl_input_options_default();
+    double out_step = 0.0;
+    if (rbl_args_double(&a, "step", 2.0, 0.1, 50.0, &o.step, &err) ||
+        rbl_args_double(&a, "width", 0.0, 0.0, 100.0, &in.width, &err) ||
+        rbl_args_double(&a, "w-theta", o.w_theta, 1.0, 1e12, &o.w_theta, &err) ||
+        rbl_args_double(&a, "w-theta-low", o.w_theta_low, 1.0, 1e12, &o.w_theta_low, &err) ||
+        rbl_args_double(&a, "w-mu", o.w_mu, 1.0, 1e12, &o.w_mu, &err) ||
+        rbl_args_double(&a, "w-phi", o.w_phi, 1.0, 1e12, &o.w_phi, &err) ||
+        rbl_args_double(&a, "w-width", o.w_width, 1e-3, 1e12, &o.w_width, &err) ||
+        rbl_args_double(&a, "corner-tol", o.corner_tol, 0.0, 100.0, &o.corner_tol, &err) ||
+        rbl_args_double(&a, "output-step", 0.0, 0.0, 50.0, &out_step, &err))
+        return rbl_cli_fail(&err);
+    o.flat = rbl_args_flag(&a, "2d");
+    o.open = rbl_args_flag(&a, "open");
+    o.auto_weights = !rbl_args_flag(&a, "no-auto-weights");
+    in.dem = rbl_args_get(&a, "dem");
+    const char *origin = rbl_args_get(&a, "origin");
+    if (origin) {
+        if (parse_latlon(origin, &in.origin_lat, &in.origin_lon) != 0)
+            return rbl_cli_usage("road build", "--origin %s: expected LAT,LON in degrees", origin);
+        in.has_origin = 1;
+    }
+    if (o.flat && in.dem) return rbl_cli_usage("road build", "--2d and --dem exclude each other");
+    rbl_edges edges;
+    if (rbl_edges_read(inputs, (size_t)n_in, &in, &edges, &err)) return rbl_cli_fail(&err);
+    rbl_road *road = NULL;
+    rbl_road_build_report rep;
+    rbl_status st = rbl_road_build(&edges, &o, &road, &rep, &err);
+    rbl_edges_free(&edges);
+    if (st) return rbl_cli_fail(&err);
+    rbl_road_stats rs;
+    rbl_road_statistics(road, 1.0, &rs);
+    if (rbl_road_write(road, out, out_step, &err)) {
+        rbl_road_destroy(road);
+        return rbl_cli_fail(&err);
+    }
+    if (rep.swapped) fprintf(stderr, "ribbonlap: note: the edges were given swapped left/right; fixed\n");
+    if (rep.reversed_left) fprintf(stderr, "ribbonlap: note: the left edge ran against the right one; reversed\n");
+    if (rep.duplicates_removed)
+        fprintf(stderr, "ribbonlap: note: %zu duplicate edge points removed\n", rep.duplicates_removed);
+    printf("built %s: %zu nodes, step %.4f m, %d Gauss-Newton iterations in %d passes, %.3f s\n", out, rep.node_count,
+           rep.step, rep.iterations, rep.passes, rep.seconds);
+    printf("  edge error  rms %.3f m, max %.3f m at s = %.0f m; w_theta lowered on %zu nodes\n", rep.rms_error,
+           rep.max_error, rep.s_max_error, rep.lowered_nodes);
+    print_stats(road, &rs);
+    const char *report = rbl_args_get(&a, "report");
+    int code = 0;
+    if (report) {
+        rbl_text t;
+        rbl_text_init(&t);
+        rbl_json_begin(&t);
+        stats_json(&t, road, &rs);
+        rbl_json_number(&t, "preprocess_length_m", rep.preprocess_length);
+        rbl_json_number(&t, "grid_step_m", rep.step);
+        rbl_json_int(&t, "node_count", (long)rep.node_count);
+        rbl_json_number(&t, "edge_error_rms_m", rep.rms_error);
+        rbl_json_number(&t, "edge_error_max_m", rep.max_error);
+        rbl_json_number(&t, "s_edge_error_max_m", rep.s_max_error);
+        rbl_json_number(&t, "max_defect", rep.max_defect);
+        rbl_json_int(&t, "iterations", rep.iterations);
+        rbl_json_int(&t, "passes", rep.passes);
+        rbl_json_number(&t, "seconds", rep.seconds);
+        rbl_json_bool(&t, "flat_2d", o.flat);
+        rbl_json_bool(&t, "edges_swapped", rep.swapped);
+        rbl_json_int(&t, "duplicates_removed", (long)rep.duplicates_removed);
+        rbl_text_printf(&t, ",\n  \"weights\": {\"w_theta\": %g, \"w_theta_low\": %g, \"w_mu\": %g, \"w_phi\": %g, "
+                            "\"w_width\": %g, \"auto\": %s, \"lowered_nodes\": %zu}",
+                        o.w_theta, o.w_theta_low, o.w_mu, o.w_phi, o.w_width, o.auto_weights ? "true" : "false",
+                        rep.lowered_nodes);
+        rbl_text_printf(&t, ",\n  \"corners\": [");
+        for (size_t i = 0; i < rep.corner_count; ++i) {
+            const rbl_corner_report *c = &rep.corners[i];
+            rbl_text_printf(&t,
+                            "%s\n    {\"s_start_m\": %.1f, \"s_end_m\": %.1f, \"radius_min_m\": %.1f, \"direction\": "
+                            "\"%s\", \"edge_error_rms_m\": %.4f, \"edge_error_max_m\": %.4f, \"w_theta\": %g}",
+                            i ? "," : "", c->s_start, c->s_end, 1.0 / fabs(c->omega_z_peak),
+                            c->omega_z_peak > 0 ? "right" : "left", c->rms_error, c->max_error, c->w_theta);
+        }
+        rbl_text_printf(&t, "\n  ]");
+        rbl_json_end(&t);
+        if (rbl_text_write(&t, report, &err)) code = rbl_cli_fail(&err);
+        rbl_text_free(&t);
+    }
+    rbl_road_destroy(road);
+    return code;
+}
+
+int rbl_cmd_road(int argc, char **argv) {
+    if (argc < 1 || strcmp(argv[0], "--help") == 0) {
+        fputs("usage: ribbonlap road build|info ...\n\n", argc < 1 ? stderr : stdout);
+        fputs(build_help, argc < 1 ? stderr : stdout);
+        fputs("\n", argc < 1 ? stderr : stdout);
+        fputs(info_help, argc < 1 ? stderr : stdout);
+        return argc < 1 ? 2 : 0;
+    }
+    if (strcmp(argv[0], "build") == 0) return road_build(argc - 1, argv + 1);
+    if (strcmp(argv[0], "info") == 0) return road_info(argc - 1, argv + 1);
+    return rbl_cli_usage("road", "unknown subcommand '%s', expected build or info", argv[0]);
+}

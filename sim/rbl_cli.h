@@ -1,0 +1,54 @@
+/* The ribbonlap command-line program: shared helpers of the subcommands (option parsing, error output). */
+#ifndef RBL_CLI_H
+#define RBL_CLI_H
+
+#include <stddef.h>
+
+#include "rbl_status.h"
+
+/* A parsed command line: options "--name value" or "--name" (flags), repeated options kept in order, and
+ * positional arguments. */
+#define RBL_CLI_MAX 64
+typedef struct rbl_args {
+    int count;
+    const char *name[RBL_CLI_MAX];  /* option name without dashes, or NULL for a positional */
+    const char *value[RBL_CLI_MAX]; /* value, or NULL for a flag */
+    int used[RBL_CLI_MAX];
+} rbl_args;
+
+/* Option specification: names taking a value, and flags; unknown options are a usage error. */
+typedef struct rbl_optspec {
+    const char *const *with_value; /* NULL-terminated */
+    const char *const *flags;      /* NULL-terminated */
+} rbl_optspec;
+
+rbl_status rbl_args_parse(int argc, char **argv, const rbl_optspec *spec, rbl_args *args, rbl_error *err);
+const char *rbl_args_get(const rbl_args *a, const char *name);            /* last value or NULL */
+int rbl_args_flag(const rbl_args *a, const char *name);                    /* 1 if present */
+int rbl_args_all(const rbl_args *a, const char *name, const char **out, int max); /* every value, in order */
+int rbl_args_positional(const rbl_args *a, const char **out, int max);
+rbl_status rbl_args_double(const rbl_args *a, const char *name, double def, double lo, double hi, double *out,
+                           rbl_error *err);
+
+/* Print "ribbonlap: <one line>" for err to stderr and return its exit code. */
+int rbl_cli_fail(const rbl_error *err);
+/* A usage error for command cmd. */
+int rbl_cli_usage(const char *cmd, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* 1 when stderr is a terminal (progress output). */
+int rbl_cli_tty(void);
+double rbl_cli_seconds(void);
+
+/* The subcommands. */
+int rbl_cmd_road(int argc, char **argv);
+int rbl_cmd_envelope(int argc, char **argv);
+int rbl_cmd_lap(int argc, char **argv);
+int rbl_cmd_optimize(int argc, char **argv);
+int rbl_cmd_check(int argc, char **argv);
+int rbl_cmd_bench(int argc, char **argv);
+
+#endif

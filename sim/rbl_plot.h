@@ -1,0 +1,32 @@
+/* Plots through PLplot's Cairo drivers (pngcairo, svgcairo, pdfcairo): line charts of channels against
+ * distance, g-g scatter/outline charts, and a track map coloured by a channel. Each plot is written to a
+ * temporary file and renamed, so a failed run leaves no partial picture. */
+#ifndef RBL_PLOT_H
+#define RBL_PLOT_H
+
+#include <stddef.h>
+
+#include "rbl_status.h"
+
+typedef enum rbl_plot_format { RBL_PLOT_PNG = 0, RBL_PLOT_SVG, RBL_PLOT_PDF } rbl_plot_format;
+
+/* Parse "png", "svg" or "pdf"; returns 0 on success. */
+int rbl_plot_format_parse(const char *s, rbl_plot_format *out);
+const char *rbl_plot_extension(rbl_plot_format f);
+
+typedef struct rbl_series {
+    const double *x, *y;
+    size_t count;
+    const char *label;
+    int points; /* 1: draw as points instead of a line */
+} rbl_series;
+
+/* Line chart of up to 8 series. */
+rbl_status rbl_plot_lines(const char *path, rbl_plot_format format, const char *title, const char *xlabel,
+                          const char *ylabel, const rbl_series *series, size_t series_count, rbl_error *err);
+
+/* Map of x, y coloured by c (a colour bar labelled clabel), equal axis scales. */
+rbl_status rbl_plot_map(const char *path, rbl_plot_format format, const char *title, const double *x, const double *y,
+                        const double *c, size_t count, const char *clabel, rbl_error *err);
+
+#endif

@@ -1,0 +1,529 @@
+/* The QSS motorcycle envelope (MODEL.md §3.3-3.6), imported tables (§3.7), ggv point mass, jerk (§4). */
+#include "rbl_vehicle.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rbl_math.h"
+#include "rbl_spline.h"
+
+struct rbl_vehicle {
+    rbl_vehicle_def def;
+    double overall[RBL_VEHICLE_MAX_GEARS]; /* i_p * i_g * i_s per gear */
+    double drag_half;                      /* 0.5 rho C_d A */
+    double rpm_min, rpm_max;
+};
+
+static const char *const limit_names[RBL_LIMIT_COUNT] = {
+    "none", "grip", "engine", "wheelie", "stoppie", "jerk", "top_speed", "contact",
+};
+
+const char *rbl_limit_name(rbl_limit limit) {
+    if ((int)limit < 0 || limit >= RBL_LIMIT_COUNT) return "unknown";
+    return limit_names[limit];
+}
+
+rbl_vehicle_def rbl_vehicle_def_default(void) {
+    rbl_vehicle_def d;
+    memset(&d, 0, sizeof d);
+    d.kind = RBL_VEHICLE_MOTORCYCLE;
+    strcpy(d.name, "supersport");
+    d.gravity = 9.81;
+    /* Table 1 */
+    d.mass = 255.0;
+    d.wheelbase = 1.40;
+    d.cog_rear = 0.69;
+    d.cog_height = 0.66;
+    d.cop_height = 0.66;
+    d.rolling_coeff = 0.02;
+    d.drag_area = 0.28;
+    d.air_density = 1.20;
+    d.mu_x = 1.18;
+    d.mu_y = 1.13;
+    d.brake_exponent = 2.0;
+    d.contact_min = 0.05 * 9.81;
+    d.primary_ratio = 2.07;
+    d.final_ratio = 2.88;
+    d.wheel_radius = 0.330;
+    d.efficiency = 1.0;
+    d.torque_scale = 1.0;
+    d.first_gear = 2;
+    static const double gears[] = {2.00, 1.67, 1.44, 1.29, 1.15};
+    d.gear_count = 5;
+    memcpy(d.gear_ratio, gears, sizeof gears);
+    /* §3.4 placeholder torque curve */
+    static const double rpm[] = {4000, 6000, 7000, 8000, 9000, 10000, 11000, 12000, 13000, 14000, 15000, 16000};
+    static const double nm[] = {30, 42, 45, 48, 52, 56, 58, 58, 56, 53, 48, 40};
+    d.torque_count = 12;
+    memcpy(d.torque_rpm, rpm, sizeof rpm);
+    memcpy(d.torque_nm, nm, sizeof nm);
+    /* Table 2 */
+    d.jerk_beta0_xa = 15.440;
+    d.jerk_beta1_xa = -0.148;
+    d.jerk_beta0_xd = -28.440;
+    d.jerk_beta1_xd = 0.148;
+    d.jerk_beta0_y = 32.559;
+    d.jerk_beta1_y = -0.378;
+    d.jerk_v_min = 5.0;
+    d.jerk_floor = 0.02;
+    /* body: a supersport with rider, for the boundary check */
+    d.body_length = 2.05;
+    d.body_width = 0.75;
+    d.body_height = 1.15;
+    d.safety_margin = 0.5;
+    d.v_max = 0.0;
+    d.table_margin = 0.0;
+    d.ggv_exponent = 2.0;
+    return d;
+}
+
+rbl_vehicle *rbl_vehicle_create(const rbl_vehicle_def *def) {
+    rbl_vehicle *veh = calloc(1, sizeof *veh);
+    if (!veh) return NULL;
+    veh->def = *def;
+    memset(&veh->def.table, 0, sizeof veh->def.table);
+    if (def->kind == RBL_VEHICLE_GG_TABLE) {
+        const rbl_gg_table *s = &def->table;
+        rbl_gg_table *t = &veh->def.table;
+        t->form = s->form;
+        t->v_count = s->v_count;
+        t->g_count = s->g_count;
+        t->alpha_count = s->alpha_count;
+        size_t nvg = s->v_count * s->g_count;
+        int ok = 1;
+#define COPY(field, n)                                                                                                 \
+    if (s->field) {                                                                                                    \
+        t->field = malloc((n) * sizeof(double));                                                                       \
+        if (t->field)                                                                                                  \
+            memcpy(t->field, s->field, (n) * sizeof(double));                                                          \
+        else                                                                                                           \
+            ok = 0;                                                                                                    \
+    }
+        COPY(v, s->v_count)
+        COPY(g, s->g_count)
+        COPY(alpha, s->alpha_count)
+        COPY(rho, nvg * s->alpha_count)
+        COPY(ax_max, nvg)
+        COPY(ax_min, nvg)
+        COPY(ay_max, nvg)
+        COPY(exponent, nvg)
+#undef COPY
+        if (!ok) {
+            rbl_vehicle_destroy(veh);
+            return NULL;
+        }
+    }
+    for (size_t k = 0; k < def->gear_count; ++k)
+        veh->overall[k] = def->primary_ratio * def->gear_ratio[k] * def->final_ratio;
+    veh->drag_half = 0.5 * def->air_density * def->drag_area;
+    if (def->torque_count > 0) {
+        veh->rpm_min = def->torque_rpm[0];
+        veh->rpm_max = def->torque_rpm[def->torque_count - 1];
+    }
+    return veh;
+}
+
+void rbl_vehicle_destroy(rbl_vehicle *veh) {
+    if (!veh) return;
+    rbl_gg_table_free(&veh->def.table);
+    free(veh);
+}
+
+const rbl_vehicle_def *rbl_vehicle_get_def(const rbl_vehicle *veh) { return &veh->def; }
+
+/* ---------------------------------------------------------------------------------------------------------
+ * Powertrain (§3.4): F_eng(V) = max over usable gears of eta T(n_e) i_k / r_t, n_e = 30 V i_k / (pi r_t).
+ * A gear is usable where n_min <= n_e <= n_max; the lowest gear below n_min uses T(n_min) (clutch slip).
+ * Above the limiter in top gear there is no drive force. */
+double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+    const rbl_vehicle_def *d = &veh->def;
+    double best = 0.0, best_rpm = 0.0;
+    int best_gear = 0;
+    double rad_to_rpm = 30.0 / RBL_PI;
+    for (size_t k = 0; k < d->gear_count; ++k) {
+        double ik = veh->overall[k];
+        double ne = v * ik / d->wheel_radius * rad_to_rpm;
+        double torque;
+        if (ne > veh->rpm_max) continue;
+        if (ne < veh->rpm_min) {
+            if (k != 0) continue;
+            torque = d->torque_nm[0];
+        } else {
+            torque = rbl_interp1(d->torque_rpm, d->torque_nm, d->torque_count, ne);
+        }
+        double f = d->efficiency * d->torque_scale * torque * ik / d->wheel_radius;
+        if (f > best) {
+            best = f;
+            best_gear = d->first_gear + (int)k;
+            best_rpm = ne;
+        }
+    }
+    if (gear) *gear = best_gear;
+    if (rpm) *rpm = best_rpm;
+    return best;
+}
+
+double rbl_vehicle_resistance(const rbl_vehicle *veh, double v, double g_tilde) {
+    const rbl_vehicle_def *d = &veh->def;
+    switch (d->kind) {
+    case RBL_VEHICLE_MOTORCYCLE: return (veh->drag_half * v * v + d->rolling_coeff * d->mass * g_tilde) / d->mass;
+    case RBL_VEHICLE_GGV: return d->ggv_drag_coeff * v * v / d->mass;
+    case RBL_VEHICLE_GG_TABLE: return 0.0; /* drag and power are inside the table */
+    }
+    return 0.0;
+}
+
+/* Vertical loads (§3.3): pitch balance about the rear contact, lean phi~ = atan(ay~/g~):
+ *   N_r = [ (m ax~ h + F_d h_p) cos phi~ + (w - b) m g~ ] / w,   N_f = m g~ - N_r. */
+void rbl_vehicle_loads(const rbl_vehicle *veh, double v, double g_tilde, double ax_tilde, double ay_tilde,
+                       double *n_front, double *n_rear) {
+    const rbl_vehicle_def *d = &veh->def;
+    double m = d->mass;
+    if (d->kind != RBL_VEHICLE_MOTORCYCLE) {
+        *n_front = 0.5 * m * g_tilde;
+        *n_rear = 0.5 * m * g_tilde;
+        return;
+    }
+    double c = g_tilde / sqrt(g_tilde * g_tilde + ay_tilde * ay_tilde);
+    double fd = veh->drag_half * v * v;
+    double nr = ((m * ax_tilde * d->cog_height + fd * d->cop_height) * c + (d->wheelbase - d->cog_rear) * m * g_tilde) /
+                d->wheelbase;
+    *n_rear = nr;
+    *n_front = m * g_tilde - nr;
+}
+
+/* §3.5: the motorcycle's bounds.
+ *   r = ay~/(mu_y g~), k = sqrt(1 - r^2), c = cos phi~ = g~/sqrt(g~^2 + ay~^2)
+ *   A_eng = (F_eng - F_d - F_rr)/m
+ *   A_wh  = (b g~/c - F_d h_p/m)/h                                   (N_f = 0)
+ *   A_tr  = [mu_x k (F_d h_p c + (w-b) m g~)/w - F_d - F_rr]/(m D),  D = 1 - mu_x k h c/w   (rear ellipse)
+ *   S0    = [(w-b) m g~ + F_d h_p]/h - F_d - F_rr,  F_b0 = min(mu_x m g~, S0)
+ *   ax_min = -(F_b0 (1 - |r|^p)^(1/p) + F_d + F_rr)/m                 (semi-empirical braking) */
+static void bounds_motorcycle(const rbl_vehicle *veh, double v, double gt, double ay, rbl_bounds *o) {
+    const rbl_vehicle_def *d = &veh->def;
+    double m = d->mass, h = d->cog_height, w = d->wheelbase, b = d->cog_rear, hp = d->cop_height;
+    double fd = veh->drag_half * v * v;
+    double frr = d->rolling_coeff * m * gt;
+    o->drag_force = fd;
+    o->rolling_force = frr;
+    o->engine_force = rbl_vehicle_engine_force(veh, v, &o->gear, &o->engine_rpm);
+    double coast = -(fd + frr) / m;
+    if (gt < d->contact_min) {
+        o->feasible = 0;
+        o->ax_max = o->ax_min = coast;
+        o->limit_max = o->limit_min = RBL_LIMIT_CONTACT;
+        o->n_front = o->n_rear = 0.0;
+        return;
+    }
+    double r = ay / (d->mu_y * gt);
+    double ar = fabs(r);
+    if (ar > 1.0) {
+        o->feasible = 0;
+        o->ax_max = o->ax_min = coast;
+        o->limit_max = o->limit_min = RBL_LIMIT_GRIP;
+        rbl_vehicle_loads(veh, v, gt, coast, ay, &o->n_front, &o->n_rear);
+        return;
+    }
+    o->feasible = 1;
+    double k = sqrt(1.0 - r * r);
+    double c = gt / sqrt(gt * gt + ay * ay);
+    /* traction side */
+    double a_eng = (o->engine_force - fd - frr) / m;
+    double a_wh = (b * gt / c - fd * hp / m) / h;
+    double dd = 1.0 - d->mu_x * k * h * c / w;
+    double a_tr = dd > 0.0 ? (d->mu_x * k * (fd * hp * c + (w - b) * m * gt) / w - fd - frr) / (m * dd) : INFINITY;
+    double amax = a_eng;
+    rbl_limit lim = RBL_LIMIT_ENGINE;
+    if (a_wh < amax) {
+        amax = a_wh;
+        lim = RBL_LIMIT_WHEELIE;
+    }
+    if (a_tr < amax) {
+        amax = a_tr;
+        lim = RBL_LIMIT_GRIP;
+    }
+    /* braking side */
+    double s0 = ((w - b) * m * gt + fd * hp) / h - fd - frr;
+    double fric = d->mu_x * m * gt;
+    double fb0 = fric < s0 ? fric : s0;
+    rbl_limit limlo = fric < s0 ? RBL_LIMIT_GRIP : RBL_LIMIT_STOPPIE;
+    if (fb0 < 0.0) fb0 = 0.0;
+    double p = d->brake_exponent;
+    double shrink = ar >= 1.0 ? 0.0 : (p == 2.0 ? k : pow(1.0 - pow(ar, p), 1.0 / p));
+    double amin = -(fb0 * shrink + fd + frr) / m;
+    /* the coasting point always lies inside (the engine may be unable to hold it at top speed) */
+    if (amax < amin) amax = amin;
+    o->ax_max = amax;
+    o->ax_min = amin;
+    o->limit_max = lim;
+    o->limit_min = limlo;
+    if (d->v_max > 0.0 && v >= d->v_max && o->ax_max > coast) {
+        o->ax_max = coast > amin ? coast : amin;
+        o->limit_max = RBL_LIMIT_TOP_SPEED;
+    }
+    rbl_vehicle_loads(veh, v, gt, o->ax_max, ay, &o->n_front, &o->n_rear);
+}
+
+/* TUM ggv point mass: ax_avail = ax_max(v) (1 - (|ay|/ay_max(v))^k)^(1/k); accelerating is capped by
+ * ax_max_machines(v); drag = coeff v^2 / m is subtracted when accelerating and helps when braking. */
+static void bounds_ggv(const rbl_vehicle *veh, double v, double ay, rbl_bounds *o) {
+    const rbl_vehicle_def *d = &veh->def;
+    double axm = rbl_interp1(d->ggv_v, d->ggv_ax_max, d->ggv_count, v);
+    double aym = rbl_interp1(d->ggv_v, d->ggv_ay_max, d->ggv_count, v);
+    double drag = d->ggv_drag_coeff * v * v / d->mass;
+    o->drag_force = drag * d->mass;
+    o->clamped = v > d->ggv_v[d->ggv_count - 1] || v < d->ggv_v[0];
+    double ratio = fabs(ay) / aym;
+    if (ratio > 1.0) {
+        o->feasible = 0;
+        o->ax_max = o->ax_min = -drag;
+        o->limit_max = o->limit_min = RBL_LIMIT_GRIP;
+        return;
+    }
+    o->feasible = 1;
+    double kexp = d->ggv_exponent;
+    double f = kexp == 1.0 ? 1.0 - ratio : pow(1.0 - pow(ratio, kexp), 1.0 / kexp);
+    double tyre = axm * f;
+    double mach = d->machines_count ? rbl_interp1(d->machines_v, d->machines_ax_max, d->machines_count, v) : INFINITY;
+    o->limit_max = RBL_LIMIT_GRIP;
+    double acc = tyre;
+    if (mach < acc) {
+        acc = mach;
+        o->limit_max = RBL_LIMIT_ENGINE;
+    }
+    o->ax_max = acc - drag;
+    o->ax_min = -tyre - drag;
+    o->limit_min = RBL_LIMIT_GRIP;
+    if (o->ax_max < o->ax_min) o->ax_max = o->ax_min;
+    if (d->v_max > 0.0 && v >= d->v_max && o->ax_max > 0.0) {
+        o->ax_max = 0.0 > o->ax_min ? 0.0 : o->ax_min;
+        o->limit_max = RBL_LIMIT_TOP_SPEED;
+    }
+    o->n_front = o->n_rear = 0.5 * d->mass * d->gravity;
+}
+
+/* TUM diamond in the velocity frame (tumrt-sampling-3d SOURCE.md): with (p, ax_min, ax_max, ay_max)
+ * bilinear in (V, g~) and scaled by (1 - margin):
+ *   |ay~| <= ay_max,  |ax~| <= |ax_min| max(1 - min(|ay~|/ay_max, 1)^p, 1e-3)^(1/p),  ax~ <= ax_max.
+ * Upstream pads the tables with a V = 0 row (copy of the first speed) and a g~ = 0 column
+ * (1e-3 limits); we reproduce that by clamping in V and by blending toward 1e-3 below the first g~. */
+static double table_vg(const rbl_gg_table *t, const double *val, double v, double g, double pad, int *clamped) {
+    int cl = 0;
+    double g0 = t->g[0];
+    if (g < g0 && pad >= 0.0) {
+        double at0 = rbl_interp2(t->v, t->v_count, t->g, t->g_count, val, v, g0, &cl);
+        double f = g <= 0.0 ? 0.0 : g / g0;
+        if (clamped) *clamped = 1;
+        return pad + f * (at0 - pad);
+    }
+    double r = rbl_interp2(t->v, t->v_count, t->g, t->g_count, val, v, g, &cl);
+    if (clamped) *clamped = cl && v > t->v[t->v_count - 1];
+    return r;
+}
+
+/* Polar form: the boundary point at angle alpha is (ax, ay) = rho (sin alpha, cos alpha). For a given ay~,
+ * the accelerating bound lies at alpha in [0, pi/2] (ay >= 0) where rho cos(alpha) = ay~; bisection on
+ * alpha, rho trilinear in (V, g~, alpha). */
+static double polar_rho(const rbl_gg_table *t, double v, double g, double alpha, int *clamped) {
+    return rbl_interp3(t->v, t->v_count, t->g, t->g_count, t->alpha, t->alpha_count, t->rho, v, g, alpha, clamped);
+}
+
+static double polar_ax(const rbl_gg_table *t, double v, double g, double ay_abs, int accel, double scale) {
+    /* alpha from 0 (pure lateral) toward +pi/2 (traction) or -pi/2 (braking) */
+    double lo = 0.0, hi = accel ? RBL_PI / 2 : -RBL_PI / 2;
+    for (int it = 0; it < 60; ++it) {
+        double mid = 0.5 * (lo + hi);
+        double y = scale * polar_rho(t, v, g, mid, NULL) * cos(mid);
+        if (y > ay_abs)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double a = 0.5 * (lo + hi);
+    return scale * polar_rho(t, v, g, a, NULL) * sin(a);
+}
+
+static void bounds_table(const rbl_vehicle *veh, double v, double gt, double ay, rbl_bounds *o) {
+    const rbl_vehicle_def *d = &veh->def;
+    const rbl_gg_table *t = &d->table;
+    double scale = 1.0 - d->table_margin;
+    int cl = 0;
+    o->limit_max = o->limit_min = RBL_LIMIT_GRIP;
+    if (t->form == RBL_TABLE_DIAMOND) {
+        double p = table_vg(t, t->exponent, v, gt, -1.0, NULL);
+        double axmax = scale * table_vg(t, t->ax_max, v, gt, 1e-3, &cl);
+        double axmin = scale * fabs(table_vg(t, t->ax_min, v, gt, 1e-3, NULL));
+        double aymax = scale * table_vg(t, t->ay_max, v, gt, 1e-3, NULL);
+        o->clamped = cl;
+        if (gt <= 0.0 || fabs(ay) > aymax) {
+            o->feasible = 0;
+            o->ax_max = o->ax_min = 0.0;
+            o->limit_max = o->limit_min = gt <= 0.0 ? RBL_LIMIT_CONTACT : RBL_LIMIT_GRIP;
+            return;
+        }
+        double ratio = fabs(ay) / aymax;
+        double base = 1.0 - pow(ratio, p);
+        if (base < 1e-3) base = 1e-3;
+        double cap = axmin * pow(base, 1.0 / p);
+        o->feasible = 1;
+        o->ax_min = -cap;
+        o->ax_max = axmax < cap ? axmax : cap;
+        o->limit_max = axmax < cap ? RBL_LIMIT_ENGINE : RBL_LIMIT_GRIP;
+    } else {
+        int c2 = 0;
+        double ymax = scale * polar_rho(t, v, gt, 0.0, &c2);
+        o->clamped = c2;
+        if (gt <= 0.0 || fabs(ay) > ymax) {
+            o->feasible = 0;
+            o->ax_max = o->ax_min = 0.0;
+            o->limit_max = o->limit_min = gt <= 0.0 ? RBL_LIMIT_CONTACT : RBL_LIMIT_GRIP;
+            return;
+        }
+        o->feasible = 1;
+        o->ax_max = polar_ax(t, v, gt, fabs(ay), 1, scale);
+        o->ax_min = polar_ax(t, v, gt, fabs(ay), 0, scale);
+        if (o->ax_max < o->ax_min) o->ax_max = o->ax_min;
+    }
+    if (d->v_max > 0.0 && v >= d->v_max && o->ax_max > 0.0) {
+        o->ax_max = 0.0 > o->ax_min ? 0.0 : o->ax_min;
+        o->limit_max = RBL_LIMIT_TOP_SPEED;
+    }
+    o->n_front = o->n_rear = 0.0;
+}
+
+void rbl_vehicle_bounds(const rbl_vehicle *veh, double v, double g_tilde, double ay_tilde, rbl_bounds *out) {
+    assert(veh && out);
+    memset(out, 0, sizeof *out);
+    switch (veh->def.kind) {
+    case RBL_VEHICLE_MOTORCYCLE: bounds_motorcycle(veh, v, g_tilde, ay_tilde, out); break;
+    case RBL_VEHICLE_GGV: bounds_ggv(veh, v, ay_tilde, out); break;
+    case RBL_VEHICLE_GG_TABLE: bounds_table(veh, v, g_tilde, ay_tilde, out); break;
+    }
+}
+
+/* Feasibility of a path point at speed v (tables, ggv): a non-empty ax interval. */
+static int path_feasible(const rbl_vehicle *veh, const rbl_path_point *pt, double v) {
+    double u = v * v;
+    rbl_bounds b;
+    rbl_vehicle_bounds(veh, v, pt->g_nu + u * pt->kappa_n, u * pt->kappa_g - pt->g_b, &b);
+    return b.feasible;
+}
+
+/* §3.5 speed limit. Motorcycle: |ay~| <= mu_y g~ is linear in u = V^2:
+ *   side +:  u (kappa_g - mu_y kappa_n) <= mu_y g_nu + g_b
+ *   side -:  u (-kappa_g - mu_y kappa_n) <= mu_y g_nu - g_b
+ *   contact: kappa_n < 0:  u <= (g_nu - g~_min)/(-kappa_n)
+ * Tables: bisection on the largest feasible V below v_cap. */
+double rbl_vehicle_speed_limit(const rbl_vehicle *veh, const rbl_path_point *pt, double v_cap, rbl_limit *limit) {
+    const rbl_vehicle_def *d = &veh->def;
+    double cap = v_cap;
+    rbl_limit lim = RBL_LIMIT_NONE;
+    if (d->v_max > 0.0 && d->v_max < cap) {
+        cap = d->v_max;
+        lim = RBL_LIMIT_TOP_SPEED;
+    }
+    if (d->kind == RBL_VEHICLE_MOTORCYCLE) {
+        double umax = cap * cap;
+        double c1 = pt->kappa_g - d->mu_y * pt->kappa_n, r1 = d->mu_y * pt->g_nu + pt->g_b;
+        double c2 = -pt->kappa_g - d->mu_y * pt->kappa_n, r2 = d->mu_y * pt->g_nu - pt->g_b;
+        if (c1 > 0.0) {
+            double u = r1 > 0.0 ? r1 / c1 : 0.0;
+            if (u < umax) {
+                umax = u;
+                lim = RBL_LIMIT_GRIP;
+            }
+        } else if (r1 < 0.0) {
+            umax = 0.0;
+            lim = RBL_LIMIT_GRIP;
+        }
+        if (c2 > 0.0) {
+            double u = r2 > 0.0 ? r2 / c2 : 0.0;
+            if (u < umax) {
+                umax = u;
+                lim = RBL_LIMIT_GRIP;
+            }
+        } else if (r2 < 0.0) {
+            umax = 0.0;
+            lim = RBL_LIMIT_GRIP;
+        }
+        if (pt->kappa_n < 0.0) {
+            double u = (pt->g_nu - d->contact_min) / (-pt->kappa_n);
+            if (u < 0.0) u = 0.0;
+            if (u < umax) {
+                umax = u;
+                lim = RBL_LIMIT_CONTACT;
+            }
+        }
+        if (limit) *limit = lim;
+        return sqrt(umax);
+    }
+    if (path_feasible(veh, pt, cap)) {
+        if (limit) *limit = lim;
+        return cap;
+    }
+    double lo = 0.0, hi = cap;
+    if (!path_feasible(veh, pt, 1e-3)) {
+        if (limit) *limit = RBL_LIMIT_GRIP;
+        return 0.0;
+    }
+    for (int it = 0; it < 60 && hi - lo > 1e-10 * (1.0 + hi); ++it) {
+        double mid = 0.5 * (lo + hi);
+        if (path_feasible(veh, pt, mid))
+            lo = mid;
+        else
+            hi = mid;
+    }
+    if (limit) {
+        double u = lo * lo;
+        *limit = pt->g_nu + u * pt->kappa_n <= 0.0 ? RBL_LIMIT_CONTACT : RBL_LIMIT_GRIP;
+    }
+    return lo;
+}
+
+/* §4.1/4.3: J_r(V) = beta0_r / max(V, v_min) + beta1_r, |J| floored at jerk_floor (signs kept). */
+void rbl_vehicle_jerk(const rbl_vehicle *veh, double v, double *j_xa, double *j_xd, double *j_y) {
+    const rbl_vehicle_def *d = &veh->def;
+    double ve = v > d->jerk_v_min ? v : d->jerk_v_min;
+    double xa = d->jerk_beta0_xa / ve + d->jerk_beta1_xa;
+    double xd = d->jerk_beta0_xd / ve + d->jerk_beta1_xd;
+    double y = d->jerk_beta0_y / ve + d->jerk_beta1_y;
+    if (xa < d->jerk_floor) xa = d->jerk_floor;
+    if (xd > -d->jerk_floor) xd = -d->jerk_floor;
+    if (y < d->jerk_floor) y = d->jerk_floor;
+    if (j_xa) *j_xa = xa;
+    if (j_xd) *j_xd = xd;
+    if (j_y) *j_y = y;
+}
+
+/* §3.6: along each ray alpha~, the largest rho with ax~ = rho g cos(alpha~), ay~ = rho g sin(alpha~) inside
+ * [ax_min, ax_max](V, g~, ay~); bisection on rho in [0, 1.6 g~/g]. Not star-shaped (origin outside): 0. */
+void rbl_vehicle_polar(const rbl_vehicle *veh, double v, double g_tilde, const double *alpha, size_t alpha_count,
+                       double *rho) {
+    double g = veh->def.gravity;
+    rbl_bounds b;
+    rbl_vehicle_bounds(veh, v, g_tilde, 0.0, &b);
+    int origin = b.feasible && b.ax_min <= 0.0 && b.ax_max >= 0.0;
+    double rho_hi = 1.6 * g_tilde / g;
+    if (rho_hi < 1.6) rho_hi = 1.6;
+    for (size_t i = 0; i < alpha_count; ++i) {
+        if (!origin) {
+            rho[i] = 0.0;
+            continue;
+        }
+        double ca = cos(alpha[i]), sa = sin(alpha[i]);
+        double lo = 0.0, hi = rho_hi;
+        for (int it = 0; it < 56; ++it) {
+            double mid = 0.5 * (lo + hi);
+            double ax = mid * g * ca, ay = mid * g * sa;
+            rbl_vehicle_bounds(veh, v, g_tilde, ay, &b);
+            int in = b.feasible && ax <= b.ax_max + 1e-12 && ax >= b.ax_min - 1e-12;
+            if (in)
+                lo = mid;
+            else
+                hi = mid;
+        }
+        rho[i] = lo;
+    }
+}

@@ -29,15 +29,13 @@ include(GNUInstallDirs)
 add_subdirectory(base)
 add_subdirectory(road)
 add_subdirectory(vehicle)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/profile/CMakeLists.txt)
-  add_subdirectory(profile)
-endif()
+add_subdirectory(profile)
 add_subdirectory(sim)
 
 # ---- one installable library from all module objects ----
 add_library(ribbonlap_lib SHARED
   $<TARGET_OBJECTS:rbl_base> $<TARGET_OBJECTS:rbl_road> $<TARGET_OBJECTS:rbl_vehicle>
-  $<$<TARGET_EXISTS:rbl_profile>:$<TARGET_OBJECTS:rbl_profile>> $<TARGET_OBJECTS:rbl_sim>)
+  $<TARGET_OBJECTS:rbl_profile> $<TARGET_OBJECTS:rbl_sim>)
 add_library(ribbonlap::ribbonlap ALIAS ribbonlap_lib)
 set_target_properties(ribbonlap_lib PROPERTIES OUTPUT_NAME ribbonlap VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR} EXPORT_NAME ribbonlap LINKER_LANGUAGE CXX)

@@ -166,6 +166,7 @@ rbl_status rbl_road_write(const rbl_road *road, const char *path, double step, r
         size_t k = 0;
         for (int c = 0; c < RIBBON_COLUMNS; ++c) k += (size_t)snprintf(line + k, sizeof line - k, "%s%s", c ? "," : "", ribbon_columns[c]);
         rbl_csv_writer_line(&w, line);
+        w.column_count = RIBBON_COLUMNS;
     }
     double L = rbl_road_length(road);
     size_t count;

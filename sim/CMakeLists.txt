@@ -1,12 +1,12 @@
 rbl_module(rbl_sim
-  SOURCES rbl_plot.c
-  HEADERS rbl_plot.h
-  DEPS rbl_road rbl_vehicle $<$<TARGET_EXISTS:rbl_profile>:rbl_profile> PkgConfig::PLPLOT)
+  SOURCES rbl_plot.c rbl_sim.c
+  HEADERS rbl_plot.h rbl_sim.h
+  DEPS rbl_profile PkgConfig::PLPLOT)
 
 if(RBL_BUILD_CLI)
-  add_executable(ribbonlap_cli main.c rbl_cli.c cmd_road.c cmd_envelope.c)
+  add_executable(ribbonlap_cli main.c rbl_cli.c cmd_road.c cmd_envelope.c cmd_lap.c)
   set_target_properties(ribbonlap_cli PROPERTIES OUTPUT_NAME ribbonlap)
-  target_compile_definitions(ribbonlap_cli PRIVATE RBL_VERSION="${PROJECT_VERSION}")
+  target_compile_definitions(ribbonlap_cli PRIVATE RBL_VERSION="${PROJECT_VERSION}" RBL_HAVE_PROFILE)
   target_link_libraries(ribbonlap_cli PRIVATE rbl_sim rbl_flags)
   install(TARGETS ribbonlap_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

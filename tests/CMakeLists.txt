@@ -1,1 +1,24 @@
-# tests
+find_package(cmocka REQUIRED)
+if(TARGET cmocka::cmocka)
+  set(RBL_CMOCKA cmocka::cmocka)
+else()
+  set(RBL_CMOCKA ${CMOCKA_LIBRARIES})
+endif()
+
+set(RBL_TEST_TMP ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+file(MAKE_DIRECTORY ${RBL_TEST_TMP})
+get_filename_component(RBL_SHARED_DATA ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
+
+# rbl_test(<name> <source> <libraries...>): one cmocka executable registered with CTest.
+function(rbl_test name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN} ${RBL_CMOCKA} rbl_flags)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMOCKA_INCLUDE_DIR})
+  target_compile_definitions(${name} PRIVATE RBL_SHARED_DATA="${RBL_SHARED_DATA}"
+                             RBL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RBL_TEST_TMP="${RBL_TEST_TMP}")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout" SKIP_RETURN_CODE 77)
+endfunction()
+
+rbl_test(test_base test_base.c rbl_base)
+rbl_test(test_vehicle test_vehicle.c rbl_vehicle)

@@ -1,0 +1,240 @@
+/* Fixed-path geometry on the ribbon (MODEL.md §2.2, ẇ of §2.3). */
+#include "rbl_path.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rbl_csv.h"
+#include "rbl_math.h"
+#include "rbl_spline.h"
+
+struct rbl_path {
+    const rbl_road *road;
+    rbl_path_options opt;
+    rbl_path_stations st;
+    double *block; /* one allocation for all arrays */
+};
+
+rbl_path_options rbl_path_options_default(void) {
+    rbl_path_options o;
+    o.step = 1.0;
+    o.wdot = 1;
+    o.gravity = 9.81;
+    return o;
+}
+
+const rbl_path_stations *rbl_path_get(const rbl_path *p) { return &p->st; }
+const rbl_road *rbl_path_road(const rbl_path *p) { return p->road; }
+
+void rbl_path_destroy(rbl_path *p) {
+    if (!p) return;
+    free(p->block);
+    free(p);
+}
+
+/* The station quantities from the road frame and n, n', n'':
+ *   q = 1 - n Oz, q' = -n' Oz - n Oz', lambda = sqrt(q^2 + n'^2), zeta = 1/lambda, chi = atan2(n', q)
+ *   kappa_g = (chi' + Oz)/lambda with chi' = (q n'' - n' q')/lambda^2
+ *   kappa_n = (q Oy - n' Ox)/lambda^2
+ *   g_t = g (c_mu s_phi s_chi - s_mu c_chi), g_b = g (s_mu s_chi + c_mu s_phi c_chi), g_nu = g c_mu c_phi
+ *   ẇ = V^2 zeta^2 (n' Ox + n Ox') + n Ox zeta (A + V^2 zeta'), zeta' = -lambda'/lambda^2,
+ *   lambda' = (q q' + n' n'')/lambda; g~ gains -ẇ. */
+static void compute_station(rbl_path *p, size_t i) {
+    rbl_path_stations *s = &p->st;
+    rbl_road_point r;
+    rbl_road_eval(p->road, s->s[i], &r, NULL);
+    double n = s->n[i], dn = s->dn[i], ddn = s->ddn[i];
+    double Ox = r.omega[0], Oy = r.omega[1], Oz = r.omega[2];
+    double q = 1.0 - n * Oz, dq = -dn * Oz - n * r.domega[2];
+    double lam = sqrt(q * q + dn * dn), zeta = 1.0 / lam;
+    double chi = atan2(dn, q), cc = q / lam, sc = dn / lam;
+    double dchi = (q * ddn - dn * dq) / (lam * lam);
+    double g = p->opt.gravity;
+    double cm = cos(r.mu), sm = sin(r.mu), cp = cos(r.phi), sp = sin(r.phi);
+    s->zeta[i] = zeta;
+    s->lambda[i] = lam;
+    s->chi[i] = chi;
+    s->kappa_g[i] = (dchi + Oz) / lam;
+    double kn = (q * Oy - dn * Ox) / (lam * lam);
+    double cax = 0.0;
+    if (p->opt.wdot) {
+        double dlam = (q * dq + dn * ddn) / lam, dzeta = -dlam / (lam * lam);
+        kn -= zeta * zeta * (dn * Ox + n * r.domega[0]) + n * Ox * zeta * dzeta;
+        cax = -n * Ox * zeta;
+    }
+    s->kappa_n[i] = kn;
+    s->c_ax[i] = cax;
+    s->g_t[i] = g * (cm * sp * sc - sm * cc);
+    s->g_b[i] = g * (sm * sc + cm * sp * cc);
+    s->g_nu[i] = g * cm * cp;
+    double P[3], enu[3];
+    for (int k = 0; k < 3; ++k) P[k] = r.pos[k] + n * r.n[k];
+    rbl_ned_to_enu(P, enu);
+    s->x[i] = enu[0];
+    s->y[i] = enu[1];
+    s->z[i] = enu[2];
+    s->w_left[i] = r.w_left;
+    s->w_right[i] = r.w_right;
+    s->omega_x[i] = Ox;
+    s->omega_y[i] = Oy;
+    s->omega_z[i] = Oz;
+    s->mu[i] = r.mu;
+    s->phi[i] = r.phi;
+}
+
+static void finish(rbl_path *p) {
+    rbl_path_stations *s = &p->st;
+    size_t N = s->count;
+    for (size_t i = 0; i < N; ++i) compute_station(p, i);
+    /* kappa_g' by central differences (one-sided at open ends) */
+    for (size_t i = 0; i < N; ++i) {
+        size_t ip, im;
+        double span;
+        if (s->closed) {
+            ip = (i + 1) % N;
+            im = (i + N - 1) % N;
+            span = 2.0 * s->ds;
+        } else {
+            ip = i + 1 < N ? i + 1 : i;
+            im = i > 0 ? i - 1 : i;
+            span = (double)(ip - im) * s->ds;
+        }
+        s->dkappa_g[i] = (s->kappa_g[ip] - s->kappa_g[im]) / span;
+    }
+    s->sigma[0] = 0.0;
+    for (size_t i = 1; i < N; ++i) s->sigma[i] = s->sigma[i - 1] + 0.5 * s->ds * (s->lambda[i - 1] + s->lambda[i]);
+}
+
+void rbl_path_set_offsets(rbl_path *p, const double *n, const double *dn, const double *ddn) {
+    rbl_path_stations *s = &p->st;
+    size_t N = s->count;
+    memcpy(s->n, n, N * sizeof *n);
+    for (size_t i = 0; i < N; ++i) {
+        size_t ip, im;
+        if (s->closed) {
+            ip = (i + 1) % N;
+            im = (i + N - 1) % N;
+        } else {
+            ip = i + 1 < N ? i + 1 : i;
+            im = i > 0 ? i - 1 : i;
+        }
+        double h = s->ds;
+        if (dn)
+            s->dn[i] = dn[i];
+        else
+            s->dn[i] = (n[ip] - n[im]) / ((double)(s->closed ? 2 : (ip - im)) * h);
+        if (ddn)
+            s->ddn[i] = ddn[i];
+        else if (s->closed || (i > 0 && i + 1 < N))
+            s->ddn[i] = (n[ip] - 2.0 * n[i] + n[im]) / (h * h);
+        else
+            s->ddn[i] = 0.0;
+    }
+    finish(p);
+}
+
+rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double *n_val, size_t n_count,
+                           const rbl_path_options *opt, rbl_path **out, rbl_error *err) {
+    *out = NULL;
+    rbl_path_options o = opt ? *opt : rbl_path_options_default();
+    if (!(o.step > 0.01 && o.step <= 20.0))
+        return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "0.01 < step <= 20 m", "station step = %g", o.step);
+    double L = rbl_road_length(road);
+    int closed = rbl_road_closed(road);
+    size_t N = (size_t)lround(L / o.step);
+    if (N < 4) N = 4;
+    size_t count = closed ? N : N + 1;
+    rbl_path *p = calloc(1, sizeof *p);
+    enum { ARRAYS = 29 };
+    double *block = p ? malloc(ARRAYS * count * sizeof *block) : NULL;
+    if (!p || !block) {
+        free(p);
+        free(block);
+        return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    }
+    memset(block, 0, ARRAYS * count * sizeof *block);
+    p->road = road;
+    p->opt = o;
+    p->block = block;
+    rbl_path_stations *s = &p->st;
+    s->count = count;
+    s->closed = closed;
+    s->ds = L / (double)N;
+    s->length = L;
+    double **arrays[ARRAYS] = {&s->s,       &s->n,       &s->dn,      &s->ddn,     &s->zeta,    &s->lambda,
+                               &s->chi,     &s->kappa_g, &s->dkappa_g, &s->kappa_n, &s->c_ax,    &s->g_t,
+                               &s->g_b,     &s->g_nu,    &s->x,       &s->y,       &s->z,       &s->w_left,
+                               &s->w_right, &s->omega_x, &s->omega_y, &s->omega_z, &s->mu,      &s->phi,
+                               &s->sigma,   NULL,        NULL,        NULL,        NULL};
+    for (size_t k = 0; k < ARRAYS; ++k)
+        if (arrays[k]) *arrays[k] = block + k * count;
+    for (size_t i = 0; i < count; ++i) s->s[i] = (double)i * s->ds;
+    if (n_count > 0) {
+        if (n_count < 4) {
+            rbl_path_destroy(p);
+            return rbl_error_set(err, RBL_ERR_VALUE, NULL, -1, "at least 4 path points", "%zu points", n_count);
+        }
+        /* a closed road's path must lie within one lap: drop a repeated closing point (s >= s0 + L) */
+        size_t used = n_count;
+        while (closed && used > 4 && n_s[used - 1] >= n_s[0] + L - 1e-6) --used;
+        rbl_spline sp;
+        rbl_status st = rbl_spline_create(&sp, closed ? RBL_SPLINE_PERIODIC : RBL_SPLINE_NATURAL, n_s, n_val, used, 0,
+                                          0, closed ? L : 0.0, err);
+        if (st) {
+            rbl_path_destroy(p);
+            return st;
+        }
+        size_t hint = 0;
+        for (size_t i = 0; i < count; ++i) {
+            double f[3];
+            rbl_spline_eval(&sp, s->s[i], 2, f, &hint);
+            s->n[i] = f[0];
+            s->dn[i] = f[1];
+            s->ddn[i] = f[2];
+        }
+        rbl_spline_destroy(&sp);
+    }
+    finish(p);
+    *out = p;
+    return RBL_OK;
+}
+
+rbl_status rbl_path_read(const char *path, double **s_out, double **n_out, size_t *count, rbl_error *err) {
+    *s_out = *n_out = NULL;
+    *count = 0;
+    rbl_csv csv;
+    rbl_status st = rbl_csv_read(path, &csv, err);
+    if (st) return st;
+    static const char *const s_names[] = {"s_m", "s_opt", NULL};
+    static const char *const n_names[] = {"n_m", "n_opt", NULL};
+    int cs = rbl_csv_column_any(&csv, s_names), cn = rbl_csv_column_any(&csv, n_names);
+    if (cs < 0 || cn < 0) {
+        st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a path with s_m,n_m (or TUM's s_opt,n_opt) columns",
+                           "missing %s", cs < 0 ? "s_m" : "n_m");
+        rbl_csv_free(&csv);
+        return st;
+    }
+    size_t n = csv.row_count;
+    double *s = malloc((n ? n : 1) * sizeof *s), *v = malloc((n ? n : 1) * sizeof *v);
+    if (!s || !v) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
+    for (size_t r = 0; r < n && !st; ++r) {
+        st = rbl_csv_number(&csv, r, (size_t)cs, &s[r], err);
+        if (!st) st = rbl_csv_number(&csv, r, (size_t)cn, &v[r], err);
+        if (!st && r > 0 && !(s[r] > s[r - 1]))
+            st = rbl_error_set(err, RBL_ERR_VALUE, path, csv.lines[r], "s strictly increasing", "s = %g after %g", s[r],
+                               s[r - 1]);
+        v[r] = -v[r]; /* file: n > 0 to the left; internal: > 0 to the right */
+    }
+    if (!st && n < 4) st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "at least 4 rows", "%zu rows", n);
+    rbl_csv_free(&csv);
+    if (st) {
+        free(s);
+        free(v);
+        return st;
+    }
+    *s_out = s;
+    *n_out = v;
+    *count = n;
+    return RBL_OK;
+}

@@ -1,0 +1,68 @@
+/* profile/: a fixed path n(s) on a ribbon and its geometry (MODEL.md §2.2, with the ẇ term of §2.3).
+ *
+ * The path is sampled on uniform stations s_i = i ds (closed: i < N, periodic; open: i <= N). At each
+ * station it holds everything the speed profile needs, so that the apparent accelerations at (s_i, V, A)
+ * are affine in V^2 and A (z-down convention, n and ay to the right):
+ *   ax~ = A - g_t,   ay~ = V^2 kappa_g - g_b,   g~ = g_nu + V^2 kappa_n + c_ax A
+ * where kappa_n already contains the ẇ term's V^2 part and c_ax its A part (§2.3 "revised choice"). */
+#ifndef RBL_PATH_H
+#define RBL_PATH_H
+
+#include <stddef.h>
+
+#include "rbl_road.h"
+#include "rbl_status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct rbl_path_options {
+    double step;   /* m, station spacing (default 1) */
+    int wdot;      /* 1: include the normal-acceleration term ẇ of §2.3 (default 1) */
+    double gravity; /* m/s^2 (default 9.81) */
+} rbl_path_options;
+
+rbl_path_options rbl_path_options_default(void);
+
+/* Station arrays (structure of arrays, count entries each; owned by the path). */
+typedef struct rbl_path_stations {
+    size_t count;
+    int closed;
+    double ds;        /* m */
+    double length;    /* m, spine length of one lap */
+    double *s, *n, *dn, *ddn;    /* m, -, 1/m */
+    double *zeta, *lambda, *chi; /* ṡ/V, dsigma/ds, rad */
+    double *kappa_g, *dkappa_g;  /* 1/m, 1/m^2 (> 0 right-hand) */
+    double *kappa_n, *c_ax;      /* 1/m (incl. ẇ), - */
+    double *g_t, *g_b, *g_nu;    /* m/s^2 */
+    double *x, *y, *z;           /* m, world position of the path point, ENU */
+    double *w_left, *w_right;    /* m, half-widths at the station */
+    double *omega_x, *omega_y, *omega_z; /* 1/m, internal signs */
+    double *mu, *phi;            /* rad */
+    double *sigma;               /* m, elapsed distance along the path at the station */
+} rbl_path_stations;
+
+typedef struct rbl_path rbl_path;
+
+/* Build a path on road: n_s[k], n_val[k] (k < n_count, s in [0, L), increasing; internal sign, > 0 right)
+ * give n(s) through a periodic (closed road) or natural cubic spline; n_count = 0 is the centreline. */
+rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double *n_val, size_t n_count,
+                           const rbl_path_options *options, rbl_path **out, rbl_error *err);
+void rbl_path_destroy(rbl_path *path);
+
+/* Replace n(s) by values at the stations (count = station count; internal sign) and its derivatives
+ * (dn, ddn may be NULL: then finite differences are used). No allocation. */
+void rbl_path_set_offsets(rbl_path *path, const double *n, const double *dn, const double *ddn);
+
+const rbl_path_stations *rbl_path_get(const rbl_path *path);
+const rbl_road *rbl_path_road(const rbl_path *path);
+
+/* Read a path file: ribbonlap's own (s_m, n_m) or TUM's racing line (s_opt, n_opt); n in the file is
+ * positive to the LEFT (§0.5) and is returned in the internal sign (> 0 right). *s and *n are malloc'd. */
+rbl_status rbl_path_read(const char *path, double **s, double **n, size_t *count, rbl_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

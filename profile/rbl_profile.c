@@ -1,0 +1,750 @@
+/* The QSS speed profile (MODEL.md §5): speed limit, forward/backward passes, jerk levels, merge, outputs. */
+#include "rbl_profile.h"
+
+#include <cvode/cvode.h>
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sundials/sundials_context.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include "rbl_math.h"
+
+static const char *const warning_names[RBL_WARN_COUNT] = {
+    "contact_loss", "speed_cap", "table_clamped", "jerk_violation", "extreme_banking", "onset_unbracketed",
+};
+
+const char *rbl_warning_name(rbl_warning w) {
+    if ((int)w < 0 || w >= RBL_WARN_COUNT) return "unknown";
+    return warning_names[w];
+}
+
+rbl_profile_options rbl_profile_options_default(void) {
+    rbl_profile_options o;
+    o.jerk = RBL_JERK_NONE;
+    o.integrator = RBL_INTEGRATOR_CVODE;
+    o.v_start = -1.0;
+    o.v_cap = 150.0;
+    o.rtol = 1e-8;
+    return o;
+}
+
+/* Path coefficients at one point (a station, or interpolated between two). */
+typedef struct coef {
+    double kg, dkg, kn, cax, gt, gb, gnu, lam, zeta;
+} coef;
+
+/* Design: every per-lap array lives in one block allocated at creation, so that an optimiser can run
+ * thousands of laps without allocating; CVODE's memory is likewise created once and re-initialised at
+ * every curve restart (CVodeReInit). */
+struct rbl_profile {
+    const rbl_path *path;
+    const rbl_vehicle *veh;
+    rbl_profile_options opt;
+    rbl_lap lap;
+    size_t n;
+    double *u_lim, *uf, *ub, *af, *ab;
+    int *lim_v, *lim_f, *lim_b;
+    double *block;
+    int *iblock;
+    /* CVODE */
+    SUNContext sun;
+    void *cv;
+    N_Vector y;
+    SUNNonlinearSolver nls;
+    int pass_dir;    /* +1 forward (A_hi), -1 backward (A_lo) */
+    long rhs_calls;
+};
+
+static void station_coef(const rbl_path_stations *st, size_t i, coef *c) {
+    c->kg = st->kappa_g[i];
+    c->dkg = st->dkappa_g[i];
+    c->kn = st->kappa_n[i];
+    c->cax = st->c_ax[i];
+    c->gt = st->g_t[i];
+    c->gb = st->g_b[i];
+    c->gnu = st->g_nu[i];
+    c->lam = st->lambda[i];
+    c->zeta = st->zeta[i];
+}
+
+/* Linear interpolation of the coefficients at arc length s (unwrapped on a closed path). */
+static void interp_coef(const rbl_path_stations *st, double s, coef *c) {
+    size_t N = st->count;
+    double x = s / st->ds;
+    double fl = floor(x);
+    double f = x - fl;
+    long i = (long)fl;
+    size_t a, b;
+    if (st->closed) {
+        long m = ((i % (long)N) + (long)N) % (long)N;
+        a = (size_t)m;
+        b = (a + 1) % N;
+    } else {
+        if (i < 0) {
+            i = 0;
+            f = 0.0;
+        }
+        if ((size_t)i >= N - 1) {
+            i = (long)N - 2;
+            f = 1.0;
+        }
+        a = (size_t)i;
+        b = a + 1;
+    }
+    coef ca, cb;
+    station_coef(st, a, &ca);
+    station_coef(st, b, &cb);
+    const double *pa = &ca.kg, *pb = &cb.kg;
+    double *pc = &c->kg;
+    for (int k = 0; k < 9; ++k) pc[k] = pa[k] + f * (pb[k] - pa[k]);
+}
+
+/* The bounds on A at (coefficients, V), §5.1: the envelope through the apparent accelerations, with a
+ * short fixed-point iteration for g~'s dependence on A (the ẇ term), plus at Level 2 the lateral-jerk
+ * coupling |2 kappa_g A/zeta + V^2 kappa_g'| <= J_y. */
+static void a_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
+                     rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped) {
+    double u = V * V;
+    double ay = u * c->kg - c->gb;
+    rbl_bounds b;
+    double ah = guess, al = guess;
+    int iters = c->cax != 0.0 ? 3 : 1;
+    for (int it = 0; it < iters; ++it) {
+        rbl_vehicle_bounds(p->veh, V, c->gnu + u * c->kn + c->cax * ah, ay, &b);
+        ah = b.ax_max + c->gt;
+    }
+    if (lhi) *lhi = b.limit_max;
+    int feas = b.feasible, cl = b.clamped;
+    for (int it = 0; it < iters; ++it) {
+        rbl_vehicle_bounds(p->veh, V, c->gnu + u * c->kn + c->cax * al, ay, &b);
+        al = b.ax_min + c->gt;
+    }
+    if (llo) *llo = b.limit_min;
+    feas = feas && b.feasible;
+    cl = cl || b.clamped;
+    if (p->opt.jerk == RBL_JERK_FULL) {
+        double jy;
+        rbl_vehicle_jerk(p->veh, V, NULL, NULL, &jy);
+        if (fabs(c->kg) > 1e-9) {
+            double x1 = c->zeta * (jy - u * c->dkg) / (2.0 * c->kg), x2 = c->zeta * (-jy - u * c->dkg) / (2.0 * c->kg);
+            double jl = rbl_min(x1, x2), jh = rbl_max(x1, x2);
+            /* where the coupling cannot be met (jh < al or jl > ah) the path is not jerk-feasible at V:
+             * flag it and clip to the envelope, which is the hard physical limit (§5.5) */
+            if (jh < al || jl > ah) feas = 0;
+            double env_lo = al, env_hi = ah;
+            if (jh < ah) {
+                ah = rbl_max(jh, env_lo);
+                if (lhi) *lhi = RBL_LIMIT_JERK;
+            }
+            if (jl > al) {
+                al = rbl_min(jl, env_hi);
+                if (llo) *llo = RBL_LIMIT_JERK;
+            }
+            if (al > ah) al = ah;
+        } else if (u * fabs(c->dkg) > jy) {
+            feas = 0;
+        }
+    }
+    *hi = ah;
+    *lo = al;
+    if (feasible) *feasible = feas && al <= ah + 1e-12;
+    if (clamped) *clamped = cl;
+}
+
+/* Speed V_jy with V^2 |kappa_g'| = J_y(V) (Level 1 cap, §5.5): f(V) = V^2 |k'| - J_y(V) increases. */
+static double v_jerk_cap(const rbl_profile *p, double dkg, double cap) {
+    double a = fabs(dkg);
+    if (a < 1e-12) return cap;
+    double lo = 0.0, hi = cap;
+    double jy;
+    rbl_vehicle_jerk(p->veh, hi, NULL, NULL, &jy);
+    if (hi * hi * a <= jy) return cap;
+    for (int it = 0; it < 60; ++it) {
+        double mid = 0.5 * (lo + hi);
+        rbl_vehicle_jerk(p->veh, mid, NULL, NULL, &jy);
+        if (mid * mid * a > jy)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    return lo;
+}
+
+/* The apex (coasting) acceleration A at speed V: the middle of the envelope at V_lim (the single point of
+ * §7 item 10 for the motorcycle). */
+static double apex_a(const rbl_profile *p, const coef *c, double V) {
+    double lo, hi;
+    a_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu), &lo, &hi, NULL, NULL, NULL, NULL);
+    return 0.5 * (lo + hi);
+}
+
+/* V_lim at a station: the §3.5 closed form with g_nu corrected for the ẇ term at the apex acceleration,
+ * iterated; Level 1 caps by V_jy; Level 2 bisects down to a non-empty A interval. */
+static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    coef c;
+    station_coef(st, i, &c);
+    double cap = p->opt.v_cap;
+    double A = c.gt;
+    double V = cap;
+    rbl_limit l = RBL_LIMIT_NONE;
+    for (int it = 0; it < (c.cax != 0.0 ? 4 : 1); ++it) {
+        rbl_path_point pt = {c.kg, c.kn, c.gb, c.gnu + c.cax * A};
+        V = rbl_vehicle_speed_limit(p->veh, &pt, cap, &l);
+        A = c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn);
+    }
+    if (p->opt.jerk != RBL_JERK_NONE) {
+        double vj = v_jerk_cap(p, c.dkg, cap);
+        if (vj < V) {
+            V = vj;
+            l = RBL_LIMIT_JERK;
+        }
+    }
+    /* any kind of envelope: make sure the interval is non-empty at V (tables, Level 2, wdot) */
+    int feas;
+    double lo, hi;
+    a_bounds(p, &c, V, apex_a(p, &c, V), &lo, &hi, NULL, NULL, &feas, NULL);
+    if (!feas) {
+        double a = 0.0, b = V;
+        for (int it = 0; it < 50; ++it) {
+            double mid = 0.5 * (a + b);
+            a_bounds(p, &c, mid, apex_a(p, &c, mid), &lo, &hi, NULL, NULL, &feas, NULL);
+            if (feas)
+                a = mid;
+            else
+                b = mid;
+        }
+        V = a;
+        if (p->opt.jerk == RBL_JERK_FULL) l = RBL_LIMIT_JERK;
+    }
+    if (l == RBL_LIMIT_NONE) l = RBL_LIMIT_TOP_SPEED;
+    *lim = l;
+    return V;
+}
+
+static void warn(rbl_lap *lap, rbl_warning w, size_t i) {
+    if (lap->warning_count[w]++ == 0) lap->warning_first[w] = (long)i;
+}
+
+/* ---- CVODE curves (Level 0) ---- */
+
+static int cv_rhs(sunrealtype s, N_Vector y, N_Vector ydot, void *user) {
+    rbl_profile *p = user;
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    double u = NV_Ith_S(y, 0);
+    double V = sqrt(rbl_max(u, 1e-6));
+    coef c;
+    interp_coef(st, s, &c);
+    double lo, hi;
+    a_bounds(p, &c, V, c.gt, &lo, &hi, NULL, NULL, NULL, NULL);
+    NV_Ith_S(ydot, 0) = 2.0 * c.lam * (p->pass_dir > 0 ? hi : lo);
+    ++p->rhs_calls;
+    return 0;
+}
+
+static double u_lim_at(const rbl_profile *p, double s) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    double x = s / st->ds, fl = floor(x), f = x - fl;
+    long i = (long)fl;
+    size_t a, b;
+    if (st->closed) {
+        a = (size_t)(((i % (long)N) + (long)N) % (long)N);
+        b = (a + 1) % N;
+    } else {
+        if (i < 0) i = 0, f = 0.0;
+        if ((size_t)i >= N - 1) i = (long)N - 2, f = 1.0;
+        a = (size_t)i;
+        b = a + 1;
+    }
+    return p->u_lim[a] + f * (p->u_lim[b] - p->u_lim[a]);
+}
+
+static int cv_root(sunrealtype s, N_Vector y, sunrealtype *g, void *user) {
+    rbl_profile *p = user;
+    g[0] = NV_Ith_S(y, 0) - u_lim_at(p, s);
+    return 0;
+}
+
+static int cv_setup(rbl_profile *p) {
+    if (SUNContext_Create(NULL, &p->sun) != 0) return -1;
+    p->y = N_VNew_Serial(1, p->sun);
+    if (!p->y) return -1;
+    NV_Ith_S(p->y, 0) = 1.0;
+    p->cv = CVodeCreate(CV_ADAMS, p->sun);
+    if (!p->cv) return -1;
+    if (CVodeInit(p->cv, cv_rhs, 0.0, p->y) != CV_SUCCESS) return -1;
+    if (CVodeSStolerances(p->cv, p->opt.rtol, 1e-8) != CV_SUCCESS) return -1;
+    CVodeSetUserData(p->cv, p);
+    p->nls = SUNNonlinSol_FixedPoint(p->y, 0, p->sun);
+    if (!p->nls || CVodeSetNonlinearSolver(p->cv, p->nls) != CV_SUCCESS) return -1;
+    if (CVodeRootInit(p->cv, 1, cv_root) != CV_SUCCESS) return -1;
+    CVodeSetMaxNumSteps(p->cv, 200000);
+    CVodeSetNoInactiveRootWarn(p->cv);
+    return 0;
+}
+
+/* One CVODE pass (dir +1 forward on A_hi, -1 backward on A_lo) from station i0 over the lap (closed) or
+ * from one end (open), into u_out; the curve restarts at V_lim wherever V_lim rises (forward) or falls
+ * (backward) faster than the envelope allows. */
+static rbl_status cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u_out, rbl_error *err) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    size_t steps = st->closed ? N : N - 1;
+    double ds = st->ds;
+    p->pass_dir = dir;
+    double s0 = (double)i0 * ds;
+    u_out[i0] = rbl_min(u0, p->u_lim[i0]);
+    int riding = 0;
+    NV_Ith_S(p->y, 0) = u_out[i0] * (1.0 - 1e-10);
+    if (CVodeReInit(p->cv, s0, p->y) != CV_SUCCESS)
+        return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed");
+    CVodeSetStopTime(p->cv, s0 + dir * (double)steps * ds);
+    for (size_t k = 1; k <= steps; ++k) {
+        long jl = (long)i0 + dir * (long)k;
+        size_t j = st->closed ? (size_t)(((jl % (long)N) + (long)N) % (long)N) : (size_t)jl;
+        size_t prev = st->closed ? (size_t)((((jl - dir) % (long)N) + (long)N) % (long)N) : (size_t)(jl - dir);
+        double s_target = s0 + dir * (double)k * ds;
+        if (riding) {
+            /* leave V_lim where it rises faster than the envelope can follow */
+            coef c;
+            station_coef(st, prev, &c);
+            double V = sqrt(p->u_lim[prev]), lo, hi;
+            a_bounds(p, &c, V, c.gt, &lo, &hi, NULL, NULL, NULL, NULL);
+            double du_env = 2.0 * ds * c.lam * (dir > 0 ? hi : -lo);
+            if (p->u_lim[j] - p->u_lim[prev] > du_env) {
+                NV_Ith_S(p->y, 0) = p->u_lim[prev] * (1.0 - 1e-10);
+                if (CVodeReInit(p->cv, s_target - dir * ds, p->y) != CV_SUCCESS)
+                    return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed");
+                riding = 0;
+            } else {
+                u_out[j] = p->u_lim[j];
+                continue;
+            }
+        }
+        sunrealtype tret;
+        int flag = CVode(p->cv, s_target, p->y, &tret, CV_NORMAL);
+        if (flag == CV_ROOT_RETURN) {
+            ++p->lap.cvode_roots;
+            riding = 1;
+            u_out[j] = p->u_lim[j];
+            continue;
+        }
+        if (flag < 0) return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVODE failed (flag %d) at s = %.1f m", flag, tret);
+        double u = NV_Ith_S(p->y, 0);
+        if (u >= p->u_lim[j]) {
+            riding = 1;
+            u = p->u_lim[j];
+        }
+        if (u < 1e-6) u = 1e-6;
+        u_out[j] = u;
+    }
+    long nst = 0, nfe = 0;
+    CVodeGetNumSteps(p->cv, &nst);
+    CVodeGetNumRhsEvals(p->cv, &nfe);
+    p->lap.cvode_steps += nst;
+    return RBL_OK;
+}
+
+/* ---- grid curves (all levels) ----
+ * Heun on u = V^2 between stations: du/ds = 2 lambda A. At Level >= 1 A is a state: forward it may rise at
+ * most J_xa ds per step; backward (brake release seen in reverse) likewise. */
+static void grid_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out, double *a_out,
+                      int *lim_out) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    size_t steps = st->closed ? N : N - 1;
+    double ds = st->ds;
+    int jerk = p->opt.jerk != RBL_JERK_NONE;
+    u_out[i0] = rbl_min(u0, p->u_lim[i0]);
+    a_out[i0] = a0;
+    lim_out[i0] = p->lim_v[i0];
+    for (size_t k = 1; k <= steps; ++k) {
+        long jl = (long)i0 + dir * (long)k;
+        size_t j = st->closed ? (size_t)(((jl % (long)N) + (long)N) % (long)N) : (size_t)jl;
+        size_t i = st->closed ? (size_t)((((jl - dir) % (long)N) + (long)N) % (long)N) : (size_t)(jl - dir);
+        coef ci, cj;
+        station_coef(st, i, &ci);
+        station_coef(st, j, &cj);
+        double ui = u_out[i], Vi = sqrt(rbl_max(ui, 1e-6));
+        double lo, hi;
+        rbl_limit lh, ll;
+        a_bounds(p, &ci, Vi, a_out[i], &lo, &hi, &lh, &ll, NULL, NULL);
+        double Ai = dir > 0 ? hi : lo;
+        if (jerk) Ai = a_out[i];
+        /* predictor */
+        double up = ui + dir * 2.0 * ds * ci.lam * Ai;
+        double Vp = sqrt(rbl_max(up, 1e-6));
+        a_bounds(p, &cj, Vp, Ai, &lo, &hi, &lh, &ll, NULL, NULL);
+        double Aj = dir > 0 ? hi : lo;
+        rbl_limit lj = dir > 0 ? lh : ll;
+        if (jerk) {
+            double jxa;
+            rbl_vehicle_jerk(p->veh, Vi, &jxa, NULL, NULL);
+            if (dir > 0) {
+                if (Aj > Ai + jxa * ds) {
+                    Aj = Ai + jxa * ds;
+                    lj = RBL_LIMIT_JERK;
+                }
+            } else if (Aj < Ai - jxa * ds) {
+                Aj = Ai - jxa * ds;
+                lj = RBL_LIMIT_JERK;
+            }
+        }
+        double uj = ui + dir * ds * (ci.lam * Ai + cj.lam * Aj);
+        if (uj >= p->u_lim[j]) {
+            /* on V_lim the envelope is the single apex point (§7 item 10): the curve restarts from the
+             * apex state (V_lim, A_apex) */
+            uj = p->u_lim[j];
+            lj = (rbl_limit)p->lim_v[j];
+            Aj = apex_a(p, &cj, sqrt(uj));
+        }
+        if (uj < 1e-6) uj = 1e-6;
+        u_out[j] = uj;
+        a_out[j] = Aj;
+        lim_out[j] = (int)lj;
+    }
+}
+
+/* One braking-onset ramp in mode M- (dA/ds = J_xd) from station k with F's state: it lands at the first
+ * station where A reaches B's acceleration (r1) or the envelope's A_lo (r2). Returns the number of steps
+ * (0: never landed), the landing station and Phi = u - u_B there. With write, the ramp is spliced into u, a. */
+static size_t onset_ramp(rbl_profile *p, size_t k, int write, double *u, double *a, int *lim, size_t *land,
+                         double *phi) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    double ds = st->ds;
+    double uu = p->uf[k], AA = p->af[k];
+    size_t m = k;
+    for (size_t steps = 1; steps < 4000; ++steps) {
+        if (!st->closed && m + 1 >= N) return 0;
+        size_t m1 = (m + 1) % N;
+        coef cm, cm1;
+        station_coef(st, m, &cm);
+        station_coef(st, m1, &cm1);
+        double V = sqrt(rbl_max(uu, 1e-6)), jxd, lo, hi;
+        rbl_vehicle_jerk(p->veh, V, NULL, &jxd, NULL);
+        double A1 = AA + jxd * ds;
+        double u1 = uu + ds * (cm.lam * AA + cm1.lam * A1);
+        if (u1 <= 1e-6) return 0;
+        a_bounds(p, &cm1, sqrt(u1), A1, &lo, &hi, NULL, NULL, NULL, NULL);
+        int r2 = A1 <= lo;
+        if (r2) {
+            A1 = lo;
+            u1 = uu + ds * (cm.lam * AA + cm1.lam * A1);
+        }
+        int r1 = A1 <= p->ab[m1];
+        if (write && u1 < u[m1]) {
+            u[m1] = u1;
+            a[m1] = A1;
+            lim[m1] = RBL_LIMIT_JERK;
+        }
+        uu = u1;
+        AA = A1;
+        m = m1;
+        if (r1 || r2) {
+            *land = m;
+            *phi = uu - p->ub[m];
+            return steps;
+        }
+    }
+    return 0;
+}
+
+/* Braking-onset merge at Level >= 1 (§5.5): where the forward curve F meets the braking curve B, the
+ * deceleration must ramp down at J_xd. Shoot from F's state at an onset station k* (one-dimensional in k*);
+ * Phi(k*) = V - V_B at the landing increases with k*; take the latest onset with Phi <= 0 and splice
+ * F | ramp | B. */
+static void onset_merge(rbl_profile *p, double *u, double *a, int *lim) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    int closed = st->closed;
+    size_t limit_n = closed ? N : N - 1;
+    for (size_t c = 0; c < limit_n; ++c) {
+        size_t c1 = (c + 1) % N;
+        /* a switch from forward-limited to backward-limited */
+        if (!(p->uf[c] < p->ub[c] && p->uf[c1] >= p->ub[c1])) continue;
+        int done = 0;
+        for (size_t back = 0; back < 3000 && !done; ++back) {
+            long ks = (long)c - (long)back;
+            if (!closed && ks < 0) break;
+            size_t k = (size_t)(((ks % (long)N) + (long)N) % (long)N);
+            size_t land;
+            double phi;
+            if (!onset_ramp(p, k, 0, u, a, lim, &land, &phi)) continue;
+            if (phi <= 0.0) {
+                onset_ramp(p, k, 1, u, a, lim, &land, &phi);
+                done = 1;
+            }
+        }
+        if (!done) warn(&p->lap, RBL_WARN_ONSET, c);
+    }
+}
+
+/* ---- workspace ---- */
+
+rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, const rbl_profile_options *opt) {
+    rbl_profile *p = calloc(1, sizeof *p);
+    if (!p) return NULL;
+    p->path = path;
+    p->veh = veh;
+    p->opt = opt ? *opt : rbl_profile_options_default();
+    size_t n = rbl_path_get(path)->count;
+    p->n = n;
+    enum { D = 23, I = 4 };
+    p->block = calloc(D * n, sizeof(double));
+    p->iblock = calloc(I * n, sizeof(int));
+    if (!p->block || !p->iblock) {
+        rbl_profile_destroy(p);
+        return NULL;
+    }
+    double *b = p->block;
+    double **arr[D] = {&p->u_lim,        &p->uf,        &p->ub,          &p->af,          &p->ab,
+                       &p->lap.v,        &p->lap.v_lim, &p->lap.ax,      &p->lap.ay,      &p->lap.ax_tilde,
+                       &p->lap.ay_tilde, &p->lap.g_tilde, &p->lap.t,     &p->lap.n_front, &p->lap.n_rear,
+                       &p->lap.lean,     &p->lap.gear,  &p->lap.rpm,     &p->lap.jerk_x,  &p->lap.jerk_y,
+                       NULL,             NULL,          NULL};
+    for (size_t k = 0; k < D; ++k)
+        if (arr[k]) *arr[k] = b + k * n;
+    p->lim_v = p->iblock;
+    p->lim_f = p->iblock + n;
+    p->lim_b = p->iblock + 2 * n;
+    p->lap.limit = p->iblock + 3 * n;
+    p->lap.count = n;
+    if (cv_setup(p) != 0) {
+        rbl_profile_destroy(p);
+        return NULL;
+    }
+    return p;
+}
+
+void rbl_profile_destroy(rbl_profile *p) {
+    if (!p) return;
+    if (p->cv) CVodeFree(&p->cv);
+    if (p->nls) SUNNonlinSolFree(p->nls);
+    if (p->y) N_VDestroy(p->y);
+    if (p->sun) SUNContext_Free(&p->sun);
+    free(p->block);
+    free(p->iblock);
+    free(p);
+}
+
+void rbl_profile_set_options(rbl_profile *p, const rbl_profile_options *o) {
+    p->opt = *o;
+    CVodeSStolerances(p->cv, o->rtol, 1e-8);
+}
+
+const rbl_lap *rbl_profile_lap(const rbl_profile *p) { return &p->lap; }
+
+rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    rbl_lap *lap = &p->lap;
+    for (int w = 0; w < RBL_WARN_COUNT; ++w) {
+        lap->warning_count[w] = 0;
+        lap->warning_first[w] = -1;
+    }
+    lap->cvode_steps = lap->cvode_rhs = lap->cvode_roots = 0;
+    p->rhs_calls = 0;
+    /* speed limit and its minimum */
+    size_t imin = 0;
+    for (size_t i = 0; i < N; ++i) {
+        rbl_limit l;
+        double V = speed_limit(p, i, &l);
+        if (!(V > 0.05))
+            return rbl_error_set(err, RBL_ERR_INFEASIBLE, NULL, (long)i, "a vehicle that can take every station",
+                                 "no admissible speed at s = %.1f m (station %zu)", st->s[i], i);
+        p->u_lim[i] = V * V;
+        p->lim_v[i] = (int)l;
+        lap->v_lim[i] = V;
+        if (l == RBL_LIMIT_CONTACT) warn(lap, RBL_WARN_CONTACT, i);
+        if (p->u_lim[i] < p->u_lim[imin]) imin = i;
+    }
+    /* apexes: strict local minima of V_lim (counted for the report) */
+    lap->apex_count = 0;
+    for (size_t i = 0; i < N; ++i) {
+        size_t ip = st->closed ? (i + 1) % N : (i + 1 < N ? i + 1 : i), im = st->closed ? (i + N - 1) % N : (i ? i - 1 : i);
+        if (p->u_lim[i] < p->u_lim[ip] && p->u_lim[i] <= p->u_lim[im] && lap->v_lim[i] < p->opt.v_cap) ++lap->apex_count;
+    }
+    size_t fwd0 = st->closed ? imin : 0, bwd0 = st->closed ? imin : N - 1;
+    double uf0 = st->closed ? p->u_lim[imin] : (p->opt.v_start >= 0 ? rbl_max(p->opt.v_start, 0.5) : 0.5);
+    uf0 *= st->closed ? 1.0 : uf0;
+    double ub0 = p->u_lim[bwd0];
+    coef c0;
+    station_coef(st, fwd0, &c0);
+    double a_f0 = apex_a(p, &c0, sqrt(uf0));
+    station_coef(st, bwd0, &c0);
+    double a_b0 = apex_a(p, &c0, sqrt(ub0));
+    rbl_status sstat = RBL_OK;
+    if (p->opt.integrator == RBL_INTEGRATOR_CVODE && p->opt.jerk == RBL_JERK_NONE) {
+        sstat = cv_pass(p, +1, fwd0, uf0, p->uf, err);
+        if (!sstat) sstat = cv_pass(p, -1, bwd0, ub0, p->ub, err);
+        if (sstat) return sstat;
+        lap->cvode_rhs = p->rhs_calls;
+        for (size_t i = 0; i < N; ++i) {
+            p->lim_f[i] = p->uf[i] >= p->u_lim[i] ? p->lim_v[i] : RBL_LIMIT_NONE;
+            p->lim_b[i] = p->ub[i] >= p->u_lim[i] ? p->lim_v[i] : RBL_LIMIT_NONE;
+        }
+    } else {
+        grid_pass(p, +1, fwd0, uf0, a_f0, p->uf, p->af, p->lim_f);
+        grid_pass(p, -1, bwd0, ub0, a_b0, p->ub, p->ab, p->lim_b);
+    }
+    /* merge: the slower of the two curves */
+    double *u = p->lap.jerk_y; /* scratch: u on the merged profile (overwritten below) */
+    for (size_t i = 0; i < N; ++i) {
+        if (p->uf[i] <= p->ub[i]) {
+            u[i] = p->uf[i];
+            lap->limit[i] = p->lim_f[i];
+            lap->ax[i] = p->af[i];
+        } else {
+            u[i] = p->ub[i];
+            lap->limit[i] = p->lim_b[i];
+            lap->ax[i] = p->ab[i];
+        }
+    }
+    if (p->opt.jerk != RBL_JERK_NONE) onset_merge(p, u, lap->ax, lap->limit);
+    /* outputs */
+    double ds = st->ds;
+    lap->v_min = INFINITY;
+    lap->v_max = 0.0;
+    for (size_t i = 0; i < N; ++i) {
+        lap->v[i] = sqrt(u[i]);
+        if (lap->v[i] >= p->opt.v_cap * (1.0 - 1e-9)) warn(lap, RBL_WARN_SPEED_CAP, i);
+        lap->v_min = rbl_min(lap->v_min, lap->v[i]);
+        lap->v_max = rbl_max(lap->v_max, lap->v[i]);
+    }
+    /* A from the speed profile (Level 0: the passes carry no A state) by central differences in u */
+    for (size_t i = 0; i < N; ++i) {
+        size_t ip, im;
+        double span;
+        if (st->closed) {
+            ip = (i + 1) % N;
+            im = (i + N - 1) % N;
+            span = 2.0 * ds;
+        } else {
+            ip = i + 1 < N ? i + 1 : i;
+            im = i > 0 ? i - 1 : i;
+            span = (double)(ip - im) * ds;
+        }
+        if (p->opt.jerk == RBL_JERK_NONE) lap->ax[i] = st->zeta[i] * (u[ip] - u[im]) / (2.0 * span);
+    }
+    /* time: exact for constant acceleration along the path, dt = 2 dsigma / (V_i + V_j) */
+    lap->t[0] = 0.0;
+    double sigma = 0.0;
+    for (size_t i = 1; i < N; ++i) {
+        double dsig = 0.5 * ds * (st->lambda[i - 1] + st->lambda[i]);
+        lap->t[i] = lap->t[i - 1] + 2.0 * dsig / (lap->v[i - 1] + lap->v[i]);
+        sigma += dsig;
+    }
+    if (st->closed) {
+        double dsig = 0.5 * ds * (st->lambda[N - 1] + st->lambda[0]);
+        lap->lap_time = lap->t[N - 1] + 2.0 * dsig / (lap->v[N - 1] + lap->v[0]);
+        sigma += dsig;
+    } else {
+        lap->lap_time = lap->t[N - 1];
+    }
+    lap->distance = sigma;
+    for (size_t i = 0; i < N; ++i) {
+        coef c;
+        station_coef(st, i, &c);
+        double V = lap->v[i], uu = V * V, A = lap->ax[i];
+        lap->ay[i] = uu * c.kg;
+        lap->ax_tilde[i] = A - c.gt;
+        lap->ay_tilde[i] = uu * c.kg - c.gb;
+        lap->g_tilde[i] = c.gnu + uu * c.kn + c.cax * A;
+        rbl_vehicle_loads(p->veh, V, lap->g_tilde[i], lap->ax_tilde[i], lap->ay_tilde[i], &lap->n_front[i],
+                          &lap->n_rear[i]);
+        lap->lean[i] = atan2(lap->ay_tilde[i], lap->g_tilde[i]);
+        int gear = 0;
+        double rpm = 0.0;
+        rbl_vehicle_engine_force(p->veh, V, &gear, &rpm);
+        lap->gear[i] = gear;
+        lap->rpm[i] = rpm;
+        int cl = 0;
+        double lo, hi;
+        a_bounds(p, &c, V, A, &lo, &hi, NULL, NULL, NULL, &cl);
+        if (cl) warn(lap, RBL_WARN_TABLE_CLAMP, i);
+    }
+    for (size_t i = 0; i < N; ++i) {
+        size_t ip = st->closed ? (i + 1) % N : (i + 1 < N ? i + 1 : i);
+        size_t im = st->closed ? (i + N - 1) % N : (i ? i - 1 : i);
+        double span = st->closed ? 2.0 * ds : (double)(ip - im) * ds;
+        lap->jerk_x[i] = (lap->ax[ip] - lap->ax[im]) / span;
+    }
+    /* the lateral jerk reuses the scratch u only after u is no longer needed */
+    for (size_t i = 0; i < N; ++i) {
+        size_t ip = st->closed ? (i + 1) % N : (i + 1 < N ? i + 1 : i);
+        size_t im = st->closed ? (i + N - 1) % N : (i ? i - 1 : i);
+        double span = st->closed ? 2.0 * ds : (double)(ip - im) * ds;
+        p->uf[i] = (lap->ay[ip] - lap->ay[im]) / span;
+    }
+    memcpy(lap->jerk_y, p->uf, N * sizeof(double));
+    if (p->opt.jerk != RBL_JERK_NONE) {
+        for (size_t i = 0; i < N; ++i) {
+            double xa, xd;
+            rbl_vehicle_jerk(p->veh, lap->v[i], &xa, &xd, NULL);
+            if (lap->jerk_x[i] < xd * 1.05 - 1e-3) warn(lap, RBL_WARN_JERK, i);
+        }
+    }
+    return RBL_OK;
+}
+
+/* ---- channels ---- */
+
+static const rbl_channel_info channels[] = {
+    {"s_m", "m", "", "spine arc length of the station"},
+    {"distance_m", "m", "", "elapsed distance along the path (integral of lambda ds)"},
+    {"t_s", "s", "", "time since the start line"},
+    {"v_mps", "m/s", "", "speed"},
+    {"v_lim_mps", "m/s", "", "cornering speed limit V_lim (incl. contact and jerk caps)"},
+    {"ax_mps2", "m/s^2", "+ accelerating", "longitudinal acceleration dV/dt"},
+    {"ay_mps2", "m/s^2", "+ left", "lateral acceleration V^2 kappa_g"},
+    {"ax_tilde_mps2", "m/s^2", "+ forward", "apparent longitudinal acceleration (tyres + aero)"},
+    {"ay_tilde_mps2", "m/s^2", "+ left", "apparent lateral acceleration"},
+    {"g_tilde_mps2", "m/s^2", "+ into the road", "apparent vertical acceleration"},
+    {"n_front_n", "N", "", "front vertical load"},
+    {"n_rear_n", "N", "", "rear vertical load"},
+    {"n_total_n", "N", "", "total vertical load m g~"},
+    {"lean_rad", "rad", "+ leaning left", "lean relative to the road normal, atan(ay~/g~)"},
+    {"radius_m", "m", "", "radius of curvature of the path in the road plane (1/|kappa_g|)"},
+    {"gear", "-", "", "gear giving the engine force"},
+    {"engine_rpm", "rpm", "", "engine speed in that gear"},
+    {"n_m", "m", "+ left", "lateral offset of the path from the spine"},
+    {"chi_rad", "rad", "+ left", "heading of the path relative to the spine tangent"},
+    {"x_m", "m", "east", "world position"},
+    {"y_m", "m", "north", "world position"},
+    {"z_m", "m", "up", "world position"},
+    {"limit", "-", "", "active limit code: 0 none, 1 grip, 2 engine, 3 wheelie, 4 stoppie, 5 jerk, 6 top speed, 7 contact"},
+    {"jerk_x_pm", "1/s^2", "", "dA/ds, longitudinal jerk per metre of s"},
+    {"jerk_y_pm", "1/s^2", "+ left", "d(ay)/ds, lateral jerk per metre of s"},
+};
+
+size_t rbl_channel_count(void) { return sizeof channels / sizeof channels[0]; }
+const rbl_channel_info *rbl_channel(size_t k) { return k < rbl_channel_count() ? &channels[k] : NULL; }
+
+#include "rbl_csv.h"
+
+rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, const char *file, rbl_error *err) {
+    const rbl_path_stations *st = rbl_path_get(path);
+    size_t nc = rbl_channel_count();
+    const char *names[32];
+    for (size_t k = 0; k < nc; ++k) names[k] = channels[k].name;
+    rbl_csv_writer w;
+    rbl_status s = rbl_csv_writer_open(&w, file, names, nc, err);
+    if (s) return s;
+    for (size_t i = 0; i < lap->count; ++i) {
+        double kg = st->kappa_g[i];
+        double row[32] = {
+            st->s[i],        st->sigma[i],      lap->t[i],         lap->v[i],      lap->v_lim[i],
+            lap->ax[i],      -lap->ay[i],       lap->ax_tilde[i],  -lap->ay_tilde[i], lap->g_tilde[i],
+            lap->n_front[i], lap->n_rear[i],    lap->n_front[i] + lap->n_rear[i], -lap->lean[i],
+            fabs(kg) > 1e-9 ? 1.0 / fabs(kg) : 1e9, lap->gear[i], lap->rpm[i], -st->n[i], -st->chi[i],
+            st->x[i],        st->y[i],          st->z[i],          (double)lap->limit[i], lap->jerk_x[i],
+            -lap->jerk_y[i],
+        };
+        rbl_csv_writer_row(&w, row, 0);
+    }
+    return rbl_csv_writer_commit(&w, err);
+}

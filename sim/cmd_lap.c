@@ -1,0 +1,86 @@
+/* ribbonlap lap: the QSS lap on a fixed path. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rbl_cli.h"
+#include "rbl_json.h"
+#include "rbl_path.h"
+#include "rbl_profile.h"
+#include "rbl_road.h"
+#include "rbl_vehicle.h"
+#include "rbl_sim.h"
+
+static const char *const help =
+    "usage: ribbonlap lap --road ROAD.csv --vehicle V.yaml [options]\n\n"
+    "Minimum lap time on a fixed path (MODEL.md §5): forward/backward apex-limited speed passes against the\n"
+    "vehicle's g-g-g envelope, with the paper's jerk limits.\n\n"
+    "  --path PATH.csv        path n(s): ribbonlap's s_m,n_m, or TUM's racing line s_opt,n_opt (default: centreline)\n"
+    "  --jerk none|long|full  Level 0 (default), 1 (longitudinal jerk; lateral jerk as a speed cap), 2 (full)\n"
+    "  --integrator cvode|grid  curves by SUNDIALS CVODE (default at Level 0) or the station grid (Levels 1-2)\n"
+    "  --step M               station spacing (default 1 m)\n"
+    "  --no-wdot              drop the normal-acceleration term of MODEL.md §2.3 (reproduces [BP24])\n"
+    "  --v-start V            standing start or open road: initial speed (m/s); default a flying lap\n"
+    "  -o CHANNELS.csv        every channel at every station (docs/channels.md)\n"
+    "  --summary SUMMARY.json lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings\n";
+
+int rbl_cmd_lap(int argc, char **argv) {
+    static const char *const vals[] = {"road", "vehicle", "path", "jerk", "integrator", "step", "v-start", "o",
+                                       "summary", NULL};
+    static const char *const flags[] = {"help", "no-wdot", NULL};
+    rbl_optspec spec = {vals, flags};
+    rbl_args a;
+    rbl_error err;
+    rbl_error_clear(&err);
+    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
+    if (rbl_args_flag(&a, "help")) {
+        fputs(help, stdout);
+        return 0;
+    }
+    rbl_sim_inputs in;
+    rbl_sim_inputs_default(&in);
+    in.road_path = rbl_args_get(&a, "road");
+    in.vehicle_path = rbl_args_get(&a, "vehicle");
+    in.path_path = rbl_args_get(&a, "path");
+    if (!in.road_path) return rbl_cli_usage("lap", "missing --road ROAD.csv");
+    if (!in.vehicle_path) return rbl_cli_usage("lap", "missing --vehicle V.yaml");
+    if (rbl_sim_parse_jerk(rbl_args_get(&a, "jerk"), &in.profile.jerk) != 0)
+        return rbl_cli_usage("lap", "--jerk %s: expected none, long or full", rbl_args_get(&a, "jerk"));
+    const char *integ = rbl_args_get(&a, "integrator");
+    if (integ && strcmp(integ, "cvode") == 0) in.profile.integrator = RBL_INTEGRATOR_CVODE;
+    else if (integ && strcmp(integ, "grid") == 0) in.profile.integrator = RBL_INTEGRATOR_GRID;
+    else if (integ) return rbl_cli_usage("lap", "--integrator %s: expected cvode or grid", integ);
+    if (rbl_args_double(&a, "step", 1.0, 0.05, 20.0, &in.path.step, &err) ||
+        rbl_args_double(&a, "v-start", -1.0, 0.0, 150.0, &in.profile.v_start, &err))
+        return rbl_cli_fail(&err);
+    if (!rbl_args_get(&a, "v-start")) in.profile.v_start = -1.0;
+    in.path.wdot = !rbl_args_flag(&a, "no-wdot");
+    rbl_sim_run run;
+    if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
+    double t0 = rbl_cli_seconds();
+    rbl_status st = rbl_profile_run(run.profile, &err);
+    double dt = rbl_cli_seconds() - t0;
+    if (st) {
+        rbl_sim_free(&run);
+        return rbl_cli_fail(&err);
+    }
+    const rbl_lap *lap = rbl_profile_lap(run.profile);
+    rbl_sim_print_summary(stdout, &run, lap, dt);
+    int code = 0;
+    const char *out = rbl_args_get(&a, "o");
+    if (out && rbl_lap_write_channels(lap, run.path, out, &err)) code = rbl_cli_fail(&err);
+    const char *sum = rbl_args_get(&a, "summary");
+    if (!code && sum) {
+        rbl_text t;
+        rbl_text_init(&t);
+        rbl_json_begin(&t);
+        rbl_sim_summary_json(&t, &run, lap);
+        rbl_json_number(&t, "run_seconds", dt);
+        rbl_json_end(&t);
+        if (rbl_text_write(&t, sum, &err)) code = rbl_cli_fail(&err);
+        rbl_text_free(&t);
+    }
+    rbl_sim_free(&run);
+    return code;
+}

@@ -29,7 +29,7 @@ rbl_road_build_options rbl_road_build_options_default(void) {
     o.w_theta_low = 4e4;
     o.w_mu = 4e6;
     o.w_phi = 4e6;
-    o.w_width = 1e4;
+    o.w_width = 1e2;
     o.auto_weights = 1;
     o.corner_tol = 0.25;
     o.max_iterations = 40;
@@ -359,7 +359,13 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_road_build_options *o
             for (size_t k = 0; k < m; ++k) {
                 double acc[3] = {0, 0, 0};
                 long cnt = 0;
-                for (long d = -hw; d <= hw; ++d) {
+                long w = hw;
+                if (!closed) {
+                    /* a symmetric window near open ends, so the ends do not move inward */
+                    if ((long)k < w) w = (long)k;
+                    if ((long)(m - 1 - k) < w) w = (long)(m - 1 - k);
+                }
+                for (long d = -w; d <= w; ++d) {
                     long j = (long)k + d;
                     if (closed) j = ((j % (long)m) + (long)m) % (long)m;
                     else if (j < 0 || j >= (long)m) continue;

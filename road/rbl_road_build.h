@@ -35,7 +35,7 @@ typedef struct rbl_road_build_options {
     double w_theta;       /* weight on theta'' (default 4e6) */
     double w_theta_low;   /* weight in tight corners when auto_weights (default 4e4) */
     double w_mu, w_phi;   /* weights on mu'', phi'' (4e6) */
-    double w_width;       /* weight on t_w' (1e4) */
+    double w_width;       /* weight on t_w' (default 1e2; [BP24] used 1e4, docs/model-notes.md) */
     int auto_weights;     /* 1: lower w_theta where the smooth fit misses the edges (default 1) */
     double corner_tol;    /* m, edge error above which w_theta is lowered (default 0.25) */
     int max_iterations;   /* Gauss-Newton iterations per pass (default 40) */

@@ -17,6 +17,10 @@
 #include "rbl_csv.h"
 #include "rbl_math.h"
 
+static double dist3_pts(const double *a, const double *b) {
+    return sqrt(rbl_sq(a[0] - b[0]) + rbl_sq(a[1] - b[1]) + rbl_sq(a[2] - b[2]));
+}
+
 rbl_input_options rbl_input_options_default(void) {
     rbl_input_options o;
     memset(&o, 0, sizeof o);
@@ -655,5 +659,70 @@ rbl_status rbl_edges_read(const char *const *paths, size_t count, const rbl_inpu
     }
     poly_free(&left);
     poly_free(&right);
+    return st;
+}
+
+/* A ribbon directly through a centreline, without the identification fit: s from the polyline length,
+ * heading from TUM's psi_rad when present (psi = 0 north, counter-clockwise: theta_ned = -psi), else from
+ * central differences; flat unless z_m is given; pitch from z. For importing racing lines as roads. */
+rbl_status rbl_road_from_line(const char *path, double width, rbl_road **out, rbl_error *err) {
+    *out = NULL;
+    rbl_csv csv;
+    rbl_status st = rbl_csv_read(path, &csv, err);
+    if (st) return st;
+    int cx = rbl_csv_column(&csv, "x_m"), cy = rbl_csv_column(&csv, "y_m"), cz = rbl_csv_column(&csv, "z_m");
+    int cpsi = rbl_csv_column(&csv, "psi_rad");
+    int cwr = rbl_csv_column(&csv, "w_tr_right_m"), cwl = rbl_csv_column(&csv, "w_tr_left_m");
+    size_t n = csv.row_count;
+    if (cx < 0 || cy < 0) st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "x_m and y_m columns", "not a centreline");
+    else if ((cwr < 0 || cwl < 0) && !(width > 0.0))
+        st = rbl_error_set(err, RBL_ERR_USAGE, path, -1, "w_tr_right_m,w_tr_left_m columns or --width", "no widths");
+    else if (n < 4) st = rbl_error_set(err, RBL_ERR_GEOMETRY, path, -1, "at least 4 points", "%zu rows", n);
+    rbl_ribbon_node *nodes = st ? NULL : calloc(n, sizeof *nodes);
+    if (!st && !nodes) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
+    for (size_t i = 0; i < n && !st; ++i) {
+        double v[6] = {0, 0, 0, 0, 0.5 * width, 0.5 * width};
+        st = rbl_csv_number(&csv, i, (size_t)cx, &v[0], err);
+        if (!st) st = rbl_csv_number(&csv, i, (size_t)cy, &v[1], err);
+        if (!st && cz >= 0) st = rbl_csv_number(&csv, i, (size_t)cz, &v[2], err);
+        if (!st && cpsi >= 0) st = rbl_csv_number(&csv, i, (size_t)cpsi, &v[3], err);
+        if (!st && cwr >= 0 && !(width > 0.0)) st = rbl_csv_number(&csv, i, (size_t)cwr, &v[4], err);
+        if (!st && cwl >= 0 && !(width > 0.0)) st = rbl_csv_number(&csv, i, (size_t)cwl, &v[5], err);
+        if (st) break;
+        double enu[3] = {v[0], v[1], v[2]};
+        rbl_enu_to_ned(enu, nodes[i].pos);
+        nodes[i].theta = -v[3];
+        nodes[i].w_right = v[4];
+        nodes[i].w_left = v[5];
+    }
+    long last_line = n ? csv.lines[n - 1] : -1;
+    rbl_csv_free(&csv);
+    if (st) {
+        free(nodes);
+        return st;
+    }
+    /* drop a repeated closing point; closed when the ends meet */
+    if (dist3_pts(nodes[0].pos, nodes[n - 1].pos) < 1e-6) --n;
+    double gap = dist3_pts(nodes[0].pos, nodes[n - 1].pos);
+    double s = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+        if (i > 0) s += dist3_pts(nodes[i].pos, nodes[i - 1].pos);
+        nodes[i].s = s;
+    }
+    int closed = gap < 20.0 && gap < 0.05 * s;
+    double length = closed ? s + gap : s;
+    for (size_t i = 0; i < n; ++i) {
+        size_t ip = i + 1 < n ? i + 1 : (closed ? 0 : i), im = i > 0 ? i - 1 : (closed ? n - 1 : i);
+        double d[3];
+        for (int k = 0; k < 3; ++k) d[k] = nodes[ip].pos[k] - nodes[im].pos[k];
+        double hl = hypot(d[0], d[1]);
+        if (cpsi < 0) nodes[i].theta = atan2(d[1], d[0]);
+        nodes[i].mu = atan2(-d[2], hl);
+        if (i > 0) nodes[i].theta -= RBL_TWO_PI * round((nodes[i].theta - nodes[i - 1].theta) / RBL_TWO_PI);
+    }
+    (void)last_line;
+    st = rbl_road_create(nodes, n, closed, length, out, err);
+    free(nodes);
+    if (st && err && !err->file[0]) snprintf(err->file, sizeof err->file, "%s", path);
     return st;
 }

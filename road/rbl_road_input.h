@@ -26,6 +26,10 @@ rbl_input_options rbl_input_options_default(void);
 rbl_status rbl_edges_read(const char *const *paths, size_t path_count, const rbl_input_options *options,
                           rbl_edges *edges, rbl_error *err);
 
+/* A ribbon straight through a centreline CSV (x_m, y_m[, z_m][, psi_rad][, w_tr_right_m, w_tr_left_m]),
+ * without the identification fit: for importing a racing line as a road. width > 0 overrides widths. */
+rbl_status rbl_road_from_line(const char *path, double width, rbl_road **out, rbl_error *err);
+
 /* A DEM raster opened for bilinear sampling in any CRS. */
 typedef struct rbl_dem rbl_dem;
 

@@ -116,7 +116,7 @@ rbl_status rbl_road_read(const char *path, int closed, rbl_road **out, rbl_error
                       rbl_sq(nodes[n - 1].pos[2] - nodes[0].pos[2]));
     double span = nodes[n - 1].s - nodes[0].s;
     double spacing = span / (double)(n - 1);
-    if (closed < 0) closed = tag >= 0 ? tag : (gap < 5.0 * spacing + 1.0);
+    if (closed < 0) closed = tag >= 0 ? tag : (gap <= 2.5 * spacing + 0.5 && gap < 0.05 * span);
     size_t count = n;
     double length;
     if (closed) {

@@ -29,8 +29,10 @@ static const char *const build_help =
     "  --step M                 grid step in m (default 2)\n"
     "  --width M                constant full width for a centreline without widths\n"
     "  --w-theta W              weight on theta'' (default 4e6); --w-theta-low W in tight corners (4e4)\n"
-    "  --w-mu W, --w-phi W      weights on mu'', phi'' (4e6); --w-width W on the width rate (1e4)\n"
+    "  --w-mu W, --w-phi W      weights on mu'', phi'' (4e6); --w-width W on the width rate (1e2)\n"
     "  --no-auto-weights        keep w_theta uniform\n"
+    "  --no-fit                 a centreline CSV taken as it is (splines through the points, heading from\n"
+    "                           psi_rad when present): to use a racing line as a flat road\n"
     "  --corner-tol M           edge error that lowers w_theta (default 0.25 m)\n"
     "  --report REPORT.json     length, elevation, camber, pitch, width, edge errors per corner, weights\n"
     "  --output-step M          spacing of the written ribbon (default: the fit grid)\n";
@@ -136,7 +138,7 @@ static int parse_latlon(const char *s, double *lat, double *lon) {
 static int road_build(int argc, char **argv) {
     static const char *const vals[] = {"o", "dem", "origin", "step", "width", "w-theta", "w-theta-low", "w-mu",
                                        "w-phi", "w-width", "corner-tol", "report", "output-step", NULL};
-    static const char *const flags[] = {"2d", "open", "no-auto-weights", "help", NULL};
+    static const char *const flags[] = {"2d", "open", "no-auto-weights", "no-fit", "help", NULL};
     rbl_optspec spec = {vals, flags};
     rbl_args a;
     rbl_error err;
@@ -175,6 +177,21 @@ static int road_build(int argc, char **argv) {
         in.has_origin = 1;
     }
     if (o.flat && in.dem) return rbl_cli_usage("road build", "--2d and --dem exclude each other");
+    if (rbl_args_flag(&a, "no-fit")) {
+        if (n_in != 1) return rbl_cli_usage("road build", "--no-fit takes one centreline CSV");
+        rbl_road *line = NULL;
+        if (rbl_road_from_line(inputs[0], in.width, &line, &err)) return rbl_cli_fail(&err);
+        int rc = 0;
+        if (rbl_road_write(line, out, out_step, &err)) rc = rbl_cli_fail(&err);
+        else {
+            rbl_road_stats rs0;
+            rbl_road_statistics(line, 1.0, &rs0);
+            printf("wrote %s (no fit)\n", out);
+            print_stats(line, &rs0);
+        }
+        rbl_road_destroy(line);
+        return rc;
+    }
     rbl_edges edges;
     if (rbl_edges_read(inputs, (size_t)n_in, &in, &edges, &err)) return rbl_cli_fail(&err);
     rbl_road *road = NULL;

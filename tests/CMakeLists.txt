@@ -22,3 +22,4 @@ endfunction()
 
 rbl_test(test_base test_base.c rbl_base)
 rbl_test(test_vehicle test_vehicle.c rbl_vehicle)
+rbl_test(test_road test_road.c rbl_road)

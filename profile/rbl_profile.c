@@ -493,7 +493,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->opt = opt ? *opt : rbl_profile_options_default();
     size_t n = rbl_path_get(path)->count;
     p->n = n;
-    enum { D = 23, I = 4 };
+    enum { D = 23, I = 5 };
     p->block = calloc(D * n, sizeof(double));
     p->iblock = calloc(I * n, sizeof(int));
     if (!p->block || !p->iblock) {
@@ -512,6 +512,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->lim_f = p->iblock + n;
     p->lim_b = p->iblock + 2 * n;
     p->lap.limit = p->iblock + 3 * n;
+    p->lap.violation = p->iblock + 4 * n;
     p->lap.count = n;
     if (cv_setup(p) != 0) {
         rbl_profile_destroy(p);
@@ -578,9 +579,20 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     station_coef(st, bwd0, &c0);
     double a_b0 = apex_a(p, &c0, sqrt(ub0));
     rbl_status sstat = RBL_OK;
+    /* A closed lap's passes end where they started (the last step lands on the start station again). When
+     * the start apex is not active (e.g. a constant-radius circle with drag), the curve arrives below its
+     * start value: repeat the pass from the arrival state until it is periodic. */
     if (p->opt.integrator == RBL_INTEGRATOR_CVODE && p->opt.jerk == RBL_JERK_NONE) {
-        sstat = cv_pass(p, +1, fwd0, uf0, p->uf, err);
-        if (!sstat) sstat = cv_pass(p, -1, bwd0, ub0, p->ub, err);
+        for (int rep = 0; rep < 6 && !sstat; ++rep) {
+            sstat = cv_pass(p, +1, fwd0, uf0, p->uf, err);
+            if (sstat || !st->closed || p->uf[fwd0] >= uf0 * (1.0 - 1e-12)) break;
+            uf0 = p->uf[fwd0];
+        }
+        for (int rep = 0; rep < 6 && !sstat; ++rep) {
+            sstat = cv_pass(p, -1, bwd0, ub0, p->ub, err);
+            if (sstat || !st->closed || p->ub[bwd0] >= ub0 * (1.0 - 1e-12)) break;
+            ub0 = p->ub[bwd0];
+        }
         if (sstat) return sstat;
         lap->cvode_rhs = p->rhs_calls;
         for (size_t i = 0; i < N; ++i) {
@@ -588,8 +600,18 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
             p->lim_b[i] = p->ub[i] >= p->u_lim[i] ? p->lim_v[i] : RBL_LIMIT_NONE;
         }
     } else {
-        grid_pass(p, +1, fwd0, uf0, a_f0, p->uf, p->af, p->lim_f);
-        grid_pass(p, -1, bwd0, ub0, a_b0, p->ub, p->ab, p->lim_b);
+        for (int rep = 0; rep < 6; ++rep) {
+            grid_pass(p, +1, fwd0, uf0, a_f0, p->uf, p->af, p->lim_f);
+            if (!st->closed || p->uf[fwd0] >= uf0 * (1.0 - 1e-12)) break;
+            uf0 = p->uf[fwd0];
+            a_f0 = p->af[fwd0];
+        }
+        for (int rep = 0; rep < 6; ++rep) {
+            grid_pass(p, -1, bwd0, ub0, a_b0, p->ub, p->ab, p->lim_b);
+            if (!st->closed || p->ub[bwd0] >= ub0 * (1.0 - 1e-12)) break;
+            ub0 = p->ub[bwd0];
+            a_b0 = p->ab[bwd0];
+        }
     }
     /* merge: the slower of the two curves */
     double *u = p->lap.jerk_y; /* scratch: u on the merged profile (overwritten below) */
@@ -628,7 +650,27 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
             im = i > 0 ? i - 1 : i;
             span = (double)(ip - im) * ds;
         }
-        if (p->opt.jerk == RBL_JERK_NONE) lap->ax[i] = st->zeta[i] * (u[ip] - u[im]) / (2.0 * span);
+        (void)span;
+        /* Level 0: A is algebraic on the governing curve: A_hi forward-limited, A_lo backward-limited, the
+         * apex point on V_lim (§5.4); the active limit likewise */
+        coef c;
+        station_coef(st, i, &c);
+        double V = sqrt(u[i]), lo, hi;
+        rbl_limit lh, ll;
+        int on_lim = u[i] >= p->u_lim[i] * (1.0 - 1e-9);
+        int fwd = p->uf[i] <= p->ub[i];
+        if (p->opt.jerk == RBL_JERK_NONE) {
+            double A = c.gt;
+            for (int it = 0; it < 2; ++it) {
+                a_bounds(p, &c, V, A, &lo, &hi, &lh, &ll, NULL, NULL);
+                A = on_lim ? 0.5 * (lo + hi) : (fwd ? hi : lo);
+            }
+            lap->ax[i] = A;
+            lap->limit[i] = on_lim ? p->lim_v[i] : (int)(fwd ? lh : ll);
+        } else if (lap->limit[i] != RBL_LIMIT_JERK) {
+            a_bounds(p, &c, V, lap->ax[i], &lo, &hi, &lh, &ll, NULL, NULL);
+            lap->limit[i] = on_lim ? p->lim_v[i] : (int)(fwd ? lh : ll);
+        }
     }
     /* time: exact for constant acceleration along the path, dt = 2 dsigma / (V_i + V_j) */
     lap->t[0] = 0.0;
@@ -681,11 +723,14 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         p->uf[i] = (lap->ay[ip] - lap->ay[im]) / span;
     }
     memcpy(lap->jerk_y, p->uf, N * sizeof(double));
-    if (p->opt.jerk != RBL_JERK_NONE) {
-        for (size_t i = 0; i < N; ++i) {
-            double xa, xd;
-            rbl_vehicle_jerk(p->veh, lap->v[i], &xa, &xd, NULL);
-            if (lap->jerk_x[i] < xd * 1.05 - 1e-3) warn(lap, RBL_WARN_JERK, i);
+    for (size_t i = 0; i < N; ++i) {
+        lap->violation[i] = 0;
+        if (p->opt.jerk == RBL_JERK_NONE) continue;
+        double xa, xd;
+        rbl_vehicle_jerk(p->veh, lap->v[i], &xa, &xd, NULL);
+        if (lap->jerk_x[i] < xd * 1.05 - 1e-3 || lap->jerk_x[i] > xa * 1.05 + 1e-3) {
+            warn(lap, RBL_WARN_JERK, i);
+            lap->violation[i] = 1;
         }
     }
     return RBL_OK;

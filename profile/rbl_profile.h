@@ -67,6 +67,7 @@ typedef struct rbl_lap {
     double *gear, *rpm;
     double *jerk_x, *jerk_y; /* dA/ds, d(ay)/ds: 1/s^2 */
     int *limit;             /* rbl_limit active at the station */
+    int *violation;         /* 1 where a jerk limit is exceeded because a physical bound fell faster (logged) */
     long warning_count[RBL_WARN_COUNT];
     long warning_first[RBL_WARN_COUNT]; /* station index, -1 if none */
     long cvode_steps, cvode_rhs, cvode_roots; /* statistics of the last run (CVODE integrator) */

@@ -425,6 +425,15 @@ double rbl_vehicle_speed_limit(const rbl_vehicle *veh, const rbl_path_point *pt,
         lim = RBL_LIMIT_TOP_SPEED;
     }
     if (d->kind == RBL_VEHICLE_MOTORCYCLE) {
+        /* the limiter in top gear is a speed cap: beyond it there is no drive force at all, and a bang-bang
+         * right-hand side there would make the integrators chatter */
+        if (d->gear_count > 0 && d->torque_count > 0) {
+            double v_limiter = veh->rpm_max * RBL_PI / 30.0 * d->wheel_radius / veh->overall[d->gear_count - 1];
+            if (v_limiter < cap) {
+                cap = v_limiter;
+                lim = RBL_LIMIT_TOP_SPEED;
+            }
+        }
         double umax = cap * cap;
         double c1 = pt->kappa_g - d->mu_y * pt->kappa_n, r1 = d->mu_y * pt->g_nu + pt->g_b;
         double c2 = -pt->kappa_g - d->mu_y * pt->kappa_n, r2 = d->mu_y * pt->g_nu - pt->g_b;

@@ -1,0 +1,569 @@
+/* profile/: MODEL.md §5.7 items 1-6 through the full profile, an independent fine-step reference, constraint
+ * satisfaction, level ordering, grid convergence, determinism, invariance, and the published cross-checks
+ * (TUM Bathurst with the AV-21 table, TUM's Berlin minimum-curvature line with its ggv vehicle). */
+#include "rbl_test.h"
+
+#include <stdlib.h>
+
+#include "rbl_csv.h"
+#include "rbl_math.h"
+#include "rbl_path.h"
+#include "rbl_profile.h"
+#include "rbl_road.h"
+#include "rbl_road_input.h"
+#include "rbl_synth.h"
+#include "rbl_vehicle.h"
+
+static const double G = 9.81;
+
+typedef struct run {
+    rbl_road *road;
+    rbl_vehicle *veh;
+    rbl_path *path;
+    rbl_profile *prof;
+    const rbl_lap *lap;
+    const rbl_path_stations *st;
+} run;
+
+static rbl_road *road_from(const synth *sy, size_t nodes) {
+    rbl_ribbon_node *nd = synth_nodes(sy, nodes);
+    rbl_road *road;
+    rbl_error e;
+    assert_int_equal(rbl_road_create(nd, nodes, sy->closed, sy->length, &road, &e), RBL_OK);
+    free(nd);
+    return road;
+}
+
+static void run_lap(run *r, rbl_road *road, const rbl_vehicle_def *d, double step, rbl_profile_options po) {
+    memset(r, 0, sizeof *r);
+    r->road = road;
+    r->veh = rbl_vehicle_create(d);
+    rbl_path_options o = rbl_path_options_default();
+    o.step = step;
+    rbl_error e;
+    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, &o, &r->path, &e), RBL_OK);
+    r->prof = rbl_profile_create(r->path, r->veh, &po);
+    assert_non_null(r->prof);
+    rbl_status st = rbl_profile_run(r->prof, &e);
+    if (st) fail_msg("profile: %s", e.what);
+    r->lap = rbl_profile_lap(r->prof);
+    r->st = rbl_path_get(r->path);
+}
+
+static void run_free(run *r, int keep_road) {
+    rbl_profile_destroy(r->prof);
+    rbl_path_destroy(r->path);
+    rbl_vehicle_destroy(r->veh);
+    if (!keep_road) rbl_road_destroy(r->road);
+}
+
+/* ---- straight roads with features, open ---- */
+
+typedef struct feature {
+    double s0, s1;    /* where the turn (or crest) is */
+    double rate;      /* theta' (turn) or mu' (crest), constant inside */
+    int vertical;     /* 1: the rate is on mu */
+} feature;
+
+static const feature *g_feature;
+static double ramp(double s, const feature *f) {
+    if (s <= f->s0) return 0.0;
+    if (s >= f->s1) return f->rate * (f->s1 - f->s0);
+    return f->rate * (s - f->s0);
+}
+static double ft_theta(double s, const double *p) { (void)p; return g_feature->vertical ? 0.0 : ramp(s, g_feature); }
+static double ft_mu(double s, const double *p) {
+    (void)p;
+    /* a crest: mu from +a to -a, i.e. mu = a + ramp with a negative rate */
+    return g_feature->vertical ? -0.5 * g_feature->rate * (g_feature->s1 - g_feature->s0) + ramp(s, g_feature) : 0.0;
+}
+
+static rbl_road *feature_road(const feature *f, double length) {
+    g_feature = f;
+    synth sy = {length, 0, ft_theta, ft_mu, zero_fn, width10, {0}};
+    return road_from(&sy, (size_t)(length * 2.0) + 1);
+}
+
+/* §5.7-1/2: circles. Without drag and rolling resistance the steady speed is V_lim, so the lap time is
+ * exactly 2 pi R / V_lim with V_lim^2 = g R (mu_y + tan phi)/(1 - mu_y tan phi); with drag the steady speed
+ * solves ax_max(V, g~, ay~) = 0. */
+static void circles(void **state) {
+    (void)state;
+    static const double cases[3][3] = {{40.0, 0.0, 21.06}, {50.0, 5.3, 25.88}, {40.0, 10.0, 25.30}};
+    for (int c = 0; c < 3; ++c) {
+        double R = cases[c][0], phi = cases[c][1] * RBL_PI / 180.0;
+        double vl = sqrt(G * R * (1.13 + tan(phi)) / (1.0 - 1.13 * tan(phi)));
+        assert_near(vl, cases[c][2], 0.005);
+        for (int integ = 0; integ < 2; ++integ) {
+            rbl_vehicle_def d = rbl_vehicle_def_default();
+            d.drag_area = 0.0;
+            d.rolling_coeff = 0.0;
+            rbl_profile_options po = rbl_profile_options_default();
+            po.integrator = integ ? RBL_INTEGRATOR_GRID : RBL_INTEGRATOR_CVODE;
+            synth sy = synth_circle(R, phi);
+            run r;
+            run_lap(&r, road_from(&sy, 500), &d, 1.0, po);
+            assert_rel(r.lap->lap_time, sy.length / vl, 1e-9);
+            for (size_t i = 0; i < r.lap->count; ++i) assert_rel(r.lap->v[i], vl, 1e-9);
+            /* lean atan(ay~/g~) = atan(mu_y) on the flat circle */
+            if (c == 0) assert_near(fabs(r.lap->lean[3]), atan(1.13), 1e-6);
+            run_free(&r, 0);
+        }
+        /* with drag: the steady speed, bisected on the envelope */
+        rbl_vehicle_def d = rbl_vehicle_def_default();
+        rbl_vehicle *v = rbl_vehicle_create(&d);
+        double lo = 10.0, hi = vl;
+        for (int it = 0; it < 80; ++it) {
+            double m = 0.5 * (lo + hi), u = m * m;
+            rbl_bounds b;
+            double gt = G * cos(phi) + u * sin(phi) / R, ay = u * cos(phi) / R - G * sin(phi);
+            rbl_vehicle_bounds(v, m, gt, ay, &b);
+            if (b.feasible && b.ax_max >= 0.0)
+                lo = m;
+            else
+                hi = m;
+        }
+        rbl_vehicle_destroy(v);
+        synth sy = synth_circle(R, phi);
+        run r;
+        run_lap(&r, road_from(&sy, 500), &d, 1.0, rbl_profile_options_default());
+        assert_rel(r.lap->v[r.lap->count / 2], lo, 1e-6);
+        assert_true(r.lap->v[0] < vl);
+        run_free(&r, 0);
+    }
+}
+
+/* §5.7-3: straight-line acceleration from 5 m/s against an independent RK4 integration in time of
+ * dV/dt = ax_max(V), ds/dt = V (the envelope itself is tested in test_vehicle) */
+static void straight_acceleration(void **state) {
+    (void)state;
+    feature f = {2000.0, 2001.0, 0.0, 0};
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    rbl_profile_options po = rbl_profile_options_default();
+    po.v_start = 5.0;
+    run r;
+    run_lap(&r, feature_road(&f, 1000.0), &d, 1.0, po);
+    /* RK4 in time, dt = 1 ms, to s = 1000 m */
+    double V = 5.0, s = 0.0, t = 0.0, dt = 1e-3;
+    while (s < 1000.0) {
+        double k1v, k2v, k3v, k4v;
+        rbl_bounds b;
+        rbl_vehicle_bounds(r.veh, V, G, 0.0, &b);
+        k1v = b.ax_max;
+        rbl_vehicle_bounds(r.veh, V + 0.5 * dt * k1v, G, 0.0, &b);
+        k2v = b.ax_max;
+        rbl_vehicle_bounds(r.veh, V + 0.5 * dt * k2v, G, 0.0, &b);
+        k3v = b.ax_max;
+        rbl_vehicle_bounds(r.veh, V + dt * k3v, G, 0.0, &b);
+        k4v = b.ax_max;
+        double k1s = V, k2s = V + 0.5 * dt * k1v, k3s = V + 0.5 * dt * k2v, k4s = V + dt * k3v;
+        double ds = dt / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s);
+        if (s + ds >= 1000.0) {
+            t += dt * (1000.0 - s) / ds;
+            V += (1000.0 - s) / ds * dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+            s = 1000.0;
+            break;
+        }
+        V += dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+        s += ds;
+        t += dt;
+    }
+    size_t last = r.lap->count - 1;
+    print_message("straight: profile t = %.6f s, V = %.6f m/s; RK4 t = %.6f s, V = %.6f m/s\n", r.lap->t[last],
+                  r.lap->v[last], t, V);
+    assert_rel(r.lap->t[last], t, 2e-5);
+    assert_rel(r.lap->v[last], V, 1e-5);
+    /* wheelie-limited at the start, engine-limited later; N_f = 0 while wheelie-limited */
+    /* with the §3.4 placeholder torque the flat straight is engine-limited from the start (clutch slip below
+     * n_min gives 0.43 g < the 1.045 g wheelie limit) */
+    assert_int_equal(r.lap->limit[5], RBL_LIMIT_ENGINE);
+    assert_int_equal(r.lap->limit[600], RBL_LIMIT_ENGINE);
+    run_free(&r, 0);
+    /* three times the torque: wheelie-limited at low speed, with N_f = 0 there */
+    d.torque_scale = 3.0;
+    run_lap(&r, feature_road(&f, 1000.0), &d, 1.0, po);
+    assert_int_equal(r.lap->limit[20], RBL_LIMIT_WHEELIE);
+    assert_near(r.lap->n_front[20], 0.0, 1e-6 * 255 * G);
+    assert_rel(r.lap->ax[20], (0.69 * G - 0.5 * 1.2 * 0.28 * rbl_sq(r.lap->v[20]) * 0.66 / 255.0) / 0.66, 1e-9);
+    run_free(&r, 0);
+}
+
+/* §5.7-4: braking into a hairpin is stoppie-limited: A = -(w-b) g/h - F_d h_p/(m h), N_r = 0 */
+static void stoppie_braking(void **state) {
+    (void)state;
+    feature f = {600.0, 660.0, 3.0 / 60.0, 0}; /* R = 20 m hairpin */
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    rbl_profile_options po = rbl_profile_options_default();
+    po.v_start = 20.0;
+    run r;
+    run_lap(&r, feature_road(&f, 800.0), &d, 0.5, po);
+    int checked = 0;
+    for (size_t i = 0; i < r.lap->count; ++i) {
+        double s = r.st->s[i];
+        if (s < 450.0 || s > 580.0 || r.lap->limit[i] != RBL_LIMIT_STOPPIE) continue;
+        double V = r.lap->v[i], fd = 0.5 * 1.2 * 0.28 * V * V;
+        assert_rel(r.lap->ax[i], -(0.71 * G / 0.66 + fd * 0.66 / (255.0 * 0.66)), 2e-3);
+        assert_near(r.lap->n_rear[i], 0.0, 0.005 * 255 * G);
+        ++checked;
+    }
+    assert_true(checked > 50);
+    run_free(&r, 0);
+}
+
+/* §5.7-5: a crest of radius 100 m: contact loss caps V at sqrt(0.95 g R_v) and is flagged */
+static void crest_contact(void **state) {
+    (void)state;
+    feature f = {500.0, 540.0, -0.01, 1}; /* mu' = -1/100 */
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    rbl_profile_options po = rbl_profile_options_default();
+    po.v_start = 30.0;
+    run r;
+    run_lap(&r, feature_road(&f, 1200.0), &d, 1.0, po);
+    assert_true(r.lap->warning_count[RBL_WARN_CONTACT] > 0);
+    double s_first = r.st->s[r.lap->warning_first[RBL_WARN_CONTACT]];
+    assert_true(s_first > 495.0 && s_first < 545.0);
+    for (size_t i = 0; i < r.lap->count; ++i) {
+        double s = r.st->s[i];
+        if (s > 505.0 && s < 535.0) {
+            assert_true(r.lap->v[i] <= sqrt(0.95 * G * 100.0) * (1 + 1e-6));
+            /* total vertical load m g~ with g~ = g c_mu - V^2/R_v */
+            assert_rel(r.lap->n_front[i] + r.lap->n_rear[i], 255.0 * r.lap->g_tilde[i], 1e-9);
+        }
+    }
+    run_free(&r, 0);
+}
+
+/* §5.7-6: a straight ending in a hairpin at Level 1: the braking onset ramps at J_xd(V); the ramp length is
+ * the integral of dA/J_xd(V) from the pre-braking A to A_lo; T(Level 1) >= T(Level 0) */
+static void jerk_ramp(void **state) {
+    (void)state;
+    feature f = {700.0, 760.0, 3.0 / 60.0, 0};
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    rbl_profile_options po = rbl_profile_options_default();
+    po.v_start = 30.0;
+    po.integrator = RBL_INTEGRATOR_GRID;
+    run r0, r1;
+    rbl_road *road = feature_road(&f, 900.0);
+    run_lap(&r0, road, &d, 0.5, po);
+    po.jerk = RBL_JERK_LONG;
+    run_lap(&r1, road, &d, 0.5, po);
+    print_message("hairpin: Level 0 %.4f s, Level 1 %.4f s\n", r0.lap->lap_time, r1.lap->lap_time);
+    assert_true(r1.lap->lap_time >= r0.lap->lap_time);
+    /* the onset ramp: stations flagged jerk between the straight and the braking zone */
+    size_t a = 0, b = 0;
+    for (size_t i = 1; i < r1.lap->count; ++i) {
+        if (r1.st->s[i] > 700.0) break;
+        if (r1.lap->limit[i] == RBL_LIMIT_JERK && r1.lap->ax[i] < r1.lap->ax[i - 1]) {
+            if (!a) a = i;
+            b = i;
+        }
+    }
+    assert_true(a > 0 && b > a);
+    double expect = 0.0;
+    for (size_t i = a; i < b; ++i) {
+        double xd;
+        rbl_vehicle_jerk(r1.veh, r1.lap->v[i], NULL, &xd, NULL);
+        expect += (r1.lap->ax[i] - r1.lap->ax[i + 1]) / fabs(xd);
+    }
+    double got = r1.st->s[b] - r1.st->s[a];
+    print_message("onset ramp %.2f m, integral of dA/J_xd %.2f m, from A = %.2f to %.2f m/s^2\n", got, expect,
+                  r1.lap->ax[a], r1.lap->ax[b]);
+    assert_near(got, expect, 2.0 * r1.st->ds);
+    assert_true(r1.lap->ax[a] > 0.0 && r1.lap->ax[b] < -8.0);
+    run_free(&r0, 1);
+    run_free(&r1, 0);
+}
+
+/* an independent Level-0 reference written here: forward/backward passes with RK4 in u = V^2 on a 0.05 m
+ * grid with the same path coefficients and envelope, time by Simpson; the profile (CVODE, 1 m stations) must
+ * agree to 1e-5 relative on a closed 3D circuit */
+static double ref_bound(const rbl_vehicle *veh, const rbl_path_stations *st, double s, double V, int hi) {
+    double x = s / st->ds;
+    size_t N = st->count;
+    long i = (long)floor(x);
+    double f = x - (double)i;
+    size_t a = (size_t)(((i % (long)N) + (long)N) % (long)N), b = (a + 1) % N;
+#define LI(arr) (st->arr[a] + f * (st->arr[b] - st->arr[a]))
+    double kg = LI(kappa_g), kn = LI(kappa_n), cax = LI(c_ax), gt = LI(g_t), gb = LI(g_b), gnu = LI(g_nu),
+           lam = LI(lambda);
+#undef LI
+    double u = V * V, A = gt;
+    rbl_bounds bd;
+    for (int it = 0; it < 3; ++it) {
+        rbl_vehicle_bounds(veh, V, gnu + u * kn + cax * A, u * kg - gb, &bd);
+        A = (hi ? bd.ax_max : bd.ax_min) + gt;
+    }
+    return 2.0 * lam * A; /* du/ds */
+}
+
+static double reference_lap(const rbl_vehicle *veh, const rbl_path_stations *st, const double *v_lim) {
+    size_t N = st->count;
+    double L = st->length;
+    const int sub = 20; /* 0.05 m */
+    size_t M = N * (size_t)sub;
+    double h = L / (double)M;
+    double *uf = malloc(M * sizeof *uf), *ub = malloc(M * sizeof *ub), *ul = malloc(M * sizeof *ul);
+    size_t i0 = 0;
+    double umin = INFINITY;
+    for (size_t k = 0; k < M; ++k) {
+        /* V_lim between stations: linear in u, like the profile */
+        size_t a = k / (size_t)sub, b = (a + 1) % N;
+        double f = (double)(k % (size_t)sub) / sub;
+        ul[k] = v_lim[a] * v_lim[a] + f * (v_lim[b] * v_lim[b] - v_lim[a] * v_lim[a]);
+        if (ul[k] < umin) {
+            umin = ul[k];
+            i0 = k;
+        }
+    }
+    for (int dir = -1; dir <= 1; dir += 2) {
+        double *u = dir > 0 ? uf : ub;
+        double cur = ul[i0];
+        u[i0] = cur;
+        for (int lap = 0; lap < 2; ++lap)
+            for (size_t k = 1; k <= M; ++k) {
+                long idx = (long)i0 + dir * (long)k;
+                size_t j = (size_t)(((idx % (long)M) + (long)M) % (long)M);
+                double s = (double)(idx - dir) * h, hh = dir * h;
+                double V = sqrt(cur);
+                double k1 = ref_bound(veh, st, s, V, dir > 0);
+                double k2 = ref_bound(veh, st, s + 0.5 * hh, sqrt(fmax(cur + 0.5 * hh * k1, 1e-6)), dir > 0);
+                double k3 = ref_bound(veh, st, s + 0.5 * hh, sqrt(fmax(cur + 0.5 * hh * k2, 1e-6)), dir > 0);
+                double k4 = ref_bound(veh, st, s + hh, sqrt(fmax(cur + hh * k3, 1e-6)), dir > 0);
+                cur = fmin(cur + hh / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4), ul[j]);
+                u[j] = cur;
+            }
+    }
+    /* T = integral of lambda / V, Simpson on the 0.05 m grid */
+    double T = 0.0;
+    for (size_t k = 0; k < M; k += 2) {
+        double w[3];
+        for (int q = 0; q < 3; ++q) {
+            size_t kk = (k + (size_t)q) % M;
+            double s = (double)kk * h, x = s / st->ds;
+            size_t a = (size_t)x % N, b = (a + 1) % N;
+            double f = x - floor(x), lam = st->lambda[a] + f * (st->lambda[b] - st->lambda[a]);
+            w[q] = lam / sqrt(fmin(uf[kk], ub[kk]));
+        }
+        T += h / 3.0 * (w[0] + 4 * w[1] + w[2]);
+    }
+    free(uf);
+    free(ub);
+    free(ul);
+    return T;
+}
+
+static void level0_reference(void **state) {
+    (void)state;
+    synth sy = synth_circuit3d();
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    run r;
+    run_lap(&r, road_from(&sy, 2000), &d, 1.0, rbl_profile_options_default());
+    double T = reference_lap(r.veh, r.st, r.lap->v_lim);
+    print_message("closed 3D circuit: profile %.7f s, reference %.7f s (%.2e), CVODE %ld rhs\n", r.lap->lap_time, T,
+                  r.lap->lap_time / T - 1.0, r.lap->cvode_rhs);
+    assert_rel(r.lap->lap_time, T, 1e-5);
+    run_free(&r, 0);
+}
+
+/* every output station: V <= V_lim, ax~ inside the envelope (A from the speed profile's central differences:
+ * 1 % of g), dA/ds within [J_xd, J_xa] at Levels 1-2 outside logged violations; T2 >= T1 >= T0; grid
+ * convergence; determinism; translation/rotation invariance */
+static void constraints_and_levels(void **state) {
+    (void)state;
+    synth sy = synth_circuit3d();
+    rbl_road *road = road_from(&sy, 2000);
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    double T[3];
+    for (int level = 0; level < 3; ++level) {
+        rbl_profile_options po = rbl_profile_options_default();
+        po.jerk = (rbl_jerk_level)level;
+        po.integrator = level ? RBL_INTEGRATOR_GRID : RBL_INTEGRATOR_CVODE;
+        run r;
+        run_lap(&r, road, &d, 1.0, po);
+        T[level] = r.lap->lap_time;
+        for (size_t i = 0; i < r.lap->count; ++i) {
+            assert_true(r.lap->v[i] <= r.lap->v_lim[i] * (1.0 + 1e-9));
+            rbl_bounds b;
+            rbl_vehicle_bounds(r.veh, r.lap->v[i], r.lap->g_tilde[i], r.lap->ay_tilde[i], &b);
+            /* Level 0: A is algebraic (1 % of g for the ẇ fixed point); Levels 1-2 carry A as a state on the
+             * station grid, which can lag the bound by one jerk step |J_xd| ds */
+            double xd0;
+            rbl_vehicle_jerk(r.veh, r.lap->v[i], NULL, &xd0, NULL);
+            double tol = 0.01 * G + (level ? fabs(xd0) * r.st->ds : 0.0);
+            assert_true(r.lap->ax_tilde[i] <= b.ax_max + tol);
+            if (!(r.lap->ax_tilde[i] >= b.ax_min - tol))
+                fail_msg("level %d station %zu s %.1f: ax~ %.4f below ax_min %.4f (V %.3f, V_lim %.3f, limit %d)", level, i,
+                         r.st->s[i], r.lap->ax_tilde[i], b.ax_min, r.lap->v[i], r.lap->v_lim[i], r.lap->limit[i]);
+            if (level > 0 && !r.lap->violation[i]) {
+                double xa, xd;
+                rbl_vehicle_jerk(r.veh, r.lap->v[i], &xa, &xd, NULL);
+                assert_true(r.lap->jerk_x[i] <= xa * 1.05 + 1e-3);
+                assert_true(r.lap->jerk_x[i] >= xd * 1.05 - 1e-3);
+            }
+        }
+        print_message("Level %d: %.4f s, jerk warnings %ld\n", level, T[level], r.lap->warning_count[RBL_WARN_JERK]);
+        run_free(&r, 1);
+    }
+    assert_true(T[1] >= T[0]);
+    assert_true(T[2] >= T[1]);
+    /* grid convergence 1 m vs 0.5 m: 0.05 % */
+    run a, b;
+    run_lap(&a, road, &d, 1.0, rbl_profile_options_default());
+    run_lap(&b, road, &d, 0.5, rbl_profile_options_default());
+    assert_rel(a.lap->lap_time, b.lap->lap_time, 5e-4);
+    /* determinism: a second run on the same workspace is bitwise equal */
+    double *v1 = malloc(a.lap->count * sizeof *v1);
+    memcpy(v1, a.lap->v, a.lap->count * sizeof *v1);
+    double t1 = a.lap->lap_time;
+    rbl_error e;
+    assert_int_equal(rbl_profile_run(a.prof, &e), RBL_OK);
+    assert_memory_equal(v1, a.lap->v, a.lap->count * sizeof *v1);
+    assert_true(t1 == a.lap->lap_time);
+    free(v1);
+    /* invariance: the same ribbon translated and rotated about the vertical */
+    size_t n = rbl_road_node_count(road);
+    rbl_ribbon_node *nd = malloc(n * sizeof *nd);
+    memcpy(nd, rbl_road_nodes(road), n * sizeof *nd);
+    double c = cos(1.1), s = sin(1.1);
+    for (size_t i = 0; i < n; ++i) {
+        double x = nd[i].pos[0], y = nd[i].pos[1];
+        nd[i].pos[0] = c * x - s * y + 500.0;
+        nd[i].pos[1] = s * x + c * y - 300.0;
+        nd[i].pos[2] += 40.0;
+        nd[i].theta += 1.1;
+    }
+    rbl_road *moved;
+    assert_int_equal(rbl_road_create(nd, n, 1, rbl_road_length(road), &moved, &e), RBL_OK);
+    run m;
+    run_lap(&m, moved, &d, 1.0, rbl_profile_options_default());
+    /* equal to CVODE's tolerance (rtol 1e-8): the rotated input takes other round-off paths */
+    assert_rel(m.lap->lap_time, a.lap->lap_time, 1e-6);
+    run_free(&m, 0);
+    free(nd);
+    run_free(&a, 1);
+    run_free(&b, 0);
+}
+
+/* TUM Bathurst: their smoothed ribbon, their published time-optimal line, their AV-21 diamond table in the
+ * velocity frame with gg_margin 0.1 and the ẇ term: the QSS (no jerk penalty) must be faster than their
+ * 125.65 s, with apex speeds close to their v_opt */
+static void bathurst_cross_check(void **state) {
+    (void)state;
+    char road_p[512], line_p[512], table_p[512];
+    rbl_shared("tumrt-sampling-3d/track_data_smoothed/mpcb_3d_smoothed.csv", road_p, sizeof road_p);
+    rbl_shared("tumrt-sampling-3d/global_racing_lines/mpcb_3d_dallaraAV21_gg_0.1.csv", line_p, sizeof line_p);
+    rbl_shared("tumrt-sampling-3d/gg_diagrams/dallaraAV21/velocity_frame/rho.npy", table_p, sizeof table_p);
+    rbl_road *road;
+    rbl_error e;
+    assert_int_equal(rbl_road_read(road_p, -1, &road, &e), RBL_OK);
+    rbl_vehicle_def d;
+    assert_int_equal(rbl_vehicle_def_load(RBL_SOURCE_DIR "/examples/vehicles/av21_ggg.yaml", &d, &e), RBL_OK);
+    rbl_vehicle *veh = rbl_vehicle_create(&d);
+    rbl_vehicle_def_free(&d);
+    double *s, *n;
+    size_t count;
+    assert_int_equal(rbl_path_read(line_p, &s, &n, &count, &e), RBL_OK);
+    rbl_path *path;
+    assert_int_equal(rbl_path_create(road, s, n, count, NULL, &path, &e), RBL_OK);
+    rbl_profile *prof = rbl_profile_create(path, veh, NULL);
+    assert_int_equal(rbl_profile_run(prof, &e), RBL_OK);
+    const rbl_lap *lap = rbl_profile_lap(prof);
+    /* v_opt from the file */
+    rbl_csv csv;
+    assert_int_equal(rbl_csv_read(line_p, &csv, &e), RBL_OK);
+    double *vo = malloc(csv.row_count * sizeof *vo);
+    assert_int_equal(rbl_csv_column_numbers(&csv, "v_opt", vo, &e), RBL_OK);
+    const rbl_path_stations *st = rbl_path_get(path);
+    double sum = 0.0, worst = 0.0, s_worst = 0.0;
+    int apexes = 0, close = 0;
+    for (size_t k = 0; k < csv.row_count; ++k) {
+        double x = s[k] / st->ds;
+        size_t a = (size_t)x % st->count, b = (a + 1) % st->count;
+        double v = lap->v[a] + (x - floor(x)) * (lap->v[b] - lap->v[a]);
+        double dv = v - vo[k];
+        sum += dv * dv;
+        if (fabs(dv) > fabs(worst)) {
+            worst = dv;
+            s_worst = s[k];
+        }
+        if (k > 0 && k + 1 < csv.row_count && vo[k] < vo[k - 1] && vo[k] <= vo[k + 1] && vo[k] < 80.0) {
+            ++apexes;
+            close += fabs(dv) < 0.1;
+        }
+    }
+    print_message("Bathurst: QSS %.3f s (published 125.65 s), speed rms %.3f m/s, largest %+.2f m/s at s = %.0f m, "
+                  "%d of %d apexes within 0.1 m/s\n",
+                  lap->lap_time, sqrt(sum / csv.row_count), worst, s_worst, close, apexes);
+    assert_true(lap->lap_time < 125.65);
+    assert_true(lap->lap_time > 124.0);
+    assert_true(close * 4 >= apexes * 3);
+    rbl_csv_free(&csv);
+    free(vo);
+    free(s);
+    free(n);
+    rbl_profile_destroy(prof);
+    rbl_path_destroy(path);
+    rbl_vehicle_destroy(veh);
+    rbl_road_destroy(road);
+}
+
+/* TUM's global_racetrajectory_optimization on Berlin: its minimum-curvature raceline taken as a flat road,
+ * its ggv vehicle. Also the peer's own explicit scheme (v^2 steps with a at the station, 2 m grid) on the
+ * same geometry, to show how much of the difference the integration explains. */
+static double explicit_peer(const rbl_vehicle *veh, const rbl_path_stations *st, const double *v_lim) {
+    size_t N = st->count;
+    double *uf = malloc(N * sizeof *uf), *ub = malloc(N * sizeof *ub);
+    for (int dir = -1; dir <= 1; dir += 2) {
+        double *u = dir > 0 ? uf : ub;
+        for (size_t i = 0; i < N; ++i) u[i] = v_lim[i] * v_lim[i];
+        for (int lap = 0; lap < 2; ++lap)
+            for (size_t k = 0; k < N; ++k) {
+                size_t i = dir > 0 ? k : N - 1 - k, j = dir > 0 ? (i + 1) % N : (i + N - 1) % N;
+                double V = sqrt(u[i]);
+                rbl_bounds b;
+                rbl_vehicle_bounds(veh, V, G, V * V * st->kappa_g[i], &b);
+                double a = dir > 0 ? b.ax_max : -b.ax_min;
+                double un = u[i] + 2.0 * a * st->ds;
+                if (un < u[j]) u[j] = un;
+            }
+    }
+    double T = 0.0;
+    for (size_t i = 0; i < N; ++i) {
+        size_t j = (i + 1) % N;
+        T += 2.0 * st->ds / (sqrt(fmin(uf[i], ub[i])) + sqrt(fmin(uf[j], ub[j])));
+    }
+    free(uf);
+    free(ub);
+    return T;
+}
+
+static void berlin_peer(void **state) {
+    (void)state;
+    char line_p[512];
+    rbl_shared("peer-results/grto-berlin-2018/grto_mincurv_berlin_2018.csv", line_p, sizeof line_p);
+    rbl_road *road;
+    rbl_error e;
+    assert_int_equal(rbl_road_from_line(line_p, 6.0, &road, &e), RBL_OK);
+    rbl_vehicle_def d;
+    assert_int_equal(rbl_vehicle_def_load(RBL_SOURCE_DIR "/examples/vehicles/grto_ggv.yaml", &d, &e), RBL_OK);
+    run r;
+    rbl_profile_options po = rbl_profile_options_default();
+    run_lap(&r, road, &d, 2.0, po);
+    double Tq = r.lap->lap_time;
+    double Te = explicit_peer(r.veh, r.st, r.lap->v_lim);
+    print_message("Berlin mincurv: ribbonlap %.3f s, peer 82.46 s (%+.2f %%); the peer's explicit scheme on the same "
+                  "geometry %.3f s\n", Tq, 100 * (Tq / 82.46 - 1), Te);
+    assert_rel(Tq, 82.46, 0.01);
+    assert_rel(Te, 82.46, 0.01);
+    run_free(&r, 0);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(circles),          cmocka_unit_test(straight_acceleration), cmocka_unit_test(stoppie_braking),
+        cmocka_unit_test(crest_contact),    cmocka_unit_test(jerk_ramp),             cmocka_unit_test(level0_reference),
+        cmocka_unit_test(constraints_and_levels), cmocka_unit_test(bathurst_cross_check),
+        cmocka_unit_test(berlin_peer),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -106,24 +106,37 @@ static void interp_coef(const rbl_path_stations *st, double s, coef *c) {
  * coupling |2 kappa_g A/zeta + V^2 kappa_g'| <= J_y. */
 static void a_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
                      rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped) {
+    /* lo or hi may be NULL when only the other bound is needed (the passes); feasibility needs both */
+    double lo_s, hi_s;
+    if (p->opt.jerk == RBL_JERK_FULL) {
+        /* the lateral-jerk coupling is clipped to the envelope: it needs both bounds */
+        if (!lo) lo = &lo_s;
+        if (!hi) hi = &hi_s;
+    }
     double u = V * V;
     double ay = u * c->kg - c->gb;
     rbl_bounds b;
     double ah = guess, al = guess;
-    int iters = c->cax != 0.0 ? 3 : 1;
-    for (int it = 0; it < iters; ++it) {
-        rbl_vehicle_bounds(p->veh, V, c->gnu + u * c->kn + c->cax * ah, ay, &b);
-        ah = b.ax_max + c->gt;
+    int iters = c->cax != 0.0 ? 2 : 1;
+    int feas = 1, cl = 0;
+    if (hi) {
+        for (int it = 0; it < iters; ++it) {
+            rbl_vehicle_bounds(p->veh, V, c->gnu + u * c->kn + c->cax * ah, ay, &b);
+            ah = b.ax_max + c->gt;
+        }
+        if (lhi) *lhi = b.limit_max;
+        feas = b.feasible;
+        cl = b.clamped;
     }
-    if (lhi) *lhi = b.limit_max;
-    int feas = b.feasible, cl = b.clamped;
-    for (int it = 0; it < iters; ++it) {
-        rbl_vehicle_bounds(p->veh, V, c->gnu + u * c->kn + c->cax * al, ay, &b);
-        al = b.ax_min + c->gt;
+    if (lo) {
+        for (int it = 0; it < iters; ++it) {
+            rbl_vehicle_bounds(p->veh, V, c->gnu + u * c->kn + c->cax * al, ay, &b);
+            al = b.ax_min + c->gt;
+        }
+        if (llo) *llo = b.limit_min;
+        feas = feas && b.feasible;
+        cl = cl || b.clamped;
     }
-    if (llo) *llo = b.limit_min;
-    feas = feas && b.feasible;
-    cl = cl || b.clamped;
     if (p->opt.jerk == RBL_JERK_FULL) {
         double jy;
         rbl_vehicle_jerk(p->veh, V, NULL, NULL, &jy);
@@ -132,24 +145,24 @@ static void a_bounds(const rbl_profile *p, const coef *c, double V, double guess
             double jl = rbl_min(x1, x2), jh = rbl_max(x1, x2);
             /* where the coupling cannot be met (jh < al or jl > ah) the path is not jerk-feasible at V:
              * flag it and clip to the envelope, which is the hard physical limit (§5.5) */
-            if (jh < al || jl > ah) feas = 0;
-            double env_lo = al, env_hi = ah;
-            if (jh < ah) {
-                ah = rbl_max(jh, env_lo);
+            if (hi && lo && (jh < al || jl > ah)) feas = 0;
+            double env_lo = lo ? al : -INFINITY, env_hi = hi ? ah : INFINITY;
+            if (hi && jh < ah) {
+                ah = lo ? rbl_max(jh, env_lo) : jh;
                 if (lhi) *lhi = RBL_LIMIT_JERK;
             }
-            if (jl > al) {
-                al = rbl_min(jl, env_hi);
+            if (lo && jl > al) {
+                al = hi ? rbl_min(jl, env_hi) : jl;
                 if (llo) *llo = RBL_LIMIT_JERK;
             }
-            if (al > ah) al = ah;
+            if (hi && lo && al > ah) al = ah;
         } else if (u * fabs(c->dkg) > jy) {
             feas = 0;
         }
     }
-    *hi = ah;
-    *lo = al;
-    if (feasible) *feasible = feas && al <= ah + 1e-12;
+    if (hi) *hi = ah;
+    if (lo) *lo = al;
+    if (feasible) *feasible = feas && (!hi || !lo || al <= ah + 1e-12);
     if (clamped) *clamped = cl;
 }
 
@@ -237,9 +250,12 @@ static int cv_rhs(sunrealtype s, N_Vector y, N_Vector ydot, void *user) {
     double V = sqrt(rbl_max(u, 1e-6));
     coef c;
     interp_coef(st, s, &c);
-    double lo, hi;
-    a_bounds(p, &c, V, c.gt, &lo, &hi, NULL, NULL, NULL, NULL);
-    NV_Ith_S(ydot, 0) = 2.0 * c.lam * (p->pass_dir > 0 ? hi : lo);
+    double A;
+    if (p->pass_dir > 0)
+        a_bounds(p, &c, V, c.gt, NULL, &A, NULL, NULL, NULL, NULL);
+    else
+        a_bounds(p, &c, V, c.gt, &A, NULL, NULL, NULL, NULL, NULL);
+    NV_Ith_S(ydot, 0) = 2.0 * c.lam * A;
     ++p->rhs_calls;
     return 0;
 }
@@ -311,9 +327,12 @@ static rbl_status cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double 
             /* leave V_lim where it rises faster than the envelope can follow */
             coef c;
             station_coef(st, prev, &c);
-            double V = sqrt(p->u_lim[prev]), lo, hi;
-            a_bounds(p, &c, V, c.gt, &lo, &hi, NULL, NULL, NULL, NULL);
-            double du_env = 2.0 * ds * c.lam * (dir > 0 ? hi : -lo);
+            double V = sqrt(p->u_lim[prev]), A;
+            if (dir > 0)
+                a_bounds(p, &c, V, c.gt, NULL, &A, NULL, NULL, NULL, NULL);
+            else
+                a_bounds(p, &c, V, c.gt, &A, NULL, NULL, NULL, NULL, NULL);
+            double du_env = 2.0 * ds * c.lam * (dir > 0 ? A : -A);
             if (p->u_lim[j] - p->u_lim[prev] > du_env) {
                 NV_Ith_S(p->y, 0) = p->u_lim[prev] * (1.0 - 1e-10);
                 if (CVodeReInit(p->cv, s_target - dir * ds, p->y) != CV_SUCCESS)
@@ -369,17 +388,21 @@ static void grid_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, 
         station_coef(st, i, &ci);
         station_coef(st, j, &cj);
         double ui = u_out[i], Vi = sqrt(rbl_max(ui, 1e-6));
-        double lo, hi;
-        rbl_limit lh, ll;
-        a_bounds(p, &ci, Vi, a_out[i], &lo, &hi, &lh, &ll, NULL, NULL);
-        double Ai = dir > 0 ? hi : lo;
-        if (jerk) Ai = a_out[i];
+        double Ai, Aj;
+        rbl_limit lj;
+        if (jerk)
+            Ai = a_out[i];
+        else if (dir > 0)
+            a_bounds(p, &ci, Vi, a_out[i], NULL, &Ai, NULL, NULL, NULL, NULL);
+        else
+            a_bounds(p, &ci, Vi, a_out[i], &Ai, NULL, NULL, NULL, NULL, NULL);
         /* predictor */
         double up = ui + dir * 2.0 * ds * ci.lam * Ai;
         double Vp = sqrt(rbl_max(up, 1e-6));
-        a_bounds(p, &cj, Vp, Ai, &lo, &hi, &lh, &ll, NULL, NULL);
-        double Aj = dir > 0 ? hi : lo;
-        rbl_limit lj = dir > 0 ? lh : ll;
+        if (dir > 0)
+            a_bounds(p, &cj, Vp, Ai, NULL, &Aj, &lj, NULL, NULL, NULL);
+        else
+            a_bounds(p, &cj, Vp, Ai, &Aj, NULL, NULL, &lj, NULL, NULL);
         if (jerk) {
             double jxa;
             rbl_vehicle_jerk(p->veh, Vi, &jxa, NULL, NULL);
@@ -424,12 +447,12 @@ static size_t onset_ramp(rbl_profile *p, size_t k, int write, double *u, double 
         coef cm, cm1;
         station_coef(st, m, &cm);
         station_coef(st, m1, &cm1);
-        double V = sqrt(rbl_max(uu, 1e-6)), jxd, lo, hi;
+        double V = sqrt(rbl_max(uu, 1e-6)), jxd, lo;
         rbl_vehicle_jerk(p->veh, V, NULL, &jxd, NULL);
         double A1 = AA + jxd * ds;
         double u1 = uu + ds * (cm.lam * AA + cm1.lam * A1);
         if (u1 <= 1e-6) return 0;
-        a_bounds(p, &cm1, sqrt(u1), A1, &lo, &hi, NULL, NULL, NULL, NULL);
+        a_bounds(p, &cm1, sqrt(u1), A1, &lo, NULL, NULL, NULL, NULL, NULL);
         int r2 = A1 <= lo;
         if (r2) {
             A1 = lo;
@@ -704,10 +727,12 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         rbl_vehicle_engine_force(p->veh, V, &gear, &rpm);
         lap->gear[i] = gear;
         lap->rpm[i] = rpm;
-        int cl = 0;
-        double lo, hi;
-        a_bounds(p, &c, V, A, &lo, &hi, NULL, NULL, NULL, &cl);
-        if (cl) warn(lap, RBL_WARN_TABLE_CLAMP, i);
+        if (rbl_vehicle_get_def(p->veh)->kind == RBL_VEHICLE_GG_TABLE) {
+            int cl = 0;
+            double lo, hi;
+            a_bounds(p, &c, V, A, &lo, &hi, NULL, NULL, NULL, &cl);
+            if (cl) warn(lap, RBL_WARN_TABLE_CLAMP, i);
+        }
     }
     for (size_t i = 0; i < N; ++i) {
         size_t ip = st->closed ? (i + 1) % N : (i + 1 < N ? i + 1 : i);

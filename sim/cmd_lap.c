@@ -10,6 +10,7 @@
 #include "rbl_profile.h"
 #include "rbl_road.h"
 #include "rbl_vehicle.h"
+#include "rbl_plot.h"
 #include "rbl_sim.h"
 
 static const char *const help =
@@ -23,11 +24,13 @@ static const char *const help =
     "  --no-wdot              drop the normal-acceleration term of MODEL.md §2.3 (reproduces [BP24])\n"
     "  --v-start V            standing start or open road: initial speed (m/s); default a flying lap\n"
     "  -o CHANNELS.csv        every channel at every station (docs/channels.md)\n"
-    "  --summary SUMMARY.json lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings\n";
+    "  --summary SUMMARY.json lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings\n"
+    "  --plot-dir DIR         plots: speed, track map coloured by speed, g-g diagram, vertical loads, road profile\n"
+    "  --plot-format F        png (default), svg or pdf\n";
 
 int rbl_cmd_lap(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "path", "jerk", "integrator", "step", "v-start", "o",
-                                       "summary", NULL};
+                                       "summary", "plot-dir", "plot-format", NULL};
     static const char *const flags[] = {"help", "no-wdot", NULL};
     rbl_optspec spec = {vals, flags};
     rbl_args a;
@@ -38,6 +41,10 @@ int rbl_cmd_lap(int argc, char **argv) {
         fputs(help, stdout);
         return 0;
     }
+    rbl_plot_format pf = RBL_PLOT_PNG;
+    const char *pfs = rbl_args_get(&a, "plot-format");
+    if (pfs && rbl_plot_format_parse(pfs, &pf) != 0)
+        return rbl_cli_usage("lap", "--plot-format %s: expected png, svg or pdf", pfs);
     rbl_sim_inputs in;
     rbl_sim_inputs_default(&in);
     in.road_path = rbl_args_get(&a, "road");
@@ -81,6 +88,8 @@ int rbl_cmd_lap(int argc, char **argv) {
         if (rbl_text_write(&t, sum, &err)) code = rbl_cli_fail(&err);
         rbl_text_free(&t);
     }
+    const char *pdir = rbl_args_get(&a, "plot-dir");
+    if (!code && pdir && rbl_sim_plot_lap(&run, lap, pdir, pf, "lap", &err)) code = rbl_cli_fail(&err);
     rbl_sim_free(&run);
     return code;
 }

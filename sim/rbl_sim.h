@@ -35,4 +35,11 @@ void rbl_sim_free(rbl_sim_run *run);
 void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, double seconds);
 void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *lap);
 
+/* Plots of one lap into dir (created if missing): <prefix>_speed, _map, _gg, _loads, _road. */
+#include "rbl_plot.h"
+rbl_status rbl_sim_plot_lap(const rbl_sim_run *run, const rbl_lap *lap, const char *dir, rbl_plot_format format,
+                            const char *prefix, rbl_error *err);
+/* mkdir -p */
+rbl_status rbl_sim_mkdir(const char *dir, rbl_error *err);
+
 #endif

@@ -390,7 +390,9 @@ static void constraints_and_levels(void **state) {
             double xd0;
             rbl_vehicle_jerk(r.veh, r.lap->v[i], NULL, &xd0, NULL);
             double tol = 0.01 * G + (level ? fabs(xd0) * r.st->ds : 0.0);
-            assert_true(r.lap->ax_tilde[i] <= b.ax_max + tol);
+            if (!(r.lap->ax_tilde[i] <= b.ax_max + tol))
+                fail_msg("level %d station %zu s %.1f: ax~ %.4f above ax_max %.4f (V %.3f, V_lim %.3f, limit %d)", level, i,
+                         r.st->s[i], r.lap->ax_tilde[i], b.ax_max, r.lap->v[i], r.lap->v_lim[i], r.lap->limit[i]);
             if (!(r.lap->ax_tilde[i] >= b.ax_min - tol))
                 fail_msg("level %d station %zu s %.1f: ax~ %.4f below ax_min %.4f (V %.3f, V_lim %.3f, limit %d)", level, i,
                          r.st->s[i], r.lap->ax_tilde[i], b.ax_min, r.lap->v[i], r.lap->v_lim[i], r.lap->limit[i]);

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The main job on the bundled example: fastest-lap's Mugello 3D KML edges -> ribbon -> the Supersport bike's
+# lap (and, when the optimiser is built, its optimised racing line), with the report and plots in OUT.
+# usage: examples/main_job.sh RIBBONLAP OUT
+set -euo pipefail
+rbl=${1:?path to the ribbonlap program}
+out=${2:?output folder}
+here=$(cd "$(dirname "$0")" && pwd)
+mkdir -p "$out"
+"$rbl" road build "$here/data/mugello/mugello_left_3d.kml" "$here/data/mugello/mugello_right_3d.kml" \
+  -o "$out/mugello_ribbon.csv" --report "$out/mugello_road_report.json"
+if "$rbl" --help | grep -q '^  optimize'; then
+  "$rbl" optimize --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
+    -o "$out/mugello_line.csv" --summary "$out/mugello_optimize.json" --plot-dir "$out"
+  "$rbl" lap --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
+    --path "$out/mugello_line.csv" --jerk long -o "$out/mugello_channels.csv" --summary "$out/mugello_lap.json" \
+    --plot-dir "$out"
+else
+  "$rbl" lap --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
+    -o "$out/mugello_channels.csv" --summary "$out/mugello_lap.json" --plot-dir "$out"
+fi
+echo "main job done: results in $out"

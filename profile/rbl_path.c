@@ -83,6 +83,41 @@ static void compute_station(rbl_path *p, size_t i) {
     s->phi[i] = r.phi;
 }
 
+static void dkappa_at(rbl_path *p, size_t i) {
+    rbl_path_stations *s = &p->st;
+    size_t N = s->count, ip, im;
+    double span;
+    if (s->closed) {
+        ip = (i + 1) % N;
+        im = (i + N - 1) % N;
+        span = 2.0 * s->ds;
+    } else {
+        ip = i + 1 < N ? i + 1 : i;
+        im = i > 0 ? i - 1 : i;
+        span = (double)(ip - im) * s->ds;
+    }
+    s->dkappa_g[i] = (s->kappa_g[ip] - s->kappa_g[im]) / span;
+}
+
+void rbl_path_update_range(rbl_path *p, size_t first, size_t count, const double *n, const double *dn,
+                           const double *ddn) {
+    rbl_path_stations *s = &p->st;
+    size_t N = s->count;
+    for (size_t k = 0; k < count; ++k) {
+        size_t i = (first + k) % N;
+        s->n[i] = n[k];
+        s->dn[i] = dn[k];
+        s->ddn[i] = ddn[k];
+        compute_station(p, i);
+    }
+    for (long k = -1; k <= (long)count; ++k) {
+        long i = (long)first + k;
+        if (s->closed) i = ((i % (long)N) + (long)N) % (long)N;
+        else if (i < 0 || i >= (long)N) continue;
+        dkappa_at(p, (size_t)i);
+    }
+}
+
 static void finish(rbl_path *p) {
     rbl_path_stations *s = &p->st;
     size_t N = s->count;

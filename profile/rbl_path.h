@@ -55,6 +55,11 @@ void rbl_path_destroy(rbl_path *path);
  * (dn, ddn may be NULL: then finite differences are used). No allocation. */
 void rbl_path_set_offsets(rbl_path *path, const double *n, const double *dn, const double *ddn);
 
+/* Replace n, n', n'' at count stations from first (wrapping on a closed path) and recompute their geometry
+ * (and kappa_g' next to them). For local changes, e.g. the optimiser's finite differences. */
+void rbl_path_update_range(rbl_path *path, size_t first, size_t count, const double *n, const double *dn,
+                           const double *ddn);
+
 const rbl_path_stations *rbl_path_get(const rbl_path *path);
 const rbl_road *rbl_path_road(const rbl_path *path);
 

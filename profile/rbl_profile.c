@@ -46,6 +46,10 @@ struct rbl_profile {
     size_t n;
     double *u_lim, *uf, *ub, *af, *ab;
     int *lim_v, *lim_f, *lim_b;
+    double *lam_base;      /* lambda of the last full run (local re-evaluation) */
+    double *save_d;        /* scratch: saved values of a local re-evaluation */
+    int *save_i;
+    int base_valid;
     double *block;
     int *iblock;
     /* CVODE */
@@ -516,7 +520,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->opt = opt ? *opt : rbl_profile_options_default();
     size_t n = rbl_path_get(path)->count;
     p->n = n;
-    enum { D = 23, I = 5 };
+    enum { D = 27, I = 8 };
     p->block = calloc(D * n, sizeof(double));
     p->iblock = calloc(I * n, sizeof(int));
     if (!p->block || !p->iblock) {
@@ -528,7 +532,8 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
                        &p->lap.v,        &p->lap.v_lim, &p->lap.ax,      &p->lap.ay,      &p->lap.ax_tilde,
                        &p->lap.ay_tilde, &p->lap.g_tilde, &p->lap.t,     &p->lap.n_front, &p->lap.n_rear,
                        &p->lap.lean,     &p->lap.gear,  &p->lap.rpm,     &p->lap.jerk_x,  &p->lap.jerk_y,
-                       NULL,             NULL,          NULL};
+                       &p->lam_base,     NULL,          NULL,            NULL,            NULL,
+                       NULL,             NULL};
     for (size_t k = 0; k < D; ++k)
         if (arr[k]) *arr[k] = b + k * n;
     p->lim_v = p->iblock;
@@ -536,6 +541,8 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->lim_b = p->iblock + 2 * n;
     p->lap.limit = p->iblock + 3 * n;
     p->lap.violation = p->iblock + 4 * n;
+    p->save_i = p->iblock + 5 * n; /* 3 n ints */
+    p->save_d = b + 21 * n;        /* 6 n doubles */
     p->lap.count = n;
     if (cv_setup(p) != 0) {
         rbl_profile_destroy(p);
@@ -740,14 +747,18 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         double span = st->closed ? 2.0 * ds : (double)(ip - im) * ds;
         lap->jerk_x[i] = (lap->ax[ip] - lap->ax[im]) / span;
     }
-    /* the lateral jerk reuses the scratch u only after u is no longer needed */
+    /* the lateral jerk (jerk_y held the merged u above; use scratch so the passes' curves stay intact for
+     * rbl_profile_local_time) */
+    double *jy = p->save_d;
     for (size_t i = 0; i < N; ++i) {
         size_t ip = st->closed ? (i + 1) % N : (i + 1 < N ? i + 1 : i);
         size_t im = st->closed ? (i + N - 1) % N : (i ? i - 1 : i);
         double span = st->closed ? 2.0 * ds : (double)(ip - im) * ds;
-        p->uf[i] = (lap->ay[ip] - lap->ay[im]) / span;
+        jy[i] = (lap->ay[ip] - lap->ay[im]) / span;
     }
-    memcpy(lap->jerk_y, p->uf, N * sizeof(double));
+    memcpy(lap->jerk_y, jy, N * sizeof(double));
+    memcpy(p->lam_base, st->lambda, N * sizeof(double));
+    p->base_valid = p->opt.jerk == RBL_JERK_NONE && p->opt.integrator == RBL_INTEGRATOR_GRID;
     for (size_t i = 0; i < N; ++i) {
         lap->violation[i] = 0;
         if (p->opt.jerk == RBL_JERK_NONE) continue;
@@ -817,4 +828,116 @@ rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, cons
         rbl_csv_writer_row(&w, row, 0);
     }
     return rbl_csv_writer_commit(&w, err);
+}
+
+/* ---- local re-evaluation (Level 0, grid) ----
+ * After a full run, stations [first, first + count) of the path changed (rbl_path_update_range). The
+ * forward pass is re-run from the station before the window with its stored state, the backward pass from
+ * the station after it, each until it rejoins the stored curve (the same u at a station outside the window:
+ * from there on the recursion is identical); the lap time changes only on the stations touched. The stored
+ * curves are restored, so many windows can be tried against one baseline. */
+static double seg_time(double ds, double la, double lb, double va, double vb) {
+    return 2.0 * 0.5 * ds * (la + lb) / (va + vb);
+}
+
+double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    if (!p->base_valid || !st->closed || count == 0 || count >= N) return NAN;
+    double ds = st->ds;
+    double *save_ulim = p->save_d, *save_u = p->save_d + N, *save_a = p->save_d + 2 * N;
+    double *save_ub = p->save_d + 3 * N, *save_ab = p->save_d + 4 * N;
+    int *save_lim = p->save_i;
+    /* new speed limits in the window */
+    for (size_t k = 0; k < count; ++k) {
+        size_t i = (first + k) % N;
+        rbl_limit l;
+        double V = speed_limit(p, i, &l);
+        save_ulim[k] = p->u_lim[i];
+        save_lim[k] = p->lim_v[i];
+        p->u_lim[i] = V * V;
+        p->lim_v[i] = (int)l;
+    }
+    /* forward: from first - 1 */
+    size_t nf = 0;
+    {
+        size_t i = (first + N - 1) % N;
+        for (size_t step = 1; step < N; ++step) {
+            size_t j = (i + 1) % N;
+            coef ci, cj;
+            station_coef(st, i, &ci);
+            station_coef(st, j, &cj);
+            double ui = p->uf[i], Ai, Aj;
+            a_bounds(p, &ci, sqrt(rbl_max(ui, 1e-6)), p->af[i], NULL, &Ai, NULL, NULL, NULL, NULL);
+            double up = ui + 2.0 * ds * ci.lam * Ai;
+            a_bounds(p, &cj, sqrt(rbl_max(up, 1e-6)), Ai, NULL, &Aj, NULL, NULL, NULL, NULL);
+            double uj = ui + ds * (ci.lam * Ai + cj.lam * Aj);
+            if (uj >= p->u_lim[j]) {
+                uj = p->u_lim[j];
+                Aj = apex_a(p, &cj, sqrt(uj)); /* as grid_pass does */
+            }
+            if (uj < 1e-6) uj = 1e-6;
+            if (step > count && uj == p->uf[j]) break;
+            save_u[nf] = p->uf[j];
+            save_a[nf] = p->af[j];
+            ++nf;
+            p->uf[j] = uj;
+            p->af[j] = Aj;
+            i = j;
+        }
+    }
+    /* backward: from first + count */
+    size_t nb = 0;
+    {
+        size_t i = (first + count) % N;
+        for (size_t step = 1; step < N; ++step) {
+            size_t j = (i + N - 1) % N;
+            coef ci, cj;
+            station_coef(st, i, &ci);
+            station_coef(st, j, &cj);
+            double ui = p->ub[i], Ai, Aj;
+            a_bounds(p, &ci, sqrt(rbl_max(ui, 1e-6)), p->ab[i], &Ai, NULL, NULL, NULL, NULL, NULL);
+            double up = ui - 2.0 * ds * ci.lam * Ai;
+            a_bounds(p, &cj, sqrt(rbl_max(up, 1e-6)), Ai, &Aj, NULL, NULL, NULL, NULL, NULL);
+            double uj = ui - ds * (ci.lam * Ai + cj.lam * Aj);
+            if (uj >= p->u_lim[j]) {
+                uj = p->u_lim[j];
+                Aj = apex_a(p, &cj, sqrt(uj));
+            }
+            if (uj < 1e-6) uj = 1e-6;
+            if (step > count && uj == p->ub[j]) break;
+            save_ub[nb] = p->ub[j];
+            save_ab[nb] = p->ab[j];
+            ++nb;
+            p->ub[j] = uj;
+            p->ab[j] = Aj;
+            i = j;
+        }
+    }
+    /* touched stations, unwrapped offsets from first: [lo, hi] */
+    long lo = rbl_min(0.0, (double)count - (double)nb), hi = rbl_max((double)nf - 1.0, (double)count - 1.0);
+    double T = p->lap.lap_time;
+    for (long o = lo - 1; o <= hi; ++o) {
+        size_t a = (size_t)((((long)first + o) % (long)N + (long)N) % (long)N), b = (a + 1) % N;
+        double va_old = p->lap.v[a], vb_old = p->lap.v[b];
+        double va = sqrt(rbl_min(p->uf[a], p->ub[a])), vb = sqrt(rbl_min(p->uf[b], p->ub[b]));
+        T += seg_time(ds, st->lambda[a], st->lambda[b], va, vb) - seg_time(ds, p->lam_base[a], p->lam_base[b], va_old, vb_old);
+    }
+    /* restore */
+    for (size_t k = 0; k < nf; ++k) {
+        size_t j = (first + k) % N;
+        p->uf[j] = save_u[k];
+        p->af[j] = save_a[k];
+    }
+    for (size_t k = 0; k < nb; ++k) {
+        size_t j = (first + count + N - 1 - k) % N;
+        p->ub[j] = save_ub[k];
+        p->ab[j] = save_ab[k];
+    }
+    for (size_t k = 0; k < count; ++k) {
+        size_t i = (first + k) % N;
+        p->u_lim[i] = save_ulim[k];
+        p->lim_v[i] = save_lim[k];
+    }
+    return T;
 }

@@ -87,6 +87,12 @@ rbl_status rbl_profile_run(rbl_profile *prof, rbl_error *err);
 
 const rbl_lap *rbl_profile_lap(const rbl_profile *prof);
 
+/* The lap time after stations [first, first + count) of the path changed since the last full run, without
+ * re-running the whole lap (Level 0, grid integrator, closed paths; NAN otherwise). The stored run is
+ * kept, so many local changes can be evaluated against it (the optimiser's finite differences). The lap
+ * time is the same as a full run's, up to round-off. */
+double rbl_profile_local_time(rbl_profile *prof, size_t first, size_t count);
+
 /* The output channel dictionary: name (with unit suffix), unit, sign, meaning. Generates the CSV header. */
 typedef struct rbl_channel_info {
     const char *name, *unit, *sign, *meaning;

@@ -1,12 +1,12 @@
 rbl_module(rbl_sim
-  SOURCES rbl_plot.c rbl_sim.c
-  HEADERS rbl_plot.h rbl_sim.h
-  DEPS rbl_profile PkgConfig::PLPLOT)
+  SOURCES rbl_plot.c rbl_sim.c rbl_optimize.c rbl_boundary.c rbl_fcl.cpp
+  HEADERS rbl_plot.h rbl_sim.h rbl_optimize.h rbl_fcl.h
+  DEPS rbl_profile PkgConfig::PLPLOT fcl)
 
 if(RBL_BUILD_CLI)
-  add_executable(ribbonlap_cli main.c rbl_cli.c cmd_road.c cmd_envelope.c cmd_lap.c)
+  add_executable(ribbonlap_cli main.c rbl_cli.c cmd_road.c cmd_envelope.c cmd_lap.c cmd_optimize.c cmd_check.c)
   set_target_properties(ribbonlap_cli PROPERTIES OUTPUT_NAME ribbonlap)
-  target_compile_definitions(ribbonlap_cli PRIVATE RBL_VERSION="${PROJECT_VERSION}" RBL_HAVE_PROFILE)
+  target_compile_definitions(ribbonlap_cli PRIVATE RBL_VERSION="${PROJECT_VERSION}" RBL_HAVE_PROFILE RBL_HAVE_OPTIMIZE)
   target_link_libraries(ribbonlap_cli PRIVATE rbl_sim rbl_flags)
   install(TARGETS ribbonlap_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -9,8 +9,15 @@
 #include "rbl_math.h"
 #include "rbl_spline.h"
 
+#define ENGINE_BREAKS 512
+
 struct rbl_vehicle {
     rbl_vehicle_def def;
+    /* F_eng(V) is piecewise linear (linear torque table, fixed ratios): kept exactly as breakpoints with the
+     * best gear of each segment, so a query is one bisection instead of a search per gear */
+    size_t engine_count;
+    double engine_v[ENGINE_BREAKS], engine_f[ENGINE_BREAKS], engine_slope[ENGINE_BREAKS];
+    int engine_gear[ENGINE_BREAKS]; /* gear number of the segment [v_i, v_i+1), 0 for none */
     double overall[RBL_VEHICLE_MAX_GEARS]; /* i_p * i_g * i_s per gear */
     double drag_half;                      /* 0.5 rho C_d A */
     double rpm_min, rpm_max;
@@ -79,6 +86,8 @@ rbl_vehicle_def rbl_vehicle_def_default(void) {
     return d;
 }
 
+static void engine_table(rbl_vehicle *veh);
+
 rbl_vehicle *rbl_vehicle_create(const rbl_vehicle_def *def) {
     rbl_vehicle *veh = calloc(1, sizeof *veh);
     if (!veh) return NULL;
@@ -122,6 +131,7 @@ rbl_vehicle *rbl_vehicle_create(const rbl_vehicle_def *def) {
         veh->rpm_min = def->torque_rpm[0];
         veh->rpm_max = def->torque_rpm[def->torque_count - 1];
     }
+    engine_table(veh);
     return veh;
 }
 
@@ -137,7 +147,7 @@ const rbl_vehicle_def *rbl_vehicle_get_def(const rbl_vehicle *veh) { return &veh
  * Powertrain (§3.4): F_eng(V) = max over usable gears of eta T(n_e) i_k / r_t, n_e = 30 V i_k / (pi r_t).
  * A gear is usable where n_min <= n_e <= n_max; the lowest gear below n_min uses T(n_min) (clutch slip).
  * Above the limiter in top gear there is no drive force. */
-double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+static double engine_direct(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
     const rbl_vehicle_def *d = &veh->def;
     double best = 0.0, best_rpm = 0.0;
     int best_gear = 0;
@@ -163,6 +173,95 @@ double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, dou
     if (gear) *gear = best_gear;
     if (rpm) *rpm = best_rpm;
     return best;
+}
+
+/* The force of gear number g at v (0 for no gear), with the clutch-slip rule of the lowest gear. */
+static double gear_force(const rbl_vehicle *veh, int g, double v) {
+    const rbl_vehicle_def *d = &veh->def;
+    if (g <= 0) return 0.0;
+    size_t k = (size_t)(g - d->first_gear);
+    double ik = veh->overall[k];
+    double ne = v * ik / d->wheel_radius * 30.0 / RBL_PI;
+    double torque = ne < veh->rpm_min ? d->torque_nm[0] : rbl_interp1(d->torque_rpm, d->torque_nm, d->torque_count, ne);
+    return d->efficiency * d->torque_scale * torque * ik / d->wheel_radius;
+}
+
+/* Build the breakpoint table: every speed where a gear meets a torque-table point, the clutch-slip edge, the
+ * limiter, and (by bisection) every speed where the best gear changes between two of those. */
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : (x > y);
+}
+
+static void engine_table(rbl_vehicle *veh) {
+    const rbl_vehicle_def *d = &veh->def;
+    veh->engine_count = 0;
+    if (d->kind != RBL_VEHICLE_MOTORCYCLE || d->gear_count == 0 || d->torque_count < 2) return;
+    double cand[ENGINE_BREAKS];
+    size_t n = 0;
+    double k = RBL_PI / 30.0 * d->wheel_radius;
+    cand[n++] = 0.0;
+    for (size_t g = 0; g < d->gear_count; ++g)
+        for (size_t p = 0; p < d->torque_count && n < ENGINE_BREAKS / 4; ++p) {
+            double v = d->torque_rpm[p] * k / veh->overall[g];
+            cand[n++] = v;
+            cand[n++] = nextafter(v, INFINITY); /* the right side of a gear's limiter step */
+        }
+    qsort(cand, n, sizeof cand[0], cmp_double);
+    /* add the gear-change crossings */
+    size_t m = n;
+    for (size_t i = 0; i + 1 < n && m < ENGINE_BREAKS / 2; ++i) {
+        int g0, g1;
+        engine_direct(veh, cand[i], &g0, NULL);
+        engine_direct(veh, cand[i + 1], &g1, NULL);
+        if (g0 == g1 || cand[i + 1] - cand[i] < 1e-9) continue;
+        double a = cand[i], b = cand[i + 1];
+        for (int it = 0; it < 80; ++it) {
+            double mid = 0.5 * (a + b);
+            int gm;
+            engine_direct(veh, mid, &gm, NULL);
+            if (gm == g0) a = mid;
+            else b = mid;
+        }
+        cand[m++] = a;
+        cand[m++] = b;
+    }
+    qsort(cand, m, sizeof cand[0], cmp_double);
+    size_t c = 0;
+    for (size_t i = 0; i < m && c < ENGINE_BREAKS; ++i) {
+        if (c > 0 && cand[i] <= veh->engine_v[c - 1]) continue;
+        veh->engine_v[c++] = cand[i];
+    }
+    /* each segment: the gear at its midpoint and that gear's (linear) force over the segment */
+    for (size_t i = 0; i + 1 < c; ++i) {
+        double va = veh->engine_v[i], vb = veh->engine_v[i + 1];
+        int g;
+        engine_direct(veh, 0.5 * (va + vb), &g, NULL);
+        veh->engine_gear[i] = g;
+        double fa = gear_force(veh, g, va), fb = gear_force(veh, g, vb);
+        veh->engine_f[i] = fa;
+        veh->engine_slope[i] = vb > va ? (fb - fa) / (vb - va) : 0.0;
+    }
+    veh->engine_count = c;
+}
+
+double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+    size_t n = veh->engine_count;
+    if (n < 2 || v < 0.0 || v >= veh->engine_v[n - 1]) return engine_direct(veh, v, gear, rpm);
+    size_t lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (veh->engine_v[mid] <= v) lo = mid;
+        else hi = mid;
+    }
+    int g = veh->engine_gear[lo];
+    double f = veh->engine_f[lo] + veh->engine_slope[lo] * (v - veh->engine_v[lo]);
+    if (gear) *gear = g;
+    if (rpm) {
+        const rbl_vehicle_def *d = &veh->def;
+        *rpm = g ? v * veh->overall[g - d->first_gear] / d->wheel_radius * 30.0 / RBL_PI : 0.0;
+    }
+    return f;
 }
 
 double rbl_vehicle_resistance(const rbl_vehicle *veh, double v, double g_tilde) {

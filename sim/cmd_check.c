@@ -1,0 +1,71 @@
+/* ribbonlap check: the boundary check alone on any path. */
+#include <stdio.h>
+#include <string.h>
+
+#include "rbl_cli.h"
+#include "rbl_fcl.h"
+#include "rbl_sim.h"
+
+static const char *const help =
+    "usage: ribbonlap check --road ROAD.csv --path PATH.csv --vehicle V.yaml [--summary CHECK.json]\n\n"
+    "Check a path (ribbonlap's s_m,n_m or TUM's s_opt,n_opt) against the track boundaries with FCL: the edges as\n"
+    "walls, the vehicle body as a box leaned by its lean angle at every station and swept between stations.\n"
+    "Prints the minimum clearance and every interval where the body touches or crosses an edge; exits 3 when\n"
+    "there is any.\n";
+
+int rbl_cmd_check(int argc, char **argv) {
+    static const char *const vals[] = {"road", "path", "vehicle", "summary", "step", NULL};
+    static const char *const flags[] = {"help", NULL};
+    rbl_optspec spec = {vals, flags};
+    rbl_args a;
+    rbl_error err;
+    rbl_error_clear(&err);
+    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
+    if (rbl_args_flag(&a, "help")) {
+        fputs(help, stdout);
+        return 0;
+    }
+    rbl_sim_inputs in;
+    rbl_sim_inputs_default(&in);
+    in.road_path = rbl_args_get(&a, "road");
+    in.vehicle_path = rbl_args_get(&a, "vehicle");
+    in.path_path = rbl_args_get(&a, "path");
+    if (!in.road_path || !in.vehicle_path || !in.path_path)
+        return rbl_cli_usage("check", "needs --road, --path and --vehicle");
+    if (rbl_args_double(&a, "step", 1.0, 0.1, 10.0, &in.path.step, &err)) return rbl_cli_fail(&err);
+    rbl_sim_run run;
+    if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
+    const rbl_lap *lap = NULL;
+    if (rbl_profile_run(run.profile, &err) == RBL_OK) lap = rbl_profile_lap(run.profile);
+    rbl_boundary_report br;
+    if (rbl_boundary_check(run.road, run.path, lap, run.vehicle, &br, &err)) {
+        rbl_sim_free(&run);
+        return rbl_cli_fail(&err);
+    }
+    printf("checked %zu stations in %.3f s: min clearance %.3f m at s = %.1f m, %zu interval(s) touching or crossing\n",
+           br.stations, br.seconds, br.min_clearance, br.s_min_clearance, br.interval_count);
+    for (size_t k = 0; k < br.interval_count; ++k)
+        printf("  s = %.1f .. %.1f m  %s edge  %s\n", br.intervals[k].s_start, br.intervals[k].s_end,
+               br.intervals[k].side > 0 ? "right" : "left", br.intervals[k].crossed ? "crossed" : "touching");
+    int code = br.interval_count ? 3 : 0;
+    const char *sum = rbl_args_get(&a, "summary");
+    if (sum) {
+        rbl_text t;
+        rbl_text_init(&t);
+        rbl_json_begin(&t);
+        rbl_json_number(&t, "min_clearance_m", br.min_clearance);
+        rbl_json_number(&t, "s_min_clearance_m", br.s_min_clearance);
+        rbl_json_int(&t, "boundary_violations", (long)br.interval_count);
+        rbl_text_printf(&t, ",\n  \"intervals\": [");
+        for (size_t k = 0; k < br.interval_count; ++k)
+            rbl_text_printf(&t, "%s{\"s_start_m\": %.2f, \"s_end_m\": %.2f, \"side\": \"%s\", \"crossed\": %s}", k ? ", " : "",
+                            br.intervals[k].s_start, br.intervals[k].s_end, br.intervals[k].side > 0 ? "right" : "left",
+                            br.intervals[k].crossed ? "true" : "false");
+        rbl_text_printf(&t, "]");
+        rbl_json_end(&t);
+        if (rbl_text_write(&t, sum, &err)) code = rbl_cli_fail(&err);
+        rbl_text_free(&t);
+    }
+    rbl_sim_free(&run);
+    return code;
+}

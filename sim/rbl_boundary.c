@@ -1,0 +1,158 @@
+/* The boundary check of MODEL.md §5.8 on top of the FCL adapter. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "rbl_fcl.h"
+#include "rbl_math.h"
+
+/* Walls: a vertical strip from 0.5 m below to 1 m above each edge, in ENU, one quad per station. */
+static rbl_fcl_mesh *wall(const rbl_road *road, const rbl_path_stations *st, int side) {
+    size_t N = st->count, nq = st->closed ? N : N - 1;
+    double *v = malloc(6 * N * sizeof *v);
+    int *t = malloc(6 * nq * sizeof *t);
+    if (!v || !t) {
+        free(v);
+        free(t);
+        return NULL;
+    }
+    for (size_t i = 0; i < N; ++i) {
+        rbl_road_point p;
+        rbl_road_eval(road, st->s[i], &p, NULL);
+        double w = side > 0 ? p.w_right : -p.w_left, e[3], enu[3];
+        for (int k = 0; k < 3; ++k) e[k] = p.pos[k] + w * p.n[k];
+        rbl_ned_to_enu(e, enu);
+        v[6 * i + 0] = enu[0];
+        v[6 * i + 1] = enu[1];
+        v[6 * i + 2] = enu[2] - 0.5;
+        v[6 * i + 3] = enu[0];
+        v[6 * i + 4] = enu[1];
+        v[6 * i + 5] = enu[2] + 1.0;
+    }
+    for (size_t q = 0; q < nq; ++q) {
+        int a = (int)(2 * q), b = (int)(2 * q + 1), c = (int)(2 * ((q + 1) % N)), d = (int)(2 * ((q + 1) % N) + 1);
+        int *tt = &t[6 * q];
+        tt[0] = a, tt[1] = c, tt[2] = b;
+        tt[3] = b, tt[4] = c, tt[5] = d;
+    }
+    rbl_fcl_mesh *m = rbl_fcl_mesh_create(v, 2 * N, t, 2 * nq);
+    free(v);
+    free(t);
+    return m;
+}
+
+/* The box pose at station i: x along the path tangent, z along the road normal (up) turned by the lean
+ * about the tangent; the centre half the height above the contact point. ENU, rows of R = box axes. */
+static void box_pose(const rbl_road *road, const rbl_path_stations *st, const rbl_lap *lap, size_t i, double height,
+                     double R[9], double t[3]) {
+    rbl_road_point p;
+    rbl_road_eval(road, st->s[i], &p, NULL);
+    double c = cos(st->chi[i]), s = sin(st->chi[i]);
+    double tx[3], up[3], ny[3];
+    for (int k = 0; k < 3; ++k) {
+        tx[k] = c * p.t[k] + s * p.n[k]; /* NED */
+        up[k] = -p.m[k];
+    }
+    double lean = lap ? lap->lean[i] : 0.0; /* > 0: leaning right (internal) */
+    /* y = up x tx points left; lean right turns up toward +n side: up' = cos(l) up + sin(l) (tx x up)... */
+    double left[3] = {up[1] * tx[2] - up[2] * tx[1], up[2] * tx[0] - up[0] * tx[2], up[0] * tx[1] - up[1] * tx[0]};
+    double cl = cos(lean), sl = sin(lean);
+    double upl[3];
+    for (int k = 0; k < 3; ++k) {
+        upl[k] = cl * up[k] - sl * left[k];
+        ny[k] = cl * left[k] + sl * up[k];
+    }
+    double P[3], pe[3], tx_e[3], ny_e[3], up_e[3];
+    for (int k = 0; k < 3; ++k) P[k] = p.pos[k] + st->n[i] * p.n[k] + 0.5 * height * upl[k];
+    rbl_ned_to_enu(P, pe);
+    rbl_ned_to_enu(tx, tx_e);
+    rbl_ned_to_enu(ny, ny_e);
+    rbl_ned_to_enu(upl, up_e);
+    /* FCL's rotation maps box coordinates to world: columns are the box axes */
+    for (int k = 0; k < 3; ++k) {
+        R[3 * k + 0] = tx_e[k];
+        R[3 * k + 1] = ny_e[k];
+        R[3 * k + 2] = up_e[k];
+        t[k] = pe[k];
+    }
+}
+
+rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const rbl_lap *lap, const rbl_vehicle *veh,
+                              rbl_boundary_report *rep, rbl_error *err) {
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    memset(rep, 0, sizeof *rep);
+    const rbl_path_stations *st = rbl_path_get(path);
+    const rbl_vehicle_def *d = rbl_vehicle_get_def(veh);
+    double size[3] = {d->body_length, d->body_width, d->body_height};
+    if (size[0] <= 0.0) size[0] = 1.0;
+    if (size[1] <= 0.0) size[1] = 0.5;
+    if (size[2] <= 0.0) size[2] = 1.0;
+    rbl_fcl_mesh *walls[2] = {wall(road, st, -1), wall(road, st, +1)};
+    if (!walls[0] || !walls[1]) {
+        rbl_fcl_mesh_destroy(walls[0]);
+        rbl_fcl_mesh_destroy(walls[1]);
+        return rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, NULL, "cannot build the FCL wall meshes");
+    }
+    size_t N = st->count;
+    rep->stations = N;
+    rep->min_clearance = INFINITY;
+    double Rp[9], tp[3];
+    int open_iv = 0;
+    rbl_boundary_interval cur = {0, 0, 0, 0};
+    rbl_status stt = RBL_OK;
+    for (size_t i = 0; i <= N && !stt; ++i) {
+        int bad = 0, side = 0, crossed = 0;
+        if (i < N) {
+            double R[9], t[3];
+            box_pose(road, st, lap, i, size[2], R, t);
+            /* fully or partly outside: n against the half-widths (FCL meshes are surfaces) */
+            double half = 0.5 * size[1];
+            if (st->n[i] + half > st->w_right[i]) bad = 1, side = 1, crossed = 1;
+            if (-st->n[i] + half > st->w_left[i]) bad = 1, side = -1, crossed = 1;
+            for (int w = 0; w < 2; ++w) {
+                double dist;
+                int col;
+                if (rbl_fcl_box_distance(walls[w], size, R, t, &dist, &col) != 0) {
+                    stt = rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, NULL, "FCL distance query failed");
+                    break;
+                }
+                if (dist < rep->min_clearance) {
+                    rep->min_clearance = dist;
+                    rep->s_min_clearance = st->s[i];
+                }
+                if (col) bad = 1, side = w ? 1 : -1;
+                /* swept between stations when close to a wall */
+                if (!col && i > 0 && dist < 1.0) {
+                    int sc;
+                    double toc;
+                    if (rbl_fcl_box_sweep(walls[w], size, Rp, tp, R, t, &sc, &toc) == 0 && sc) bad = 1, side = w ? 1 : -1;
+                }
+            }
+            memcpy(Rp, R, sizeof R);
+            memcpy(tp, t, sizeof t);
+        }
+        if (bad && !open_iv) {
+            open_iv = 1;
+            cur.s_start = st->s[i];
+            cur.side = side;
+            cur.crossed = crossed;
+        }
+        if (bad) {
+            cur.s_end = st->s[i];
+            cur.crossed |= crossed;
+        }
+        if (!bad && open_iv) {
+            open_iv = 0;
+            if (rep->interval_count < RBL_MAX_INTERVALS) rep->intervals[rep->interval_count++] = cur;
+        }
+    }
+    if (rep->min_clearance == INFINITY) rep->min_clearance = 0.0;
+    rbl_fcl_mesh_destroy(walls[0]);
+    rbl_fcl_mesh_destroy(walls[1]);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    rep->seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    return stt;
+}

@@ -1,0 +1,63 @@
+/* The track-boundary check (MODEL.md §5.8): the edges as triangle-mesh walls, the vehicle as an oriented box
+ * leaned by phi~ at every station and swept between stations. FCL (0.7) is wrapped in rbl_fcl.cpp behind the
+ * plain C functions below (opaque handles, arrays; exceptions caught); the check itself is C. */
+#ifndef RBL_FCL_H
+#define RBL_FCL_H
+
+#include <stddef.h>
+
+#include "rbl_status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- the FCL adapter ---- */
+typedef struct rbl_fcl_mesh rbl_fcl_mesh;
+
+/* A BVH (OBBRSS) triangle mesh: vertices[3 * vertex_count], triangles[3 * triangle_count]. NULL on failure. */
+rbl_fcl_mesh *rbl_fcl_mesh_create(const double *vertices, size_t vertex_count, const int *triangles,
+                                  size_t triangle_count);
+void rbl_fcl_mesh_destroy(rbl_fcl_mesh *mesh);
+
+/* A box of full sizes size[3] at pose (rotation R row-major 3x3, translation t) against the mesh: the
+ * distance (0 when colliding) and whether they collide. Returns 0, or -1 when FCL failed. */
+int rbl_fcl_box_distance(const rbl_fcl_mesh *mesh, const double size[3], const double R[9], const double t[3],
+                         double *distance, int *collide);
+
+/* The box swept from pose 0 to pose 1 (FCL continuous collision): *collide and the time of contact. */
+int rbl_fcl_box_sweep(const rbl_fcl_mesh *mesh, const double size[3], const double R0[9], const double t0[3],
+                      const double R1[9], const double t1[3], int *collide, double *time_of_contact);
+
+/* ---- the check ---- */
+#include "rbl_path.h"
+#include "rbl_profile.h"
+#include "rbl_road.h"
+#include "rbl_vehicle.h"
+
+#define RBL_MAX_INTERVALS 256
+
+typedef struct rbl_boundary_interval {
+    double s_start, s_end; /* m */
+    int side;              /* -1 left wall, +1 right wall */
+    int crossed;           /* 1: the footprint is (partly) outside the edge, 0: touching the wall */
+} rbl_boundary_interval;
+
+typedef struct rbl_boundary_report {
+    double min_clearance;   /* m, smallest distance from the box to a wall over the lap */
+    double s_min_clearance; /* m */
+    size_t interval_count;
+    rbl_boundary_interval intervals[RBL_MAX_INTERVALS];
+    size_t stations;
+    double seconds;
+} rbl_boundary_report;
+
+/* Check the path (with its lap for the lean angle; lap may be NULL: upright) on road for the vehicle's body
+ * box. Errors only for FCL failures or memory. */
+rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const rbl_lap *lap,
+                              const rbl_vehicle *vehicle, rbl_boundary_report *report, rbl_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

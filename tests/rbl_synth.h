@@ -99,6 +99,34 @@ static inline synth synth_circuit3d(void) {
     return sy;
 }
 
+/* a rounded rectangle: straights A, B, A, B and four 90-degree right-handers of arc length l whose curvature
+ * rises and falls smoothly (smoothstep heading, clothoid-like); pitch b sin(2 pi s/L). The half-lap symmetry
+ * closes it exactly. par = {A, B, l, b} */
+static inline double smoothstep01(double x) { return x <= 0.0 ? 0.0 : (x >= 1.0 ? 1.0 : x * x * (3.0 - 2.0 * x)); }
+static inline double rr_theta(double s, const double *p) {
+    double A = p[0], B = p[1], l = p[2], L = 2.0 * (A + B) + 4.0 * l;
+    double u = fmod(s, L);
+    if (u < 0) u += L;
+    double laps = floor(s / L), th = 0.0, pos = 0.0;
+    const double seg[4] = {A, B, A, B};
+    for (int k = 0; k < 4; ++k) {
+        pos += seg[k];
+        th += 0.5 * RBL_PI * smoothstep01((u - pos) / l);
+        pos += l;
+    }
+    return th + RBL_TWO_PI * laps;
+}
+static inline double rr_mu(double s, const double *p) {
+    double L = 2.0 * (p[0] + p[1]) + 4.0 * p[2];
+    return p[3] * sin(RBL_TWO_PI * s / L);
+}
+static inline double rr_phi(double s, const double *p) { (void)s; (void)p; return 0.02; }
+
+static inline synth synth_circuit_tight(void) {
+    synth sy = {2.0 * (250.0 + 120.0) + 4.0 * 90.0, 1, rr_theta, rr_mu, rr_phi, width10, {250.0, 120.0, 90.0, 0.02, 0, 0, 0, 0}};
+    return sy;
+}
+
 static inline synth synth_circle(double R, double phi) {
     synth sy = {RBL_TWO_PI * R, 1, circ_theta, zero_fn, circ_phi, width10, {R, phi, 0, 0, 0, 0, 0, 0}};
     return sy;

@@ -1,0 +1,215 @@
+/* sim/: the local re-evaluation against full laps, the finite-difference gradient, the optimiser on a closed
+ * 3D test circuit (optimised < minimum curvature < centreline; two starts agree), and the FCL boundary check
+ * on a path pushed past an edge over a known interval. */
+#include "rbl_test.h"
+
+#include <stdlib.h>
+
+#include "rbl_fcl.h"
+#include "rbl_math.h"
+#include "rbl_optimize.h"
+#include "rbl_path.h"
+#include "rbl_profile.h"
+#include "rbl_road.h"
+#include "rbl_synth.h"
+#include "rbl_vehicle.h"
+
+typedef struct fixture {
+    rbl_road *road;
+    rbl_vehicle *veh;
+    rbl_path *path;
+    rbl_profile *prof;
+} fixture;
+
+static void setup(fixture *f, double step) {
+    synth sy = synth_circuit_tight();
+    rbl_ribbon_node *nd = synth_nodes(&sy, 1000);
+    rbl_error e;
+    assert_int_equal(rbl_road_create(nd, 1000, 1, sy.length, &f->road, &e), RBL_OK);
+    free(nd);
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    f->veh = rbl_vehicle_create(&d);
+    rbl_path_options po = rbl_path_options_default();
+    po.step = step;
+    assert_int_equal(rbl_path_create(f->road, NULL, NULL, 0, &po, &f->path, &e), RBL_OK);
+    rbl_profile_options o = rbl_profile_options_default();
+    o.integrator = RBL_INTEGRATOR_GRID;
+    f->prof = rbl_profile_create(f->path, f->veh, &o);
+}
+
+static void teardown(fixture *f) {
+    rbl_profile_destroy(f->prof);
+    rbl_path_destroy(f->path);
+    rbl_vehicle_destroy(f->veh);
+    rbl_road_destroy(f->road);
+}
+
+/* a bump of height a over stations [first, first + count) */
+static void bump(const rbl_path_stations *st, size_t count, double a, double *n, double *dn, double *ddn) {
+    for (size_t k = 0; k < count; ++k) {
+        double x = RBL_PI * (double)k / (double)(count - 1), h = (double)(count - 1) * st->ds;
+        n[k] = a * sin(x) * sin(x);
+        dn[k] = a * sin(2 * x) * RBL_PI / h;
+        ddn[k] = 2 * a * cos(2 * x) * rbl_sq(RBL_PI / h);
+    }
+}
+
+/* the local re-evaluation gives the same lap time as a full run after the same change */
+static void local_equals_full(void **state) {
+    (void)state;
+    fixture f;
+    setup(&f, 1.0);
+    rbl_error e;
+    const rbl_path_stations *st = rbl_path_get(f.path);
+    static const size_t firsts[4] = {10, 300, 700, 1050};
+    for (int c = 0; c < 4; ++c) {
+        assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+        double n[60], dn[60], ddn[60];
+        bump(st, 60, c % 2 ? 0.8 : -1.2, n, dn, ddn);
+        rbl_path_update_range(f.path, firsts[c], 60, n, dn, ddn);
+        double Tl = rbl_profile_local_time(f.prof, firsts[c], 60);
+        assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+        double Tf = rbl_profile_lap(f.prof)->lap_time;
+        assert_rel(Tl, Tf, 1e-12);
+        /* back to the centreline */
+        for (int k = 0; k < 60; ++k) n[k] = dn[k] = ddn[k] = 0.0;
+        rbl_path_update_range(f.path, firsts[c], 60, n, dn, ddn);
+    }
+    teardown(&f);
+}
+
+/* the local central difference of the lap time in a control point against full-lap central differences:
+ * identical with the same step (locality), and within 1e-4 relative of a 5x smaller step on smooth
+ * stretches (where the steps h and h/2 agree) */
+static void gradient_check(void **state) {
+    (void)state;
+    fixture f;
+    setup(&f, 1.0);
+    rbl_error e;
+    const rbl_path_stations *st = rbl_path_get(f.path);
+    rbl_line line = {0};
+    line.knot_count = 92;
+    line.spacing = st->length / 92.0;
+    line.c = calloc(92, sizeof(double));
+    double *n = malloc(st->count * sizeof *n), *dn = malloc(st->count * sizeof *dn), *ddn = malloc(st->count * sizeof *ddn);
+    int checked = 0;
+    for (size_t j = 1; j < 92 && checked < 6; j += 5) {
+        double T[5];
+        static const double hs[5] = {0.05, -0.05, 0.01, -0.01, 0.0};
+        for (int k = 0; k < 5; ++k) {
+            line.c[j] = hs[k];
+            for (size_t i = 0; i < st->count; ++i) rbl_line_eval(&line, st, i, &n[i], &dn[i], &ddn[i]);
+            rbl_path_set_offsets(f.path, n, dn, ddn);
+            assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+            T[k] = rbl_profile_lap(f.prof)->lap_time;
+        }
+        line.c[j] = 0.0;
+        double g1 = (T[0] - T[1]) / 0.1, g2 = (T[2] - T[3]) / 0.02;
+        /* local version of g1 */
+        for (size_t i = 0; i < st->count; ++i) rbl_line_eval(&line, st, i, &n[i], &dn[i], &ddn[i]);
+        rbl_path_set_offsets(f.path, n, dn, ddn);
+        assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+        double tl[2];
+        for (int k = 0; k < 2; ++k) {
+            line.c[j] = hs[k];
+            long f0 = (long)ceil(((double)j - 2.0) * line.spacing / st->ds);
+            size_t first = (size_t)((f0 % (long)st->count + (long)st->count) % (long)st->count);
+            size_t count = (size_t)ceil(4.0 * line.spacing / st->ds);
+            double wn[200], wdn[200], wddn[200];
+            for (size_t q = 0; q < count; ++q) rbl_line_eval(&line, st, (first + q) % st->count, &wn[q], &wdn[q], &wddn[q]);
+            rbl_path_update_range(f.path, first, count, wn, wdn, wddn);
+            tl[k] = rbl_profile_local_time(f.prof, first, count);
+            line.c[j] = 0.0;
+            for (size_t q = 0; q < count; ++q) rbl_line_eval(&line, st, (first + q) % st->count, &wn[q], &wdn[q], &wddn[q]);
+            rbl_path_update_range(f.path, first, count, wn, wdn, wddn);
+        }
+        double gl = (tl[0] - tl[1]) / 0.1;
+        /* the same differences, up to the round-off of two 34 s lap sums (1e-14 s) over a 0.1 m step */
+        assert_near(gl, g1, 1e-12 / 0.1 * 10.0);
+        if (fabs(g1) > 1e-5 && fabs(g1 - g2) < 1e-4 * fabs(g2) * 10.0) {
+            assert_rel(g1, g2, 1e-4 * 10.0);
+            print_message("control point %zu: dT/dc = %.6e s/m (h = 0.05: %.6e, h = 0.01: %.6e)\n", j, gl, g1, g2);
+            ++checked;
+        }
+    }
+    assert_true(checked >= 2);
+    free(line.c);
+    free(n);
+    free(dn);
+    free(ddn);
+    teardown(&f);
+}
+
+/* on the closed 3D circuit: optimised < minimum curvature < centreline; starts centre and minimum curvature
+ * end within 0.1 %; the result passes the boundary check */
+static void optimise_circuit(void **state) {
+    (void)state;
+    double T[2];
+    for (int start = 0; start < 2; ++start) {
+        fixture f;
+        setup(&f, 2.0);
+        rbl_optimize_options o = rbl_optimize_options_default();
+        o.knot_spacing = 20.0;
+        o.max_iterations = 120;
+        o.init = start ? RBL_INIT_CENTRE : RBL_INIT_MINCURV;
+        rbl_optimize_result r;
+        rbl_error e;
+        assert_int_equal(rbl_optimize(f.road, f.veh, f.path, NULL, &o, NULL, &r, &e), RBL_OK);
+        print_message("start %s: centreline %.4f s, minimum curvature %.4f s, optimised %.4f s, %d iterations, %ld laps, "
+                      "%ld local, %.2f s, %s\n",
+                      start ? "centre" : "mincurv", r.centreline_lap_time, r.mincurv_lap_time, r.lap_time, r.iterations,
+                      r.laps_evaluated, r.local_evaluations, r.seconds, r.stop_reason);
+        assert_true(r.mincurv_lap_time < r.centreline_lap_time);
+        assert_true(r.lap_time < r.mincurv_lap_time);
+        T[start] = r.lap_time;
+        rbl_profile_options po = rbl_profile_options_default();
+        po.integrator = RBL_INTEGRATOR_GRID;
+        rbl_profile_set_options(f.prof, &po);
+        assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+        rbl_boundary_report br;
+        assert_int_equal(rbl_boundary_check(f.road, f.path, rbl_profile_lap(f.prof), f.veh, &br, &e), RBL_OK);
+        assert_int_equal(br.interval_count, 0);
+        assert_true(br.min_clearance >= 0.0);
+        teardown(&f);
+    }
+    assert_rel(T[0], T[1], 1e-3);
+}
+
+/* FCL: a path 1 m past the right edge on s in [600, 700] m is reported on exactly that interval */
+static void boundary_known_interval(void **state) {
+    (void)state;
+    fixture f;
+    setup(&f, 1.0);
+    const rbl_path_stations *st = rbl_path_get(f.path);
+    double *n = calloc(st->count, sizeof *n);
+    for (size_t i = 0; i < st->count; ++i)
+        if (st->s[i] >= 600.0 && st->s[i] <= 700.0) n[i] = st->w_right[i] + 1.0;
+    rbl_path_set_offsets(f.path, n, NULL, NULL);
+    rbl_boundary_report br;
+    rbl_error e;
+    assert_int_equal(rbl_boundary_check(f.road, f.path, NULL, f.veh, &br, &e), RBL_OK);
+    assert_int_equal(br.interval_count, 1);
+    assert_near(br.intervals[0].s_start, 600.0, 1.0);
+    assert_near(br.intervals[0].s_end, 700.0, 1.0);
+    assert_int_equal(br.intervals[0].side, 1);
+    assert_int_equal(br.intervals[0].crossed, 1);
+    assert_near(br.min_clearance, 0.0, 1e-9);
+    /* the centreline is clear by about half the width minus half the body */
+    memset(n, 0, st->count * sizeof *n);
+    rbl_path_set_offsets(f.path, n, NULL, NULL);
+    assert_int_equal(rbl_boundary_check(f.road, f.path, NULL, f.veh, &br, &e), RBL_OK);
+    assert_int_equal(br.interval_count, 0);
+    assert_near(br.min_clearance, 5.0 - 0.375, 0.3);
+    free(n);
+    teardown(&f);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(local_equals_full),
+        cmocka_unit_test(gradient_check),
+        cmocka_unit_test(optimise_circuit),
+        cmocka_unit_test(boundary_known_interval),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

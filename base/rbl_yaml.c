@@ -43,6 +43,9 @@ rbl_status rbl_yaml_load(const char *path, const cyaml_schema_value_t *schema, v
         .flags = CYAML_CFG_DEFAULT,
     };
     cyaml_err_t e = cyaml_load_file(path, &config, schema, (cyaml_data_t **)out, NULL);
+    if (e == CYAML_OK && !*out)
+        return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a YAML mapping with the documented keys",
+                             "the file is empty");
     if (e != CYAML_OK) {
         *out = NULL;
         return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a vehicle file with the documented keys and types",

@@ -25,3 +25,8 @@ rbl_test(test_vehicle test_vehicle.c rbl_vehicle)
 rbl_test(test_road test_road.c rbl_road)
 rbl_test(test_profile test_profile.c rbl_profile)
 rbl_test(test_sim test_sim.c rbl_sim)
+
+if(RBL_BUILD_CLI)
+  add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)
+endif()

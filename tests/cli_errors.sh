@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# Bad input across all commands: a missing file, an empty file, a file of the wrong kind, a NaN and a value
+# out of range each exit with code 2 and one line "ribbonlap: <file>...: <what>, expected <what>" on stderr,
+# and leave no output file behind. Also --help/--version and the malformed-CSV row number.
+# usage: cli_errors.sh RIBBONLAP SOURCE_DIR WORK_DIR
+set -u
+rbl=$1; src=$2; work=$3
+rm -rf "$work"; mkdir -p "$work"; cd "$work"
+pass=0; fail=0
+veh=$src/examples/vehicles/supersport.yaml
+
+# a small valid ribbon to test against
+"$rbl" road build "$src/examples/data/mugello/mugello_left_3d.kml" "$src/examples/data/mugello/mugello_right_3d.kml" \
+  -o road.csv --step 4 > /dev/null 2>&1 || { echo "setup: road build failed"; exit 1; }
+
+# expect_fail NAME OUTPUT_FILE PATTERN -- command...
+expect_fail() {
+  local name=$1 out=$2 pat=$3; shift 4
+  rm -f "$out"
+  "$@" > stdout.txt 2> stderr.txt
+  local code=$?
+  local lines; lines=$(wc -l < stderr.txt)
+  if [ "$code" -eq 2 ] && [ "$lines" -eq 1 ] && grep -q "^ribbonlap" stderr.txt && grep -q -- "$pat" stderr.txt \
+     && [ ! -e "$out" ] && ! ls "$out".tmp.* > /dev/null 2>&1; then
+    pass=$((pass + 1))
+  else
+    fail=$((fail + 1))
+    echo "FAIL $name: exit $code, $lines stderr line(s), output left: $( [ -e "$out" ] && echo yes || echo no )"
+    sed 's/^/    /' stderr.txt | head -5
+  fi
+}
+
+printf 'x_m,y_m\n' > empty_rows.csv
+: > empty.csv
+printf 'kind: motorcycle\n' > notaroad.csv
+awk -F, 'BEGIN{OFS=","} /^[0-9]/{n++; if(n==3){$2="nan"}} {print}' road.csv > nan_road.csv
+awk 'NR==10{$0="1,2,3"}1' road.csv > malformed.csv
+printf 's_m,n_m\n0,0\n10,nan\n20,0\n30,0\n' > nan_path.csv
+printf 's_m,n_m\n0,0\n10,50\n20,0\n30,0\n' > far_path.csv
+sed 's/  mass: 255 /  mass: -3 /' "$veh" > neg_mass.yaml
+printf '' > empty.yaml
+
+for cmd in "road info" "lap --vehicle $veh --road" "optimize --vehicle $veh -o out.csv --road" "check --vehicle $veh --path far_path.csv --road"; do
+  name=${cmd%% *}
+  # shellcheck disable=SC2086
+  expect_fail "$name missing" out.csv "missing.csv" -- "$rbl" $cmd missing.csv
+  # shellcheck disable=SC2086
+  expect_fail "$name empty" out.csv "empty.csv" -- "$rbl" $cmd empty.csv
+  # shellcheck disable=SC2086
+  expect_fail "$name wrong kind" out.csv "notaroad.csv" -- "$rbl" $cmd notaroad.csv
+  # shellcheck disable=SC2086
+  expect_fail "$name nan" out.csv "nan_road.csv" -- "$rbl" $cmd nan_road.csv
+done
+# the malformed CSV row: the right row number
+expect_fail "road info malformed row" none "malformed.csv:10:" -- "$rbl" road info malformed.csv
+# road build
+expect_fail "road build missing" built.csv "missing_left.kml" -- "$rbl" road build missing_left.kml missing_right.kml -o built.csv
+expect_fail "road build empty" built.csv "empty.csv" -- "$rbl" road build empty.csv -o built.csv
+expect_fail "road build wrong kind" built.csv "notaroad.csv" -- "$rbl" road build notaroad.csv -o built.csv
+expect_fail "road build nan" built.csv "nan" -- "$rbl" road build nan_road.csv -o built.csv
+expect_fail "road build step range" built.csv "step" -- "$rbl" road build "$src/examples/data/mugello/mugello_left_3d.kml" "$src/examples/data/mugello/mugello_right_3d.kml" -o built.csv --step 0
+expect_fail "road build dem not raster" built.csv "empty.csv" -- "$rbl" road build "$src/examples/data/mugello/mugello_left_3d.kml" "$src/examples/data/mugello/mugello_right_3d.kml" -o built.csv --dem empty.csv
+# envelope
+expect_fail "envelope missing" table.csv "missing.yaml" -- "$rbl" envelope --vehicle missing.yaml -o table.csv
+expect_fail "envelope empty" table.csv "empty.yaml" -- "$rbl" envelope --vehicle empty.yaml -o table.csv
+expect_fail "envelope wrong kind" table.csv "road.csv" -- "$rbl" envelope --vehicle road.csv -o table.csv
+expect_fail "envelope negative mass" table.csv "chassis.mass = -3" -- "$rbl" envelope --vehicle neg_mass.yaml -o table.csv
+expect_fail "envelope query nan" table.csv "query" -- "$rbl" envelope --vehicle "$veh" --query nan,9.81,0
+# lap with bad vehicle / path
+expect_fail "lap negative mass" ch.csv "chassis.mass" -- "$rbl" lap --road road.csv --vehicle neg_mass.yaml -o ch.csv
+expect_fail "lap path nan" ch.csv "nan_path.csv" -- "$rbl" lap --road road.csv --vehicle "$veh" --path nan_path.csv -o ch.csv
+expect_fail "lap path off road" ch.csv "far_path.csv" -- "$rbl" lap --road road.csv --vehicle "$veh" --path far_path.csv -o ch.csv
+expect_fail "lap step range" ch.csv "step" -- "$rbl" lap --road road.csv --vehicle "$veh" --step 1000 -o ch.csv
+expect_fail "lap jerk value" ch.csv "jerk" -- "$rbl" lap --road road.csv --vehicle "$veh" --jerk sometimes -o ch.csv
+expect_fail "optimize margin range" out.csv "margin" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --margin -1
+expect_fail "optimize margin too wide" out.csv "narrower" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --margin 6
+expect_fail "unknown command" none "unknown command" -- "$rbl" fly
+expect_fail "unknown option" none "unknown option" -- "$rbl" lap --road road.csv --vehicle "$veh" --speed 3
+
+# help and version succeed
+for c in "--help" "--version" "road --help" "envelope --help" "lap --help" "optimize --help" "check --help"; do
+  # shellcheck disable=SC2086
+  if "$rbl" $c > /dev/null 2>&1; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL $c"; fi
+done
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,1 +1,11 @@
-# examples
+# The bundled examples, run by CTest so that the README's commands cannot rot.
+if(RBL_BUILD_CLI)
+  add_test(NAME example_main_job
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/main_job.sh $<TARGET_FILE:ribbonlap_cli> ${CMAKE_CURRENT_BINARY_DIR}/main_job)
+  set_tests_properties(example_main_job PROPERTIES ENVIRONMENT "RBL_QUICK=1" TIMEOUT 1200)
+  add_test(NAME example_envelope
+           COMMAND $<TARGET_FILE:ribbonlap_cli> envelope --vehicle ${CMAKE_CURRENT_SOURCE_DIR}/vehicles/supersport.yaml
+                   --query 20,9.81,0 -o ${CMAKE_CURRENT_BINARY_DIR}/supersport_envelope.csv
+                   --plot ${CMAKE_CURRENT_BINARY_DIR}/supersport_gg.png)
+  set_tests_properties(example_envelope PROPERTIES PASS_REGULAR_EXPRESSION "\"limit_min\": \"stoppie\"")
+endif()

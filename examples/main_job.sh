@@ -9,9 +9,12 @@ here=$(cd "$(dirname "$0")" && pwd)
 mkdir -p "$out"
 "$rbl" road build "$here/data/mugello/mugello_left_3d.kml" "$here/data/mugello/mugello_right_3d.kml" \
   -o "$out/mugello_ribbon.csv" --report "$out/mugello_road_report.json"
+# RBL_QUICK=1 (the CTest run) caps the optimiser's iterations
+iters=${RBL_QUICK:+--max-iter 3}
 if "$rbl" --help | grep -q '^  optimize'; then
+  # shellcheck disable=SC2086
   "$rbl" optimize --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
-    -o "$out/mugello_line.csv" --summary "$out/mugello_optimize.json" --plot-dir "$out"
+    -o "$out/mugello_line.csv" --summary "$out/mugello_optimize.json" --plot-dir "$out" $iters
   "$rbl" lap --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
     --path "$out/mugello_line.csv" --jerk long -o "$out/mugello_channels.csv" --summary "$out/mugello_lap.json" \
     --plot-dir "$out"

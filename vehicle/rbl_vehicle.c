@@ -622,7 +622,7 @@ void rbl_vehicle_polar(const rbl_vehicle *veh, double v, double g_tilde, const d
         }
         double ca = cos(alpha[i]), sa = sin(alpha[i]);
         double lo = 0.0, hi = rho_hi;
-        for (int it = 0; it < 56; ++it) {
+        for (int it = 0; it < 40; ++it) { /* 1.6 g / 2^40: 1.5e-12 g */
             double mid = 0.5 * (lo + hi);
             double ax = mid * g * ca, ay = mid * g * sa;
             rbl_vehicle_bounds(veh, v, g_tilde, ay, &b);

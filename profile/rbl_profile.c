@@ -501,7 +501,12 @@ static void onset_merge(rbl_profile *p, double *u, double *a, int *lim) {
             size_t land;
             double phi;
             if (!onset_ramp(p, k, 0, u, a, lim, &land, &phi)) continue;
-            if (phi <= 0.0) {
+            if (phi <= 0.0 && back == 0) {
+                /* even an onset at the crossing lands below B: the kink is milder than a full ramp; keep
+                 * it and log the jerk excess there (the physical bound wins, §7 item 11) */
+                warn(&p->lap, RBL_WARN_JERK, c1);
+                done = 1;
+            } else if (phi <= 0.0) {
                 onset_ramp(p, k, 1, u, a, lim, &land, &phi);
                 done = 1;
             }

@@ -9,3 +9,8 @@ if(RBL_BUILD_CLI)
                    --plot ${CMAKE_CURRENT_BINARY_DIR}/supersport_gg.png)
   set_tests_properties(example_envelope PROPERTIES PASS_REGULAR_EXPRESSION "\"limit_min\": \"stoppie\"")
 endif()
+if(RBL_BUILD_CLI)
+  add_test(NAME example_study_2d_3d
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_job.sh $<TARGET_FILE:ribbonlap_cli> ${CMAKE_CURRENT_BINARY_DIR}/study)
+  set_tests_properties(example_study_2d_3d PROPERTIES PASS_REGULAR_EXPRESSION "where 3D gains or loses")
+endif()

@@ -24,6 +24,9 @@ static const command commands[] = {
     {"optimize", rbl_cmd_optimize, "optimise the racing line over the ribbon"},
     {"check", rbl_cmd_check, "check a path against the track boundaries (FCL)"},
 #endif
+#ifdef RBL_HAVE_OPTIMIZE
+    {"study", rbl_cmd_study, "the same vehicle on several road models of one track (2D vs 3D), aligned by distance"},
+#endif
 #ifdef RBL_HAVE_BENCH
     {"bench", rbl_cmd_bench, "time road build, envelope, laps and optimisation on the bundled data"},
 #endif

@@ -50,5 +50,6 @@ int rbl_cmd_lap(int argc, char **argv);
 int rbl_cmd_optimize(int argc, char **argv);
 int rbl_cmd_check(int argc, char **argv);
 int rbl_cmd_bench(int argc, char **argv);
+int rbl_cmd_study(int argc, char **argv);
 
 #endif

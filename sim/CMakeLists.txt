@@ -1,10 +1,10 @@
 rbl_module(rbl_sim
-  SOURCES rbl_plot.c rbl_sim.c rbl_optimize.c rbl_boundary.c rbl_fcl.cpp
-  HEADERS rbl_plot.h rbl_sim.h rbl_optimize.h rbl_fcl.h
+  SOURCES rbl_plot.c rbl_sim.c rbl_optimize.c rbl_boundary.c rbl_fcl.cpp rbl_telemetry.c
+  HEADERS rbl_plot.h rbl_sim.h rbl_optimize.h rbl_fcl.h rbl_telemetry.h
   DEPS rbl_profile PkgConfig::PLPLOT fcl)
 
 if(RBL_BUILD_CLI)
-  add_executable(ribbonlap_cli main.c rbl_cli.c cmd_road.c cmd_envelope.c cmd_lap.c cmd_optimize.c cmd_check.c cmd_bench.c cmd_study.c)
+  add_executable(ribbonlap_cli main.c rbl_cli.c cmd_road.c cmd_envelope.c cmd_lap.c cmd_optimize.c cmd_check.c cmd_bench.c cmd_study.c cmd_telemetry.c)
   set_target_properties(ribbonlap_cli PROPERTIES OUTPUT_NAME ribbonlap)
   target_compile_definitions(ribbonlap_cli PRIVATE RBL_VERSION="${PROJECT_VERSION}" RBL_HAVE_PROFILE RBL_HAVE_OPTIMIZE RBL_HAVE_BENCH
                              RBL_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")

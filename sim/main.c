@@ -25,6 +25,7 @@ static const command commands[] = {
     {"check", rbl_cmd_check, "check a path against the track boundaries (FCL)"},
 #endif
 #ifdef RBL_HAVE_OPTIMIZE
+    {"telemetry", rbl_cmd_telemetry, "align logged laps to the track; time differences, segments, sectors"},
     {"study", rbl_cmd_study, "the same vehicle on several road models of one track (2D vs 3D), aligned by distance"},
 #endif
 #ifdef RBL_HAVE_BENCH

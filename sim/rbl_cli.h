@@ -51,5 +51,6 @@ int rbl_cmd_optimize(int argc, char **argv);
 int rbl_cmd_check(int argc, char **argv);
 int rbl_cmd_bench(int argc, char **argv);
 int rbl_cmd_study(int argc, char **argv);
+int rbl_cmd_telemetry(int argc, char **argv);
 
 #endif

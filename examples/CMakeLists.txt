@@ -14,3 +14,8 @@ if(RBL_BUILD_CLI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_job.sh $<TARGET_FILE:ribbonlap_cli> ${CMAKE_CURRENT_BINARY_DIR}/study)
   set_tests_properties(example_study_2d_3d PROPERTIES PASS_REGULAR_EXPRESSION "where 3D gains or loses")
 endif()
+if(RBL_BUILD_CLI)
+  add_test(NAME example_telemetry
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/telemetry_job.sh $<TARGET_FILE:ribbonlap_cli> ${CMAKE_CURRENT_BINARY_DIR}/telemetry)
+  set_tests_properties(example_telemetry PROPERTIES PASS_REGULAR_EXPRESSION "biggest losses")
+endif()

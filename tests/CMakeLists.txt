@@ -30,3 +30,4 @@ if(RBL_BUILD_CLI)
   add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)
 endif()
+rbl_test(test_telemetry test_telemetry.c rbl_sim)

@@ -882,7 +882,7 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
                 Aj = apex_a(p, &cj, sqrt(uj)); /* as grid_pass does */
             }
             if (uj < 1e-6) uj = 1e-6;
-            if (step > count && uj == p->uf[j]) break;
+            if (step > count && fabs(uj - p->uf[j]) <= 1e-10 * uj) break; /* rejoined (to 1e-10) */
             save_u[nf] = p->uf[j];
             save_a[nf] = p->af[j];
             ++nf;
@@ -910,7 +910,7 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
                 Aj = apex_a(p, &cj, sqrt(uj));
             }
             if (uj < 1e-6) uj = 1e-6;
-            if (step > count && uj == p->ub[j]) break;
+            if (step > count && fabs(uj - p->ub[j]) <= 1e-10 * uj) break;
             save_ub[nb] = p->ub[j];
             save_ab[nb] = p->ab[j];
             ++nb;

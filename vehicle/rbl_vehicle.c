@@ -18,6 +18,8 @@ struct rbl_vehicle {
     size_t engine_count;
     double engine_v[ENGINE_BREAKS], engine_f[ENGINE_BREAKS], engine_slope[ENGINE_BREAKS];
     int engine_gear[ENGINE_BREAKS]; /* gear number of the segment [v_i, v_i+1), 0 for none */
+    double rpm_per_v[RBL_VEHICLE_MAX_GEARS]; /* engine rpm per m/s in each gear */
+    unsigned short bucket[1024];  /* first segment of each 0.1 m/s speed bucket */
     double overall[RBL_VEHICLE_MAX_GEARS]; /* i_p * i_g * i_s per gear */
     double drag_half;                      /* 0.5 rho C_d A */
     double rpm_min, rpm_max;
@@ -243,24 +245,37 @@ static void engine_table(rbl_vehicle *veh) {
         veh->engine_slope[i] = vb > va ? (fb - fa) / (vb - va) : 0.0;
     }
     veh->engine_count = c;
+    for (size_t g = 0; g < d->gear_count; ++g) veh->rpm_per_v[g] = veh->overall[g] / d->wheel_radius * 30.0 / RBL_PI;
+    /* bucket b covers [0.1 b, 0.1 (b + 1)): its first segment */
+    size_t seg = 0;
+    for (size_t b = 0; b < 1024; ++b) {
+        double vb = 0.1 * (double)b;
+        while (seg + 2 < c && veh->engine_v[seg + 1] <= vb) ++seg;
+        veh->bucket[b] = (unsigned short)seg;
+    }
 }
 
 double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
     size_t n = veh->engine_count;
     if (n < 2 || v < 0.0 || v >= veh->engine_v[n - 1]) return engine_direct(veh, v, gear, rpm);
-    size_t lo = 0, hi = n - 1;
-    while (hi - lo > 1) {
-        size_t mid = (lo + hi) / 2;
-        if (veh->engine_v[mid] <= v) lo = mid;
-        else hi = mid;
+    size_t lo;
+    size_t b = (size_t)(v * 10.0);
+    if (b < 1024) {
+        lo = veh->bucket[b];
+        while (lo + 2 < n && veh->engine_v[lo + 1] <= v) ++lo;
+    } else {
+        size_t hi = n - 1;
+        lo = 0;
+        while (hi - lo > 1) {
+            size_t mid = (lo + hi) / 2;
+            if (veh->engine_v[mid] <= v) lo = mid;
+            else hi = mid;
+        }
     }
     int g = veh->engine_gear[lo];
     double f = veh->engine_f[lo] + veh->engine_slope[lo] * (v - veh->engine_v[lo]);
     if (gear) *gear = g;
-    if (rpm) {
-        const rbl_vehicle_def *d = &veh->def;
-        *rpm = g ? v * veh->overall[g - d->first_gear] / d->wheel_radius * 30.0 / RBL_PI : 0.0;
-    }
+    if (rpm) *rpm = g ? v * veh->rpm_per_v[g - veh->def.first_gear] : 0.0;
     return f;
 }
 

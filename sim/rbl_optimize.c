@@ -448,6 +448,24 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
                 alpha *= 0.4;
             }
             if (stt) break;
+            /* a full step that improved: try longer ones while they keep improving (the diagonal model
+             * underestimates moves along the line) */
+            for (int ex = 0; accepted && alpha >= 1.0 && ex < 3 && !stt; ++ex) {
+                double a2 = 2.0 * alpha, T2;
+                for (size_t j = 0; j < K; ++j)
+                    w.line.c[j] = rbl_clamp(w.c_try[j] + a2 * w.dir[j], w.line.lo[j], w.line.hi[j]);
+                apply_line(&w);
+                stt = lap_time(&w, o.jerk, &T2, err);
+                if (stt || !(T2 < Tn)) {
+                    for (size_t j = 0; j < K; ++j)
+                        w.line.c[j] = rbl_clamp(w.c_try[j] + alpha * w.dir[j], w.line.lo[j], w.line.hi[j]);
+                    apply_line(&w);
+                    break;
+                }
+                Tn = T2;
+                alpha = a2;
+            }
+            if (stt) break;
             ++it;
             if (!accepted) {
                 memcpy(w.line.c, w.c_try, K * sizeof(double));

@@ -45,8 +45,8 @@ static rbl_fcl_mesh *wall(const rbl_road *road, const rbl_path_stations *st, int
 
 /* The box pose at station i: x along the path tangent, z along the road normal (up) turned by the lean
  * about the tangent; the centre half the height above the contact point. ENU, rows of R = box axes. */
-static void box_pose(const rbl_road *road, const rbl_path_stations *st, const rbl_lap *lap, size_t i, double height,
-                     double R[9], double t[3]) {
+static void box_pose(const rbl_road *road, const rbl_path_stations *st, const rbl_lap *lap, int leans, size_t i,
+                     double height, double R[9], double t[3]) {
     rbl_road_point p;
     rbl_road_eval(road, st->s[i], &p, NULL);
     double c = cos(st->chi[i]), s = sin(st->chi[i]);
@@ -55,7 +55,7 @@ static void box_pose(const rbl_road *road, const rbl_path_stations *st, const rb
         tx[k] = c * p.t[k] + s * p.n[k]; /* NED */
         up[k] = -p.m[k];
     }
-    double lean = lap ? lap->lean[i] : 0.0; /* > 0: leaning right (internal) */
+    double lean = lap && leans ? lap->lean[i] : 0.0; /* > 0: leaning right (internal); cars do not lean */
     /* y = up x tx points left; lean right turns up toward +n side: up' = cos(l) up + sin(l) (tx x up)... */
     double left[3] = {up[1] * tx[2] - up[2] * tx[1], up[2] * tx[0] - up[0] * tx[2], up[0] * tx[1] - up[1] * tx[0]};
     double cl = cos(lean), sl = sin(lean);
@@ -107,7 +107,7 @@ rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const 
         int bad = 0, side = 0, crossed = 0;
         if (i < N) {
             double R[9], t[3];
-            box_pose(road, st, lap, i, size[2], R, t);
+            box_pose(road, st, lap, d->kind == RBL_VEHICLE_MOTORCYCLE, i, size[2], R, t);
             /* fully or partly outside: n against the half-widths (FCL meshes are surfaces) */
             double half = 0.5 * size[1];
             if (st->n[i] + half > st->w_right[i]) bad = 1, side = 1, crossed = 1;

@@ -127,8 +127,9 @@ int rbl_cmd_optimize(int argc, char **argv) {
            "evaluations, %.2f s: %s\n",
            lap->lap_time, res.centreline_lap_time, res.mincurv_lap_time, res.iterations, res.laps_evaluated,
            res.local_evaluations, res.seconds, res.stop_reason);
-    printf("boundaries  min clearance %.3f m, %zu violation interval(s); margin %.3f m, %zu control points\n",
-           br.min_clearance, br.interval_count, res.margin, res.knot_count);
+    printf("boundaries  min clearance %.3f m, %zu violation interval(s); margin %.3f m, %zu control points, "
+           "%d tightening round(s)\n",
+           br.min_clearance, br.interval_count, res.margin, res.knot_count, res.boundary_rounds);
     rbl_sim_print_summary(stdout, &run, lap, 0.0);
     int code = 0;
     if (br.interval_count > 0) {
@@ -156,6 +157,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
         rbl_json_string(&t, "stop_reason", res.stop_reason);
         rbl_json_number(&t, "margin_m", res.margin);
         rbl_json_int(&t, "control_points", (long)res.knot_count);
+        rbl_json_int(&t, "boundary_tightening_rounds", res.boundary_rounds);
         rbl_json_number(&t, "seconds", res.seconds);
         rbl_json_end(&t);
         if (rbl_text_write(&t, sum, &err)) code = rbl_cli_fail(&err);

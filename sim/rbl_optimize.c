@@ -337,7 +337,10 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     /* bounds on each control point: inside the edges minus the margin over its support */
     for (size_t j = 0; j < K && !stt; ++j) {
         double lo = -INFINITY, hi = INFINITY;
-        for (double s = ((double)j - 2.0) * w.line.spacing; s <= ((double)j + 2.0) * w.line.spacing; s += 0.5 * st->ds) {
+        /* the control point within the edges minus the margin at its knot: the convex-hull box over the whole
+         * support would keep the line well off the margin at every apex and wherever the width changes; the
+         * FCL check below catches what matters */
+        for (double s = (double)j * w.line.spacing; s <= (double)j * w.line.spacing; s += 1.0) {
             rbl_road_point p;
             rbl_road_eval(road, s, &p, NULL);
             lo = rbl_max(lo, -(p.w_left - margin));
@@ -395,7 +398,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     int it = 0, slow = 0, have_prev = 0;
     double bb = 0.0;
     snprintf(res->stop_reason, sizeof res->stop_reason, "iteration cap (%d)", o.max_iterations);
-    for (int round = 0; round < 6 && !stt; ++round) {
+    for (int round = 0; round < 10 && !stt; ++round) {
         slow = 0;
         have_prev = 0;
         while (!stt && it < o.max_iterations) {
@@ -495,6 +498,8 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
         stt = rbl_boundary_check(road, path, rbl_profile_lap(w.prof), veh, &br, err);
         if (stt || br.interval_count == 0) break;
         res->boundary_rounds = round + 1;
+        /* tighten the control points within two spacings of each interval, a little more every round */
+        double step = 0.05 * (double)(round + 1);
         for (size_t k = 0; k < br.interval_count; ++k) {
             const rbl_boundary_interval *iv = &br.intervals[k];
             for (size_t j = 0; j < K; ++j) {
@@ -503,9 +508,9 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
                 double span = iv->s_end - iv->s_start + 4.0 * w.line.spacing;
                 if (d1 > span) continue;
                 if (iv->side > 0)
-                    w.line.hi[j] = rbl_max(w.line.lo[j], w.line.hi[j] - 0.25);
+                    w.line.hi[j] = rbl_max(w.line.lo[j], w.line.hi[j] - step);
                 else
-                    w.line.lo[j] = rbl_min(w.line.hi[j], w.line.lo[j] + 0.25);
+                    w.line.lo[j] = rbl_min(w.line.hi[j], w.line.lo[j] + step);
                 w.line.c[j] = rbl_clamp(w.line.c[j], w.line.lo[j], w.line.hi[j]);
             }
         }

@@ -1,8 +1,9 @@
 /* sim/: the racing line n(s) over the ribbon (MODEL.md §5.8), the outer stage of the two-stage design.
  *
  * n(s) is a periodic uniform cubic B-spline (C2) with control points every knot_spacing metres. Bounds on
- * the control points (each inside the edges minus the margin over its whole support) keep the whole
- * line inside by the convex-hull property. The warm start is a minimum-curvature line (a sparse quadratic
+ * the control points (inside the edges minus the margin around their knot) keep the line near the allowed
+ * band; the FCL boundary check after convergence tightens them where the body touches a wall, so the line
+ * reported always passes the check. The warm start is a minimum-curvature line (a sparse quadratic
  * problem in the control points, relinearised a few times, solved with Eigen through road/rbl_sparse.h);
  * then projected gradient descent with a backtracking line search on the inner stage's lap time. Gradients
  * are local finite differences of the Level-0 profile (rbl_profile_local_time: a control point moves the

@@ -99,7 +99,7 @@ rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const 
     size_t N = st->count;
     rep->stations = N;
     rep->min_clearance = INFINITY;
-    double Rp[9], tp[3];
+    double Rp[9], tp[3], dprev[2] = {INFINITY, INFINITY};
     int open_iv = 0;
     rbl_boundary_interval cur = {0, 0, 0, 0};
     rbl_status stt = RBL_OK;
@@ -124,12 +124,14 @@ rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const 
                     rep->s_min_clearance = st->s[i];
                 }
                 if (col) bad = 1, side = w ? 1 : -1;
-                /* swept between stations when close to a wall */
-                if (!col && i > 0 && dist < 1.0) {
+                /* swept between stations (FCL continuous collision) where the body is within 10 cm of a wall
+                 * at either end: between stations 1 m apart on a smooth path it cannot come closer than that */
+                if (!col && i > 0 && fmin(dist, dprev[w]) < 0.1) {
                     int sc;
                     double toc;
                     if (rbl_fcl_box_sweep(walls[w], size, Rp, tp, R, t, &sc, &toc) == 0 && sc) bad = 1, side = w ? 1 : -1;
                 }
+                dprev[w] = dist;
             }
             memcpy(Rp, R, sizeof R);
             memcpy(tp, t, sizeof t);

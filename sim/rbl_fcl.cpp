@@ -71,7 +71,7 @@ extern "C" int rbl_fcl_box_sweep(const rbl_fcl_mesh *mesh, const double size[3],
                                  double *toc) {
     try {
         auto box = std::make_shared<fcl::Boxd>(size[0], size[1], size[2]);
-        fcl::ContinuousCollisionRequestd req(10, 1e-4, fcl::CCDM_LINEAR, fcl::GST_LIBCCD, fcl::CCDC_NAIVE);
+        fcl::ContinuousCollisionRequestd req(6, 1e-4, fcl::CCDM_LINEAR, fcl::GST_LIBCCD, fcl::CCDC_NAIVE);
         fcl::ContinuousCollisionResultd res;
         fcl::Transform3d id = fcl::Transform3d::Identity();
         fcl::continuousCollide(box.get(), pose(R0, t0), pose(R1, t1), mesh->model.get(), id, id, req, res);

@@ -630,14 +630,21 @@ void rbl_vehicle_polar(const rbl_vehicle *veh, double v, double g_tilde, const d
     int origin = b.feasible && b.ax_min <= 0.0 && b.ax_max >= 0.0;
     double rho_hi = 1.6 * g_tilde / g;
     if (rho_hi < 1.6) rho_hi = 1.6;
+    /* every envelope here is symmetric in ay~: on a symmetric angle grid compute one half and mirror it */
+    int sym = alpha_count > 2;
+    for (size_t i = 0; i < alpha_count && sym; ++i) sym = fabs(alpha[i] + alpha[alpha_count - 1 - i]) < 1e-12;
     for (size_t i = 0; i < alpha_count; ++i) {
         if (!origin) {
             rho[i] = 0.0;
             continue;
         }
+        if (sym && i > (alpha_count - 1) / 2) {
+            rho[i] = rho[alpha_count - 1 - i];
+            continue;
+        }
         double ca = cos(alpha[i]), sa = sin(alpha[i]);
         double lo = 0.0, hi = rho_hi;
-        for (int it = 0; it < 40; ++it) { /* 1.6 g / 2^40: 1.5e-12 g */
+        for (int it = 0; it < 32; ++it) { /* 1.6 g / 2^32: 4e-10 g */
             double mid = 0.5 * (lo + hi);
             double ax = mid * g * ca, ay = mid * g * sa;
             rbl_vehicle_bounds(veh, v, g_tilde, ay, &b);

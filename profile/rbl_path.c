@@ -123,20 +123,7 @@ static void finish(rbl_path *p) {
     size_t N = s->count;
     for (size_t i = 0; i < N; ++i) compute_station(p, i);
     /* kappa_g' by central differences (one-sided at open ends) */
-    for (size_t i = 0; i < N; ++i) {
-        size_t ip, im;
-        double span;
-        if (s->closed) {
-            ip = (i + 1) % N;
-            im = (i + N - 1) % N;
-            span = 2.0 * s->ds;
-        } else {
-            ip = i + 1 < N ? i + 1 : i;
-            im = i > 0 ? i - 1 : i;
-            span = (double)(ip - im) * s->ds;
-        }
-        s->dkappa_g[i] = (s->kappa_g[ip] - s->kappa_g[im]) / span;
-    }
+    for (size_t i = 0; i < N; ++i) dkappa_at(p, i);
     s->sigma[0] = 0.0;
     for (size_t i = 1; i < N; ++i) s->sigma[i] = s->sigma[i - 1] + 0.5 * s->ds * (s->lambda[i - 1] + s->lambda[i]);
 }

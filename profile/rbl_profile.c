@@ -219,10 +219,12 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim) {
             l = RBL_LIMIT_JERK;
         }
     }
-    /* any kind of envelope: make sure the interval is non-empty at V (tables, Level 2, wdot) */
-    int feas;
+    /* any kind of envelope: make sure the interval is non-empty at V (tables, Level 2, wdot); for the
+     * motorcycle without the ẇ coupling and the lateral-jerk bound the closed form is exact */
+    int feas = 1;
     double lo, hi;
-    a_bounds(p, &c, V, apex_a(p, &c, V), &lo, &hi, NULL, NULL, &feas, NULL);
+    if (c.cax != 0.0 || p->opt.jerk == RBL_JERK_FULL || rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE)
+        a_bounds(p, &c, V, apex_a(p, &c, V), &lo, &hi, NULL, NULL, &feas, NULL);
     if (!feas) {
         double a = 0.0, b = V;
         for (int it = 0; it < 50; ++it) {
@@ -696,7 +698,7 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         int fwd = p->uf[i] <= p->ub[i];
         if (p->opt.jerk == RBL_JERK_NONE) {
             double A = c.gt;
-            for (int it = 0; it < 2; ++it) {
+            for (int it = 0; it < (c.cax != 0.0 ? 2 : 1); ++it) {
                 a_bounds(p, &c, V, A, &lo, &hi, &lh, &ll, NULL, NULL);
                 A = on_lim ? 0.5 * (lo + hi) : (fwd ? hi : lo);
             }

@@ -453,6 +453,58 @@ static void monza_srtm(void **state) {
     rbl_road_destroy(road);
 }
 
+
+/* WGS84 edges as GeoJSON and GPX (through GDAL/OGR) and as CSV lat,lon,elev: a 100 m-radius ring near
+ * 45 N 9 E, 10 m wide, climbing 5 m and back; the length comes back within 0.1 % */
+static void geo_formats(void **state) {
+    (void)state;
+    /* metres per degree at 45 N (WGS84 series); the UTM scale factor near the central meridian is 0.9996 */
+    const double lat0 = 45.0, lon0 = 9.0, R = 100.0, mlat = 111132.95,
+                 mlon = 111412.84 * cos(RBL_PI / 4.0) - 93.5 * cos(3.0 * RBL_PI / 4.0);
+    const int n = 200;
+    char gl[512], gr[512], xl[512], xr[512], cl[512], cr[512];
+    rbl_tmp("ring_left.geojson", gl, sizeof gl);
+    rbl_tmp("ring_right.geojson", gr, sizeof gr);
+    rbl_tmp("ring_left.gpx", xl, sizeof xl);
+    rbl_tmp("ring_right.gpx", xr, sizeof xr);
+    rbl_tmp("ring_left.csv", cl, sizeof cl);
+    rbl_tmp("ring_right.csv", cr, sizeof cr);
+    const char *files[6] = {gl, gr, xl, xr, cl, cr};
+    FILE *f[6];
+    for (int k = 0; k < 6; ++k) f[k] = fopen(files[k], "w");
+    for (int k = 0; k < 2; ++k) fprintf(f[k], "{\"type\": \"FeatureCollection\", \"features\": [{\"type\": \"Feature\", "
+                                        "\"properties\": {}, \"geometry\": {\"type\": \"LineString\", \"coordinates\": [");
+    for (int k = 2; k < 4; ++k) fprintf(f[k], "<?xml version=\"1.0\"?>\n<gpx version=\"1.1\" creator=\"ribbonlap test\" "
+                                        "xmlns=\"http://www.topografix.com/GPX/1/1\"><trk><trkseg>\n");
+    for (int k = 4; k < 6; ++k) fprintf(f[k], "lat,lon,elev\n");
+    for (int i = 0; i < n; ++i) {
+        /* counter-clockwise in plan (ENU): the right edge is the outer one */
+        double a = RBL_TWO_PI * i / n, z = 100.0 + 2.5 * (1.0 - cos(a));
+        for (int side = 0; side < 2; ++side) {
+            double r = side ? R + 5.0 : R - 5.0;
+            double lat = lat0 + r * sin(a) / mlat, lon = lon0 + r * cos(a) / mlon;
+            fprintf(f[side], "%s[%.9f, %.9f, %.3f]", i ? ", " : "", lon, lat, z);
+            fprintf(f[2 + side], "<trkpt lat=\"%.9f\" lon=\"%.9f\"><ele>%.3f</ele></trkpt>\n", lat, lon, z);
+            fprintf(f[4 + side], "%.9f,%.9f,%.3f\n", lat, lon, z);
+        }
+    }
+    for (int k = 0; k < 2; ++k) fprintf(f[k], "]}}]}\n");
+    for (int k = 2; k < 4; ++k) fprintf(f[k], "</trkseg></trk></gpx>\n");
+    for (int k = 0; k < 6; ++k) fclose(f[k]);
+    for (int fmt = 0; fmt < 3; ++fmt) {
+        rbl_road_build_report rep;
+        rbl_road *road = build_files(files[2 * fmt], files[2 * fmt + 1], NULL, 0, &rep);
+        rbl_road_stats st;
+        rbl_road_statistics(road, 1.0, &st);
+        print_message("%s: length %.2f m, elevation range %.2f m\n", files[2 * fmt], st.length, st.z_max - st.z_min);
+        assert_rel(st.length, RBL_TWO_PI * R, 1e-3);
+        assert_near(st.z_max - st.z_min, 5.0, 0.1);
+        assert_int_equal(rbl_road_georef(road)->epsg, 32632);
+        rbl_road_destroy(road);
+    }
+    for (int k = 0; k < 6; ++k) unlink(files[k]);
+}
+
 /* ---- bad input: every error path names the file and what was expected ---- */
 
 static rbl_status try_build(const char *a, const char *b, const rbl_input_options *in, int open, rbl_error *e) {
@@ -586,6 +638,7 @@ int main(void) {
         cmocka_unit_test(bathurst_raw_vs_smoothed),
         cmocka_unit_test(banking_las_vegas_indianapolis),
         cmocka_unit_test(monza_srtm),
+        cmocka_unit_test(geo_formats),
         cmocka_unit_test(bad_inputs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

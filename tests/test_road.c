@@ -505,6 +505,46 @@ static void geo_formats(void **state) {
     for (int k = 0; k < 6; ++k) unlink(files[k]);
 }
 
+
+/* edges given the wrong way round are swapped back (and said so); a figure-eight centreline is rejected */
+static void swapped_and_self_crossing(void **state) {
+    (void)state;
+    synth sy = synth_circle(80.0, 0.0);
+    rbl_edges e;
+    memset(&e, 0, sizeof e);
+    synth_edges(&sy, 400, 0.0, &e.left, &e.right); /* right and left exchanged */
+    e.right_count = e.left_count = 400;
+    e.has_z = 1;
+    rbl_road_build_options o = rbl_road_build_options_default();
+    rbl_road *road = NULL;
+    rbl_road_build_report rep;
+    rbl_error err;
+    assert_int_equal(rbl_road_build(&e, &o, &road, &rep, &err), RBL_OK);
+    assert_int_equal(rep.swapped, 1);
+    rbl_road_point p;
+    rbl_road_eval(road, 50.0, &p, NULL);
+    assert_near(p.omega[2], 1.0 / 80.0, 1e-4); /* still the clockwise circle */
+    rbl_road_destroy(road);
+    rbl_edges_free(&e);
+    /* a figure eight: x = 300 sin(2a), y = 200 sin(a) (no bridge: flat) */
+    size_t n = 600;
+    e.right = malloc(3 * n * sizeof(double));
+    e.left = malloc(3 * n * sizeof(double));
+    e.right_count = e.left_count = n;
+    e.has_z = 0;
+    for (size_t i = 0; i < n; ++i) {
+        double a = RBL_TWO_PI * (double)i / (double)n;
+        double x = 300.0 * sin(2.0 * a), y = 200.0 * sin(a), tx = 600.0 * cos(2.0 * a), ty = 200.0 * cos(a);
+        double tn = hypot(tx, ty), nx = ty / tn, ny = -tx / tn; /* right of travel in the NED plan (X, Y) */
+        e.right[3 * i] = x + 5.0 * nx, e.right[3 * i + 1] = y + 5.0 * ny, e.right[3 * i + 2] = 0.0;
+        e.left[3 * i] = x - 5.0 * nx, e.left[3 * i + 1] = y - 5.0 * ny, e.left[3 * i + 2] = 0.0;
+    }
+    rbl_status st = rbl_road_build(&e, &o, &road, NULL, &err);
+    assert_int_equal(st, RBL_ERR_GEOMETRY);
+    assert_non_null(strstr(err.what, "cross"));
+    rbl_edges_free(&e);
+}
+
 /* ---- bad input: every error path names the file and what was expected ---- */
 
 static rbl_status try_build(const char *a, const char *b, const rbl_input_options *in, int open, rbl_error *e) {
@@ -639,6 +679,7 @@ int main(void) {
         cmocka_unit_test(banking_las_vegas_indianapolis),
         cmocka_unit_test(monza_srtm),
         cmocka_unit_test(geo_formats),
+        cmocka_unit_test(swapped_and_self_crossing),
         cmocka_unit_test(bad_inputs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -31,7 +31,7 @@ rbl_road_build_options rbl_road_build_options_default(void) {
     o.w_phi = 4e6;
     o.w_width = 1e2;
     o.auto_weights = 1;
-    o.corner_tol = 0.25;
+    o.corner_tol = 0.5;
     o.max_iterations = 40;
     return o;
 }

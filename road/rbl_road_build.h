@@ -37,7 +37,7 @@ typedef struct rbl_road_build_options {
     double w_mu, w_phi;   /* weights on mu'', phi'' (4e6) */
     double w_width;       /* weight on t_w' (default 1e2; [BP24] used 1e4, docs/model-notes.md) */
     int auto_weights;     /* 1: lower w_theta where the smooth fit misses the edges (default 1) */
-    double corner_tol;    /* m, edge error above which w_theta is lowered (default 0.25) */
+    double corner_tol;    /* m, edge error above which w_theta is lowered (default 0.5) */
     int max_iterations;   /* Gauss-Newton iterations per pass (default 40) */
 } rbl_road_build_options;
 

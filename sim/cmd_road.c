@@ -33,7 +33,7 @@ static const char *const build_help =
     "  --no-auto-weights        keep w_theta uniform\n"
     "  --no-fit                 a centreline CSV taken as it is (splines through the points, heading from\n"
     "                           psi_rad when present): to use a racing line as a flat road\n"
-    "  --corner-tol M           edge error that lowers w_theta (default 0.25 m)\n"
+    "  --corner-tol M           edge error that lowers w_theta (default 0.5 m)\n"
     "  --report REPORT.json     length, elevation, camber, pitch, width, edge errors per corner, weights\n"
     "  --output-step M          spacing of the written ribbon (default: the fit grid)\n";
 

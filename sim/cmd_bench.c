@@ -26,15 +26,10 @@ static const char *const help =
 int rbl_cmd_bench(int argc, char **argv) {
     static const char *const vals[] = {"examples", "repeat", NULL};
     static const char *const flags[] = {"help", "optimize", NULL};
-    rbl_optspec spec = {vals, flags};
     rbl_args a;
     rbl_error err;
-    rbl_error_clear(&err);
-    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
-    if (rbl_args_flag(&a, "help")) {
-        fputs(help, stdout);
-        return 0;
-    }
+    int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
+    if (done >= 0) return done;
     const char *ex = rbl_args_get(&a, "examples");
     if (!ex) ex = RBL_EXAMPLES_DIR;
     double rep_d;

@@ -16,15 +16,10 @@ static const char *const help =
 int rbl_cmd_check(int argc, char **argv) {
     static const char *const vals[] = {"road", "path", "vehicle", "summary", "step", NULL};
     static const char *const flags[] = {"help", NULL};
-    rbl_optspec spec = {vals, flags};
     rbl_args a;
     rbl_error err;
-    rbl_error_clear(&err);
-    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
-    if (rbl_args_flag(&a, "help")) {
-        fputs(help, stdout);
-        return 0;
-    }
+    int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
+    if (done >= 0) return done;
     rbl_sim_inputs in;
     rbl_sim_inputs_default(&in);
     in.road_path = rbl_args_get(&a, "road");

@@ -41,15 +41,10 @@ int rbl_cmd_envelope(int argc, char **argv) {
     static const char *const vals[] = {"vehicle", "query", "o", "plot", "plot-format", "v-step", "g-step",
                                        "alpha-count", NULL};
     static const char *const flags[] = {"help", NULL};
-    rbl_optspec spec = {vals, flags};
     rbl_args a;
     rbl_error err;
-    rbl_error_clear(&err);
-    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
-    if (rbl_args_flag(&a, "help")) {
-        fputs(help, stdout);
-        return 0;
-    }
+    int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
+    if (done >= 0) return done;
     const char *vpath = rbl_args_get(&a, "vehicle");
     if (!vpath) return rbl_cli_usage("envelope", "missing --vehicle V.yaml");
     const char *queries[RBL_CLI_MAX];
@@ -58,10 +53,9 @@ int rbl_cmd_envelope(int argc, char **argv) {
     for (int i = 0; i < nq; ++i)
         if (parse3(queries[i], qv[i]) != 0 || qv[i][0] < 0.0)
             return rbl_cli_usage("envelope", "--query %s: expected V,GTILDE,AY with V >= 0", queries[i]);
-    rbl_plot_format pf = RBL_PLOT_PNG;
-    const char *pfs = rbl_args_get(&a, "plot-format");
-    if (pfs && rbl_plot_format_parse(pfs, &pf) != 0)
-        return rbl_cli_usage("envelope", "--plot-format %s: expected png, svg or pdf", pfs);
+    int pfi = 0;
+    if (rbl_cli_plot_format(&a, "envelope", &pfi)) return 2;
+    rbl_plot_format pf = (rbl_plot_format)pfi;
     double v_step, g_step, na;
     if (rbl_args_double(&a, "v-step", 2.5, 0.1, 50, &v_step, &err) ||
         rbl_args_double(&a, "g-step", 0.05, 0.005, 1.0, &g_step, &err) ||

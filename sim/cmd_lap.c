@@ -32,19 +32,13 @@ int rbl_cmd_lap(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "path", "jerk", "integrator", "step", "v-start", "o",
                                        "summary", "plot-dir", "plot-format", NULL};
     static const char *const flags[] = {"help", "no-wdot", NULL};
-    rbl_optspec spec = {vals, flags};
     rbl_args a;
     rbl_error err;
-    rbl_error_clear(&err);
-    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
-    if (rbl_args_flag(&a, "help")) {
-        fputs(help, stdout);
-        return 0;
-    }
-    rbl_plot_format pf = RBL_PLOT_PNG;
-    const char *pfs = rbl_args_get(&a, "plot-format");
-    if (pfs && rbl_plot_format_parse(pfs, &pf) != 0)
-        return rbl_cli_usage("lap", "--plot-format %s: expected png, svg or pdf", pfs);
+    int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
+    if (done >= 0) return done;
+    int pfi = 0;
+    if (rbl_cli_plot_format(&a, "lap", &pfi)) return 2;
+    rbl_plot_format pf = (rbl_plot_format)pfi;
     rbl_sim_inputs in;
     rbl_sim_inputs_default(&in);
     in.road_path = rbl_args_get(&a, "road");

@@ -35,15 +35,10 @@ int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
                                        "o", "summary", "plot-dir", "plot-format", NULL};
     static const char *const flags[] = {"help", "quiet", "progress", NULL};
-    rbl_optspec spec = {vals, flags};
     rbl_args a;
     rbl_error err;
-    rbl_error_clear(&err);
-    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
-    if (rbl_args_flag(&a, "help")) {
-        fputs(help, stdout);
-        return 0;
-    }
+    int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
+    if (done >= 0) return done;
     const char *out = rbl_args_get(&a, "o");
     rbl_sim_inputs in;
     rbl_sim_inputs_default(&in);
@@ -64,10 +59,9 @@ int rbl_cmd_optimize(int argc, char **argv) {
         return rbl_cli_fail(&err);
     if (!rbl_args_get(&a, "margin")) oo.margin = -1.0;
     oo.max_iterations = (int)maxit;
-    rbl_plot_format pf = RBL_PLOT_PNG;
-    const char *pfs = rbl_args_get(&a, "plot-format");
-    if (pfs && rbl_plot_format_parse(pfs, &pf) != 0)
-        return rbl_cli_usage("optimize", "--plot-format %s: expected png, svg or pdf", pfs);
+    int pfi = 0;
+    if (rbl_cli_plot_format(&a, "optimize", &pfi)) return 2;
+    rbl_plot_format pf = (rbl_plot_format)pfi;
     const char *init = rbl_args_get(&a, "init");
     const char *init_path = NULL;
     if (!init || strcmp(init, "mincurv") == 0) oo.init = RBL_INIT_MINCURV;

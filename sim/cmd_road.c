@@ -139,15 +139,10 @@ static int road_build(int argc, char **argv) {
     static const char *const vals[] = {"o", "dem", "origin", "step", "width", "w-theta", "w-theta-low", "w-mu",
                                        "w-phi", "w-width", "corner-tol", "report", "output-step", NULL};
     static const char *const flags[] = {"2d", "open", "no-auto-weights", "no-fit", "help", NULL};
-    rbl_optspec spec = {vals, flags};
     rbl_args a;
     rbl_error err;
-    rbl_error_clear(&err);
-    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
-    if (rbl_args_flag(&a, "help")) {
-        fputs(build_help, stdout);
-        return 0;
-    }
+    int done = rbl_cli_begin(argc, argv, vals, flags, build_help, &a, &err);
+    if (done >= 0) return done;
     const char *inputs[4];
     int n_in = rbl_args_positional(&a, inputs, 4);
     const char *out = rbl_args_get(&a, "o");

@@ -103,15 +103,10 @@ static void free_lap(lapdata *L) {
 int rbl_cmd_study(int argc, char **argv) {
     static const char *const vals[] = {"vehicle", "road", "label", "jerk", "step", "o", "plot-format", NULL};
     static const char *const flags[] = {"help", "optimize", NULL};
-    rbl_optspec spec = {vals, flags};
     rbl_args a;
     rbl_error err;
-    rbl_error_clear(&err);
-    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
-    if (rbl_args_flag(&a, "help")) {
-        fputs(help, stdout);
-        return 0;
-    }
+    int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
+    if (done >= 0) return done;
     const char *veh = rbl_args_get(&a, "vehicle"), *dir = rbl_args_get(&a, "o");
     const char *roads[MAX_ROADS + 1], *labels[MAX_ROADS + 1];
     int nr = rbl_args_all(&a, "road", roads, MAX_ROADS + 1), nl = rbl_args_all(&a, "label", labels, MAX_ROADS + 1);
@@ -123,10 +118,9 @@ int rbl_cmd_study(int argc, char **argv) {
     if (rbl_sim_parse_jerk(rbl_args_get(&a, "jerk"), &in.profile.jerk) != 0)
         return rbl_cli_usage("study", "--jerk %s: expected none, long or full", rbl_args_get(&a, "jerk"));
     if (rbl_args_double(&a, "step", 1.0, 0.1, 10.0, &in.path.step, &err)) return rbl_cli_fail(&err);
-    rbl_plot_format pf = RBL_PLOT_PNG;
-    const char *pfs = rbl_args_get(&a, "plot-format");
-    if (pfs && rbl_plot_format_parse(pfs, &pf) != 0)
-        return rbl_cli_usage("study", "--plot-format %s: expected png, svg or pdf", pfs);
+    int pfi = 0;
+    if (rbl_cli_plot_format(&a, "study", &pfi)) return 2;
+    rbl_plot_format pf = (rbl_plot_format)pfi;
     lapdata L[MAX_ROADS];
     memset(L, 0, sizeof L);
     int code = 0;

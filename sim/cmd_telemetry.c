@@ -30,25 +30,19 @@ static const char *const help =
 int rbl_cmd_telemetry(int argc, char **argv) {
     static const char *const vals[] = {"log", "road", "against", "columns", "sectors", "o", "plot-format", NULL};
     static const char *const flags[] = {"help", NULL};
-    rbl_optspec spec = {vals, flags};
     rbl_args a;
     rbl_error err;
-    rbl_error_clear(&err);
-    if (rbl_args_parse(argc, argv, &spec, &a, &err)) return rbl_cli_fail(&err);
-    if (rbl_args_flag(&a, "help")) {
-        fputs(help, stdout);
-        return 0;
-    }
+    int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
+    if (done >= 0) return done;
     const char *paths[MAX_LOGS];
     int n = rbl_args_all(&a, "log", paths, MAX_LOGS - 1);
     const char *against = rbl_args_get(&a, "against"), *dir = rbl_args_get(&a, "o");
     if (against) paths[n++] = against;
     if (n < 1) return rbl_cli_usage("telemetry", "expected at least one --log");
     if (!dir) return rbl_cli_usage("telemetry", "missing -o DIR");
-    rbl_plot_format pf = RBL_PLOT_PNG;
-    const char *pfs = rbl_args_get(&a, "plot-format");
-    if (pfs && rbl_plot_format_parse(pfs, &pf) != 0)
-        return rbl_cli_usage("telemetry", "--plot-format %s: expected png, svg or pdf", pfs);
+    int pfi = 0;
+    if (rbl_cli_plot_format(&a, "telemetry", &pfi)) return 2;
+    rbl_plot_format pf = (rbl_plot_format)pfi;
     rbl_log logs[MAX_LOGS];
     memset(logs, 0, sizeof logs);
     int code = 0;

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "rbl_csv.h"
+#include "rbl_plot.h"
 
 static int in_list(const char *const *list, const char *name) {
     if (!list) return 0;
@@ -116,4 +117,25 @@ double rbl_cli_seconds(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int rbl_cli_begin(int argc, char **argv, const char *const *with_value, const char *const *flags, const char *help,
+                  rbl_args *args, rbl_error *err) {
+    rbl_optspec spec = {with_value, flags};
+    rbl_error_clear(err);
+    if (rbl_args_parse(argc, argv, &spec, args, err)) return rbl_cli_fail(err);
+    if (rbl_args_flag(args, "help")) {
+        fputs(help, stdout);
+        return 0;
+    }
+    return -1;
+}
+
+int rbl_cli_plot_format(const rbl_args *args, const char *cmd, int *format) {
+    rbl_plot_format f = RBL_PLOT_PNG;
+    const char *s = rbl_args_get(args, "plot-format");
+    if (s && rbl_plot_format_parse(s, &f) != 0)
+        return rbl_cli_usage(cmd, "--plot-format %s: expected png, svg or pdf", s);
+    *format = (int)f;
+    return 0;
 }

@@ -30,6 +30,15 @@ int rbl_args_positional(const rbl_args *a, const char **out, int max);
 rbl_status rbl_args_double(const rbl_args *a, const char *name, double def, double lo, double hi, double *out,
                            rbl_error *err);
 
+/* The common start of a command: parse argv against the option names (NULL-terminated lists), print help
+ * for --help. Returns -1 to go on, else the exit code to return (0 after --help, 2 on a usage error). */
+int rbl_cli_begin(int argc, char **argv, const char *const *with_value, const char *const *flags, const char *help,
+                  rbl_args *args, rbl_error *err);
+
+/* --plot-format png|svg|pdf (default png) into *format (an int holding an rbl_plot_format); returns 0, or
+ * prints the usage error for cmd and returns 2. */
+int rbl_cli_plot_format(const rbl_args *args, const char *cmd, int *format);
+
 /* Print "ribbonlap: <one line>" for err to stderr and return its exit code. */
 int rbl_cli_fail(const rbl_error *err);
 /* A usage error for command cmd. */

@@ -9,11 +9,21 @@
 #include "rbl_math.h"
 #include "rbl_spline.h"
 
+/* What a station needs of the road: it does not change when n(s) does, so it is evaluated once (the
+ * optimiser recomputes stations thousands of times). */
+typedef struct station_road {
+    double pos[3], nrm[3];   /* spine point and right normal (NED) */
+    double ox, oy, oz, dox, doz;
+    double cm, sm, cp, sp;   /* cos, sin of mu and phi */
+    double mu, phi, w_left, w_right;
+} station_road;
+
 struct rbl_path {
     const rbl_road *road;
     rbl_path_options opt;
     rbl_path_stations st;
     double *block; /* one allocation for all arrays */
+    station_road *sr;
 };
 
 rbl_path_options rbl_path_options_default(void) {
@@ -30,6 +40,7 @@ const rbl_road *rbl_path_road(const rbl_path *p) { return p->road; }
 void rbl_path_destroy(rbl_path *p) {
     if (!p) return;
     free(p->block);
+    free(p->sr);
     free(p);
 }
 
@@ -40,18 +51,40 @@ void rbl_path_destroy(rbl_path *p) {
  *   g_t = g (c_mu s_phi s_chi - s_mu c_chi), g_b = g (s_mu s_chi + c_mu s_phi c_chi), g_nu = g c_mu c_phi
  *   ẇ = V^2 zeta^2 (n' Ox + n Ox') + n Ox zeta (A + V^2 zeta'), zeta' = -lambda'/lambda^2,
  *   lambda' = (q q' + n' n'')/lambda; g~ gains -ẇ. */
+static void cache_road(rbl_path *p, size_t i) {
+    rbl_road_point r;
+    rbl_road_eval(p->road, p->st.s[i], &r, NULL);
+    station_road *c = &p->sr[i];
+    for (int k = 0; k < 3; ++k) {
+        c->pos[k] = r.pos[k];
+        c->nrm[k] = r.n[k];
+    }
+    c->ox = r.omega[0];
+    c->oy = r.omega[1];
+    c->oz = r.omega[2];
+    c->dox = r.domega[0];
+    c->doz = r.domega[2];
+    c->cm = cos(r.mu);
+    c->sm = sin(r.mu);
+    c->cp = cos(r.phi);
+    c->sp = sin(r.phi);
+    c->mu = r.mu;
+    c->phi = r.phi;
+    c->w_left = r.w_left;
+    c->w_right = r.w_right;
+}
+
 static void compute_station(rbl_path *p, size_t i) {
     rbl_path_stations *s = &p->st;
-    rbl_road_point r;
-    rbl_road_eval(p->road, s->s[i], &r, NULL);
+    const station_road *r = &p->sr[i];
     double n = s->n[i], dn = s->dn[i], ddn = s->ddn[i];
-    double Ox = r.omega[0], Oy = r.omega[1], Oz = r.omega[2];
-    double q = 1.0 - n * Oz, dq = -dn * Oz - n * r.domega[2];
+    double Ox = r->ox, Oy = r->oy, Oz = r->oz;
+    double q = 1.0 - n * Oz, dq = -dn * Oz - n * r->doz;
     double lam = sqrt(q * q + dn * dn), zeta = 1.0 / lam;
     double chi = atan2(dn, q), cc = q / lam, sc = dn / lam;
     double dchi = (q * ddn - dn * dq) / (lam * lam);
     double g = p->opt.gravity;
-    double cm = cos(r.mu), sm = sin(r.mu), cp = cos(r.phi), sp = sin(r.phi);
+    double cm = r->cm, sm = r->sm, cp = r->cp, sp = r->sp;
     s->zeta[i] = zeta;
     s->lambda[i] = lam;
     s->chi[i] = chi;
@@ -60,7 +93,7 @@ static void compute_station(rbl_path *p, size_t i) {
     double cax = 0.0;
     if (p->opt.wdot) {
         double dlam = (q * dq + dn * ddn) / lam, dzeta = -dlam / (lam * lam);
-        kn -= zeta * zeta * (dn * Ox + n * r.domega[0]) + n * Ox * zeta * dzeta;
+        kn -= zeta * zeta * (dn * Ox + n * r->dox) + n * Ox * zeta * dzeta;
         cax = -n * Ox * zeta;
     }
     s->kappa_n[i] = kn;
@@ -69,18 +102,18 @@ static void compute_station(rbl_path *p, size_t i) {
     s->g_b[i] = g * (sm * sc + cm * sp * cc);
     s->g_nu[i] = g * cm * cp;
     double P[3], enu[3];
-    for (int k = 0; k < 3; ++k) P[k] = r.pos[k] + n * r.n[k];
+    for (int k = 0; k < 3; ++k) P[k] = r->pos[k] + n * r->nrm[k];
     rbl_ned_to_enu(P, enu);
     s->x[i] = enu[0];
     s->y[i] = enu[1];
     s->z[i] = enu[2];
-    s->w_left[i] = r.w_left;
-    s->w_right[i] = r.w_right;
+    s->w_left[i] = r->w_left;
+    s->w_right[i] = r->w_right;
     s->omega_x[i] = Ox;
     s->omega_y[i] = Oy;
     s->omega_z[i] = Oz;
-    s->mu[i] = r.mu;
-    s->phi[i] = r.phi;
+    s->mu[i] = r->mu;
+    s->phi[i] = r->phi;
 }
 
 static void dkappa_at(rbl_path *p, size_t i) {
@@ -170,15 +203,18 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
     rbl_path *p = calloc(1, sizeof *p);
     enum { ARRAYS = 29 };
     double *block = p ? malloc(ARRAYS * count * sizeof *block) : NULL;
-    if (!p || !block) {
+    station_road *sr = p ? malloc(count * sizeof *sr) : NULL;
+    if (!p || !block || !sr) {
         free(p);
         free(block);
+        free(sr);
         return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
     }
     memset(block, 0, ARRAYS * count * sizeof *block);
     p->road = road;
     p->opt = o;
     p->block = block;
+    p->sr = sr;
     rbl_path_stations *s = &p->st;
     s->count = count;
     s->closed = closed;
@@ -191,7 +227,10 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
                                &s->sigma,   NULL,        NULL,        NULL,        NULL};
     for (size_t k = 0; k < ARRAYS; ++k)
         if (arrays[k]) *arrays[k] = block + k * count;
-    for (size_t i = 0; i < count; ++i) s->s[i] = (double)i * s->ds;
+    for (size_t i = 0; i < count; ++i) {
+        s->s[i] = (double)i * s->ds;
+        cache_road(p, i);
+    }
     if (n_count > 0) {
         if (n_count < 4) {
             rbl_path_destroy(p);

@@ -45,6 +45,7 @@ struct rbl_profile {
     rbl_lap lap;
     size_t n;
     double *u_lim, *uf, *ub, *af, *ab;
+    double *a_apex;        /* the apex acceleration at V_lim of each station (curves restart from it) */
     int *lim_v, *lim_f, *lim_b;
     double *lam_base;      /* lambda of the last full run (local re-evaluation) */
     double *save_d;        /* scratch: saved values of a local re-evaluation */
@@ -119,27 +120,23 @@ static void a_bounds(const rbl_profile *p, const coef *c, double V, double guess
     }
     double u = V * V;
     double ay = u * c->kg - c->gb;
-    rbl_bounds b;
     double ah = guess, al = guess;
     int iters = c->cax != 0.0 ? 2 : 1;
-    int feas = 1, cl = 0;
+    int feas = 1, cl = 0, f1 = 1, c1 = 0;
+    rbl_limit l1 = RBL_LIMIT_NONE;
     if (hi) {
-        for (int it = 0; it < iters; ++it) {
-            rbl_vehicle_bounds(p->veh, V, c->gnu + u * c->kn + c->cax * ah, ay, &b);
-            ah = b.ax_max + c->gt;
-        }
-        if (lhi) *lhi = b.limit_max;
-        feas = b.feasible;
-        cl = b.clamped;
+        for (int it = 0; it < iters; ++it)
+            ah = rbl_vehicle_ax_bound(p->veh, 1, V, c->gnu + u * c->kn + c->cax * ah, ay, &l1, &f1, &c1) + c->gt;
+        if (lhi) *lhi = l1;
+        feas = f1;
+        cl = c1;
     }
     if (lo) {
-        for (int it = 0; it < iters; ++it) {
-            rbl_vehicle_bounds(p->veh, V, c->gnu + u * c->kn + c->cax * al, ay, &b);
-            al = b.ax_min + c->gt;
-        }
-        if (llo) *llo = b.limit_min;
-        feas = feas && b.feasible;
-        cl = cl || b.clamped;
+        for (int it = 0; it < iters; ++it)
+            al = rbl_vehicle_ax_bound(p->veh, -1, V, c->gnu + u * c->kn + c->cax * al, ay, &l1, &f1, &c1) + c->gt;
+        if (llo) *llo = l1;
+        feas = feas && f1;
+        cl = cl || c1;
     }
     if (p->opt.jerk == RBL_JERK_FULL) {
         double jy;
@@ -191,15 +188,16 @@ static double v_jerk_cap(const rbl_profile *p, double dkg, double cap) {
 
 /* The apex (coasting) acceleration A at speed V: the middle of the envelope at V_lim (the single point of
  * §7 item 10 for the motorcycle). */
-static double apex_a(const rbl_profile *p, const coef *c, double V) {
+static double apex_a(const rbl_profile *p, const coef *c, double V, int *feasible) {
     double lo, hi;
-    a_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu), &lo, &hi, NULL, NULL, NULL, NULL);
+    a_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu), &lo, &hi, NULL, NULL, feasible, NULL);
     return 0.5 * (lo + hi);
 }
 
 /* V_lim at a station: the §3.5 closed form with g_nu corrected for the ẇ term at the apex acceleration,
- * iterated; Level 1 caps by V_jy; Level 2 bisects down to a non-empty A interval. */
-static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim) {
+ * iterated; Level 1 caps by V_jy; Level 2 bisects down to a non-empty A interval. *a_apex: the apex
+ * acceleration there. */
+static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *a_apex) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     coef c;
     station_coef(st, i, &c);
@@ -222,25 +220,51 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim) {
     /* any kind of envelope: make sure the interval is non-empty at V (tables, Level 2, wdot); for the
      * motorcycle without the ẇ coupling and the lateral-jerk bound the closed form is exact */
     int feas = 1;
-    double lo, hi;
-    if (c.cax != 0.0 || p->opt.jerk == RBL_JERK_FULL || rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE)
-        a_bounds(p, &c, V, apex_a(p, &c, V), &lo, &hi, NULL, NULL, &feas, NULL);
+    int check = c.cax != 0.0 || p->opt.jerk == RBL_JERK_FULL || rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
+    /* the apex acceleration is needed for the check; otherwise it is computed when a curve first touches
+     * V_lim here (apex_at) */
+    double Aap = check ? apex_a(p, &c, V, &feas) : NAN;
     if (!feas) {
+        /* bisect down to a non-empty interval; the excess is usually tiny (the ẇ coupling), so try a
+         * narrow bracket first */
         double a = 0.0, b = V;
-        for (int it = 0; it < 50; ++it) {
+        int its = 50;
+        for (int t = 0; t < 2; ++t) {
+            double a_try = V * (t == 0 ? 1.0 - 1e-4 : 1.0 - 1e-2);
+            apex_a(p, &c, a_try, &feas);
+            if (feas) {
+                a = a_try;
+                its = t == 0 ? 20 : 27; /* ~1e-10 V either way */
+                break;
+            }
+            b = a_try;
+        }
+        for (int it = 0; it < its; ++it) {
             double mid = 0.5 * (a + b);
-            a_bounds(p, &c, mid, apex_a(p, &c, mid), &lo, &hi, NULL, NULL, &feas, NULL);
+            apex_a(p, &c, mid, &feas);
             if (feas)
                 a = mid;
             else
                 b = mid;
         }
         V = a;
+        Aap = apex_a(p, &c, V, NULL);
         if (p->opt.jerk == RBL_JERK_FULL) l = RBL_LIMIT_JERK;
     }
+    *a_apex = Aap;
     if (l == RBL_LIMIT_NONE) l = RBL_LIMIT_TOP_SPEED;
     *lim = l;
     return V;
+}
+
+/* the apex acceleration at station i (at V_lim), cached */
+static double apex_at(rbl_profile *p, size_t i) {
+    if (isnan(p->a_apex[i])) {
+        coef c;
+        station_coef(rbl_path_get(p->path), i, &c);
+        p->a_apex[i] = apex_a(p, &c, sqrt(p->u_lim[i]), NULL);
+    }
+    return p->a_apex[i];
 }
 
 static void warn(rbl_lap *lap, rbl_warning w, size_t i) {
@@ -376,64 +400,102 @@ static rbl_status cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double 
 /* ---- grid curves (all levels) ----
  * Heun on u = V^2 between stations: du/ds = 2 lambda A. At Level >= 1 A is a state: forward it may rise at
  * most J_xa ds per step; backward (brake release seen in reverse) likewise. */
+/* One Heun step of a curve from station i to its neighbour j in direction dir. */
+static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int dir, size_t i, size_t j, double *u_out,
+                             double *a_out, int *lim_out) {
+    double ds = st->ds;
+    int jerk = p->opt.jerk != RBL_JERK_NONE;
+    coef ci, cj;
+    station_coef(st, i, &ci);
+    station_coef(st, j, &cj);
+    /* A at i: at Levels 1-2 the curve's state; at Level 0 the bound evaluated at the end of the previous
+     * step (at its predicted speed; the apex point on V_lim): the predictor-corrector in PEC mode, second
+     * order like Heun's PECE with one envelope evaluation per step instead of two */
+    double ui = u_out[i];
+    double Ai = a_out[i], Aj;
+    rbl_limit lj;
+    /* predictor */
+    double up = ui + dir * 2.0 * ds * ci.lam * Ai;
+    double Vp = sqrt(rbl_max(up, 1e-6));
+    if (dir > 0)
+        a_bounds(p, &cj, Vp, Ai, NULL, &Aj, &lj, NULL, NULL, NULL);
+    else
+        a_bounds(p, &cj, Vp, Ai, &Aj, NULL, NULL, &lj, NULL, NULL);
+    if (jerk) {
+        double jxa;
+        rbl_vehicle_jerk(p->veh, sqrt(rbl_max(ui, 1e-6)), &jxa, NULL, NULL);
+        if (dir > 0) {
+            if (Aj > Ai + jxa * ds) {
+                Aj = Ai + jxa * ds;
+                lj = RBL_LIMIT_JERK;
+            }
+        } else if (Aj < Ai - jxa * ds) {
+            Aj = Ai - jxa * ds;
+            lj = RBL_LIMIT_JERK;
+        }
+    }
+    double uj = ui + dir * ds * (ci.lam * Ai + cj.lam * Aj);
+    if (uj >= p->u_lim[j]) {
+        /* on V_lim the envelope is the single apex point (§7 item 10): the curve restarts from the
+         * apex state (V_lim, A_apex) */
+        uj = p->u_lim[j];
+        lj = (rbl_limit)p->lim_v[j];
+        Aj = apex_at(p, j);
+    }
+    if (uj < 1e-6) uj = 1e-6;
+    u_out[j] = uj;
+    a_out[j] = Aj;
+    lim_out[j] = (int)lj;
+}
+
+/* the next and previous station (closed: periodic; open: held at the ends), without integer division */
+static inline size_t next_station(const rbl_path_stations *st, size_t i) {
+    return i + 1 < st->count ? i + 1 : (st->closed ? 0 : i);
+}
+static inline size_t prev_station(const rbl_path_stations *st, size_t i) {
+    return i > 0 ? i - 1 : (st->closed ? st->count - 1 : i);
+}
+
+static size_t wrap(const rbl_path_stations *st, long i) {
+    long N = (long)st->count;
+    return st->closed ? (size_t)(((i % N) + N) % N) : (size_t)i;
+}
+
+/* One curve (dir +1 forward on A_hi, -1 backward on A_lo) from station i0 over the lap (closed) or to the
+ * far end (open). */
 static void grid_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out, double *a_out,
                       int *lim_out) {
     const rbl_path_stations *st = rbl_path_get(p->path);
-    size_t N = st->count;
-    size_t steps = st->closed ? N : N - 1;
-    double ds = st->ds;
-    int jerk = p->opt.jerk != RBL_JERK_NONE;
+    size_t steps = st->closed ? st->count : st->count - 1;
     u_out[i0] = rbl_min(u0, p->u_lim[i0]);
     a_out[i0] = a0;
     lim_out[i0] = p->lim_v[i0];
     for (size_t k = 1; k <= steps; ++k) {
         long jl = (long)i0 + dir * (long)k;
-        size_t j = st->closed ? (size_t)(((jl % (long)N) + (long)N) % (long)N) : (size_t)jl;
-        size_t i = st->closed ? (size_t)((((jl - dir) % (long)N) + (long)N) % (long)N) : (size_t)(jl - dir);
-        coef ci, cj;
-        station_coef(st, i, &ci);
-        station_coef(st, j, &cj);
-        double ui = u_out[i], Vi = sqrt(rbl_max(ui, 1e-6));
-        double Ai, Aj;
-        rbl_limit lj;
-        if (jerk)
-            Ai = a_out[i];
-        else if (dir > 0)
-            a_bounds(p, &ci, Vi, a_out[i], NULL, &Ai, NULL, NULL, NULL, NULL);
-        else
-            a_bounds(p, &ci, Vi, a_out[i], &Ai, NULL, NULL, NULL, NULL, NULL);
-        /* predictor */
-        double up = ui + dir * 2.0 * ds * ci.lam * Ai;
-        double Vp = sqrt(rbl_max(up, 1e-6));
-        if (dir > 0)
-            a_bounds(p, &cj, Vp, Ai, NULL, &Aj, &lj, NULL, NULL, NULL);
-        else
-            a_bounds(p, &cj, Vp, Ai, &Aj, NULL, NULL, &lj, NULL, NULL);
-        if (jerk) {
-            double jxa;
-            rbl_vehicle_jerk(p->veh, Vi, &jxa, NULL, NULL);
-            if (dir > 0) {
-                if (Aj > Ai + jxa * ds) {
-                    Aj = Ai + jxa * ds;
-                    lj = RBL_LIMIT_JERK;
-                }
-            } else if (Aj < Ai - jxa * ds) {
-                Aj = Ai - jxa * ds;
-                lj = RBL_LIMIT_JERK;
-            }
-        }
-        double uj = ui + dir * ds * (ci.lam * Ai + cj.lam * Aj);
-        if (uj >= p->u_lim[j]) {
-            /* on V_lim the envelope is the single apex point (§7 item 10): the curve restarts from the
-             * apex state (V_lim, A_apex) */
-            uj = p->u_lim[j];
-            lj = (rbl_limit)p->lim_v[j];
-            Aj = apex_a(p, &cj, sqrt(uj));
-        }
-        if (uj < 1e-6) uj = 1e-6;
-        u_out[j] = uj;
-        a_out[j] = Aj;
-        lim_out[j] = (int)lj;
+        grid_step(p, st, dir, wrap(st, jl - dir), wrap(st, jl), u_out, a_out, lim_out);
+    }
+}
+
+/* Both curves in one loop: they are independent, and each is a chain of dependent divisions and square
+ * roots, so stepping them together lets the processor overlap the two chains (same numbers as two
+ * grid_pass calls). */
+static void grid_pass_both(rbl_profile *p, size_t f0, double uf0, double af0, size_t b0, double ub0, double ab0) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t steps = st->closed ? st->count : st->count - 1;
+    p->uf[f0] = rbl_min(uf0, p->u_lim[f0]);
+    p->af[f0] = af0;
+    p->lim_f[f0] = p->lim_v[f0];
+    p->ub[b0] = rbl_min(ub0, p->u_lim[b0]);
+    p->ab[b0] = ab0;
+    p->lim_b[b0] = p->lim_v[b0];
+    size_t N = st->count, fi = f0, bi = b0;
+    for (size_t k = 1; k <= steps; ++k) {
+        /* neighbours without integer division: the curves wrap at most once per lap */
+        size_t fj = fi + 1 == N ? 0 : fi + 1, bj = bi == 0 ? N - 1 : bi - 1;
+        grid_step(p, st, 1, fi, fj, p->uf, p->af, p->lim_f);
+        grid_step(p, st, -1, bi, bj, p->ub, p->ab, p->lim_b);
+        fi = fj;
+        bi = bj;
     }
 }
 
@@ -449,7 +511,7 @@ static size_t onset_ramp(rbl_profile *p, size_t k, int write, double *u, double 
     size_t m = k;
     for (size_t steps = 1; steps < 4000; ++steps) {
         if (!st->closed && m + 1 >= N) return 0;
-        size_t m1 = (m + 1) % N;
+        size_t m1 = next_station(st, m);
         coef cm, cm1;
         station_coef(st, m, &cm);
         station_coef(st, m1, &cm1);
@@ -492,7 +554,7 @@ static void onset_merge(rbl_profile *p, double *u, double *a, int *lim) {
     int closed = st->closed;
     size_t limit_n = closed ? N : N - 1;
     for (size_t c = 0; c < limit_n; ++c) {
-        size_t c1 = (c + 1) % N;
+        size_t c1 = next_station(st, c);
         /* a switch from forward-limited to backward-limited */
         if (!(p->uf[c] < p->ub[c] && p->uf[c1] >= p->ub[c1])) continue;
         int done = 0;
@@ -527,7 +589,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->opt = opt ? *opt : rbl_profile_options_default();
     size_t n = rbl_path_get(path)->count;
     p->n = n;
-    enum { D = 27, I = 8 };
+    enum { D = 28, I = 8 };
     p->block = calloc(D * n, sizeof(double));
     p->iblock = calloc(I * n, sizeof(int));
     if (!p->block || !p->iblock) {
@@ -540,7 +602,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
                        &p->lap.ay_tilde, &p->lap.g_tilde, &p->lap.t,     &p->lap.n_front, &p->lap.n_rear,
                        &p->lap.lean,     &p->lap.gear,  &p->lap.rpm,     &p->lap.jerk_x,  &p->lap.jerk_y,
                        &p->lam_base,     NULL,          NULL,            NULL,            NULL,
-                       NULL,             NULL};
+                       NULL,             NULL,          &p->a_apex};
     for (size_t k = 0; k < D; ++k)
         if (arr[k]) *arr[k] = b + k * n;
     p->lim_v = p->iblock;
@@ -590,7 +652,7 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     size_t imin = 0;
     for (size_t i = 0; i < N; ++i) {
         rbl_limit l;
-        double V = speed_limit(p, i, &l);
+        double V = speed_limit(p, i, &l, &p->a_apex[i]);
         if (!(V > 0.05))
             return rbl_error_set(err, RBL_ERR_INFEASIBLE, NULL, (long)i, "a vehicle that can take every station",
                                  "no admissible speed at s = %.1f m (station %zu)", st->s[i], i);
@@ -603,7 +665,7 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     /* apexes: strict local minima of V_lim (counted for the report) */
     lap->apex_count = 0;
     for (size_t i = 0; i < N; ++i) {
-        size_t ip = st->closed ? (i + 1) % N : (i + 1 < N ? i + 1 : i), im = st->closed ? (i + N - 1) % N : (i ? i - 1 : i);
+        size_t ip = next_station(st, i), im = prev_station(st, i);
         if (p->u_lim[i] < p->u_lim[ip] && p->u_lim[i] <= p->u_lim[im] && lap->v_lim[i] < p->opt.v_cap) ++lap->apex_count;
     }
     size_t fwd0 = st->closed ? imin : 0, bwd0 = st->closed ? imin : N - 1;
@@ -612,9 +674,8 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     double ub0 = p->u_lim[bwd0];
     coef c0;
     station_coef(st, fwd0, &c0);
-    double a_f0 = apex_a(p, &c0, sqrt(uf0));
-    station_coef(st, bwd0, &c0);
-    double a_b0 = apex_a(p, &c0, sqrt(ub0));
+    double a_f0 = st->closed ? apex_at(p, fwd0) : apex_a(p, &c0, sqrt(uf0), NULL);
+    double a_b0 = apex_at(p, bwd0);
     rbl_status sstat = RBL_OK;
     /* A closed lap's passes end where they started (the last step lands on the start station again). When
      * the start apex is not active (e.g. a constant-radius circle with drag), the curve arrives below its
@@ -637,17 +698,17 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
             p->lim_b[i] = p->ub[i] >= p->u_lim[i] ? p->lim_v[i] : RBL_LIMIT_NONE;
         }
     } else {
-        for (int rep = 0; rep < 6; ++rep) {
-            grid_pass(p, +1, fwd0, uf0, a_f0, p->uf, p->af, p->lim_f);
-            if (!st->closed || p->uf[fwd0] >= uf0 * (1.0 - 1e-12)) break;
+        grid_pass_both(p, fwd0, uf0, a_f0, bwd0, ub0, a_b0);
+        /* a closed lap whose curve arrived below its start value is repeated from there (see above) */
+        for (int rep = 0; rep < 5 && st->closed && p->uf[fwd0] < uf0 * (1.0 - 1e-12); ++rep) {
             uf0 = p->uf[fwd0];
             a_f0 = p->af[fwd0];
+            grid_pass(p, +1, fwd0, uf0, a_f0, p->uf, p->af, p->lim_f);
         }
-        for (int rep = 0; rep < 6; ++rep) {
-            grid_pass(p, -1, bwd0, ub0, a_b0, p->ub, p->ab, p->lim_b);
-            if (!st->closed || p->ub[bwd0] >= ub0 * (1.0 - 1e-12)) break;
+        for (int rep = 0; rep < 5 && st->closed && p->ub[bwd0] < ub0 * (1.0 - 1e-12); ++rep) {
             ub0 = p->ub[bwd0];
             a_b0 = p->ab[bwd0];
+            grid_pass(p, -1, bwd0, ub0, a_b0, p->ub, p->ab, p->lim_b);
         }
     }
     /* merge: the slower of the two curves */
@@ -674,20 +735,8 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         lap->v_min = rbl_min(lap->v_min, lap->v[i]);
         lap->v_max = rbl_max(lap->v_max, lap->v[i]);
     }
-    /* A from the speed profile (Level 0: the passes carry no A state) by central differences in u */
+    /* A and the active limit on the governing curve */
     for (size_t i = 0; i < N; ++i) {
-        size_t ip, im;
-        double span;
-        if (st->closed) {
-            ip = (i + 1) % N;
-            im = (i + N - 1) % N;
-            span = 2.0 * ds;
-        } else {
-            ip = i + 1 < N ? i + 1 : i;
-            im = i > 0 ? i - 1 : i;
-            span = (double)(ip - im) * ds;
-        }
-        (void)span;
         /* Level 0: A is algebraic on the governing curve: A_hi forward-limited, A_lo backward-limited, the
          * apex point on V_lim (§5.4); the active limit likewise */
         coef c;
@@ -697,11 +746,13 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         int on_lim = u[i] >= p->u_lim[i] * (1.0 - 1e-9);
         int fwd = p->uf[i] <= p->ub[i];
         if (p->opt.jerk == RBL_JERK_NONE) {
-            double A = c.gt;
-            for (int it = 0; it < (c.cax != 0.0 ? 2 : 1); ++it) {
-                a_bounds(p, &c, V, A, &lo, &hi, &lh, &ll, NULL, NULL);
-                A = on_lim ? 0.5 * (lo + hi) : (fwd ? hi : lo);
-            }
+            double A;
+            if (on_lim)
+                A = apex_at(p, i);
+            else if (fwd)
+                a_bounds(p, &c, V, p->af[i], NULL, &A, &lh, NULL, NULL, NULL);
+            else
+                a_bounds(p, &c, V, p->ab[i], &A, NULL, NULL, &ll, NULL, NULL);
             lap->ax[i] = A;
             lap->limit[i] = on_lim ? p->lim_v[i] : (int)(fwd ? lh : ll);
         } else if (lap->limit[i] != RBL_LIMIT_JERK) {
@@ -749,8 +800,7 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         }
     }
     for (size_t i = 0; i < N; ++i) {
-        size_t ip = st->closed ? (i + 1) % N : (i + 1 < N ? i + 1 : i);
-        size_t im = st->closed ? (i + N - 1) % N : (i ? i - 1 : i);
+        size_t ip = next_station(st, i), im = prev_station(st, i);
         double span = st->closed ? 2.0 * ds : (double)(ip - im) * ds;
         lap->jerk_x[i] = (lap->ax[ip] - lap->ax[im]) / span;
     }
@@ -758,8 +808,7 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
      * rbl_profile_local_time) */
     double *jy = p->save_d;
     for (size_t i = 0; i < N; ++i) {
-        size_t ip = st->closed ? (i + 1) % N : (i + 1 < N ? i + 1 : i);
-        size_t im = st->closed ? (i + N - 1) % N : (i ? i - 1 : i);
+        size_t ip = next_station(st, i), im = prev_station(st, i);
         double span = st->closed ? 2.0 * ds : (double)(ip - im) * ds;
         jy[i] = (lap->ay[ip] - lap->ay[im]) / span;
     }
@@ -854,12 +903,14 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
     double ds = st->ds;
     double *save_ulim = p->save_d, *save_u = p->save_d + N, *save_a = p->save_d + 2 * N;
     double *save_ub = p->save_d + 3 * N, *save_ab = p->save_d + 4 * N;
+    double *save_apex = p->save_d + 5 * N;
     int *save_lim = p->save_i;
     /* new speed limits in the window */
     for (size_t k = 0; k < count; ++k) {
         size_t i = (first + k) % N;
         rbl_limit l;
-        double V = speed_limit(p, i, &l);
+        save_apex[k] = p->a_apex[i];
+        double V = speed_limit(p, i, &l, &p->a_apex[i]);
         save_ulim[k] = p->u_lim[i];
         save_lim[k] = p->lim_v[i];
         p->u_lim[i] = V * V;
@@ -870,18 +921,17 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
     {
         size_t i = (first + N - 1) % N;
         for (size_t step = 1; step < N; ++step) {
-            size_t j = (i + 1) % N;
+            size_t j = next_station(st, i);
             coef ci, cj;
             station_coef(st, i, &ci);
             station_coef(st, j, &cj);
-            double ui = p->uf[i], Ai, Aj;
-            a_bounds(p, &ci, sqrt(rbl_max(ui, 1e-6)), p->af[i], NULL, &Ai, NULL, NULL, NULL, NULL);
+            double ui = p->uf[i], Ai = p->af[i], Aj;
             double up = ui + 2.0 * ds * ci.lam * Ai;
             a_bounds(p, &cj, sqrt(rbl_max(up, 1e-6)), Ai, NULL, &Aj, NULL, NULL, NULL, NULL);
             double uj = ui + ds * (ci.lam * Ai + cj.lam * Aj);
             if (uj >= p->u_lim[j]) {
                 uj = p->u_lim[j];
-                Aj = apex_a(p, &cj, sqrt(uj)); /* as grid_pass does */
+                Aj = apex_at(p, j); /* as grid_pass does */
             }
             if (uj < 1e-6) uj = 1e-6;
             if (step > count && fabs(uj - p->uf[j]) <= 1e-10 * uj) break; /* rejoined (to 1e-10) */
@@ -898,18 +948,17 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
     {
         size_t i = (first + count) % N;
         for (size_t step = 1; step < N; ++step) {
-            size_t j = (i + N - 1) % N;
+            size_t j = prev_station(st, i);
             coef ci, cj;
             station_coef(st, i, &ci);
             station_coef(st, j, &cj);
-            double ui = p->ub[i], Ai, Aj;
-            a_bounds(p, &ci, sqrt(rbl_max(ui, 1e-6)), p->ab[i], &Ai, NULL, NULL, NULL, NULL, NULL);
+            double ui = p->ub[i], Ai = p->ab[i], Aj;
             double up = ui - 2.0 * ds * ci.lam * Ai;
             a_bounds(p, &cj, sqrt(rbl_max(up, 1e-6)), Ai, &Aj, NULL, NULL, NULL, NULL, NULL);
             double uj = ui - ds * (ci.lam * Ai + cj.lam * Aj);
             if (uj >= p->u_lim[j]) {
                 uj = p->u_lim[j];
-                Aj = apex_a(p, &cj, sqrt(uj));
+                Aj = apex_at(p, j);
             }
             if (uj < 1e-6) uj = 1e-6;
             if (step > count && fabs(uj - p->ub[j]) <= 1e-10 * uj) break;
@@ -945,6 +994,7 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
         size_t i = (first + k) % N;
         p->u_lim[i] = save_ulim[k];
         p->lim_v[i] = save_lim[k];
+        p->a_apex[i] = save_apex[k];
     }
     return T;
 }

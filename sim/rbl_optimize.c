@@ -24,6 +24,8 @@ rbl_optimize_options rbl_optimize_options_default(void) {
     o.fd_step = 0.05;
     o.jerk = RBL_JERK_NONE;
     o.mincurv_passes = 4;
+    o.momentum = 0.6;
+    o.hessian_every = 5;
     return o;
 }
 
@@ -85,7 +87,7 @@ typedef struct work {
     size_t N;
     double *n, *dn, *ddn; /* station arrays */
     double *tn, *tdn, *tddn; /* scratch for a window */
-    double *g, *curv, *dir;
+    double *g, *curv, *dir, *dir2;
     double *c_try;
     long laps, locals;
 } work;
@@ -120,23 +122,32 @@ static void support(const work *w, size_t j, size_t *first, size_t *count) {
     if (*count > w->N - 2) *count = w->N - 2;
 }
 
-/* the window's offsets with control point j shifted by delta */
-static void window_offsets(work *w, size_t j, double delta, size_t first, size_t count) {
+/* The window's offsets with control points j[0..nj) shifted by delta. */
+static void window_offsets(work *w, const size_t *j, int nj, double delta, size_t first, size_t count) {
     const rbl_path_stations *st = rbl_path_get(w->path);
-    w->line.c[j] += delta;
+    for (int k = 0; k < nj; ++k) w->line.c[j[k]] += delta;
     for (size_t k = 0; k < count; ++k) {
         size_t i = (first + k) % w->N;
         rbl_line_eval(&w->line, st, i, &w->tn[k], &w->tdn[k], &w->tddn[k]);
     }
-    w->line.c[j] -= delta;
+    for (int k = 0; k < nj; ++k) w->line.c[j[k]] -= delta;
 }
 
-/* dT/dc_j and d2T/dc_j^2 by local central differences against the Level-0 baseline run (each control point
- * moves only the stations of its support, and rbl_profile_local_time re-runs only what they change) */
-static double local_shift(work *w, size_t j, double delta) {
+/* The Level-0 lap time with control point a (and b, when b != a: a pair within a few spacings) shifted by
+ * delta, against the baseline run: each control point moves only the stations of its support, and
+ * rbl_profile_local_time re-runs only what they change. */
+static double local_shift2(work *w, size_t a, size_t b, double delta) {
     size_t first, count;
-    support(w, j, &first, &count);
-    window_offsets(w, j, delta, first, count);
+    support(w, a, &first, &count);
+    if (b != a) {
+        size_t fb, cb;
+        support(w, b, &fb, &cb);
+        size_t end = (fb + cb + w->N - first) % w->N; /* b's window ends d spacings after a's */
+        if (end > count) count = end;
+        if (count > w->N - 2) count = w->N - 2;
+    }
+    size_t js[2] = {a, b};
+    window_offsets(w, js, b != a ? 2 : 1, delta, first, count);
     rbl_path_update_range(w->path, first, count, w->tn, w->tdn, w->tddn);
     double T = rbl_profile_local_time(w->prof, first, count);
     ++w->locals;
@@ -150,12 +161,68 @@ static double local_shift(work *w, size_t j, double delta) {
     return T;
 }
 
-static void gradient(work *w, double h, double T0, double *curv) {
+static double local_shift(work *w, size_t j, double delta) { return local_shift2(w, j, j, delta); }
+
+/* dT/dc_j and d2T/dc_j^2 by local central differences; tp[j] = T(c + h e_j) is kept for the Hessian. */
+static void gradient(work *w, double h, double T0, double *curv, double *tp) {
     for (size_t j = 0; j < w->line.knot_count; ++j) {
-        double tp = local_shift(w, j, h), tm = local_shift(w, j, -h);
-        w->g[j] = (tp - tm) / (2.0 * h);
-        if (curv) curv[j] = (tp - 2.0 * T0 + tm) / (h * h);
+        double p = local_shift(w, j, h), m = local_shift(w, j, -h);
+        w->g[j] = (p - m) / (2.0 * h);
+        curv[j] = (p - 2.0 * T0 + m) / (h * h);
+        tp[j] = p;
     }
+}
+
+/* The band of the Hessian within 3 control points (cyclic, H[j * 7 + d + 3] couples j and j + d): the
+ * diagonal from the central differences, the rest from T(c + h e_j + h e_k). Made positive definite by
+ * diagonal dominance (Gershgorin), which keeps the coupling that matters: neighbours moving together
+ * shift the line sideways at little curvature, alternating moves bend it. */
+static void hessian_band(work *w, double h, double T0, const double *curv, const double *tp, double *H) {
+    size_t K = w->line.knot_count;
+    memset(H, 0, K * 7 * sizeof *H);
+    for (size_t j = 0; j < K; ++j) H[j * 7 + 3] = curv[j];
+    for (int d = 1; d <= 3; ++d)
+        for (size_t j = 0; j < K; ++j) {
+            size_t k = (j + (size_t)d) % K;
+            double hjk = (local_shift2(w, j, k, h) - tp[j] - tp[k] + T0) / (h * h);
+            H[j * 7 + (size_t)(3 + d)] = hjk;
+            H[k * 7 + (size_t)(3 - d)] = hjk;
+        }
+    double dmax = 0.0;
+    for (size_t j = 0; j < K; ++j) dmax = rbl_max(dmax, fabs(H[j * 7 + 3]));
+    for (size_t j = 0; j < K; ++j) {
+        double off = 0.0;
+        for (int d = -3; d <= 3; ++d)
+            if (d) off += fabs(H[j * 7 + (size_t)(d + 3)]);
+        H[j * 7 + 3] = rbl_max(H[j * 7 + 3], rbl_max(1.02 * off, 1e-3 * dmax + 1e-12));
+    }
+}
+
+/* The Newton direction on the free control points: H_FF d_F = -g_F, d = 0 on the others. */
+static rbl_status newton_direction(work *w, const double *H, const int *freev, rbl_sparse_solver *solver, int *ri,
+                                   int *ci, double *val, double *rhs, double *x, int *map, double *dir,
+                                   rbl_error *err) {
+    size_t K = w->line.knot_count, nfree = 0, nnz = 0;
+    for (size_t j = 0; j < K; ++j) map[j] = freev[j] ? (int)nfree++ : -1;
+    for (size_t j = 0; j < K; ++j) {
+        if (!freev[j]) continue;
+        for (int d = -3; d <= 3; ++d) {
+            size_t k = (size_t)((((long)j + d) % (long)K + (long)K) % (long)K);
+            double hv = H[j * 7 + (size_t)(d + 3)];
+            if (hv == 0.0 || !freev[k]) continue;
+            ri[nnz] = map[j];
+            ci[nnz] = map[k];
+            val[nnz] = hv;
+            ++nnz;
+        }
+        rhs[map[j]] = -w->g[j];
+    }
+    if (nfree > 0) {
+        rbl_status stt = rbl_sparse_solve_spd(solver, nfree, nnz, ri, ci, val, rhs, x, err);
+        if (stt) return stt;
+    }
+    for (size_t j = 0; j < K; ++j) dir[j] = freev[j] ? x[map[j]] : 0.0;
+    return RBL_OK;
 }
 
 /* Minimum curvature: minimise sum_i kappa_i^2 ds with kappa_i linearised about the current line,
@@ -287,6 +354,45 @@ static rbl_status mincurv(work *w, int passes, rbl_error *err) {
     return stt;
 }
 
+/* Backtracking line search from c0 along dir on the projected path (steps 1, 0.3, 0.09, ...; after a unit
+ * step that improved, 2, 4, 8 while they keep improving). *T_new is the best lap time found (T if none
+ * improved); the line is left at c0 + alpha dir, *alpha = 0 when no step improved. */
+static rbl_status line_search(work *w, const double *c0, const double *dir, double T, rbl_jerk_level level,
+                              double *T_new, double *alpha_out, rbl_error *err) {
+    size_t K = w->line.knot_count;
+    double alpha = 1.0, Tn = T;
+    int accepted = 0;
+    rbl_status stt = RBL_OK;
+#define SET_LINE(a)                                                                                            \
+    do {                                                                                                       \
+        for (size_t j = 0; j < K; ++j) w->line.c[j] = rbl_clamp(c0[j] + (a) * dir[j], w->line.lo[j], w->line.hi[j]); \
+        apply_line(w);                                                                                         \
+    } while (0)
+    for (int bt = 0; bt < 8 && !stt; ++bt) {
+        SET_LINE(alpha);
+        stt = lap_time(w, level, &Tn, err);
+        if (!stt && Tn < T) {
+            accepted = 1;
+            break;
+        }
+        alpha *= 0.3;
+    }
+    for (int ex = 0; !stt && accepted && alpha >= 1.0 && ex < 3; ++ex) {
+        double T2;
+        SET_LINE(2.0 * alpha);
+        stt = lap_time(w, level, &T2, err);
+        if (stt || !(T2 < Tn)) break;
+        Tn = T2;
+        alpha *= 2.0;
+    }
+    if (!accepted) alpha = 0.0;
+    if (!stt) SET_LINE(alpha);
+#undef SET_LINE
+    *T_new = accepted ? Tn : T;
+    *alpha_out = alpha;
+    return stt;
+}
+
 rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
                         const rbl_optimize_options *opt_in, double *n_out, rbl_optimize_result *res,
                         rbl_error *err) {
@@ -326,12 +432,13 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     w.g = malloc(K * sizeof(double));
     w.curv = malloc(K * sizeof(double));
     w.dir = malloc(K * sizeof(double));
+    w.dir2 = malloc(K * sizeof(double));
     w.c_try = malloc(K * sizeof(double));
     rbl_profile_options po = rbl_profile_options_default();
     po.integrator = RBL_INTEGRATOR_GRID;
     w.prof = rbl_profile_create(path, veh, &po);
     rbl_status stt = RBL_OK;
-    if (!w.line.c || !w.line.lo || !w.line.hi || !w.n || !w.dn || !w.ddn || !w.tn || !w.tdn || !w.tddn || !w.g ||
+    if (!w.line.c || !w.line.lo || !w.line.hi || !w.n || !w.dn || !w.ddn || !w.tn || !w.tdn || !w.tddn || !w.g || !w.dir || !w.dir2 ||
         !w.c_try || !w.prof)
         stt = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
     /* bounds on each control point: inside the edges minus the margin over its support */
@@ -390,104 +497,141 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     }
     if (!stt) stt = lap_time(&w, o.jerk, &T, err);
     res->init_lap_time = T;
-    /* spectral projected gradient (Barzilai-Borwein steps, projection on the box, backtracking), with a
-     * boundary check after convergence: where the leaned body touches a wall, the bounds of the control
-     * points there are tightened and the descent resumes, so that the result always passes the check */
-    double *g_prev = malloc(K * sizeof(double)), *c_prev = malloc(K * sizeof(double));
-    if (!g_prev || !c_prev) stt = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
-    int it = 0, slow = 0, have_prev = 0;
-    double bb = 0.0;
+    /* Projected Newton descent: the direction solves the banded finite-difference Hessian (within 3 control
+     * points; refreshed every few iterations, the gradient every iteration) on the free control points
+     * (those not held by a bound the gradient pushes against), with a backtracking line search on the
+     * projected path and longer steps while they keep improving; where the Newton step fails, the diagonal
+     * step plus momentum. A boundary check after convergence: where the body touches a wall, the bounds of
+     * the control points there are tightened by the body's overhang and the descent resumes, so that the
+     * result always passes the check. */
+    double *tp = malloc(K * sizeof(double)), *H = malloc(7 * K * sizeof(double)), *c_prev = calloc(K, sizeof(double));
+    double *val = malloc(7 * K * sizeof(double)), *rhs = malloc(K * sizeof(double)), *x = malloc(K * sizeof(double));
+    int *ri = malloc(7 * K * sizeof(int)), *ci = malloc(7 * K * sizeof(int)), *map = malloc(K * sizeof(int));
+    int *freev = malloc(K * sizeof(int));
+    rbl_sparse_solver *solver = rbl_sparse_create();
+    if (!tp || !H || !c_prev || !val || !rhs || !x || !ri || !ci || !map || !freev || !solver)
+        stt = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    const double bl = vd->body_length > 0.0 ? vd->body_length : 1.0, bw = vd->body_width > 0.0 ? vd->body_width : 0.5;
+    const double bh = vd->body_height > 0.0 ? vd->body_height : 1.0;
+    const int leans = vd->kind == RBL_VEHICLE_MOTORCYCLE;
+    int it = 0, slow = 0;
+    double hist[4] = {0, 0, 0, 0};
     snprintf(res->stop_reason, sizeof res->stop_reason, "iteration cap (%d)", o.max_iterations);
     for (int round = 0; round < 10 && !stt; ++round) {
         slow = 0;
-        have_prev = 0;
+        int have_prev = 0, hess_age = 1 << 20, newton_ok = 1;
         while (!stt && it < o.max_iterations) {
             /* baseline at Level 0 for the local differences */
             double T0;
             stt = lap_time(&w, RBL_JERK_NONE, &T0, err);
             if (stt) break;
-            gradient(&w, o.fd_step, T0, w.curv);
+            gradient(&w, o.fd_step, T0, w.curv, tp);
             double gmax = 0.0;
             for (size_t j = 0; j < K; ++j) {
-                /* projection: no move through an active bound */
-                if ((w.line.c[j] <= w.line.lo[j] + 1e-12 && w.g[j] > 0.0) ||
-                    (w.line.c[j] >= w.line.hi[j] - 1e-12 && w.g[j] < 0.0))
-                    w.g[j] = 0.0;
-                gmax = rbl_max(gmax, fabs(w.g[j]));
+                freev[j] = !((w.line.c[j] <= w.line.lo[j] + 1e-12 && w.g[j] > 0.0) ||
+                             (w.line.c[j] >= w.line.hi[j] - 1e-12 && w.g[j] < 0.0));
+                if (freev[j]) gmax = rbl_max(gmax, fabs(w.g[j]));
             }
             if (gmax == 0.0) {
                 res->converged = 1;
                 snprintf(res->stop_reason, sizeof res->stop_reason, "projected gradient is zero");
                 break;
             }
-            /* a diagonal Newton step -g_j / T''_jj (where the curvature is positive; else a gradient move
-             * scaled to 0.5 m at the largest gradient), each move at most 1 m, then backtracking */
-            for (size_t j = 0; j < K; ++j) {
-                double hj = w.curv[j], gj = w.g[j];
-                double d = hj > 1e-9 ? -gj / hj : -0.5 * gj / gmax;
-                w.dir[j] = rbl_clamp(d, -1.0, 1.0);
-                if ((w.line.c[j] <= w.line.lo[j] + 1e-12 && w.dir[j] < 0.0) ||
-                    (w.line.c[j] >= w.line.hi[j] - 1e-12 && w.dir[j] > 0.0))
-                    w.dir[j] = 0.0;
-            }
-            (void)bb;
-            (void)have_prev;
-            (void)c_prev;
-            (void)g_prev;
-            double alpha = 1.0;
-            memcpy(w.c_try, w.line.c, K * sizeof(double));
-            int accepted = 0;
-            double Tn = T;
-            for (int bt = 0; bt < 10; ++bt) {
-                for (size_t j = 0; j < K; ++j)
-                    w.line.c[j] = rbl_clamp(w.c_try[j] + alpha * w.dir[j], w.line.lo[j], w.line.hi[j]);
-                apply_line(&w);
-                stt = lap_time(&w, o.jerk, &Tn, err);
+            /* two candidate directions, each tried with a unit step (a lap costs little next to a gradient):
+             * the Newton step on the banded Hessian, and the diagonal Newton step plus momentum (part of the
+             * last move, which carries the coupling the diagonal model does not see); the better one goes on
+             * to the line search */
+            double *dirs[2] = {w.dir, w.dir2};
+            int ndir = 0;
+            if (o.hessian_every > 0 && newton_ok) {
+                if (hess_age >= o.hessian_every) {
+                    hessian_band(&w, o.fd_step, T0, w.curv, tp, H);
+                    hess_age = 0;
+                }
+                ++hess_age;
+                stt = newton_direction(&w, H, freev, solver, ri, ci, val, rhs, x, map, w.dir, err);
                 if (stt) break;
-                if (Tn < T) {
-                    accepted = 1;
-                    break;
+                double gd = 0.0;
+                for (size_t j = 0; j < K; ++j) gd += w.g[j] * w.dir[j];
+                if (gd < 0.0) ndir = 1;
+            }
+            {
+                double *d2 = dirs[ndir];
+                for (size_t j = 0; j < K; ++j) {
+                    double hj = w.curv[j], gj = w.g[j];
+                    double d = hj > 1e-9 ? -gj / hj : -0.5 * gj / gmax;
+                    d2[j] = freev[j] ? rbl_clamp(d, -1.0, 1.0) : 0.0;
+                    if (have_prev && freev[j]) d2[j] += o.momentum * c_prev[j];
                 }
-                alpha *= 0.4;
+                ++ndir;
+            }
+            /* no move through an active bound; at most 2 m on any control point */
+            for (int k = 0; k < ndir; ++k) {
+                double dmax = 0.0, *d = dirs[k];
+                for (size_t j = 0; j < K; ++j) {
+                    if ((w.line.c[j] <= w.line.lo[j] + 1e-12 && d[j] < 0.0) ||
+                        (w.line.c[j] >= w.line.hi[j] - 1e-12 && d[j] > 0.0))
+                        d[j] = 0.0;
+                    dmax = rbl_max(dmax, fabs(d[j]));
+                }
+                if (dmax > 2.0)
+                    for (size_t j = 0; j < K; ++j) d[j] *= 2.0 / dmax;
+            }
+            /* each candidate gets its own line search; the lower lap time wins */
+            memcpy(w.c_try, w.line.c, K * sizeof(double));
+            double Tn = T, Tk[2], ak[2];
+            for (int k = 0; k < ndir && !stt; ++k) {
+                stt = line_search(&w, w.c_try, dirs[k], T, o.jerk, &Tk[k], &ak[k], err);
+                if (!stt && ndir == 2 && k == 0) memcpy(c_prev, w.line.c, K * sizeof(double)); /* park it */
             }
             if (stt) break;
-            /* a full step that improved: try longer ones while they keep improving (the diagonal model
-             * underestimates moves along the line) */
-            for (int ex = 0; accepted && alpha >= 1.0 && ex < 3 && !stt; ++ex) {
-                double a2 = 2.0 * alpha, T2;
-                for (size_t j = 0; j < K; ++j)
-                    w.line.c[j] = rbl_clamp(w.c_try[j] + a2 * w.dir[j], w.line.lo[j], w.line.hi[j]);
+            int best = ndir - 1, use_newton = 0;
+            if (ndir == 2 && Tk[0] < Tk[1]) {
+                best = 0;
+                use_newton = 1;
+                memcpy(w.line.c, c_prev, K * sizeof(double));
                 apply_line(&w);
-                stt = lap_time(&w, o.jerk, &T2, err);
-                if (stt || !(T2 < Tn)) {
-                    for (size_t j = 0; j < K; ++j)
-                        w.line.c[j] = rbl_clamp(w.c_try[j] + alpha * w.dir[j], w.line.lo[j], w.line.hi[j]);
-                    apply_line(&w);
-                    break;
-                }
-                Tn = T2;
-                alpha = a2;
             }
-            if (stt) break;
-            ++it;
+            int accepted = ak[best] > 0.0;
+            Tn = Tk[best];
+            if (!accepted && ndir == 2) use_newton = 1; /* neither: treat as a failed Newton step */
             if (!accepted) {
                 memcpy(w.line.c, w.c_try, K * sizeof(double));
                 apply_line(&w);
+                int had_momentum = have_prev;
+                have_prev = 0;
+                if (use_newton) {
+                    /* a stale or poor Hessian: refresh it, and if the fresh one fails too, go diagonal */
+                    if (hess_age > 1)
+                        hess_age = 1 << 20;
+                    else
+                        newton_ok = 0;
+                    continue;
+                }
+                if (had_momentum) continue; /* once more, the plain diagonal step */
                 res->converged = 1;
                 snprintf(res->stop_reason, sizeof res->stop_reason, "no descent step along the projected gradient");
                 break;
             }
+            ++it;
+            newton_ok = 1;
+            for (size_t j = 0; j < K; ++j) c_prev[j] = w.line.c[j] - w.c_try[j];
+            have_prev = 1;
             double rel = (T - Tn) / T;
             T = Tn;
             double mv = 0.0;
-            for (size_t j = 0; j < K; ++j) mv = rbl_max(mv, fabs(w.line.c[j] - w.c_try[j]));
+            for (size_t j = 0; j < K; ++j) mv = rbl_max(mv, fabs(c_prev[j]));
             if (o.progress) o.progress(o.progress_ctx, it, T, mv, now_s() - t0);
-            /* stop after two consecutive iterations below the tolerance */
-            slow = rel < o.tolerance ? slow + 1 : 0;
-            if (slow >= 2) {
+            /* stop when the relative improvement per iteration, averaged over the last 4 (a nonsmooth lap
+             * time makes single iterations erratic), falls below the tolerance */
+            hist[slow % 4] = rel;
+            ++slow;
+            double avg = 0.0;
+            for (int k = 0; k < 4; ++k) avg += 0.25 * hist[k];
+            if (slow >= 4 && avg < o.tolerance) {
                 res->converged = 1;
-                snprintf(res->stop_reason, sizeof res->stop_reason, "relative improvement %.2g below %.2g", rel,
-                         o.tolerance);
+                snprintf(res->stop_reason, sizeof res->stop_reason,
+                         "relative improvement %.2g per iteration (last 4) below %.2g", avg, o.tolerance);
                 break;
             }
         }
@@ -498,19 +642,32 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
         stt = rbl_boundary_check(road, path, rbl_profile_lap(w.prof), veh, &br, err);
         if (stt || br.interval_count == 0) break;
         res->boundary_rounds = round + 1;
-        /* tighten the control points within two spacings of each interval, a little more every round */
-        double step = 0.05 * (double)(round + 1);
+        /* tighten the control points within two spacings of each interval by the body's overhang there: the
+         * leaned box reaches H |sin lean| + W/2 cos lean (+ L/2 |sin chi|) toward a wall, which the lateral
+         * gap to the edge must exceed; at least 5 cm, more every round */
+        const rbl_lap *lap = rbl_profile_lap(w.prof);
         for (size_t k = 0; k < br.interval_count; ++k) {
             const rbl_boundary_interval *iv = &br.intervals[k];
+            double deficit = 0.0;
+            long i0 = (long)floor(iv->s_start / st->ds), i1 = (long)ceil(iv->s_end / st->ds);
+            for (long ii = i0; ii <= i1; ++ii) {
+                size_t i = (size_t)(((ii % (long)N) + (long)N) % (long)N);
+                double lean = leans ? lap->lean[i] : 0.0;
+                double reach = (iv->side * lean > 0.0 ? bh * fabs(sin(lean)) : 0.0) + 0.5 * bw * cos(lean) +
+                               0.5 * bl * fabs(sin(st->chi[i]));
+                double gap = iv->side > 0 ? st->w_right[i] - st->n[i] : st->w_left[i] + st->n[i];
+                deficit = rbl_max(deficit, reach + 0.02 - gap);
+            }
+            double shift = rbl_max(0.5 * deficit, 0.05 * (double)(round + 1));
             for (size_t j = 0; j < K; ++j) {
                 double sj = (double)j * w.line.spacing;
                 double d1 = fmod(sj - (iv->s_start - 2.0 * w.line.spacing) + 2.0 * st->length, st->length);
                 double span = iv->s_end - iv->s_start + 4.0 * w.line.spacing;
                 if (d1 > span) continue;
                 if (iv->side > 0)
-                    w.line.hi[j] = rbl_max(w.line.lo[j], w.line.hi[j] - step);
+                    w.line.hi[j] = rbl_max(w.line.lo[j], rbl_min(w.line.hi[j], w.line.c[j] - shift));
                 else
-                    w.line.lo[j] = rbl_min(w.line.hi[j], w.line.lo[j] + step);
+                    w.line.lo[j] = rbl_min(w.line.hi[j], rbl_max(w.line.lo[j], w.line.c[j] + shift));
                 w.line.c[j] = rbl_clamp(w.line.c[j], w.line.lo[j], w.line.hi[j]);
             }
         }
@@ -518,8 +675,17 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
         stt = lap_time(&w, o.jerk, &T, err);
         res->converged = 0;
     }
-    free(g_prev);
+    free(tp);
+    free(H);
     free(c_prev);
+    free(val);
+    free(rhs);
+    free(x);
+    free(ri);
+    free(ci);
+    free(map);
+    free(freev);
+    rbl_sparse_destroy(solver);
     if (!stt) {
         apply_line(&w);
         res->lap_time = T;
@@ -542,6 +708,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     free(w.g);
     free(w.curv);
     free(w.dir);
+    free(w.dir2);
     free(w.c_try);
     return stt;
 }

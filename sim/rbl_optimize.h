@@ -5,10 +5,11 @@
  * band; the FCL boundary check after convergence tightens them where the body touches a wall, so the line
  * reported always passes the check. The warm start is a minimum-curvature line (a sparse quadratic
  * problem in the control points, relinearised a few times, solved with Eigen through road/rbl_sparse.h);
- * then projected gradient descent with a backtracking line search on the inner stage's lap time. Gradients
- * are local finite differences of the Level-0 profile (rbl_profile_local_time: a control point moves the
- * profile only between the active apexes around it); the line search evaluates full laps at the Level
- * the user chose. */
+ * then projected descent on the inner stage's lap time: each iteration tries a Newton step on a banded
+ * finite-difference Hessian and a diagonal Newton step with momentum, each with a backtracking line search
+ * on full laps at the Level the user chose, and keeps the better. Gradients are local finite differences
+ * of the Level-0 profile (rbl_profile_local_time: a control point moves the profile only between the
+ * active apexes around it). */
 #ifndef RBL_OPTIMIZE_H
 #define RBL_OPTIMIZE_H
 
@@ -30,7 +31,9 @@ typedef struct rbl_optimize_options {
     double tolerance;      /* relative lap-time improvement per iteration to stop (default 1e-5) */
     double fd_step;        /* m, finite-difference step on a control point (default 0.02) */
     rbl_jerk_level jerk;   /* the Level of the objective */
-    int mincurv_passes;    /* relinearisations of the minimum-curvature problem (default 4) */
+    int mincurv_passes;
+    double momentum;       /* fraction of the last move added to a diagonal step (default 0.6) */
+    int hessian_every;     /* iterations between banded-Hessian estimates (default 5; 0: diagonal steps only) */    /* relinearisations of the minimum-curvature problem (default 4) */
     /* progress: called after every iteration when non-NULL */
     void (*progress)(void *ctx, int iteration, double lap_time, double step, double seconds);
     void *progress_ctx;

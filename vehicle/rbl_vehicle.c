@@ -22,6 +22,7 @@ struct rbl_vehicle {
     unsigned short bucket[1024];  /* first segment of each 0.1 m/s speed bucket */
     double overall[RBL_VEHICLE_MAX_GEARS]; /* i_p * i_g * i_s per gear */
     double drag_half;                      /* 0.5 rho C_d A */
+    double inv_mass, inv_cog_height, inv_wheelbase; /* reciprocals: the bounds run in the profile's inner loop */
     double rpm_min, rpm_max;
 };
 
@@ -129,6 +130,9 @@ rbl_vehicle *rbl_vehicle_create(const rbl_vehicle_def *def) {
     for (size_t k = 0; k < def->gear_count; ++k)
         veh->overall[k] = def->primary_ratio * def->gear_ratio[k] * def->final_ratio;
     veh->drag_half = 0.5 * def->air_density * def->drag_area;
+    veh->inv_mass = def->mass > 0.0 ? 1.0 / def->mass : 0.0;
+    veh->inv_cog_height = def->cog_height > 0.0 ? 1.0 / def->cog_height : 0.0;
+    veh->inv_wheelbase = def->wheelbase > 0.0 ? 1.0 / def->wheelbase : 0.0;
     if (def->torque_count > 0) {
         veh->rpm_min = def->torque_rpm[0];
         veh->rpm_max = def->torque_rpm[def->torque_count - 1];
@@ -315,39 +319,45 @@ void rbl_vehicle_loads(const rbl_vehicle *veh, double v, double g_tilde, double 
  *   A_tr  = [mu_x k (F_d h_p c + (w-b) m g~)/w - F_d - F_rr]/(m D),  D = 1 - mu_x k h c/w   (rear ellipse)
  *   S0    = [(w-b) m g~ + F_d h_p]/h - F_d - F_rr,  F_b0 = min(mu_x m g~, S0)
  *   ax_min = -(F_b0 (1 - |r|^p)^(1/p) + F_d + F_rr)/m                 (semi-empirical braking) */
-static void bounds_motorcycle(const rbl_vehicle *veh, double v, double gt, double ay, rbl_bounds *o) {
+/* The two sides of the motorcycle's bounds; the traction side needs the engine force f_eng (the braking
+ * side does not: pass f_eng < 0 when only ax_min is wanted, ax_max is then meaningless). Returns 0 when
+ * infeasible (contact loss or |ay~| beyond the lateral limit), with both bounds at the coasting point. */
+static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, double f_eng, double *ax_max,
+                      double *ax_min, rbl_limit *limit_max, rbl_limit *limit_min) {
     const rbl_vehicle_def *d = &veh->def;
-    double m = d->mass, h = d->cog_height, w = d->wheelbase, b = d->cog_rear, hp = d->cop_height;
+    double m = d->mass, h = d->cog_height, b = d->cog_rear, hp = d->cop_height;
+    double im = veh->inv_mass, ih = veh->inv_cog_height, iw = veh->inv_wheelbase;
     double fd = veh->drag_half * v * v;
     double frr = d->rolling_coeff * m * gt;
-    o->drag_force = fd;
-    o->rolling_force = frr;
-    o->engine_force = rbl_vehicle_engine_force(veh, v, &o->gear, &o->engine_rpm);
-    double coast = -(fd + frr) / m;
-    if (gt < d->contact_min) {
-        o->feasible = 0;
-        o->ax_max = o->ax_min = coast;
-        o->limit_max = o->limit_min = RBL_LIMIT_CONTACT;
-        o->n_front = o->n_rear = 0.0;
-        return;
-    }
+    double coast = -(fd + frr) * im;
     double r = ay / (d->mu_y * gt);
     double ar = fabs(r);
-    if (ar > 1.0) {
-        o->feasible = 0;
-        o->ax_max = o->ax_min = coast;
-        o->limit_max = o->limit_min = RBL_LIMIT_GRIP;
-        rbl_vehicle_loads(veh, v, gt, coast, ay, &o->n_front, &o->n_rear);
-        return;
+    if (gt < d->contact_min || ar > 1.0) {
+        *ax_max = *ax_min = coast;
+        *limit_max = *limit_min = gt < d->contact_min ? RBL_LIMIT_CONTACT : RBL_LIMIT_GRIP;
+        return 0;
     }
-    o->feasible = 1;
     double k = sqrt(1.0 - r * r);
-    double c = gt / sqrt(gt * gt + ay * ay);
-    /* traction side */
-    double a_eng = (o->engine_force - fd - frr) / m;
-    double a_wh = (b * gt / c - fd * hp / m) / h;
-    double dd = 1.0 - d->mu_x * k * h * c / w;
-    double a_tr = dd > 0.0 ? (d->mu_x * k * (fd * hp * c + (w - b) * m * gt) / w - fd - frr) / (m * dd) : INFINITY;
+    double wb_m_gt = (d->wheelbase - b) * m * gt; /* (w - b) m g~ */
+    /* braking side */
+    double s0 = (wb_m_gt + fd * hp) * ih - fd - frr;
+    double fric = d->mu_x * m * gt;
+    double fb0 = fric < s0 ? fric : s0;
+    *limit_min = fric < s0 ? RBL_LIMIT_GRIP : RBL_LIMIT_STOPPIE;
+    if (fb0 < 0.0) fb0 = 0.0;
+    double p = d->brake_exponent;
+    double shrink = ar >= 1.0 ? 0.0 : (p == 2.0 ? k : pow(1.0 - pow(ar, p), 1.0 / p));
+    double amin = -(fb0 * shrink + fd + frr) * im;
+    *ax_min = amin;
+    if (f_eng < 0.0) return 1;
+    /* traction side; b g~/c = b sqrt(g~^2 + ay~^2) */
+    double sq = sqrt(gt * gt + ay * ay);
+    double c = gt / sq;
+    double a_eng = (f_eng - fd - frr) * im;
+    double a_wh = (b * sq - fd * hp * im) * ih;
+    double mk = d->mu_x * k;
+    double dd = 1.0 - mk * h * c * iw;
+    double a_tr = dd > 0.0 ? (mk * (fd * hp * c + wb_m_gt) * iw - fd - frr) / (m * dd) : INFINITY;
     double amax = a_eng;
     rbl_limit lim = RBL_LIMIT_ENGINE;
     if (a_wh < amax) {
@@ -358,26 +368,27 @@ static void bounds_motorcycle(const rbl_vehicle *veh, double v, double gt, doubl
         amax = a_tr;
         lim = RBL_LIMIT_GRIP;
     }
-    /* braking side */
-    double s0 = ((w - b) * m * gt + fd * hp) / h - fd - frr;
-    double fric = d->mu_x * m * gt;
-    double fb0 = fric < s0 ? fric : s0;
-    rbl_limit limlo = fric < s0 ? RBL_LIMIT_GRIP : RBL_LIMIT_STOPPIE;
-    if (fb0 < 0.0) fb0 = 0.0;
-    double p = d->brake_exponent;
-    double shrink = ar >= 1.0 ? 0.0 : (p == 2.0 ? k : pow(1.0 - pow(ar, p), 1.0 / p));
-    double amin = -(fb0 * shrink + fd + frr) / m;
     /* the coasting point always lies inside (the engine may be unable to hold it at top speed) */
     if (amax < amin) amax = amin;
-    o->ax_max = amax;
-    o->ax_min = amin;
-    o->limit_max = lim;
-    o->limit_min = limlo;
-    if (d->v_max > 0.0 && v >= d->v_max && o->ax_max > coast) {
-        o->ax_max = coast > amin ? coast : amin;
-        o->limit_max = RBL_LIMIT_TOP_SPEED;
+    if (d->v_max > 0.0 && v >= d->v_max && amax > coast) {
+        amax = coast > amin ? coast : amin;
+        lim = RBL_LIMIT_TOP_SPEED;
     }
-    rbl_vehicle_loads(veh, v, gt, o->ax_max, ay, &o->n_front, &o->n_rear);
+    *ax_max = amax;
+    *limit_max = lim;
+    return 1;
+}
+
+static void bounds_motorcycle(const rbl_vehicle *veh, double v, double gt, double ay, rbl_bounds *o) {
+    const rbl_vehicle_def *d = &veh->def;
+    o->drag_force = veh->drag_half * v * v;
+    o->rolling_force = d->rolling_coeff * d->mass * gt;
+    o->engine_force = rbl_vehicle_engine_force(veh, v, &o->gear, &o->engine_rpm);
+    o->feasible = moto_sides(veh, v, gt, ay, o->engine_force, &o->ax_max, &o->ax_min, &o->limit_max, &o->limit_min);
+    if (gt < d->contact_min)
+        o->n_front = o->n_rear = 0.0;
+    else
+        rbl_vehicle_loads(veh, v, gt, o->ax_max, ay, &o->n_front, &o->n_rear);
 }
 
 /* TUM ggv point mass: ax_avail = ax_max(v) (1 - (|ay|/ay_max(v))^k)^(1/k); accelerating is capped by
@@ -515,6 +526,26 @@ void rbl_vehicle_bounds(const rbl_vehicle *veh, double v, double g_tilde, double
     case RBL_VEHICLE_GGV: bounds_ggv(veh, v, ay_tilde, out); break;
     case RBL_VEHICLE_GG_TABLE: bounds_table(veh, v, g_tilde, ay_tilde, out); break;
     }
+}
+
+double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g_tilde, double ay_tilde,
+                            rbl_limit *limit, int *feasible, int *clamped) {
+    if (veh->def.kind == RBL_VEHICLE_MOTORCYCLE) {
+        double f = side > 0 ? rbl_vehicle_engine_force(veh, v, NULL, NULL) : -1.0;
+        double amax = 0.0, amin = 0.0;
+        rbl_limit lmax = RBL_LIMIT_NONE, lmin = RBL_LIMIT_NONE;
+        int feas = moto_sides(veh, v, g_tilde, ay_tilde, f, &amax, &amin, &lmax, &lmin);
+        if (feasible) *feasible = feas;
+        if (clamped) *clamped = 0;
+        if (limit) *limit = side > 0 ? lmax : lmin;
+        return side > 0 ? amax : amin;
+    }
+    rbl_bounds b;
+    rbl_vehicle_bounds(veh, v, g_tilde, ay_tilde, &b);
+    if (feasible) *feasible = b.feasible;
+    if (clamped) *clamped = b.clamped;
+    if (limit) *limit = side > 0 ? b.limit_max : b.limit_min;
+    return side > 0 ? b.ax_max : b.ax_min;
 }
 
 /* Feasibility of a path point at speed v (tables, ggv): a non-empty ax interval. */

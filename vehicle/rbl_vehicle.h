@@ -170,6 +170,12 @@ typedef struct rbl_bounds {
 /* Bounds for speed v (m/s), apparent vertical acceleration g_tilde and lateral ay_tilde (m/s^2). */
 void rbl_vehicle_bounds(const rbl_vehicle *veh, double v, double g_tilde, double ay_tilde, rbl_bounds *out);
 
+/* One side of the bounds (side > 0: ax_max, else ax_min) with its active limit and the feasible and clamped
+ * flags (each output may be NULL): the same numbers as rbl_vehicle_bounds, without the loads, the engine
+ * details and the other side. The speed profile's passes call this. */
+double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g_tilde, double ay_tilde,
+                            rbl_limit *limit, int *feasible, int *clamped);
+
 /* Vertical loads (N_f, N_r) at a given apparent state (motorcycle; §3.3). */
 void rbl_vehicle_loads(const rbl_vehicle *veh, double v, double g_tilde, double ax_tilde, double ay_tilde,
                        double *n_front, double *n_rear);

@@ -23,6 +23,7 @@ const char *rbl_warning_name(rbl_warning w) {
 rbl_profile_options rbl_profile_options_default(void) {
     rbl_profile_options o;
     o.jerk = RBL_JERK_NONE;
+    o.lateral_cap = 0;
     o.integrator = RBL_INTEGRATOR_CVODE;
     o.v_start = -1.0;
     o.v_cap = 150.0;
@@ -167,30 +168,47 @@ static void a_bounds(const rbl_profile *p, const coef *c, double V, double guess
     if (clamped) *clamped = cl;
 }
 
-/* Speed V_jy with V^2 |kappa_g'| = J_y(V) (Level 1 cap, §5.5): f(V) = V^2 |k'| - J_y(V) increases. */
+/* Speed V_jy with V^2 |kappa_g'| = J_y(V) (Level 1 cap, §5.5): f(V) = V^2 |k'| - J_y(V) increases (J_y falls
+ * with V). Newton on f, kept inside a bisection bracket; a few iterations to 1e-13 relative. */
 static double v_jerk_cap(const rbl_profile *p, double dkg, double cap) {
     double a = fabs(dkg);
     if (a < 1e-12) return cap;
-    double lo = 0.0, hi = cap;
     double jy;
-    rbl_vehicle_jerk(p->veh, hi, NULL, NULL, &jy);
-    if (hi * hi * a <= jy) return cap;
+    rbl_vehicle_jerk(p->veh, cap, NULL, NULL, &jy);
+    if (cap * cap * a <= jy) return cap;
+    double lo = 0.0, hi = cap;
+    rbl_vehicle_jerk(p->veh, 0.0, NULL, NULL, &jy);
+    double V = sqrt(jy / a); /* the root if J_y were constant */
+    if (!(V < hi)) V = 0.5 * hi;
     for (int it = 0; it < 60; ++it) {
-        double mid = 0.5 * (lo + hi);
-        rbl_vehicle_jerk(p->veh, mid, NULL, NULL, &jy);
-        if (mid * mid * a > jy)
-            hi = mid;
+        double j0, j1, h = 1e-6 * rbl_max(V, 1.0);
+        rbl_vehicle_jerk(p->veh, V, NULL, NULL, &j0);
+        double f = V * V * a - j0;
+        if (f > 0.0)
+            hi = V;
         else
-            lo = mid;
+            lo = V;
+        rbl_vehicle_jerk(p->veh, V + h, NULL, NULL, &j1);
+        double df = 2.0 * V * a - (j1 - j0) / h;
+        double Vn = df > 0.0 ? V - f / df : 0.5 * (lo + hi);
+        if (!(Vn > lo && Vn < hi)) Vn = 0.5 * (lo + hi);
+        if (fabs(Vn - V) <= 1e-13 * V || hi - lo <= 1e-13 * hi) {
+            V = Vn;
+            break;
+        }
+        V = Vn;
     }
-    return lo;
+    /* the feasible side: V^2 |k'| <= J_y */
+    rbl_vehicle_jerk(p->veh, V, NULL, NULL, &jy);
+    return V * V * a <= jy ? V : lo;
 }
 
 /* The apex (coasting) acceleration A at speed V: the middle of the envelope at V_lim (the single point of
  * §7 item 10 for the motorcycle). */
 static double apex_a(const rbl_profile *p, const coef *c, double V, int *feasible) {
     double lo, hi;
-    a_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu), &lo, &hi, NULL, NULL, feasible, NULL);
+    a_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn), &lo, &hi, NULL, NULL, feasible,
+             NULL);
     return 0.5 * (lo + hi);
 }
 
@@ -208,9 +226,10 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *a_ap
     for (int it = 0; it < (c.cax != 0.0 ? 4 : 1); ++it) {
         rbl_path_point pt = {c.kg, c.kn, c.gb, c.gnu + c.cax * A};
         V = rbl_vehicle_speed_limit(p->veh, &pt, cap, &l);
-        A = c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn);
+        /* the coasting point at V, with the g~ it sees itself (rolling resistance, ẇ) */
+        for (int k = 0; k < 2; ++k) A = c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn + c.cax * A);
     }
-    if (p->opt.jerk != RBL_JERK_NONE) {
+    if (p->opt.jerk != RBL_JERK_NONE || p->opt.lateral_cap) {
         double vj = v_jerk_cap(p, c.dkg, cap);
         if (vj < V) {
             V = vj;
@@ -223,6 +242,8 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *a_ap
     int check = c.cax != 0.0 || p->opt.jerk == RBL_JERK_FULL || rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
     /* the apex acceleration is needed for the check; otherwise it is computed when a curve first touches
      * V_lim here (apex_at) */
+    /* (1e-12 below the closed form: at V_lim the envelope is a single point, which round-off can miss) */
+    if (check) V *= 1.0 - 1e-12;
     double Aap = check ? apex_a(p, &c, V, &feas) : NAN;
     if (!feas) {
         /* bisect down to a non-empty interval; the excess is usually tiny (the ẇ coupling), so try a

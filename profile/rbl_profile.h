@@ -33,6 +33,8 @@ typedef struct rbl_profile_options {
     double v_start;   /* m/s: initial speed of a standing start or open road; < 0: flying lap (periodic) */
     double v_cap;     /* m/s, global speed cap for the passes (default 150) */
     double rtol;      /* CVODE relative tolerance (default 1e-8) */
+    int lateral_cap;  /* 1: the Level-1 lateral-jerk speed cap V_jy at Level 0 too (the optimiser's gradient
+                       * surrogate for the jerk Levels; default 0) */
 } rbl_profile_options;
 
 rbl_profile_options rbl_profile_options_default(void);

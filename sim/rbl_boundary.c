@@ -79,8 +79,56 @@ static void box_pose(const rbl_road *road, const rbl_path_stations *st, const rb
     }
 }
 
+struct rbl_boundary_walls {
+    rbl_fcl_mesh *mesh[2]; /* left, right */
+};
+
+rbl_boundary_walls *rbl_boundary_walls_create(const rbl_road *road, const rbl_path *path) {
+    rbl_boundary_walls *w = calloc(1, sizeof *w);
+    if (!w) return NULL;
+    const rbl_path_stations *st = rbl_path_get(path);
+    w->mesh[0] = wall(road, st, -1);
+    w->mesh[1] = wall(road, st, +1);
+    if (!w->mesh[0] || !w->mesh[1]) {
+        rbl_boundary_walls_destroy(w);
+        return NULL;
+    }
+    return w;
+}
+
+void rbl_boundary_walls_destroy(rbl_boundary_walls *w) {
+    if (!w) return;
+    rbl_fcl_mesh_destroy(w->mesh[0]);
+    rbl_fcl_mesh_destroy(w->mesh[1]);
+    free(w);
+}
+
 rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const rbl_lap *lap, const rbl_vehicle *veh,
                               rbl_boundary_report *rep, rbl_error *err) {
+    rbl_boundary_walls *walls = rbl_boundary_walls_create(road, path);
+    if (!walls) return rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, NULL, "cannot build the FCL wall meshes");
+    rbl_status stt = rbl_boundary_check_walls(walls, road, path, lap, veh, rep, err);
+    rbl_boundary_walls_destroy(walls);
+    return stt;
+}
+
+/* A lower bound on the distance from the box at station i to the wall on side (+1 right): the lateral gap
+ * from the contact point to the edge less the box's reach toward it (leaned: H |sin lean| + W/2 cos lean;
+ * heading: L/2 |sin chi|; banking tilts the body axis by phi: H |sin phi|) and 0.6 m for the edge's
+ * curvature over the box length and the 3D offsets. Stations whose bound exceeds the smallest distance
+ * found so far (and the sweep threshold) cannot matter and skip the FCL queries. */
+static double distance_bound(const rbl_path_stations *st, const rbl_lap *lap, int leans, const double size[3], size_t i,
+                             int side) {
+    double lean = lap && leans ? lap->lean[i] : 0.0;
+    double reach = size[2] * fabs(sin(lean)) + 0.5 * size[1] * cos(lean) + 0.5 * size[0] * fabs(sin(st->chi[i])) +
+                   size[2] * fabs(sin(st->phi[i]));
+    double gap = side > 0 ? st->w_right[i] - st->n[i] : st->w_left[i] + st->n[i];
+    return gap - reach - 0.6;
+}
+
+rbl_status rbl_boundary_check_walls(const rbl_boundary_walls *wl, const rbl_road *road, const rbl_path *path,
+                                    const rbl_lap *lap, const rbl_vehicle *veh, rbl_boundary_report *rep,
+                                    rbl_error *err) {
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     memset(rep, 0, sizeof *rep);
@@ -90,16 +138,31 @@ rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const 
     if (size[0] <= 0.0) size[0] = 1.0;
     if (size[1] <= 0.0) size[1] = 0.5;
     if (size[2] <= 0.0) size[2] = 1.0;
-    rbl_fcl_mesh *walls[2] = {wall(road, st, -1), wall(road, st, +1)};
-    if (!walls[0] || !walls[1]) {
-        rbl_fcl_mesh_destroy(walls[0]);
-        rbl_fcl_mesh_destroy(walls[1]);
-        return rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, NULL, "cannot build the FCL wall meshes");
-    }
+    int leans = d->kind == RBL_VEHICLE_MOTORCYCLE;
+    rbl_fcl_mesh *const *walls = wl->mesh;
     size_t N = st->count;
     rep->stations = N;
     rep->min_clearance = INFINITY;
+    /* start the running minimum at the station closest to a wall by the bound */
+    {
+        size_t ib = 0;
+        int wb = 0;
+        double best = INFINITY;
+        for (size_t i = 0; i < N; ++i)
+            for (int w = 0; w < 2; ++w) {
+                double b = distance_bound(st, lap, leans, size, i, w ? 1 : -1);
+                if (b < best) best = b, ib = i, wb = w;
+            }
+        double R[9], t[3], dist;
+        int col;
+        box_pose(road, st, lap, leans, ib, size[2], R, t);
+        if (rbl_fcl_box_distance(walls[wb], size, R, t, &dist, &col) != 0)
+            return rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, NULL, "FCL distance query failed");
+        rep->min_clearance = dist;
+        rep->s_min_clearance = st->s[ib];
+    }
     double Rp[9], tp[3], dprev[2] = {INFINITY, INFINITY};
+    int have_prev = 0;
     int open_iv = 0;
     rbl_boundary_interval cur = {0, 0, 0, 0};
     rbl_status stt = RBL_OK;
@@ -107,7 +170,7 @@ rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const 
         int bad = 0, side = 0, crossed = 0;
         if (i < N) {
             double R[9], t[3];
-            box_pose(road, st, lap, d->kind == RBL_VEHICLE_MOTORCYCLE, i, size[2], R, t);
+            int have_pose = 0;
             /* fully or partly outside: n against the half-widths (FCL meshes are surfaces) */
             double half = 0.5 * size[1];
             if (st->n[i] + half > st->w_right[i]) bad = 1, side = 1, crossed = 1;
@@ -115,6 +178,15 @@ rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const 
             for (int w = 0; w < 2; ++w) {
                 double dist;
                 int col;
+                double lb = distance_bound(st, lap, leans, size, i, w ? 1 : -1);
+                if (lb > 0.1 && lb > rep->min_clearance) {
+                    dprev[w] = lb;
+                    continue;
+                }
+                if (!have_pose) {
+                    box_pose(road, st, lap, leans, i, size[2], R, t);
+                    have_pose = 1;
+                }
                 if (rbl_fcl_box_distance(walls[w], size, R, t, &dist, &col) != 0) {
                     stt = rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, NULL, "FCL distance query failed");
                     break;
@@ -129,12 +201,16 @@ rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const 
                 if (!col && i > 0 && fmin(dist, dprev[w]) < 0.1) {
                     int sc;
                     double toc;
+                    if (!have_prev) box_pose(road, st, lap, leans, i - 1, size[2], Rp, tp);
                     if (rbl_fcl_box_sweep(walls[w], size, Rp, tp, R, t, &sc, &toc) == 0 && sc) bad = 1, side = w ? 1 : -1;
                 }
                 dprev[w] = dist;
             }
-            memcpy(Rp, R, sizeof R);
-            memcpy(tp, t, sizeof t);
+            have_prev = have_pose;
+            if (have_pose) {
+                memcpy(Rp, R, sizeof R);
+                memcpy(tp, t, sizeof t);
+            }
         }
         if (bad && !open_iv) {
             open_iv = 1;
@@ -152,8 +228,6 @@ rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const 
         }
     }
     if (rep->min_clearance == INFINITY) rep->min_clearance = 0.0;
-    rbl_fcl_mesh_destroy(walls[0]);
-    rbl_fcl_mesh_destroy(walls[1]);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     rep->seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
     return stt;

@@ -57,6 +57,14 @@ typedef struct rbl_boundary_report {
 rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const rbl_lap *lap,
                               const rbl_vehicle *vehicle, rbl_boundary_report *report, rbl_error *err);
 
+/* The wall meshes of a road at a path's stations, built once for repeated checks (the optimiser). */
+typedef struct rbl_boundary_walls rbl_boundary_walls;
+rbl_boundary_walls *rbl_boundary_walls_create(const rbl_road *road, const rbl_path *path);
+void rbl_boundary_walls_destroy(rbl_boundary_walls *walls);
+rbl_status rbl_boundary_check_walls(const rbl_boundary_walls *walls, const rbl_road *road, const rbl_path *path,
+                                    const rbl_lap *lap, const rbl_vehicle *vehicle, rbl_boundary_report *report,
+                                    rbl_error *err);
+
 #ifdef __cplusplus
 }
 #endif

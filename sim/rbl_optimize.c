@@ -90,6 +90,7 @@ typedef struct work {
     double *g, *curv, *dir, *dir2;
     double *c_try;
     long laps, locals;
+    int cap; /* the objective is a jerk Level: Level-0 baselines with the lateral-jerk cap */
 } work;
 
 static void apply_line(work *w) {
@@ -98,9 +99,13 @@ static void apply_line(work *w) {
     rbl_path_set_offsets(w->path, w->n, w->dn, w->ddn);
 }
 
+/* A full lap at level; the Level-0 baselines of the local differences carry the lateral-jerk speed cap
+ * when the objective is a jerk Level (w->cap): the longitudinal jerk changes the time of every transition
+ * much the same whatever the line, the lateral-jerk cap is what the line's shape decides. */
 static rbl_status lap_time(work *w, rbl_jerk_level level, double *T, rbl_error *err) {
     rbl_profile_options po = rbl_profile_options_default();
     po.jerk = level;
+    po.lateral_cap = level == RBL_JERK_NONE && w->cap;
     po.integrator = RBL_INTEGRATOR_GRID;
     rbl_profile_set_options(w->prof, &po);
     rbl_status st = rbl_profile_run(w->prof, err);
@@ -414,6 +419,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     w.veh = veh;
     w.path = path;
     w.N = st->count;
+    w.cap = o.jerk != RBL_JERK_NONE;
     size_t K = (size_t)lround(st->length / o.knot_spacing);
     if (K < 8) K = 8;
     w.line.knot_count = K;
@@ -516,6 +522,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     const int leans = vd->kind == RBL_VEHICLE_MOTORCYCLE;
     int it = 0, slow = 0;
     double hist[4] = {0, 0, 0, 0};
+    rbl_boundary_walls *walls = NULL;
     snprintf(res->stop_reason, sizeof res->stop_reason, "iteration cap (%d)", o.max_iterations);
     for (int round = 0; round < 10 && !stt; ++round) {
         slow = 0;
@@ -639,7 +646,12 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
         /* the boundary check on the current line */
         lap_time(&w, o.jerk, &T, err);
         rbl_boundary_report br;
-        stt = rbl_boundary_check(road, path, rbl_profile_lap(w.prof), veh, &br, err);
+        if (!walls) walls = rbl_boundary_walls_create(road, path);
+        if (!walls) {
+            stt = rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, NULL, "cannot build the FCL wall meshes");
+            break;
+        }
+        stt = rbl_boundary_check_walls(walls, road, path, rbl_profile_lap(w.prof), veh, &br, err);
         if (stt || br.interval_count == 0) break;
         res->boundary_rounds = round + 1;
         /* tighten the control points within two spacings of each interval by the body's overhang there: the
@@ -686,6 +698,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     free(map);
     free(freev);
     rbl_sparse_destroy(solver);
+    rbl_boundary_walls_destroy(walls);
     if (!stt) {
         apply_line(&w);
         res->lap_time = T;

@@ -234,6 +234,13 @@ int rbl_axis_locate(const double *axis, size_t n, double t, size_t *i, double *f
         *frac = 1.0;
         return t > axis[n - 1];
     }
+    /* a uniform axis (the usual table) needs no search: try the interpolated index first */
+    size_t k = (size_t)((t - axis[0]) / (axis[n - 1] - axis[0]) * (double)(n - 1));
+    if (k < n - 1 && axis[k] <= t && t < axis[k + 1]) {
+        *i = k;
+        *frac = (t - axis[k]) / (axis[k + 1] - axis[k]);
+        return 0;
+    }
     size_t lo = 0, hi = n - 1;
     while (hi - lo > 1) {
         size_t mid = (lo + hi) / 2;

@@ -78,6 +78,37 @@ void rbl_line_eval(const rbl_line *L, const rbl_path_stations *st, size_t i, dou
     *ddn = v2 / (L->spacing * L->spacing);
 }
 
+/* The line's value at knot j: n(s_j) = (c_{j-1} + 4 c_j + c_{j+1}) / 6 (cyclic). */
+static double knot_value(const rbl_line *L, size_t j) {
+    size_t K = L->knot_count;
+    return (L->c[(j + K - 1) % K] + 4.0 * L->c[j] + L->c[(j + 1) % K]) / 6.0;
+}
+
+static int at_lo(const rbl_line *L, size_t j) { return knot_value(L, j) <= L->lo[j] + 1e-9; }
+static int at_hi(const rbl_line *L, size_t j) { return knot_value(L, j) >= L->hi[j] - 1e-9; }
+
+/* The bounds hold the line's values at the knots, not its control points: at an apex the curve runs at the
+ * margin while its control point lies beyond it (a box on the control points pulls every apex in; TUM's
+ * Bathurst line, which runs at its 1.465 m margin, lost 1.1 s that way). Made feasible by Gauss-Seidel
+ * sweeps that move each offending control point (4/6 of its knot value) until every knot is inside. */
+static void project(rbl_line *L) {
+    size_t K = L->knot_count;
+    for (int sweep = 0; sweep < 100; ++sweep) {
+        double worst = 0.0;
+        for (size_t j = 0; j < K; ++j) {
+            double v = knot_value(L, j);
+            if (v > L->hi[j]) {
+                L->c[j] -= 1.5 * (v - L->hi[j]);
+                worst = rbl_max(worst, v - L->hi[j]);
+            } else if (v < L->lo[j]) {
+                L->c[j] += 1.5 * (L->lo[j] - v);
+                worst = rbl_max(worst, L->lo[j] - v);
+            }
+        }
+        if (worst <= 1e-11) break;
+    }
+}
+
 typedef struct work {
     const rbl_road *road;
     const rbl_vehicle *veh;
@@ -370,7 +401,8 @@ static rbl_status line_search(work *w, const double *c0, const double *dir, doub
     rbl_status stt = RBL_OK;
 #define SET_LINE(a)                                                                                            \
     do {                                                                                                       \
-        for (size_t j = 0; j < K; ++j) w->line.c[j] = rbl_clamp(c0[j] + (a) * dir[j], w->line.lo[j], w->line.hi[j]); \
+        for (size_t j = 0; j < K; ++j) w->line.c[j] = c0[j] + (a) * dir[j];                                     \
+        project(&w->line);                                                                                     \
         apply_line(w);                                                                                         \
     } while (0)
     for (int bt = 0; bt < 8 && !stt; ++bt) {
@@ -470,6 +502,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     /* the centreline (n = 0 clamped into the bounds) */
     if (!stt) {
         for (size_t j = 0; j < K; ++j) w.line.c[j] = rbl_clamp(0.0, w.line.lo[j], w.line.hi[j]);
+        project(&w.line);
         apply_line(&w);
         stt = lap_time(&w, o.jerk, &res->centreline_lap_time, err);
     }
@@ -477,7 +510,12 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
         double *c_centre = w.c_try;
         memcpy(c_centre, w.line.c, K * sizeof(double));
         stt = mincurv(&w, o.mincurv_passes, err);
-        if (!stt) stt = lap_time(&w, o.jerk, &res->mincurv_lap_time, err);
+        if (!stt) {
+            /* (the QP boxes the control points; the knot values are what is bounded) */
+            project(&w.line);
+            apply_line(&w);
+            stt = lap_time(&w, o.jerk, &res->mincurv_lap_time, err);
+        }
         if (!stt && o.init == RBL_INIT_CENTRE) {
             memcpy(w.line.c, c_centre, K * sizeof(double));
             apply_line(&w);
@@ -485,7 +523,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     }
     if (!stt && o.init == RBL_INIT_GIVEN && init_n) {
         /* least-squares fit of the control points to the given offsets (a few Jacobi sweeps on the
-         * interpolation at the knots, then clamped) */
+         * interpolation at the knots, then made feasible) */
         for (size_t j = 0; j < K; ++j) {
             double s = (double)j * w.line.spacing;
             size_t i = (size_t)lround(s / st->ds) % N;
@@ -498,7 +536,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
                 rbl_line_eval(&w.line, st, i, &n, &dn, &ddn);
                 w.line.c[j] += 1.5 * (init_n[i] - n);
             }
-        for (size_t j = 0; j < K; ++j) w.line.c[j] = rbl_clamp(w.line.c[j], w.line.lo[j], w.line.hi[j]);
+        project(&w.line);
         apply_line(&w);
     }
     if (!stt) stt = lap_time(&w, o.jerk, &T, err);
@@ -535,8 +573,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
             gradient(&w, o.fd_step, T0, w.curv, tp);
             double gmax = 0.0;
             for (size_t j = 0; j < K; ++j) {
-                freev[j] = !((w.line.c[j] <= w.line.lo[j] + 1e-12 && w.g[j] > 0.0) ||
-                             (w.line.c[j] >= w.line.hi[j] - 1e-12 && w.g[j] < 0.0));
+                freev[j] = !((at_lo(&w.line, j) && w.g[j] > 0.0) || (at_hi(&w.line, j) && w.g[j] < 0.0));
                 if (freev[j]) gmax = rbl_max(gmax, fabs(w.g[j]));
             }
             if (gmax == 0.0) {
@@ -576,8 +613,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
             for (int k = 0; k < ndir; ++k) {
                 double dmax = 0.0, *d = dirs[k];
                 for (size_t j = 0; j < K; ++j) {
-                    if ((w.line.c[j] <= w.line.lo[j] + 1e-12 && d[j] < 0.0) ||
-                        (w.line.c[j] >= w.line.hi[j] - 1e-12 && d[j] > 0.0))
+                    if ((at_lo(&w.line, j) && d[j] < 0.0) || (at_hi(&w.line, j) && d[j] > 0.0))
                         d[j] = 0.0;
                     dmax = rbl_max(dmax, fabs(d[j]));
                 }
@@ -676,13 +712,14 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
                 double d1 = fmod(sj - (iv->s_start - 2.0 * w.line.spacing) + 2.0 * st->length, st->length);
                 double span = iv->s_end - iv->s_start + 4.0 * w.line.spacing;
                 if (d1 > span) continue;
+                double v = knot_value(&w.line, j);
                 if (iv->side > 0)
-                    w.line.hi[j] = rbl_max(w.line.lo[j], rbl_min(w.line.hi[j], w.line.c[j] - shift));
+                    w.line.hi[j] = rbl_max(w.line.lo[j], rbl_min(w.line.hi[j], v - shift));
                 else
-                    w.line.lo[j] = rbl_min(w.line.hi[j], rbl_max(w.line.lo[j], w.line.c[j] + shift));
-                w.line.c[j] = rbl_clamp(w.line.c[j], w.line.lo[j], w.line.hi[j]);
+                    w.line.lo[j] = rbl_min(w.line.hi[j], rbl_max(w.line.lo[j], v + shift));
             }
         }
+        project(&w.line);
         apply_line(&w);
         stt = lap_time(&w, o.jerk, &T, err);
         res->converged = 0;

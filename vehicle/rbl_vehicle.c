@@ -548,6 +548,25 @@ double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g
     return side > 0 ? b.ax_max : b.ax_min;
 }
 
+/* The lateral margin of the envelope (tables, ggv): ay_max(V, g~) - |ay~|, and g~ itself where it is smaller
+ * (no contact below 0). Continuous in V; >= 0 exactly where rbl_vehicle_bounds calls the state feasible. */
+static double lateral_margin(const rbl_vehicle *veh, double v, double g, double ay) {
+    const rbl_vehicle_def *d = &veh->def;
+    if (d->kind == RBL_VEHICLE_GGV) return rbl_interp1(d->ggv_v, d->ggv_ay_max, d->ggv_count, v) - fabs(ay);
+    const rbl_gg_table *t = &d->table;
+    double scale = 1.0 - d->table_margin;
+    if (g <= 0.0) return g;
+    double ymax = t->form == RBL_TABLE_DIAMOND ? scale * table_vg(t, t->ay_max, v, g, 1e-3, NULL)
+                                               : scale * polar_rho(t, v, g, 0.0, NULL);
+    double m = ymax - fabs(ay);
+    return m < g ? m : g;
+}
+
+static double path_margin(const rbl_vehicle *veh, const rbl_path_point *pt, double v) {
+    double u = v * v;
+    return lateral_margin(veh, v, pt->g_nu + u * pt->kappa_n, u * pt->kappa_g - pt->g_b);
+}
+
 /* Feasibility of a path point at speed v (tables, ggv): a non-empty ax interval. */
 static int path_feasible(const rbl_vehicle *veh, const rbl_path_point *pt, double v) {
     double u = v * v;
@@ -622,12 +641,25 @@ double rbl_vehicle_speed_limit(const rbl_vehicle *veh, const rbl_path_point *pt,
         if (limit) *limit = RBL_LIMIT_GRIP;
         return 0.0;
     }
-    for (int it = 0; it < 60 && hi - lo > 1e-10 * (1.0 + hi); ++it) {
-        double mid = 0.5 * (lo + hi);
-        if (path_feasible(veh, pt, mid))
+    /* the margin changes sign in (lo, hi): regula falsi with the Illinois modification (a few evaluations
+     * instead of a bisection's 40), kept to the feasible side */
+    double flo = path_margin(veh, pt, lo), fhi = path_margin(veh, pt, hi);
+    int side = 0;
+    for (int it = 0; it < 100 && hi - lo > 1e-10 * (1.0 + hi); ++it) {
+        double mid = flo > 0.0 && fhi < 0.0 ? (lo * fhi - hi * flo) / (fhi - flo) : 0.5 * (lo + hi);
+        if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
+        double fm = path_margin(veh, pt, mid);
+        if (fm >= 0.0 && path_feasible(veh, pt, mid)) {
             lo = mid;
-        else
+            flo = fm;
+            if (side == -1) fhi *= 0.5;
+            side = -1;
+        } else {
             hi = mid;
+            fhi = fm < 0.0 ? fm : -1e-300;
+            if (side == 1) flo *= 0.5;
+            side = 1;
+        }
     }
     if (limit) {
         double u = lo * lo;

@@ -59,8 +59,13 @@ struct rbl_profile {
     void *cv;
     N_Vector y;
     SUNNonlinearSolver nls;
+    void *cv2;       /* the (u, A) curves of Levels 1-2 */
+    N_Vector y2;
+    SUNNonlinearSolver nls2;
+    int jmode;       /* CVJ_RAMP or CVJ_RIDE */
     int pass_dir;    /* +1 forward (A_hi), -1 backward (A_lo) */
     long rhs_calls;
+    long counted1, counted2; /* steps of cv, cv2 since their last re-initialisation already counted */
 };
 
 static void station_coef(const rbl_path_stations *st, size_t i, coef *c) {
@@ -292,6 +297,23 @@ static void warn(rbl_lap *lap, rbl_warning w, size_t i) {
     if (lap->warning_count[w]++ == 0) lap->warning_first[w] = (long)i;
 }
 
+/* CVodeReInit after adding the steps since the last (re)start to the lap's count */
+static void cv_count_steps(rbl_profile *p, void *cv) {
+    long nst = 0, *counted = cv == p->cv ? &p->counted1 : &p->counted2;
+    CVodeGetNumSteps(cv, &nst);
+    p->lap.cvode_steps += nst - *counted;
+    *counted = nst;
+}
+
+static int cv_reinit(rbl_profile *p, void *cv, double s, N_Vector y) {
+    cv_count_steps(p, cv);
+    if (cv == p->cv)
+        p->counted1 = 0;
+    else
+        p->counted2 = 0;
+    return CVodeReInit(cv, s, y);
+}
+
 /* ---- CVODE curves (Level 0) ---- */
 
 static int cv_rhs(sunrealtype s, N_Vector y, N_Vector ydot, void *user) {
@@ -366,7 +388,7 @@ static rbl_status cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double 
     u_out[i0] = rbl_min(u0, p->u_lim[i0]);
     int riding = 0;
     NV_Ith_S(p->y, 0) = u_out[i0] * (1.0 - 1e-10);
-    if (CVodeReInit(p->cv, s0, p->y) != CV_SUCCESS)
+    if (cv_reinit(p, p->cv, s0, p->y) != CV_SUCCESS)
         return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed");
     CVodeSetStopTime(p->cv, s0 + dir * (double)steps * ds);
     for (size_t k = 1; k <= steps; ++k) {
@@ -386,7 +408,7 @@ static rbl_status cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double 
             double du_env = 2.0 * ds * c.lam * (dir > 0 ? A : -A);
             if (p->u_lim[j] - p->u_lim[prev] > du_env) {
                 NV_Ith_S(p->y, 0) = p->u_lim[prev] * (1.0 - 1e-10);
-                if (CVodeReInit(p->cv, s_target - dir * ds, p->y) != CV_SUCCESS)
+                if (cv_reinit(p, p->cv, s_target - dir * ds, p->y) != CV_SUCCESS)
                     return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed");
                 riding = 0;
             } else {
@@ -411,10 +433,7 @@ static rbl_status cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double 
         if (u < 1e-6) u = 1e-6;
         u_out[j] = u;
     }
-    long nst = 0, nfe = 0;
-    CVodeGetNumSteps(p->cv, &nst);
-    CVodeGetNumRhsEvals(p->cv, &nfe);
-    p->lap.cvode_steps += nst;
+    cv_count_steps(p, p->cv);
     return RBL_OK;
 }
 
@@ -518,6 +537,208 @@ static void grid_pass_both(rbl_profile *p, size_t f0, double uf0, double af0, si
         fi = fj;
         bi = bj;
     }
+}
+
+/* ---- CVODE curves with jerk limits (Levels 1 and 2, §5.5) ----
+ * State (u, A) in two modes. RAMP (M+ forward, its mirror backward): du/ds = 2 lambda A, dA/ds = J_xa(V)
+ * (forward the acceleration rises at most J_xa per metre; backward, seen in reverse, the braking deepens at
+ * most J_xa per metre: the brake release); RIDE: A on the envelope (A_hi forward, A_lo backward),
+ * du/ds = 2 lambda A_env. Root functions: u - u_lim (the curve reaches V_lim), and per mode
+ * dir (A_env - A) (RAMP: the acceleration reaches the envelope) or J_xa - dA_env/ds (RIDE: the envelope
+ * rises faster than the jerk allows). Every event re-initialises CVODE (CVodeReInit) in the new mode; on
+ * V_lim the curve restarts from the apex state where V_lim rises faster than it can follow. */
+enum { CVJ_RAMP = 0, CVJ_RIDE = 1 };
+
+static double cvj_env(rbl_profile *p, const coef *c, double V, double guess, rbl_limit *lim) {
+    double A;
+    if (p->pass_dir > 0)
+        a_bounds(p, c, V, guess, NULL, &A, lim, NULL, NULL, NULL);
+    else
+        a_bounds(p, c, V, guess, &A, NULL, NULL, lim, NULL, NULL);
+    return A;
+}
+
+static int cvj_rhs(sunrealtype s, N_Vector y, N_Vector ydot, void *user) {
+    rbl_profile *p = user;
+    double u = NV_Ith_S(y, 0), A = NV_Ith_S(y, 1);
+    double V = sqrt(rbl_max(u, 1e-6));
+    coef c;
+    interp_coef(rbl_path_get(p->path), s, &c);
+    if (p->jmode == CVJ_RIDE) {
+        NV_Ith_S(ydot, 0) = 2.0 * c.lam * cvj_env(p, &c, V, A, NULL);
+        NV_Ith_S(ydot, 1) = 0.0;
+    } else {
+        double jxa;
+        rbl_vehicle_jerk(p->veh, V, &jxa, NULL, NULL);
+        NV_Ith_S(ydot, 0) = 2.0 * c.lam * A;
+        NV_Ith_S(ydot, 1) = jxa;
+    }
+    ++p->rhs_calls;
+    return 0;
+}
+
+/* dA_env/ds along the curve (central difference over 5 cm, the curve's u carried along) */
+static double cvj_env_slope(rbl_profile *p, double s, double u, double A_env) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    const double h = 0.05;
+    coef c;
+    interp_coef(st, s, &c);
+    double du = 2.0 * c.lam * A_env * h;
+    coef cp, cm;
+    interp_coef(st, s + h, &cp);
+    interp_coef(st, s - h, &cm);
+    double ap = cvj_env(p, &cp, sqrt(rbl_max(u + du, 1e-6)), A_env, NULL);
+    double am = cvj_env(p, &cm, sqrt(rbl_max(u - du, 1e-6)), A_env, NULL);
+    return (ap - am) / (2.0 * h);
+}
+
+static int cvj_root(sunrealtype s, N_Vector y, sunrealtype *g, void *user) {
+    rbl_profile *p = user;
+    double u = NV_Ith_S(y, 0), A = NV_Ith_S(y, 1);
+    double V = sqrt(rbl_max(u, 1e-6));
+    coef c;
+    interp_coef(rbl_path_get(p->path), s, &c);
+    g[0] = u - u_lim_at(p, s);
+    double env = cvj_env(p, &c, V, A, NULL);
+    if (p->jmode == CVJ_RAMP) {
+        g[1] = p->pass_dir * (env - A);
+    } else {
+        double jxa;
+        rbl_vehicle_jerk(p->veh, V, &jxa, NULL, NULL);
+        g[1] = jxa - cvj_env_slope(p, s, u, env);
+    }
+    return 0;
+}
+
+static int cvj_setup(rbl_profile *p) {
+    p->y2 = N_VNew_Serial(2, p->sun);
+    if (!p->y2) return -1;
+    NV_Ith_S(p->y2, 0) = 1.0;
+    NV_Ith_S(p->y2, 1) = 0.0;
+    p->cv2 = CVodeCreate(CV_ADAMS, p->sun);
+    if (!p->cv2) return -1;
+    if (CVodeInit(p->cv2, cvj_rhs, 0.0, p->y2) != CV_SUCCESS) return -1;
+    if (CVodeSStolerances(p->cv2, p->opt.rtol, 1e-8) != CV_SUCCESS) return -1;
+    CVodeSetUserData(p->cv2, p);
+    p->nls2 = SUNNonlinSol_FixedPoint(p->y2, 0, p->sun);
+    if (!p->nls2 || CVodeSetNonlinearSolver(p->cv2, p->nls2) != CV_SUCCESS) return -1;
+    if (CVodeRootInit(p->cv2, 2, cvj_root) != CV_SUCCESS) return -1;
+    CVodeSetMaxNumSteps(p->cv2, 200000);
+    CVodeSetNoInactiveRootWarn(p->cv2);
+    return 0;
+}
+
+/* (re)start the curve at s in the mode its state calls for */
+static rbl_status cvj_start(rbl_profile *p, double s, double u, double A, rbl_error *err) {
+    coef c;
+    interp_coef(rbl_path_get(p->path), s, &c);
+    double env = cvj_env(p, &c, sqrt(rbl_max(u, 1e-6)), A, NULL);
+    if (p->pass_dir * (env - A) <= 1e-9) {
+        p->jmode = CVJ_RIDE;
+        A = env;
+    } else {
+        p->jmode = CVJ_RAMP;
+    }
+    NV_Ith_S(p->y2, 0) = u;
+    NV_Ith_S(p->y2, 1) = A;
+    if (cv_reinit(p, p->cv2, s, p->y2) != CV_SUCCESS)
+        return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed at s = %.1f m", s);
+    ++p->lap.cvode_roots;
+    return RBL_OK;
+}
+
+static rbl_status cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out, double *a_out,
+                           int *lim_out, rbl_error *err) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    size_t steps = st->closed ? N : N - 1;
+    double ds = st->ds;
+    p->pass_dir = dir;
+    double s0 = (double)i0 * ds;
+    u_out[i0] = rbl_min(u0, p->u_lim[i0]);
+    a_out[i0] = a0;
+    lim_out[i0] = p->lim_v[i0];
+    int on_vlim = 0;
+    rbl_status stt = cvj_start(p, s0, u_out[i0] * (1.0 - 1e-10), a0, err);
+    if (stt) return stt;
+    --p->lap.cvode_roots;
+    CVodeSetStopTime(p->cv2, s0 + dir * (double)steps * ds);
+    size_t j = i0;
+    for (size_t k = 1; k <= steps; ++k) {
+        size_t prev = j;
+        j = dir > 0 ? next_station(st, j) : prev_station(st, j);
+        double s_target = s0 + dir * (double)k * ds;
+        if (on_vlim) {
+            /* leave V_lim where it rises faster than a curve from the apex state can follow */
+            double A_ap = apex_at(p, prev);
+            if (p->u_lim[j] - p->u_lim[prev] > 2.0 * ds * st->lambda[prev] * dir * A_ap) {
+                stt = cvj_start(p, s_target - dir * ds, p->u_lim[prev] * (1.0 - 1e-10), A_ap, err);
+                if (stt) return stt;
+                on_vlim = 0;
+            } else {
+                u_out[j] = p->u_lim[j];
+                a_out[j] = apex_at(p, j);
+                lim_out[j] = p->lim_v[j];
+                continue;
+            }
+        }
+        int events = 0;
+        for (;;) {
+            sunrealtype tret;
+            int flag = CVode(p->cv2, s_target, p->y2, &tret, CV_NORMAL);
+            if (flag < 0)
+                return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVODE failed (flag %d) at s = %.1f m", flag,
+                                     tret);
+            if (flag != CV_ROOT_RETURN) break;
+            int info[2] = {0, 0};
+            CVodeGetRootInfo(p->cv2, info);
+            if (info[0] > 0 || (info[0] != 0 && NV_Ith_S(p->y2, 0) >= u_lim_at(p, tret))) {
+                on_vlim = 1;
+                ++p->lap.cvode_roots;
+                break;
+            }
+            if (info[1] != 0) {
+                /* mode switch: ride from the envelope value, or ramp from it */
+                coef c;
+                interp_coef(st, tret, &c);
+                double u = NV_Ith_S(p->y2, 0);
+                double env = cvj_env(p, &c, sqrt(rbl_max(u, 1e-6)), NV_Ith_S(p->y2, 1), NULL);
+                int to_ride = p->jmode == CVJ_RAMP;
+                if (++events > 50) to_ride = 1; /* chattering on a noisy envelope: ride it */
+                p->jmode = to_ride ? CVJ_RIDE : CVJ_RAMP;
+                NV_Ith_S(p->y2, 1) = to_ride ? env : env - dir * 1e-9;
+                if (cv_reinit(p, p->cv2, tret, p->y2) != CV_SUCCESS)
+                    return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed at s = %.1f m", tret);
+                ++p->lap.cvode_roots;
+            }
+        }
+        if (on_vlim) {
+            u_out[j] = p->u_lim[j];
+            a_out[j] = apex_at(p, j);
+            lim_out[j] = p->lim_v[j];
+            continue;
+        }
+        double u = NV_Ith_S(p->y2, 0);
+        if (u >= p->u_lim[j]) {
+            on_vlim = 1;
+            u_out[j] = p->u_lim[j];
+            a_out[j] = apex_at(p, j);
+            lim_out[j] = p->lim_v[j];
+            continue;
+        }
+        if (u < 1e-6) u = 1e-6;
+        u_out[j] = u;
+        coef cj;
+        station_coef(st, j, &cj);
+        rbl_limit l = RBL_LIMIT_JERK;
+        if (p->jmode == CVJ_RIDE)
+            a_out[j] = cvj_env(p, &cj, sqrt(u), NV_Ith_S(p->y2, 1), &l);
+        else
+            a_out[j] = NV_Ith_S(p->y2, 1);
+        lim_out[j] = (int)l;
+    }
+    cv_count_steps(p, p->cv2);
+    return RBL_OK;
 }
 
 /* One braking-onset ramp in mode M- (dA/ds = J_xd) from station k with F's state: it lands at the first
@@ -634,7 +855,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->save_i = p->iblock + 5 * n; /* 3 n ints */
     p->save_d = b + 21 * n;        /* 6 n doubles */
     p->lap.count = n;
-    if (cv_setup(p) != 0) {
+    if (cv_setup(p) != 0 || cvj_setup(p) != 0) {
         rbl_profile_destroy(p);
         return NULL;
     }
@@ -644,6 +865,9 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
 void rbl_profile_destroy(rbl_profile *p) {
     if (!p) return;
     if (p->cv) CVodeFree(&p->cv);
+    if (p->cv2) CVodeFree(&p->cv2);
+    if (p->nls2) SUNNonlinSolFree(p->nls2);
+    if (p->y2) N_VDestroy(p->y2);
     if (p->nls) SUNNonlinSolFree(p->nls);
     if (p->y) N_VDestroy(p->y);
     if (p->sun) SUNContext_Free(&p->sun);
@@ -655,6 +879,7 @@ void rbl_profile_destroy(rbl_profile *p) {
 void rbl_profile_set_options(rbl_profile *p, const rbl_profile_options *o) {
     p->opt = *o;
     CVodeSStolerances(p->cv, o->rtol, 1e-8);
+    CVodeSStolerances(p->cv2, o->rtol, 1e-8);
 }
 
 const rbl_lap *rbl_profile_lap(const rbl_profile *p) { return &p->lap; }
@@ -718,6 +943,21 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
             p->lim_f[i] = p->uf[i] >= p->u_lim[i] ? p->lim_v[i] : RBL_LIMIT_NONE;
             p->lim_b[i] = p->ub[i] >= p->u_lim[i] ? p->lim_v[i] : RBL_LIMIT_NONE;
         }
+    } else if (p->opt.integrator == RBL_INTEGRATOR_CVODE) {
+        for (int rep = 0; rep < 6 && !sstat; ++rep) {
+            sstat = cvj_pass(p, +1, fwd0, uf0, a_f0, p->uf, p->af, p->lim_f, err);
+            if (sstat || !st->closed || p->uf[fwd0] >= uf0 * (1.0 - 1e-12)) break;
+            uf0 = p->uf[fwd0];
+            a_f0 = p->af[fwd0];
+        }
+        for (int rep = 0; rep < 6 && !sstat; ++rep) {
+            sstat = cvj_pass(p, -1, bwd0, ub0, a_b0, p->ub, p->ab, p->lim_b, err);
+            if (sstat || !st->closed || p->ub[bwd0] >= ub0 * (1.0 - 1e-12)) break;
+            ub0 = p->ub[bwd0];
+            a_b0 = p->ab[bwd0];
+        }
+        if (sstat) return sstat;
+        lap->cvode_rhs = p->rhs_calls;
     } else {
         grid_pass_both(p, fwd0, uf0, a_f0, bwd0, ub0, a_b0);
         /* a closed lap whose curve arrived below its start value is repeated from there (see above) */

@@ -5,10 +5,15 @@
  * state-dependent bound on A (§5.1).
  *
  * Two integrators for the forward and backward curves:
- *  - RBL_INTEGRATOR_CVODE: SUNDIALS CVODE (Adams, rtol 1e-8) on u = V^2 with root functions for the
- *    speed-limit crossings and CVodeReInit at every apex restart (Level 0 only);
- *  - RBL_INTEGRATOR_GRID: a second-order (Heun, trapezoidal in u) station-to-station integration, which is
- *    what Levels 1 and 2 use, with the braking-onset merge solved as a one-dimensional shooting problem.
+ *  - RBL_INTEGRATOR_CVODE (default): SUNDIALS CVODE (Adams, rtol 1e-8). Level 0 on u = V^2 with a root
+ *    function for the speed-limit crossings; Levels 1-2 on (u, A) in two modes (jerk ramp, riding the
+ *    envelope) with root functions for every switch (the acceleration reaches the envelope, the envelope
+ *    rises faster than the jerk allows, the curve reaches V_lim); CVodeReInit at every event and apex
+ *    restart;
+ *  - RBL_INTEGRATOR_GRID: a second-order predictor-corrector station to station (the fast path, which the
+ *    optimiser uses), A carried as a state at Levels 1-2.
+ * Both merge the curves the same way; at Levels 1-2 the braking onset is a one-dimensional shooting
+ * problem on the station grid.
  *
  * A workspace (rbl_profile) is created once for a path and vehicle; rbl_profile_run allocates nothing. */
 #ifndef RBL_PROFILE_H
@@ -29,7 +34,7 @@ typedef enum rbl_integrator { RBL_INTEGRATOR_CVODE = 0, RBL_INTEGRATOR_GRID = 1 
 
 typedef struct rbl_profile_options {
     rbl_jerk_level jerk;
-    rbl_integrator integrator; /* CVODE is used for Level 0 only; Levels 1 and 2 use the grid integrator */
+    rbl_integrator integrator; /* default CVODE */
     double v_start;   /* m/s: initial speed of a standing start or open road; < 0: flying lap (periodic) */
     double v_cap;     /* m/s, global speed cap for the passes (default 150) */
     double rtol;      /* CVODE relative tolerance (default 1e-8) */

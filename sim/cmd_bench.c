@@ -89,12 +89,13 @@ int rbl_cmd_bench(int argc, char **argv) {
     rbl_path_options po = rbl_path_options_default();
     if (rbl_path_create(road, NULL, NULL, 0, &po, &path, &err)) return rbl_cli_fail(&err);
     const rbl_path_stations *st = rbl_path_get(path);
-    static const char *const names[4] = {"lap Level 0 (CVODE), centreline, 1 m", "lap Level 0 (grid), centreline, 1 m",
-                                         "lap Level 1 (grid), centreline, 1 m", "lap Level 2 (grid), centreline, 1 m"};
-    for (int c = 0; c < 4; ++c) {
+    static const char *const names[6] = {"lap Level 0 (grid), centreline, 1 m",  "lap Level 1 (grid), centreline, 1 m",
+                                         "lap Level 2 (grid), centreline, 1 m",  "lap Level 0 (CVODE), centreline, 1 m",
+                                         "lap Level 1 (CVODE), centreline, 1 m", "lap Level 2 (CVODE), centreline, 1 m"};
+    for (int c = 0; c < 6; ++c) {
         rbl_profile_options o = rbl_profile_options_default();
-        o.integrator = c == 0 ? RBL_INTEGRATOR_CVODE : RBL_INTEGRATOR_GRID;
-        o.jerk = c <= 1 ? RBL_JERK_NONE : (c == 2 ? RBL_JERK_LONG : RBL_JERK_FULL);
+        o.integrator = c >= 3 ? RBL_INTEGRATOR_CVODE : RBL_INTEGRATOR_GRID;
+        o.jerk = (rbl_jerk_level)(c % 3);
         rbl_profile *prof = rbl_profile_create(path, veh, &o);
         best = INFINITY;
         for (int r = 0; r < rep; ++r) {
@@ -105,7 +106,7 @@ int rbl_cmd_bench(int argc, char **argv) {
         const rbl_lap *lap = rbl_profile_lap(prof);
         printf("%-44s %10.2f ms  %.3f s lap, %zu stations (%.2f ms per 4 km)", names[c], 1e3 * best, lap->lap_time,
                st->count, 1e3 * best * 4000.0 / st->length);
-        if (c == 0) printf(", %ld rhs, %ld root events", lap->cvode_rhs, lap->cvode_roots);
+        if (c >= 3) printf(", %ld steps, %ld rhs, %ld events", lap->cvode_steps, lap->cvode_rhs, lap->cvode_roots);
         printf("\n");
         rbl_profile_destroy(prof);
     }

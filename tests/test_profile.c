@@ -373,14 +373,19 @@ static void constraints_and_levels(void **state) {
     synth sy = synth_circuit3d();
     rbl_road *road = road_from(&sy, 2000);
     rbl_vehicle_def d = rbl_vehicle_def_default();
-    double T[3];
-    for (int level = 0; level < 3; ++level) {
+    double T[3], Tc[3];
+    /* Level 0 with CVODE, Levels 1-2 on the grid, then Levels 1-2 with CVODE (root-found mode switches) */
+    for (int cfg = 0; cfg < 5; ++cfg) {
+        int level = cfg < 3 ? cfg : cfg - 2, cv = cfg == 0 || cfg >= 3;
         rbl_profile_options po = rbl_profile_options_default();
         po.jerk = (rbl_jerk_level)level;
-        po.integrator = level ? RBL_INTEGRATOR_GRID : RBL_INTEGRATOR_CVODE;
+        po.integrator = cv ? RBL_INTEGRATOR_CVODE : RBL_INTEGRATOR_GRID;
         run r;
         run_lap(&r, road, &d, 1.0, po);
-        T[level] = r.lap->lap_time;
+        if (cfg < 3)
+            T[level] = r.lap->lap_time;
+        else
+            Tc[level] = r.lap->lap_time;
         for (size_t i = 0; i < r.lap->count; ++i) {
             assert_true(r.lap->v[i] <= r.lap->v_lim[i] * (1.0 + 1e-9));
             rbl_bounds b;
@@ -403,11 +408,17 @@ static void constraints_and_levels(void **state) {
                 assert_true(r.lap->jerk_x[i] >= xd * 1.05 - 1e-3);
             }
         }
-        print_message("Level %d: %.4f s, jerk warnings %ld\n", level, T[level], r.lap->warning_count[RBL_WARN_JERK]);
+        print_message("Level %d (%s): %.4f s, jerk warnings %ld, CVODE %ld steps %ld events\n", level, cv ? "CVODE" : "grid",
+                      r.lap->lap_time, r.lap->warning_count[RBL_WARN_JERK], r.lap->cvode_steps, r.lap->cvode_roots);
         run_free(&r, 1);
     }
     assert_true(T[1] >= T[0]);
     assert_true(T[2] >= T[1]);
+    assert_true(Tc[1] >= T[0]);
+    assert_true(Tc[2] >= Tc[1]);
+    /* the two integrators of the jerk Levels agree (the grid's jerk ramps are first order in ds) */
+    assert_rel(Tc[1], T[1], 2e-3);
+    assert_rel(Tc[2], T[2], 2e-3);
     /* grid convergence 1 m vs 0.5 m: 0.05 % */
     run a, b;
     run_lap(&a, road, &d, 1.0, rbl_profile_options_default());

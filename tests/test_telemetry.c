@@ -108,10 +108,11 @@ static void hungaroring_quali(void **state) {
     double nor_ver = al[2].lap_time - al[0].lap_time;
     print_message("Hungaroring: lap-time error rms %.3f s, largest %.3f s; sectors largest %.3f s; NOR-VER %.3f s "
                   "(logged 0.046 s)\n", sqrt(sum / 20.0), worst, worst_sector, nor_ver);
-    /* what this alignment achieves on the ~4 Hz FastF1 samples (see the closing note): every lap within 0.15 s,
-     * every sector within 0.25 s */
-    assert_true(worst < 0.15);
-    assert_true(worst_sector < 0.25);
+    /* the targets: every lap within 0.1 s, every sector within 0.15 s, NOR-VER within 0.05 s of the logged
+     * 0.046 s */
+    assert_true(worst < 0.1);
+    assert_true(worst_sector < 0.15);
+    assert_near(nor_ver, 0.046, 0.05);
     for (int k = 0; k < 20; ++k) {
         rbl_aligned_free(&al[k]);
         rbl_log_free(&logs[k]);

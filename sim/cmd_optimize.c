@@ -121,9 +121,9 @@ int rbl_cmd_optimize(int argc, char **argv) {
            "evaluations, %.2f s: %s\n",
            lap->lap_time, res.centreline_lap_time, res.mincurv_lap_time, res.iterations, res.laps_evaluated,
            res.local_evaluations, res.seconds, res.stop_reason);
-    printf("boundaries  min clearance %.3f m, %zu violation interval(s); margin %.3f m, %zu control points, "
+    printf("boundaries  min clearance %.3f m, %zu violation interval(s); margin %.3f m, %zu control points (degree %d), "
            "%d tightening round(s)\n",
-           br.min_clearance, br.interval_count, res.margin, res.knot_count, res.boundary_rounds);
+           br.min_clearance, br.interval_count, res.margin, res.knot_count, res.spline_degree, res.boundary_rounds);
     rbl_sim_print_summary(stdout, &run, lap, 0.0);
     int code = 0;
     if (br.interval_count > 0) {
@@ -151,6 +151,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
         rbl_json_string(&t, "stop_reason", res.stop_reason);
         rbl_json_number(&t, "margin_m", res.margin);
         rbl_json_int(&t, "control_points", (long)res.knot_count);
+        rbl_json_int(&t, "spline_degree", res.spline_degree);
         rbl_json_int(&t, "boundary_tightening_rounds", res.boundary_rounds);
         rbl_json_number(&t, "seconds", res.seconds);
         rbl_json_end(&t);

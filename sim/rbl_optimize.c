@@ -35,39 +35,60 @@ static double now_s(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* Uniform cubic B-spline basis on t in [0, 1) and its first two derivatives (per unit t). */
-static void basis(double t, double b[4], double d1[4], double d2[4]) {
+/* Uniform B-spline basis of degree 3 (C2) or 4 (C3) on t in [0, 1) and its first two derivatives (per unit
+ * t): entries k = 0..degree belong to control points m - 2 + k (cubic: m - 1 + k) of interval m. Control
+ * point j peaks at s = j h (cubic) or (j + 1/2) h (quartic). */
+static void basis(int degree, double t, double *b, double *d1, double *d2) {
     double t2 = t * t, t3 = t2 * t, u = 1.0 - t;
-    b[0] = u * u * u / 6.0;
-    b[1] = (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0;
-    b[2] = (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0;
-    b[3] = t3 / 6.0;
-    d1[0] = -u * u / 2.0;
-    d1[1] = (9.0 * t2 - 12.0 * t) / 6.0;
-    d1[2] = (-9.0 * t2 + 6.0 * t + 3.0) / 6.0;
-    d1[3] = t2 / 2.0;
-    d2[0] = u;
-    d2[1] = 3.0 * t - 2.0;
-    d2[2] = -3.0 * t + 1.0;
-    d2[3] = t;
+    if (degree == 3) {
+        b[0] = u * u * u / 6.0;
+        b[1] = (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0;
+        b[2] = (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0;
+        b[3] = t3 / 6.0;
+        d1[0] = -u * u / 2.0;
+        d1[1] = (9.0 * t2 - 12.0 * t) / 6.0;
+        d1[2] = (-9.0 * t2 + 6.0 * t + 3.0) / 6.0;
+        d1[3] = t2 / 2.0;
+        d2[0] = u;
+        d2[1] = 3.0 * t - 2.0;
+        d2[2] = -3.0 * t + 1.0;
+        d2[3] = t;
+        return;
+    }
+    double t4 = t3 * t;
+    b[0] = u * u * u * u / 24.0;
+    b[1] = (-4.0 * t4 + 12.0 * t3 - 6.0 * t2 - 12.0 * t + 11.0) / 24.0;
+    b[2] = (6.0 * t4 - 12.0 * t3 - 6.0 * t2 + 12.0 * t + 11.0) / 24.0;
+    b[3] = (-4.0 * t4 + 4.0 * t3 + 6.0 * t2 + 4.0 * t + 1.0) / 24.0;
+    b[4] = t4 / 24.0;
+    d1[0] = -u * u * u / 6.0;
+    d1[1] = (-16.0 * t3 + 36.0 * t2 - 12.0 * t - 12.0) / 24.0;
+    d1[2] = (24.0 * t3 - 36.0 * t2 - 12.0 * t + 12.0) / 24.0;
+    d1[3] = (-16.0 * t3 + 12.0 * t2 + 12.0 * t + 4.0) / 24.0;
+    d1[4] = t3 / 6.0;
+    d2[0] = u * u / 2.0;
+    d2[1] = (-48.0 * t2 + 72.0 * t - 12.0) / 24.0;
+    d2[2] = (72.0 * t2 - 72.0 * t - 12.0) / 24.0;
+    d2[3] = (-48.0 * t2 + 24.0 * t + 12.0) / 24.0;
+    d2[4] = t2 / 2.0;
 }
 
-/* interval m and parameter t of station i, and the four control-point indices */
-static void locate(const rbl_line *L, double s, size_t idx[4], double *t) {
+/* interval m and parameter t of arc length s, and the degree + 1 control-point indices */
+static void locate(const rbl_line *L, double s, size_t *idx, double *t) {
     double x = s / L->spacing;
     double fl = floor(x);
     *t = x - fl;
-    long m = (long)fl, K = (long)L->knot_count;
-    for (int k = 0; k < 4; ++k) idx[k] = (size_t)((((m - 1 + k) % K) + K) % K);
+    long m = (long)fl, K = (long)L->knot_count, first = L->degree == 3 ? m - 1 : m - 2;
+    for (int k = 0; k <= L->degree; ++k) idx[k] = (size_t)((((first + k) % K) + K) % K);
 }
 
 void rbl_line_eval(const rbl_line *L, const rbl_path_stations *st, size_t i, double *n, double *dn, double *ddn) {
-    size_t idx[4];
-    double t, b[4], d1[4], d2[4];
+    size_t idx[5];
+    double t, b[5], d1[5], d2[5];
     locate(L, st->s[i], idx, &t);
-    basis(t, b, d1, d2);
+    basis(L->degree, t, b, d1, d2);
     double v = 0, v1 = 0, v2 = 0;
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k <= L->degree; ++k) {
         double c = L->c[idx[k]];
         v += b[k] * c;
         v1 += d1[k] * c;
@@ -78,10 +99,17 @@ void rbl_line_eval(const rbl_line *L, const rbl_path_stations *st, size_t i, dou
     *ddn = v2 / (L->spacing * L->spacing);
 }
 
-/* The line's value at knot j: n(s_j) = (c_{j-1} + 4 c_j + c_{j+1}) / 6 (cyclic). */
+/* where control point j peaks (its bounds hold there) */
+static double peak_s(const rbl_line *L, size_t j) { return ((double)j + (L->degree == 4 ? 0.5 : 0.0)) * L->spacing; }
+
+/* The line's value where control point j peaks: cubic (c_{j-1} + 4 c_j + c_{j+1}) / 6, quartic
+ * (c_{j-2} + 76 c_{j-1} + 230 c_j + 76 c_{j+1} + c_{j+2}) / 384 (cyclic). */
 static double knot_value(const rbl_line *L, size_t j) {
     size_t K = L->knot_count;
-    return (L->c[(j + K - 1) % K] + 4.0 * L->c[j] + L->c[(j + 1) % K]) / 6.0;
+    const double *c = L->c;
+    if (L->degree == 3) return (c[(j + K - 1) % K] + 4.0 * c[j] + c[(j + 1) % K]) / 6.0;
+    return (c[(j + K - 2) % K] + 76.0 * c[(j + K - 1) % K] + 230.0 * c[j] + 76.0 * c[(j + 1) % K] + c[(j + 2) % K]) /
+           384.0;
 }
 
 static int at_lo(const rbl_line *L, size_t j) { return knot_value(L, j) <= L->lo[j] + 1e-9; }
@@ -95,13 +123,14 @@ static void project(rbl_line *L) {
     size_t K = L->knot_count;
     for (int sweep = 0; sweep < 100; ++sweep) {
         double worst = 0.0;
+        double gain = L->degree == 3 ? 1.5 : 384.0 / 230.0; /* 1 / the centre weight */
         for (size_t j = 0; j < K; ++j) {
             double v = knot_value(L, j);
             if (v > L->hi[j]) {
-                L->c[j] -= 1.5 * (v - L->hi[j]);
+                L->c[j] -= gain * (v - L->hi[j]);
                 worst = rbl_max(worst, v - L->hi[j]);
             } else if (v < L->lo[j]) {
-                L->c[j] += 1.5 * (L->lo[j] - v);
+                L->c[j] += gain * (L->lo[j] - v);
                 worst = rbl_max(worst, L->lo[j] - v);
             }
         }
@@ -145,13 +174,13 @@ static rbl_status lap_time(work *w, rbl_jerk_level level, double *T, rbl_error *
     return st;
 }
 
-/* stations covered by control point j's support [(j-2)h, (j+2)h) */
+/* stations covered by control point j's support [(j-2)h, (j+2)h) (quartic: [(j-2)h, (j+3)h)) */
 static void support(const work *w, size_t j, size_t *first, size_t *count) {
     const rbl_path_stations *st = rbl_path_get(w->path);
     double h = w->line.spacing, ds = st->ds;
     double a = ((double)j - 2.0) * h;
     long f = (long)ceil(a / ds - 1e-9);
-    long e = (long)ceil((a + 4.0 * h) / ds - 1e-9);
+    long e = (long)ceil((a + (double)(w->line.degree + 1) * h) / ds - 1e-9);
     long N = (long)w->N;
     *first = (size_t)(((f % N) + N) % N);
     *count = (size_t)(e - f);
@@ -270,10 +299,11 @@ static rbl_status mincurv(work *w, int passes, rbl_error *err) {
     const rbl_path_stations *st = rbl_path_get(w->path);
     size_t K = w->line.knot_count, N = w->N;
     double h = w->line.spacing;
-    size_t cap = K * 7;
+    const int P = w->line.degree, BW = 2 * P + 1; /* band: H[j * BW + d + P] couples j and j + d */
+    size_t cap = K * (size_t)BW;
     int *ri = malloc(cap * sizeof *ri), *ci = malloc(cap * sizeof *ci), *fixed = calloc(K, sizeof *fixed);
     double *val = malloc(cap * sizeof *val), *rhs = malloc(K * sizeof *rhs), *b0 = malloc(K * sizeof *b0);
-    double *H = calloc(K * 7, sizeof *H); /* banded: H[j][d + 3] couples j and j + d (cyclic) */
+    double *H = calloc(K * (size_t)BW, sizeof *H);
     double *cs = malloc(K * sizeof *cs), *x = malloc(K * sizeof *x);
     int *map = malloc(K * sizeof *map);
     rbl_sparse_solver *solver = rbl_sparse_create();
@@ -283,30 +313,30 @@ static rbl_status mincurv(work *w, int passes, rbl_error *err) {
 #define JJ(j, d) ((size_t)((((long)(j) + (d)) % (long)K + (long)K) % (long)K))
     for (int pass = 0; pass < passes && !stt; ++pass) {
         apply_line(w);
-        memset(H, 0, K * 7 * sizeof *H);
+        memset(H, 0, K * (size_t)BW * sizeof *H);
         memset(b0, 0, K * sizeof *b0);
         for (size_t i = 0; i < N; ++i) {
-            size_t idx[4];
-            double t, b[4], d1[4], d2[4];
+            size_t idx[5];
+            double t, b[5], d1[5], d2[5];
             locate(&w->line, st->s[i], idx, &t);
-            basis(t, b, d1, d2);
+            basis(P, t, b, d1, d2);
             double q = 1.0 - st->n[i] * st->omega_z[i];
             double dk = rbl_sq(st->omega_z[i] / q);
-            double a[4], ac = 0.0;
-            for (int k = 0; k < 4; ++k) {
+            double a[5], ac = 0.0;
+            for (int k = 0; k <= P; ++k) {
                 a[k] = dk * b[k] + d2[k] / (h * h);
                 ac += a[k] * w->line.c[idx[k]];
             }
             /* kappa ~ (kappa0 - a.c0) + a.c: f = 1/2 c^T H c + b0^T c */
             double k0 = st->kappa_g[i] - ac;
-            for (int k = 0; k < 4; ++k) {
+            for (int k = 0; k <= P; ++k) {
                 b0[idx[k]] += a[k] * k0 * st->ds;
-                for (int l = 0; l < 4; ++l) H[idx[k] * 7 + (size_t)(l - k + 3)] += a[k] * a[l] * st->ds;
+                for (int l = 0; l <= P; ++l) H[idx[k] * (size_t)BW + (size_t)(l - k + P)] += a[k] * a[l] * st->ds;
             }
         }
         double dmax = 0.0;
-        for (size_t j = 0; j < K; ++j) dmax = rbl_max(dmax, H[j * 7 + 3]);
-        for (size_t j = 0; j < K; ++j) H[j * 7 + 3] += 1e-9 * dmax; /* tiny ridge against a flat direction */
+        for (size_t j = 0; j < K; ++j) dmax = rbl_max(dmax, H[j * (size_t)BW + (size_t)P]);
+        for (size_t j = 0; j < K; ++j) H[j * (size_t)BW + (size_t)P] += 1e-9 * dmax; /* tiny ridge against a flat direction */
         /* the current line is feasible; mark the variables sitting on a bound */
         for (size_t j = 0; j < K; ++j)
             fixed[j] = w->line.c[j] <= w->line.lo[j] ? -1 : (w->line.c[j] >= w->line.hi[j] ? 1 : 0);
@@ -318,9 +348,9 @@ static rbl_status mincurv(work *w, int passes, rbl_error *err) {
             for (size_t j = 0; j < K; ++j) {
                 if (fixed[j]) continue;
                 double r = -b0[j];
-                for (int d = -3; d <= 3; ++d) {
+                for (int d = -P; d <= P; ++d) {
                     size_t jj = JJ(j, d);
-                    double hv = H[j * 7 + (size_t)(d + 3)];
+                    double hv = H[j * (size_t)BW + (size_t)(d + P)];
                     if (hv == 0.0) continue;
                     if (fixed[jj]) {
                         r -= hv * w->line.c[jj];
@@ -363,7 +393,7 @@ static rbl_status mincurv(work *w, int passes, rbl_error *err) {
             for (size_t j = 0; j < K; ++j) {
                 if (!fixed[j]) continue;
                 double g = b0[j];
-                for (int d = -3; d <= 3; ++d) g += H[j * 7 + (size_t)(d + 3)] * w->line.c[JJ(j, d)];
+                for (int d = -P; d <= P; ++d) g += H[j * (size_t)BW + (size_t)(d + P)] * w->line.c[JJ(j, d)];
                 double m = fixed[j] < 0 ? g : -g; /* >= 0 at a true optimum */
                 if (m < worst) {
                     worst = m;
@@ -455,6 +485,8 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     size_t K = (size_t)lround(st->length / o.knot_spacing);
     if (K < 8) K = 8;
     w.line.knot_count = K;
+    w.line.degree = o.jerk == RBL_JERK_FULL ? 4 : 3;
+    res->spline_degree = w.line.degree;
     w.line.spacing = st->length / (double)K;
     res->knot_count = K;
     size_t N = w.N;
@@ -479,22 +511,17 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     if (!w.line.c || !w.line.lo || !w.line.hi || !w.n || !w.dn || !w.ddn || !w.tn || !w.tdn || !w.tddn || !w.g || !w.dir || !w.dir2 ||
         !w.c_try || !w.prof)
         stt = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
-    /* bounds on each control point: inside the edges minus the margin over its support */
+    /* bounds: the line where each control point peaks within the edges minus the margin there (a convex-hull
+     * box over the whole support would keep the line well off the margin at every apex and wherever the
+     * width changes; the FCL check below catches what happens between the peaks) */
     for (size_t j = 0; j < K && !stt; ++j) {
-        double lo = -INFINITY, hi = INFINITY;
-        /* the control point within the edges minus the margin at its knot: the convex-hull box over the whole
-         * support would keep the line well off the margin at every apex and wherever the width changes; the
-         * FCL check below catches what matters */
-        for (double s = (double)j * w.line.spacing; s <= (double)j * w.line.spacing; s += 1.0) {
-            rbl_road_point p;
-            rbl_road_eval(road, s, &p, NULL);
-            lo = rbl_max(lo, -(p.w_left - margin));
-            hi = rbl_min(hi, p.w_right - margin);
-        }
+        rbl_road_point p;
+        double sp = peak_s(&w.line, j);
+        rbl_road_eval(road, sp, &p, NULL);
+        double lo = -(p.w_left - margin), hi = p.w_right - margin;
         if (lo > hi)
             stt = rbl_error_set(err, RBL_ERR_INFEASIBLE, NULL, -1, "a track wider than twice the margin",
-                                "the track is narrower than 2 x %.2f m near s = %.0f m", margin,
-                                (double)j * w.line.spacing);
+                                "the track is narrower than 2 x %.2f m near s = %.0f m", margin, sp);
         w.line.lo[j] = lo;
         w.line.hi[j] = hi;
     }
@@ -524,17 +551,14 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     if (!stt && o.init == RBL_INIT_GIVEN && init_n) {
         /* least-squares fit of the control points to the given offsets (a few Jacobi sweeps on the
          * interpolation at the knots, then made feasible) */
-        for (size_t j = 0; j < K; ++j) {
-            double s = (double)j * w.line.spacing;
-            size_t i = (size_t)lround(s / st->ds) % N;
-            w.line.c[j] = init_n[i];
-        }
+        double gain = w.line.degree == 3 ? 1.5 : 384.0 / 230.0;
+        for (size_t j = 0; j < K; ++j) w.line.c[j] = init_n[(size_t)lround(peak_s(&w.line, j) / st->ds) % N];
         for (int sweep = 0; sweep < 30; ++sweep)
             for (size_t j = 0; j < K; ++j) {
-                size_t i = (size_t)lround((double)j * w.line.spacing / st->ds) % N;
+                size_t i = (size_t)lround(peak_s(&w.line, j) / st->ds) % N;
                 double n, dn, ddn;
                 rbl_line_eval(&w.line, st, i, &n, &dn, &ddn);
-                w.line.c[j] += 1.5 * (init_n[i] - n);
+                w.line.c[j] += gain * (init_n[i] - n);
             }
         project(&w.line);
         apply_line(&w);
@@ -708,7 +732,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
             }
             double shift = rbl_max(0.5 * deficit, 0.05 * (double)(round + 1));
             for (size_t j = 0; j < K; ++j) {
-                double sj = (double)j * w.line.spacing;
+                double sj = peak_s(&w.line, j);
                 double d1 = fmod(sj - (iv->s_start - 2.0 * w.line.spacing) + 2.0 * st->length, st->length);
                 double span = iv->s_end - iv->s_start + 4.0 * w.line.spacing;
                 if (d1 > span) continue;

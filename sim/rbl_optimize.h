@@ -1,8 +1,8 @@
 /* sim/: the racing line n(s) over the ribbon (MODEL.md §5.8), the outer stage of the two-stage design.
  *
- * n(s) is a periodic uniform cubic B-spline (C2) with control points every knot_spacing metres. Bounds on
- * the control points (inside the edges minus the margin around their knot) keep the line near the allowed
- * band; the FCL boundary check after convergence tightens them where the body touches a wall, so the line
+ * n(s) is a periodic uniform cubic B-spline (C2; quartic, C3, when the objective is Level 2, whose lateral
+ * jerk needs kappa_g') with control points every knot_spacing metres. Bounds on the line's value where each
+ * control point peaks (inside the edges minus the margin there) keep the line in the allowed band; the FCL boundary check after convergence tightens them where the body touches a wall, so the line
  * reported always passes the check. The warm start is a minimum-curvature line (a sparse quadratic
  * problem in the control points, relinearised a few times, solved with Eigen through road/rbl_sparse.h);
  * then projected descent on the inner stage's lap time: each iteration tries a Newton step on a banded
@@ -50,6 +50,7 @@ typedef struct rbl_optimize_result {
     char stop_reason[96];
     double seconds;
     size_t knot_count;
+    int spline_degree;     /* 3 (C2), or 4 (C3) at Level 2 */
     double margin;
     int boundary_rounds;   /* times the bounds were tightened where the body touched a wall */
 } rbl_optimize_result;
@@ -58,9 +59,10 @@ typedef struct rbl_optimize_result {
  * path's stations. */
 typedef struct rbl_line {
     size_t knot_count;
+    int degree;      /* 3: cubic (C2); 4: quartic (C3), for the Level-2 lateral jerk */
     double spacing;  /* m */
     double *c;       /* control points */
-    double *lo, *hi; /* bounds on them */
+    double *lo, *hi; /* bounds on the line's value where each control point peaks */
 } rbl_line;
 
 void rbl_line_eval(const rbl_line *line, const rbl_path_stations *st, size_t i, double *n, double *dn, double *ddn);

@@ -87,53 +87,57 @@ static void gradient_check(void **state) {
     setup(&f, 1.0);
     rbl_error e;
     const rbl_path_stations *st = rbl_path_get(f.path);
-    rbl_line line = {0};
-    line.knot_count = 92;
-    line.spacing = st->length / 92.0;
-    line.c = calloc(92, sizeof(double));
     double *n = malloc(st->count * sizeof *n), *dn = malloc(st->count * sizeof *dn), *ddn = malloc(st->count * sizeof *ddn);
-    int checked = 0;
-    for (size_t j = 1; j < 92 && checked < 6; j += 5) {
-        double T[5];
-        static const double hs[5] = {0.05, -0.05, 0.01, -0.01, 0.0};
-        for (int k = 0; k < 5; ++k) {
-            line.c[j] = hs[k];
+    for (int degree = 3; degree <= 4; ++degree) {
+        rbl_line line = {0};
+        line.degree = degree; /* cubic (C2) and quartic (C3, the Level-2 line) */
+        line.knot_count = 92;
+        line.spacing = st->length / 92.0;
+        line.c = calloc(92, sizeof(double));
+        int checked = 0;
+        for (size_t j = 1; j < 92 && checked < 6; j += 5) {
+            double T[5];
+            static const double hs[5] = {0.05, -0.05, 0.01, -0.01, 0.0};
+            for (int k = 0; k < 5; ++k) {
+                line.c[j] = hs[k];
+                for (size_t i = 0; i < st->count; ++i) rbl_line_eval(&line, st, i, &n[i], &dn[i], &ddn[i]);
+                rbl_path_set_offsets(f.path, n, dn, ddn);
+                assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+                T[k] = rbl_profile_lap(f.prof)->lap_time;
+            }
+            line.c[j] = 0.0;
+            double g1 = (T[0] - T[1]) / 0.1, g2 = (T[2] - T[3]) / 0.02;
+            /* local version of g1 */
             for (size_t i = 0; i < st->count; ++i) rbl_line_eval(&line, st, i, &n[i], &dn[i], &ddn[i]);
             rbl_path_set_offsets(f.path, n, dn, ddn);
             assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
-            T[k] = rbl_profile_lap(f.prof)->lap_time;
+            double tl[2];
+            for (int k = 0; k < 2; ++k) {
+                line.c[j] = hs[k];
+                long f0 = (long)ceil(((double)j - 2.0) * line.spacing / st->ds);
+                size_t first = (size_t)((f0 % (long)st->count + (long)st->count) % (long)st->count);
+                size_t count = (size_t)ceil((double)(degree + 1) * line.spacing / st->ds);
+                double wn[200], wdn[200], wddn[200];
+                for (size_t q = 0; q < count; ++q) rbl_line_eval(&line, st, (first + q) % st->count, &wn[q], &wdn[q], &wddn[q]);
+                rbl_path_update_range(f.path, first, count, wn, wdn, wddn);
+                tl[k] = rbl_profile_local_time(f.prof, first, count);
+                line.c[j] = 0.0;
+                for (size_t q = 0; q < count; ++q) rbl_line_eval(&line, st, (first + q) % st->count, &wn[q], &wdn[q], &wddn[q]);
+                rbl_path_update_range(f.path, first, count, wn, wdn, wddn);
+            }
+            double gl = (tl[0] - tl[1]) / 0.1;
+            /* the same differences, up to the round-off of two 34 s lap sums (1e-14 s) over a 0.1 m step */
+            assert_near(gl, g1, 1e-12 / 0.1 * 10.0);
+            if (fabs(g1) > 1e-5 && fabs(g1 - g2) < 1e-4 * fabs(g2) * 10.0) {
+                assert_rel(g1, g2, 1e-4 * 10.0);
+                print_message("degree %d, control point %zu: dT/dc = %.6e s/m (h = 0.05: %.6e, h = 0.01: %.6e)\n", degree, j,
+                              gl, g1, g2);
+                ++checked;
+            }
         }
-        line.c[j] = 0.0;
-        double g1 = (T[0] - T[1]) / 0.1, g2 = (T[2] - T[3]) / 0.02;
-        /* local version of g1 */
-        for (size_t i = 0; i < st->count; ++i) rbl_line_eval(&line, st, i, &n[i], &dn[i], &ddn[i]);
-        rbl_path_set_offsets(f.path, n, dn, ddn);
-        assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
-        double tl[2];
-        for (int k = 0; k < 2; ++k) {
-            line.c[j] = hs[k];
-            long f0 = (long)ceil(((double)j - 2.0) * line.spacing / st->ds);
-            size_t first = (size_t)((f0 % (long)st->count + (long)st->count) % (long)st->count);
-            size_t count = (size_t)ceil(4.0 * line.spacing / st->ds);
-            double wn[200], wdn[200], wddn[200];
-            for (size_t q = 0; q < count; ++q) rbl_line_eval(&line, st, (first + q) % st->count, &wn[q], &wdn[q], &wddn[q]);
-            rbl_path_update_range(f.path, first, count, wn, wdn, wddn);
-            tl[k] = rbl_profile_local_time(f.prof, first, count);
-            line.c[j] = 0.0;
-            for (size_t q = 0; q < count; ++q) rbl_line_eval(&line, st, (first + q) % st->count, &wn[q], &wdn[q], &wddn[q]);
-            rbl_path_update_range(f.path, first, count, wn, wdn, wddn);
-        }
-        double gl = (tl[0] - tl[1]) / 0.1;
-        /* the same differences, up to the round-off of two 34 s lap sums (1e-14 s) over a 0.1 m step */
-        assert_near(gl, g1, 1e-12 / 0.1 * 10.0);
-        if (fabs(g1) > 1e-5 && fabs(g1 - g2) < 1e-4 * fabs(g2) * 10.0) {
-            assert_rel(g1, g2, 1e-4 * 10.0);
-            print_message("control point %zu: dT/dc = %.6e s/m (h = 0.05: %.6e, h = 0.01: %.6e)\n", j, gl, g1, g2);
-            ++checked;
-        }
+        assert_true(checked >= 2);
+        free(line.c);
     }
-    assert_true(checked >= 2);
-    free(line.c);
     free(n);
     free(dn);
     free(ddn);

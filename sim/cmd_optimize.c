@@ -20,6 +20,8 @@ static const char *const help =
     "  --init centre|mincurv|PATH.csv   start line (default mincurv)\n"
     "  --knots M              control-point spacing (default 12 m)\n"
     "  --max-iter N           iteration cap (default 200); --tol T relative improvement to stop (1e-5)\n"
+    "  --hessian-every N      iterations between banded-Hessian estimates for the Newton candidate (default 5;\n"
+    "                         0: diagonal steps with momentum only)\n"
     "  --step M               station spacing (default 1 m)\n"
     "  -o PATH.csv            the line: s_m, n_m (+ left), x/y/z and every profile channel\n"
     "  --summary SUMMARY.json lap_time_s, centreline_lap_time_s, mincurv_lap_time_s, iterations, laps_evaluated,\n"
@@ -33,7 +35,7 @@ static void progress(void *ctx, int it, double T, double step, double sec) {
 
 int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
-                                       "o", "summary", "plot-dir", "plot-format", NULL};
+                                       "hessian-every", "o", "summary", "plot-dir", "plot-format", NULL};
     static const char *const flags[] = {"help", "quiet", "progress", NULL};
     rbl_args a;
     rbl_error err;
@@ -50,15 +52,17 @@ int rbl_cmd_optimize(int argc, char **argv) {
     rbl_optimize_options oo = rbl_optimize_options_default();
     if (rbl_sim_parse_jerk(rbl_args_get(&a, "jerk"), &oo.jerk) != 0)
         return rbl_cli_usage("optimize", "--jerk %s: expected none, long or full", rbl_args_get(&a, "jerk"));
-    double maxit;
+    double maxit, hev;
     if (rbl_args_double(&a, "margin", -1.0, 0.0, 50.0, &oo.margin, &err) ||
         rbl_args_double(&a, "knots", 12.0, 2.0, 100.0, &oo.knot_spacing, &err) ||
         rbl_args_double(&a, "max-iter", 200, 0, 100000, &maxit, &err) ||
         rbl_args_double(&a, "tol", 1e-5, 0.0, 1.0, &oo.tolerance, &err) ||
+        rbl_args_double(&a, "hessian-every", 5, 0, 1000, &hev, &err) ||
         rbl_args_double(&a, "step", 1.0, 0.1, 10.0, &in.path.step, &err))
         return rbl_cli_fail(&err);
     if (!rbl_args_get(&a, "margin")) oo.margin = -1.0;
     oo.max_iterations = (int)maxit;
+    oo.hessian_every = (int)hev;
     int pfi = 0;
     if (rbl_cli_plot_format(&a, "optimize", &pfi)) return 2;
     rbl_plot_format pf = (rbl_plot_format)pfi;

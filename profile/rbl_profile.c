@@ -357,22 +357,31 @@ static int cv_root(sunrealtype s, N_Vector y, sunrealtype *g, void *user) {
     return 0;
 }
 
+/* One CVODE instance (Adams, fixed-point nonlinear solver, rtol of the options) of dim states with nroots
+ * root functions; the workspace is its user data. */
+static int cv_make(rbl_profile *p, int dim, CVRhsFn rhs, int nroots, CVRootFn root, void **cv, N_Vector *y,
+                   SUNNonlinearSolver *nls) {
+    N_Vector v = N_VNew_Serial(dim, p->sun);
+    *y = v;
+    if (!v) return -1;
+    N_VConst(0.0, v);
+    NV_Ith_S(v, 0) = 1.0;
+    *cv = CVodeCreate(CV_ADAMS, p->sun);
+    if (!*cv) return -1;
+    if (CVodeInit(*cv, rhs, 0.0, *y) != CV_SUCCESS) return -1;
+    if (CVodeSStolerances(*cv, p->opt.rtol, 1e-8) != CV_SUCCESS) return -1;
+    CVodeSetUserData(*cv, p);
+    *nls = SUNNonlinSol_FixedPoint(*y, 0, p->sun);
+    if (!*nls || CVodeSetNonlinearSolver(*cv, *nls) != CV_SUCCESS) return -1;
+    if (CVodeRootInit(*cv, nroots, root) != CV_SUCCESS) return -1;
+    CVodeSetMaxNumSteps(*cv, 200000);
+    CVodeSetNoInactiveRootWarn(*cv);
+    return 0;
+}
+
 static int cv_setup(rbl_profile *p) {
     if (SUNContext_Create(NULL, &p->sun) != 0) return -1;
-    p->y = N_VNew_Serial(1, p->sun);
-    if (!p->y) return -1;
-    NV_Ith_S(p->y, 0) = 1.0;
-    p->cv = CVodeCreate(CV_ADAMS, p->sun);
-    if (!p->cv) return -1;
-    if (CVodeInit(p->cv, cv_rhs, 0.0, p->y) != CV_SUCCESS) return -1;
-    if (CVodeSStolerances(p->cv, p->opt.rtol, 1e-8) != CV_SUCCESS) return -1;
-    CVodeSetUserData(p->cv, p);
-    p->nls = SUNNonlinSol_FixedPoint(p->y, 0, p->sun);
-    if (!p->nls || CVodeSetNonlinearSolver(p->cv, p->nls) != CV_SUCCESS) return -1;
-    if (CVodeRootInit(p->cv, 1, cv_root) != CV_SUCCESS) return -1;
-    CVodeSetMaxNumSteps(p->cv, 200000);
-    CVodeSetNoInactiveRootWarn(p->cv);
-    return 0;
+    return cv_make(p, 1, cv_rhs, 1, cv_root, &p->cv, &p->y, &p->nls);
 }
 
 /* One CVODE pass (dir +1 forward on A_hi, -1 backward on A_lo) from station i0 over the lap (closed) or
@@ -610,23 +619,7 @@ static int cvj_root(sunrealtype s, N_Vector y, sunrealtype *g, void *user) {
     return 0;
 }
 
-static int cvj_setup(rbl_profile *p) {
-    p->y2 = N_VNew_Serial(2, p->sun);
-    if (!p->y2) return -1;
-    NV_Ith_S(p->y2, 0) = 1.0;
-    NV_Ith_S(p->y2, 1) = 0.0;
-    p->cv2 = CVodeCreate(CV_ADAMS, p->sun);
-    if (!p->cv2) return -1;
-    if (CVodeInit(p->cv2, cvj_rhs, 0.0, p->y2) != CV_SUCCESS) return -1;
-    if (CVodeSStolerances(p->cv2, p->opt.rtol, 1e-8) != CV_SUCCESS) return -1;
-    CVodeSetUserData(p->cv2, p);
-    p->nls2 = SUNNonlinSol_FixedPoint(p->y2, 0, p->sun);
-    if (!p->nls2 || CVodeSetNonlinearSolver(p->cv2, p->nls2) != CV_SUCCESS) return -1;
-    if (CVodeRootInit(p->cv2, 2, cvj_root) != CV_SUCCESS) return -1;
-    CVodeSetMaxNumSteps(p->cv2, 200000);
-    CVodeSetNoInactiveRootWarn(p->cv2);
-    return 0;
-}
+static int cvj_setup(rbl_profile *p) { return cv_make(p, 2, cvj_rhs, 2, cvj_root, &p->cv2, &p->y2, &p->nls2); }
 
 /* (re)start the curve at s in the mode its state calls for */
 static rbl_status cvj_start(rbl_profile *p, double s, double u, double A, rbl_error *err) {

@@ -20,6 +20,8 @@ static const char *const help =
     "  --init centre|mincurv|PATH.csv   start line (default mincurv)\n"
     "  --knots M              control-point spacing (default 12 m)\n"
     "  --max-iter N           iteration cap (default 200); --tol T relative improvement to stop (1e-5)\n"
+    "  --adaptive-knots       control points 1.5x denser in corners and where the curvature changes fast\n"
+    "                         (default: evenly spaced)\n"
     "  --hessian-every N      iterations between banded-Hessian estimates for the Newton candidate (default 5;\n"
     "                         0: diagonal steps with momentum only)\n"
     "  --step M               station spacing (default 1 m)\n"
@@ -36,7 +38,7 @@ static void progress(void *ctx, int it, double T, double step, double sec) {
 int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
                                        "hessian-every", "o", "summary", "plot-dir", "plot-format", NULL};
-    static const char *const flags[] = {"help", "quiet", "progress", NULL};
+    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
@@ -63,6 +65,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     if (!rbl_args_get(&a, "margin")) oo.margin = -1.0;
     oo.max_iterations = (int)maxit;
     oo.hessian_every = (int)hev;
+    oo.adaptive_knots = rbl_args_flag(&a, "adaptive-knots");
     int pfi = 0;
     if (rbl_cli_plot_format(&a, "optimize", &pfi)) return 2;
     rbl_plot_format pf = (rbl_plot_format)pfi;

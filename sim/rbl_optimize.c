@@ -17,6 +17,7 @@ rbl_optimize_options rbl_optimize_options_default(void) {
     rbl_optimize_options o;
     memset(&o, 0, sizeof o);
     o.knot_spacing = 12.0;
+    o.adaptive_knots = 0;
     o.margin = -1.0;
     o.init = RBL_INIT_MINCURV;
     o.max_iterations = 200;
@@ -73,9 +74,9 @@ static void basis(int degree, double t, double *b, double *d1, double *d2) {
     d2[4] = t2 / 2.0;
 }
 
-/* interval m and parameter t of arc length s, and the degree + 1 control-point indices */
-static void locate(const rbl_line *L, double s, size_t *idx, double *t) {
-    double x = s / L->spacing;
+/* interval m and parameter t of station i, and the degree + 1 control-point indices */
+static void locate(const rbl_line *L, const rbl_path_stations *st, size_t i, size_t *idx, double *t) {
+    double x = L->u ? L->u[i] : st->s[i] / L->spacing;
     double fl = floor(x);
     *t = x - fl;
     long m = (long)fl, K = (long)L->knot_count, first = L->degree == 3 ? m - 1 : m - 2;
@@ -85,7 +86,7 @@ static void locate(const rbl_line *L, double s, size_t *idx, double *t) {
 void rbl_line_eval(const rbl_line *L, const rbl_path_stations *st, size_t i, double *n, double *dn, double *ddn) {
     size_t idx[5];
     double t, b[5], d1[5], d2[5];
-    locate(L, st->s[i], idx, &t);
+    locate(L, st, i, idx, &t);
     basis(L->degree, t, b, d1, d2);
     double v = 0, v1 = 0, v2 = 0;
     for (int k = 0; k <= L->degree; ++k) {
@@ -94,13 +95,32 @@ void rbl_line_eval(const rbl_line *L, const rbl_path_stations *st, size_t i, dou
         v1 += d1[k] * c;
         v2 += d2[k] * c;
     }
+    /* chain rule through u(s) */
+    double du = L->u ? L->du[i] : 1.0 / L->spacing, ddu = L->u ? L->ddu[i] : 0.0;
     *n = v;
-    *dn = v1 / L->spacing;
-    *ddn = v2 / (L->spacing * L->spacing);
+    *dn = v1 * du;
+    *ddn = v2 * du * du + v1 * ddu;
+}
+
+/* the arc length where u(s) = x (0 <= x < K), between stations */
+static double s_of_u(const rbl_line *L, const rbl_path_stations *st, double x) {
+    if (!L->u) return x * L->spacing;
+    size_t lo = 0, hi = st->count; /* u[lo] <= x < u[hi], u[count] = K at s = L */
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (L->u[mid] <= x)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double u1 = hi < st->count ? L->u[hi] : (double)L->knot_count, s1 = hi < st->count ? st->s[hi] : st->length;
+    return st->s[lo] + (x - L->u[lo]) / (u1 - L->u[lo]) * (s1 - st->s[lo]);
 }
 
 /* where control point j peaks (its bounds hold there) */
-static double peak_s(const rbl_line *L, size_t j) { return ((double)j + (L->degree == 4 ? 0.5 : 0.0)) * L->spacing; }
+static double peak_s(const rbl_line *L, const rbl_path_stations *st, size_t j) {
+    return s_of_u(L, st, (double)j + (L->degree == 4 ? 0.5 : 0.0));
+}
 
 /* The line's value where control point j peaks: cubic (c_{j-1} + 4 c_j + c_{j+1}) / 6, quartic
  * (c_{j-2} + 76 c_{j-1} + 230 c_j + 76 c_{j+1} + c_{j+2}) / 384 (cyclic). */
@@ -174,13 +194,16 @@ static rbl_status lap_time(work *w, rbl_jerk_level level, double *T, rbl_error *
     return st;
 }
 
-/* stations covered by control point j's support [(j-2)h, (j+2)h) (quartic: [(j-2)h, (j+3)h)) */
+/* stations covered by control point j's support: u in [j-2, j+2) (quartic: [j-2, j+3)), cyclic */
 static void support(const work *w, size_t j, size_t *first, size_t *count) {
     const rbl_path_stations *st = rbl_path_get(w->path);
-    double h = w->line.spacing, ds = st->ds;
-    double a = ((double)j - 2.0) * h;
-    long f = (long)ceil(a / ds - 1e-9);
-    long e = (long)ceil((a + (double)(w->line.degree + 1) * h) / ds - 1e-9);
+    double ds = st->ds, K = (double)w->line.knot_count;
+    double a = (double)j - 2.0, b = a + (double)(w->line.degree + 1);
+    /* the arc lengths of the ends, unwrapped so that b's is after a's */
+    double sa = s_of_u(&w->line, st, fmod(a + K, K)), sb = s_of_u(&w->line, st, fmod(b + K, K));
+    if (sb <= sa) sb += st->length;
+    long f = (long)ceil(sa / ds - 1e-9);
+    long e = (long)ceil(sb / ds - 1e-9);
     long N = (long)w->N;
     *first = (size_t)(((f % N) + N) % N);
     *count = (size_t)(e - f);
@@ -318,13 +341,14 @@ static rbl_status mincurv(work *w, int passes, rbl_error *err) {
         for (size_t i = 0; i < N; ++i) {
             size_t idx[5];
             double t, b[5], d1[5], d2[5];
-            locate(&w->line, st->s[i], idx, &t);
+            locate(&w->line, st, i, idx, &t);
             basis(P, t, b, d1, d2);
+            double du = w->line.u ? w->line.du[i] : 1.0 / h, ddu = w->line.u ? w->line.ddu[i] : 0.0;
             double q = 1.0 - st->n[i] * st->omega_z[i];
             double dk = rbl_sq(st->omega_z[i] / q);
             double a[5], ac = 0.0;
             for (int k = 0; k <= P; ++k) {
-                a[k] = dk * b[k] + d2[k] / (h * h);
+                a[k] = dk * b[k] + d2[k] * du * du + d1[k] * ddu;
                 ac += a[k] * w->line.c[idx[k]];
             }
             /* kappa ~ (kappa0 - a.c0) + a.c: f = 1/2 c^T H c + b0^T c */
@@ -460,6 +484,52 @@ static rbl_status line_search(work *w, const double *c0, const double *dir, doub
     return stt;
 }
 
+/* cyclic moving average over 2 r + 1 stations, three times (close to a Gaussian: smooth enough for u'') */
+static void smooth_cyclic(double *x, double *tmp, size_t n, size_t r) {
+    if (r == 0 || 2 * r + 1 > n) return;
+    for (int pass = 0; pass < 3; ++pass) {
+        double acc = 0.0;
+        for (size_t k = 0; k <= 2 * r; ++k) acc += x[(k + n - r) % n];
+        for (size_t i = 0; i < n; ++i) {
+            tmp[i] = acc / (double)(2 * r + 1);
+            acc += x[(i + r + 1) % n] - x[(i + n - r) % n];
+        }
+        memcpy(x, tmp, n * sizeof *x);
+    }
+}
+
+/* The knot coordinate u(s): du/ds is the knot density, in the ratio 1 : 1.5 between straights and where the
+ * road's curvature reaches 1/50 m or changes by 5e-4 1/m^2 (|Omega_z| / 0.02 + |Omega_z'| / 5e-4, smoothed over
+ * about 2 h, capped at 1), smoothed again over about h, scaled so that u(L) = K, the number of control points
+ * of a uniform spacing h. Returns K. */
+static size_t knot_map(const rbl_path_stations *st, double h, double *u, double *du, double *ddu, double *tmp) {
+    size_t N = st->count;
+    double ds = st->ds;
+    const double rate_ref = 5e-4, curv_ref = 0.02, ratio = 1.5;
+    for (size_t i = 0; i < N; ++i)
+        du[i] = fabs(st->omega_z[(i + 1) % N] - st->omega_z[(i + N - 1) % N]) / (2.0 * ds) / rate_ref +
+                fabs(st->omega_z[i]) / curv_ref;
+    smooth_cyclic(du, tmp, N, (size_t)lround(h / ds));
+    const double lo = 1.0, hi = ratio;
+    for (size_t i = 0; i < N; ++i) du[i] = lo + (hi - lo) * rbl_min(du[i], 1.0);
+    smooth_cyclic(du, tmp, N, (size_t)lround(0.5 * h / ds));
+    double total = 0.0;
+    for (size_t i = 0; i < N; ++i) total += du[i] * ds;
+    size_t K = (size_t)lround(st->length / h);
+    if (K < 8) K = 8;
+    double scale = (double)K / total;
+    double acc = 0.0;
+    for (size_t i = 0; i < N; ++i) {
+        du[i] *= scale;
+        u[i] = acc;
+        acc += 0.5 * ds * (du[i] + du[(i + 1) % N]);
+    }
+    /* close exactly at K (round-off of the sum) */
+    for (size_t i = 0; i < N; ++i) u[i] *= (double)K / acc;
+    for (size_t i = 0; i < N; ++i) ddu[i] = (du[(i + 1) % N] - du[(i + N - 1) % N]) / (2.0 * ds);
+    return K;
+}
+
 rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
                         const rbl_optimize_options *opt_in, double *n_out, rbl_optimize_result *res,
                         rbl_error *err) {
@@ -484,6 +554,15 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     w.cap = o.jerk != RBL_JERK_NONE;
     size_t K = (size_t)lround(st->length / o.knot_spacing);
     if (K < 8) K = 8;
+    double *umap = NULL;
+    if (o.adaptive_knots) {
+        umap = malloc(4 * st->count * sizeof(double));
+        if (!umap) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+        K = knot_map(st, o.knot_spacing, umap, umap + st->count, umap + 2 * st->count, umap + 3 * st->count);
+        w.line.u = umap;
+        w.line.du = umap + st->count;
+        w.line.ddu = umap + 2 * st->count;
+    }
     w.line.knot_count = K;
     w.line.degree = o.jerk == RBL_JERK_FULL ? 4 : 3;
     res->spline_degree = w.line.degree;
@@ -516,7 +595,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
      * width changes; the FCL check below catches what happens between the peaks) */
     for (size_t j = 0; j < K && !stt; ++j) {
         rbl_road_point p;
-        double sp = peak_s(&w.line, j);
+        double sp = peak_s(&w.line, st, j);
         rbl_road_eval(road, sp, &p, NULL);
         double lo = -(p.w_left - margin), hi = p.w_right - margin;
         if (lo > hi)
@@ -552,10 +631,10 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
         /* least-squares fit of the control points to the given offsets (a few Jacobi sweeps on the
          * interpolation at the knots, then made feasible) */
         double gain = w.line.degree == 3 ? 1.5 : 384.0 / 230.0;
-        for (size_t j = 0; j < K; ++j) w.line.c[j] = init_n[(size_t)lround(peak_s(&w.line, j) / st->ds) % N];
+        for (size_t j = 0; j < K; ++j) w.line.c[j] = init_n[(size_t)lround(peak_s(&w.line, st, j) / st->ds) % N];
         for (int sweep = 0; sweep < 30; ++sweep)
             for (size_t j = 0; j < K; ++j) {
-                size_t i = (size_t)lround(peak_s(&w.line, j) / st->ds) % N;
+                size_t i = (size_t)lround(peak_s(&w.line, st, j) / st->ds) % N;
                 double n, dn, ddn;
                 rbl_line_eval(&w.line, st, i, &n, &dn, &ddn);
                 w.line.c[j] += gain * (init_n[i] - n);
@@ -732,7 +811,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
             }
             double shift = rbl_max(0.5 * deficit, 0.05 * (double)(round + 1));
             for (size_t j = 0; j < K; ++j) {
-                double sj = peak_s(&w.line, j);
+                double sj = peak_s(&w.line, st, j);
                 double d1 = fmod(sj - (iv->s_start - 2.0 * w.line.spacing) + 2.0 * st->length, st->length);
                 double span = iv->s_end - iv->s_start + 4.0 * w.line.spacing;
                 if (d1 > span) continue;
@@ -773,6 +852,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     free(w.line.c);
     free(w.line.lo);
     free(w.line.hi);
+    free(umap);
     free(w.n);
     free(w.dn);
     free(w.ddn);

@@ -24,7 +24,10 @@
 typedef enum rbl_init { RBL_INIT_CENTRE = 0, RBL_INIT_MINCURV, RBL_INIT_GIVEN } rbl_init;
 
 typedef struct rbl_optimize_options {
-    double knot_spacing;   /* m (default 12) */
+    double knot_spacing;   /* m (default 12); with adaptive_knots the mean spacing */
+    int adaptive_knots;    /* 1: 1.5 times denser in corners and where the curvature changes fast; 0 (default):
+                            * uniform (on Mugello, Berlin and the test circuit the adaptive density came out
+                            * within +-0.1 % of the uniform one, with more iterations) */
     double margin;         /* m from each edge; < 0: half the vehicle body width plus its safety margin */
     rbl_init init;
     int max_iterations;    /* default 200 */
@@ -63,6 +66,9 @@ typedef struct rbl_line {
     double spacing;  /* m */
     double *c;       /* control points */
     double *lo, *hi; /* bounds on the line's value where each control point peaks */
+    /* the knot coordinate u(s) at the path's stations and its derivatives du/ds, d2u/ds2: knots at integer u,
+     * denser where du/ds is larger; NULL: uniform, u = s / spacing */
+    const double *u, *du, *ddu;
 } rbl_line;
 
 void rbl_line_eval(const rbl_line *line, const rbl_path_stations *st, size_t i, double *n, double *dn, double *ddn);

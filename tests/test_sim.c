@@ -148,20 +148,22 @@ static void gradient_check(void **state) {
  * end within 0.1 %; the result passes the boundary check */
 static void optimise_circuit(void **state) {
     (void)state;
-    double T[2];
-    for (int start = 0; start < 2; ++start) {
+    double T[3];
+    /* starts: minimum curvature, centre, and minimum curvature with the adaptive knot density */
+    for (int start = 0; start < 3; ++start) {
         fixture f;
         setup(&f, 2.0);
         rbl_optimize_options o = rbl_optimize_options_default();
         o.knot_spacing = 20.0;
         o.max_iterations = 120;
-        o.init = start ? RBL_INIT_CENTRE : RBL_INIT_MINCURV;
+        o.init = start == 1 ? RBL_INIT_CENTRE : RBL_INIT_MINCURV;
+        o.adaptive_knots = start == 2;
         rbl_optimize_result r;
         rbl_error e;
         assert_int_equal(rbl_optimize(f.road, f.veh, f.path, NULL, &o, NULL, &r, &e), RBL_OK);
         print_message("start %s: centreline %.4f s, minimum curvature %.4f s, optimised %.4f s, %d iterations, %ld laps, "
                       "%ld local, %.2f s, %s\n",
-                      start ? "centre" : "mincurv", r.centreline_lap_time, r.mincurv_lap_time, r.lap_time, r.iterations,
+                      start == 1 ? "centre" : (start ? "mincurv, adaptive knots" : "mincurv"), r.centreline_lap_time, r.mincurv_lap_time, r.lap_time, r.iterations,
                       r.laps_evaluated, r.local_evaluations, r.seconds, r.stop_reason);
         assert_true(r.mincurv_lap_time < r.centreline_lap_time);
         assert_true(r.lap_time < r.mincurv_lap_time);
@@ -177,6 +179,7 @@ static void optimise_circuit(void **state) {
         teardown(&f);
     }
     assert_rel(T[0], T[1], 1e-3);
+    assert_rel(T[2], T[0], 3e-3);
 }
 
 /* FCL: a path 1 m past the right edge on s in [600, 700] m is reported on exactly that interval */

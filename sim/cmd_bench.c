@@ -20,7 +20,8 @@
 static const char *const help =
     "usage: ribbonlap bench [--examples DIR] [--optimize] [--repeat N]\n\n"
     "Times, on the bundled Mugello KML edges and the Supersport bike: the road build (2 m grid), one envelope\n"
-    "bounds evaluation, the default polar table, one lap per Level at 1 m stations (with CVODE statistics),\n"
+    "bounds evaluation, the default polar table, one lap per Level at 1 m stations with each integrator (the\n"
+    "station grid, and CVODE with its step and event counts), the FCL boundary check,\n"
     "and with --optimize the racing-line optimisation at Level 1 to convergence.\n";
 
 int rbl_cmd_bench(int argc, char **argv) {

@@ -695,7 +695,6 @@ rbl_status rbl_road_from_line(const char *path, double width, rbl_road **out, rb
         nodes[i].w_right = v[4];
         nodes[i].w_left = v[5];
     }
-    long last_line = n ? csv.lines[n - 1] : -1;
     rbl_csv_free(&csv);
     if (st) {
         free(nodes);
@@ -720,7 +719,6 @@ rbl_status rbl_road_from_line(const char *path, double width, rbl_road **out, rb
         nodes[i].mu = atan2(-d[2], hl);
         if (i > 0) nodes[i].theta -= RBL_TWO_PI * round((nodes[i].theta - nodes[i - 1].theta) / RBL_TWO_PI);
     }
-    (void)last_line;
     st = rbl_road_create(nodes, n, closed, length, out, err);
     free(nodes);
     if (st && err && !err->file[0]) snprintf(err->file, sizeof err->file, "%s", path);

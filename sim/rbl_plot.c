@@ -101,8 +101,8 @@ rbl_status rbl_plot_lines(const char *path, rbl_plot_format format, const char *
     plschr(0.0, 0.8);
     plenv(x0, x1, y0, y1, 0, 2);
     pllab(xlabel, ylabel, title);
-    PLINT opt[8], lcol[8], lsty[8], mcol[8], mark[8];
-    PLFLT lwid[8], msc[8];
+    PLINT opt[8], lcol[8], lsty[8];
+    PLFLT lwid[8];
     const char *text[8];
     size_t nl = count < 8 ? count : 8;
     for (size_t k = 0; k < nl; ++k) {
@@ -123,14 +123,11 @@ rbl_status rbl_plot_lines(const char *path, rbl_plot_format format, const char *
         free(xs);
         free(ys);
         opt[k] = s->points ? PL_LEGEND_SYMBOL : PL_LEGEND_LINE;
-        lcol[k] = mcol[k] = (PLINT)(2 + k);
+        lcol[k] = (PLINT)(2 + k);
         lsty[k] = 1;
         lwid[k] = 1.6;
-        msc[k] = 1.0;
-        mark[k] = 0;
         text[k] = s->label ? s->label : "";
     }
-    (void)mark;
     PLFLT lw, lh;
     PLINT tcol[8];
     PLFLT tscale = 0.7;
@@ -144,8 +141,6 @@ rbl_status rbl_plot_lines(const char *path, rbl_plot_format format, const char *
         snum[k] = 3;
         sscale[k] = 2.0;
     }
-    (void)mcol;
-    (void)msc;
     if (nl > 0)
         pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE,
                  0.01, 0.01, 0.1, 0, 1, 1, 0, 0, (PLINT)nl, opt, 1.0, tscale, 2.0, 0.0, tcol, text, NULL, NULL, NULL,

@@ -173,39 +173,9 @@ static void a_bounds(const rbl_profile *p, const coef *c, double V, double guess
     if (clamped) *clamped = cl;
 }
 
-/* Speed V_jy with V^2 |kappa_g'| = J_y(V) (Level 1 cap, §5.5): f(V) = V^2 |k'| - J_y(V) increases (J_y falls
- * with V). Newton on f, kept inside a bisection bracket; a few iterations to 1e-13 relative. */
+/* Speed V_jy with V^2 |kappa_g'| = J_y(V) (Level 1 cap, §5.5). */
 static double v_jerk_cap(const rbl_profile *p, double dkg, double cap) {
-    double a = fabs(dkg);
-    if (a < 1e-12) return cap;
-    double jy;
-    rbl_vehicle_jerk(p->veh, cap, NULL, NULL, &jy);
-    if (cap * cap * a <= jy) return cap;
-    double lo = 0.0, hi = cap;
-    rbl_vehicle_jerk(p->veh, 0.0, NULL, NULL, &jy);
-    double V = sqrt(jy / a); /* the root if J_y were constant */
-    if (!(V < hi)) V = 0.5 * hi;
-    for (int it = 0; it < 60; ++it) {
-        double j0, j1, h = 1e-6 * rbl_max(V, 1.0);
-        rbl_vehicle_jerk(p->veh, V, NULL, NULL, &j0);
-        double f = V * V * a - j0;
-        if (f > 0.0)
-            hi = V;
-        else
-            lo = V;
-        rbl_vehicle_jerk(p->veh, V + h, NULL, NULL, &j1);
-        double df = 2.0 * V * a - (j1 - j0) / h;
-        double Vn = df > 0.0 ? V - f / df : 0.5 * (lo + hi);
-        if (!(Vn > lo && Vn < hi)) Vn = 0.5 * (lo + hi);
-        if (fabs(Vn - V) <= 1e-13 * V || hi - lo <= 1e-13 * hi) {
-            V = Vn;
-            break;
-        }
-        V = Vn;
-    }
-    /* the feasible side: V^2 |k'| <= J_y */
-    rbl_vehicle_jerk(p->veh, V, NULL, NULL, &jy);
-    return V * V * a <= jy ? V : lo;
+    return rbl_vehicle_lateral_jerk_speed(p->veh, fabs(dkg), cap);
 }
 
 /* The apex (coasting) acceleration A at speed V: the middle of the envelope at V_lim (the single point of
@@ -232,7 +202,7 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *a_ap
         rbl_path_point pt = {c.kg, c.kn, c.gb, c.gnu + c.cax * A};
         V = rbl_vehicle_speed_limit(p->veh, &pt, cap, &l);
         /* the coasting point at V, with the g~ it sees itself (rolling resistance, ẇ) */
-        for (int k = 0; k < 2; ++k) A = c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn + c.cax * A);
+        A = c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn + c.cax * A);
     }
     if (p->opt.jerk != RBL_JERK_NONE || p->opt.lateral_cap) {
         double vj = v_jerk_cap(p, c.dkg, cap);

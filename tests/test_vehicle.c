@@ -285,6 +285,29 @@ static void jerk_limits(void **state) {
     rbl_vehicle_jerk(v, 120.0, &xa, &xd, &y);
     assert_near(xa, 0.02, 0.0);
     assert_near(y, 0.02, 0.0);
+    /* the Level-1 lateral-jerk speed cap V^2 a = J_y(V), on every branch of J_y (below v_min, hyperbolic,
+     * floor), against a bisection written here */
+    for (double a = 1e-6; a < 10.0; a *= 1.7) {
+        double V = rbl_vehicle_lateral_jerk_speed(v, a, 150.0);
+        double lo = 0.0, hi = 150.0, j;
+        rbl_vehicle_jerk(v, hi, NULL, NULL, &j);
+        if (hi * hi * a <= j) {
+            assert_near(V, 150.0, 0.0);
+            continue;
+        }
+        for (int it = 0; it < 200; ++it) {
+            double mid = 0.5 * (lo + hi);
+            rbl_vehicle_jerk(v, mid, NULL, NULL, &j);
+            if (mid * mid * a > j)
+                hi = mid;
+            else
+                lo = mid;
+        }
+        assert_rel(V, lo, 1e-10);
+        rbl_vehicle_jerk(v, V, NULL, NULL, &j);
+        assert_true(V * V * a <= j); /* on the feasible side */
+    }
+    assert_near(rbl_vehicle_lateral_jerk_speed(v, 0.0, 150.0), 150.0, 0.0);
     rbl_vehicle_destroy(v);
 }
 

@@ -682,6 +682,50 @@ void rbl_vehicle_jerk(const rbl_vehicle *veh, double v, double *j_xa, double *j_
     if (j_xd) *j_xd = xd;
     if (j_y) *j_y = y;
 }
+/* The speed where V^2 a = J_y(V), a = |kappa_g'| > 0. J_y = max(b0 / max(V, v_min) + b1, floor) does not rise
+ * with V, so f(V) = a V^2 - J_y(V) increases and has one root: on the hyperbolic branch it solves the cubic
+ * a V^3 - b1 V - b0 = 0 (its largest real root, in closed form), on the flat branches V = sqrt(J / a); the
+ * one consistent with its branch gets a Newton step. */
+double rbl_vehicle_lateral_jerk_speed(const rbl_vehicle *veh, double a, double v_cap) {
+    const rbl_vehicle_def *d = &veh->def;
+    double jy;
+    rbl_vehicle_jerk(veh, v_cap, NULL, NULL, &jy);
+    if (!(a > 0.0) || v_cap * v_cap * a <= jy) return v_cap;
+    double b0 = d->jerk_beta0_y, b1 = d->jerk_beta1_y, vmin = d->jerk_v_min, fl = d->jerk_floor;
+    /* hyperbolic branch: t^3 + p t + q = 0 with p = -b1 / a, q = -b0 / a */
+    double p = -b1 / a, q = -b0 / a, disc = q * q / 4.0 + p * p * p / 27.0;
+    double t;
+    if (disc >= 0.0) {
+        double r = sqrt(disc);
+        t = cbrt(-q / 2.0 + r) + cbrt(-q / 2.0 - r);
+    } else {
+        double m = 2.0 * sqrt(-p / 3.0);
+        double arg = 3.0 * q / (p * m);
+        arg = arg > 1.0 ? 1.0 : (arg < -1.0 ? -1.0 : arg);
+        t = m * cos(acos(arg) / 3.0); /* the largest of the three */
+    }
+    /* the branch each candidate belongs to decides (J_y is continuous, so exactly one is consistent) */
+    double best;
+    double jmin = b0 / (vmin > 0.0 ? vmin : 1e-9) + b1; /* J_y below v_min, before the floor */
+    if (t >= vmin && b0 / t + b1 >= fl)
+        best = t;
+    else if (jmin >= fl && sqrt(jmin / a) <= vmin)
+        best = sqrt(jmin / a);
+    else
+        best = sqrt(fl / a);
+    { /* one Newton step against the closed form's round-off: f' = 2 a V - dJ_y/dV */
+        double j1, h = 1e-7 * best;
+        rbl_vehicle_jerk(veh, best, NULL, NULL, &jy);
+        rbl_vehicle_jerk(veh, best + h, NULL, NULL, &j1);
+        double f = a * best * best - jy, df = 2.0 * a * best - (j1 - jy) / h;
+        if (df > 0.0) best -= f / df;
+    }
+    /* the feasible side */
+    rbl_vehicle_jerk(veh, best, NULL, NULL, &jy);
+    if (best * best * a > jy) best *= 1.0 - 1e-12;
+    return best < v_cap ? best : v_cap;
+}
+
 
 /* §3.6: along each ray alpha~, the largest rho with ax~ = rho g cos(alpha~), ay~ = rho g sin(alpha~) inside
  * [ax_min, ax_max](V, g~, ay~); bisection on rho in [0, 1.6 g~/g]. Not star-shaped (origin outside): 0. */

@@ -203,6 +203,10 @@ double rbl_vehicle_speed_limit(const rbl_vehicle *veh, const rbl_path_point *pt,
 /* Jerk limits (§4): J_xa > 0, J_xd < 0, J_y > 0 in 1/s^2 (per metre of s), with the §4.3 clamps. */
 void rbl_vehicle_jerk(const rbl_vehicle *veh, double v, double *j_xa, double *j_xd, double *j_y);
 
+/* The speed V at or below v_cap where V^2 a = J_y(V) (a = |kappa_g'| in 1/m^2): the Level-1 lateral-jerk
+ * speed cap. v_cap when a is zero or the cap does not bind. */
+double rbl_vehicle_lateral_jerk_speed(const rbl_vehicle *veh, double a, double v_cap);
+
 /* The polar envelope rho~_max(alpha~) (§3.6, rho normalised by standard g, alpha~ = atan2(ay~, ax~))
  * for one (V, g~), into rho[alpha_count] for angles alpha[]. Infeasible rays give 0. */
 void rbl_vehicle_polar(const rbl_vehicle *veh, double v, double g_tilde, const double *alpha, size_t alpha_count,

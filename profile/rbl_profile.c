@@ -24,6 +24,7 @@ rbl_profile_options rbl_profile_options_default(void) {
     rbl_profile_options o;
     o.jerk = RBL_JERK_NONE;
     o.lateral_cap = 0;
+    o.channels = 1;
     o.integrator = RBL_INTEGRATOR_CVODE;
     o.v_start = -1.0;
     o.v_cap = 150.0;
@@ -960,7 +961,7 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         lap->v_max = rbl_max(lap->v_max, lap->v[i]);
     }
     /* A and the active limit on the governing curve */
-    for (size_t i = 0; i < N; ++i) {
+    for (size_t i = 0; i < N && p->opt.channels; ++i) {
         /* Level 0: A is algebraic on the governing curve: A_hi forward-limited, A_lo backward-limited, the
          * apex point on V_lim (§5.4); the active limit likewise */
         coef c;
@@ -1000,6 +1001,9 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         lap->lap_time = lap->t[N - 1];
     }
     lap->distance = sigma;
+    memcpy(p->lam_base, st->lambda, N * sizeof(double));
+    p->base_valid = p->opt.jerk == RBL_JERK_NONE && p->opt.integrator == RBL_INTEGRATOR_GRID;
+    if (!p->opt.channels) return RBL_OK;
     for (size_t i = 0; i < N; ++i) {
         coef c;
         station_coef(st, i, &c);
@@ -1037,8 +1041,6 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         jy[i] = (lap->ay[ip] - lap->ay[im]) / span;
     }
     memcpy(lap->jerk_y, jy, N * sizeof(double));
-    memcpy(p->lam_base, st->lambda, N * sizeof(double));
-    p->base_valid = p->opt.jerk == RBL_JERK_NONE && p->opt.integrator == RBL_INTEGRATOR_GRID;
     for (size_t i = 0; i < N; ++i) {
         lap->violation[i] = 0;
         if (p->opt.jerk == RBL_JERK_NONE) continue;

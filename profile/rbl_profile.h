@@ -40,6 +40,8 @@ typedef struct rbl_profile_options {
     double rtol;      /* CVODE relative tolerance (default 1e-8) */
     int lateral_cap;  /* 1: the Level-1 lateral-jerk speed cap V_jy at Level 0 too (the optimiser's gradient
                        * surrogate for the jerk Levels; default 0) */
+    int channels;     /* 1 (default): every channel of rbl_lap; 0: speed, time and lap time only (an optimiser's
+                       * objective), no warnings from the channels */
 } rbl_profile_options;
 
 rbl_profile_options rbl_profile_options_default(void);

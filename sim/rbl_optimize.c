@@ -182,10 +182,11 @@ static void apply_line(work *w) {
 /* A full lap at level; the Level-0 baselines of the local differences carry the lateral-jerk speed cap
  * when the objective is a jerk Level (w->cap): the longitudinal jerk changes the time of every transition
  * much the same whatever the line, the lateral-jerk cap is what the line's shape decides. */
-static rbl_status lap_time(work *w, rbl_jerk_level level, double *T, rbl_error *err) {
+static rbl_status lap_run(work *w, rbl_jerk_level level, int channels, double *T, rbl_error *err) {
     rbl_profile_options po = rbl_profile_options_default();
     po.jerk = level;
     po.lateral_cap = level == RBL_JERK_NONE && w->cap;
+    po.channels = channels;
     po.integrator = RBL_INTEGRATOR_GRID;
     rbl_profile_set_options(w->prof, &po);
     rbl_status st = rbl_profile_run(w->prof, err);
@@ -193,6 +194,9 @@ static rbl_status lap_time(work *w, rbl_jerk_level level, double *T, rbl_error *
     if (!st) *T = rbl_profile_lap(w->prof)->lap_time;
     return st;
 }
+
+/* the lap time alone (the objective) */
+static rbl_status lap_time(work *w, rbl_jerk_level level, double *T, rbl_error *err) { return lap_run(w, level, 0, T, err); }
 
 /* stations covered by control point j's support: u in [j-2, j+2) (quartic: [j-2, j+3)), cyclic */
 static void support(const work *w, size_t j, size_t *first, size_t *count) {
@@ -782,8 +786,9 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
             }
         }
         if (stt) break;
-        /* the boundary check on the current line */
-        lap_time(&w, o.jerk, &T, err);
+        /* the boundary check on the current line (the lean comes from the lap's channels) */
+        stt = lap_run(&w, o.jerk, 1, &T, err);
+        if (stt) break;
         rbl_boundary_report br;
         if (!walls) walls = rbl_boundary_walls_create(road, path);
         if (!walls) {

@@ -72,8 +72,11 @@ expect_fail "lap path nan" ch.csv "nan_path.csv" -- "$rbl" lap --road road.csv -
 expect_fail "lap path off road" ch.csv "far_path.csv" -- "$rbl" lap --road road.csv --vehicle "$veh" --path far_path.csv -o ch.csv
 expect_fail "lap step range" ch.csv "step" -- "$rbl" lap --road road.csv --vehicle "$veh" --step 1000 -o ch.csv
 expect_fail "lap jerk value" ch.csv "jerk" -- "$rbl" lap --road road.csv --vehicle "$veh" --jerk sometimes -o ch.csv
+expect_fail "lap integrator value" ch.csv "integrator" -- "$rbl" lap --road road.csv --vehicle "$veh" --integrator rk4 -o ch.csv
 expect_fail "optimize margin range" out.csv "margin" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --margin -1
 expect_fail "optimize margin too wide" out.csv "narrower" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --margin 6
+expect_fail "optimize hessian-every" out.csv "hessian-every" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --hessian-every -3
+expect_fail "optimize knots range" out.csv "knots" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --knots 0.5
 expect_fail "unknown command" none "unknown command" -- "$rbl" fly
 expect_fail "unknown option" none "unknown option" -- "$rbl" lap --road road.csv --vehicle "$veh" --speed 3
 

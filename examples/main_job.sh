@@ -13,7 +13,9 @@ mkdir -p "$out"
 iters=${RBL_QUICK:+--max-iter 3}
 if "$rbl" --help | grep -q '^  optimize'; then
   # shellcheck disable=SC2086
-  "$rbl" optimize --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
+  # the line is optimised for the Level it is evaluated at: a Level-0 line ignores the lateral-jerk cap and
+  # comes out 12 s slower at Level 1
+  "$rbl" optimize --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" --jerk long \
     -o "$out/mugello_line.csv" --summary "$out/mugello_optimize.json" --plot-dir "$out" $iters
   "$rbl" lap --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
     --path "$out/mugello_line.csv" --jerk long -o "$out/mugello_channels.csv" --summary "$out/mugello_lap.json" \

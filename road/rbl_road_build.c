@@ -632,7 +632,6 @@ static rbl_status solve_fit(fit *f, double *x, int max_it, int *iterations, rbl_
 
 /* Node edge errors of x against the data: max(|R - R0|, |L - L0|). */
 static void edge_errors(const fit *f, const double *x, double *e) {
-    double sa = 0, sn = 0, sz = 0;
     for (size_t i = 0; i < f->nodes; ++i) {
         const double *q = &x[NS * i];
         double ct = cos(q[ITH]), st = sin(q[ITH]), cm = cos(q[IMU]), sm = sin(q[IMU]), cp = cos(q[IPH]), sp = sin(q[IPH]);
@@ -643,13 +642,7 @@ static void edge_errors(const fit *f, const double *x, double *e) {
             el += rbl_sq(q[c] - 0.5 * q[IW] * nh[c] - f->dl[3 * i + c]);
         }
         e[i] = sqrt(rbl_max(er, el));
-        double t[3] = {ct * cm, st * cm, -sm};
-        double d[3];
-        for (int c = 0; c < 3; ++c) d[c] = q[c] + 0.5 * q[IW] * nh[c] - f->dr[3 * i + c];
-        double da = d[0] * t[0] + d[1] * t[1] + d[2] * t[2], dn = d[0] * nh[0] + d[1] * nh[1] + d[2] * nh[2];
-        sa += da * da; sn += dn * dn; sz += er - da * da - dn * dn;
     }
-    if (getenv("RBL_DEBUG")) fprintf(stderr, "along %.4f across %.4f normal %.4f\n", sqrt(sa / f->nodes), sqrt(sn / f->nodes), sqrt(sz / f->nodes));
 }
 
 /* Data at the nodes s_i = i h from the pairs. */

@@ -182,12 +182,13 @@ static void apply_line(work *w) {
 /* A full lap at level; the Level-0 baselines of the local differences carry the lateral-jerk speed cap
  * when the objective is a jerk Level (w->cap): the longitudinal jerk changes the time of every transition
  * much the same whatever the line, the lateral-jerk cap is what the line's shape decides. */
-static rbl_status lap_run(work *w, rbl_jerk_level level, int channels, double *T, rbl_error *err) {
+static rbl_status lap_run(work *w, rbl_jerk_level level, int channels, rbl_integrator integ, double *T,
+                          rbl_error *err) {
     rbl_profile_options po = rbl_profile_options_default();
     po.jerk = level;
     po.lateral_cap = level == RBL_JERK_NONE && w->cap;
     po.channels = channels;
-    po.integrator = RBL_INTEGRATOR_GRID;
+    po.integrator = integ;
     rbl_profile_set_options(w->prof, &po);
     rbl_status st = rbl_profile_run(w->prof, err);
     ++w->laps;
@@ -196,7 +197,9 @@ static rbl_status lap_run(work *w, rbl_jerk_level level, int channels, double *T
 }
 
 /* the lap time alone (the objective) */
-static rbl_status lap_time(work *w, rbl_jerk_level level, double *T, rbl_error *err) { return lap_run(w, level, 0, T, err); }
+static rbl_status lap_time(work *w, rbl_jerk_level level, double *T, rbl_error *err) {
+    return lap_run(w, level, 0, RBL_INTEGRATOR_GRID, T, err);
+}
 
 /* stations covered by control point j's support: u in [j-2, j+2) (quartic: [j-2, j+3)), cyclic */
 static void support(const work *w, size_t j, size_t *first, size_t *count) {
@@ -669,10 +672,13 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     double hist[4] = {0, 0, 0, 0};
     rbl_boundary_walls *walls = NULL;
     snprintf(res->stop_reason, sizeof res->stop_reason, "iteration cap (%d)", o.max_iterations);
-    for (int round = 0; round < 10 && !stt; ++round) {
+    /* up to 10 rounds of descent and check; beyond them (or past the iteration cap) tightening alone, until the
+     * line passes or 30 rounds have failed */
+    int passed = 0;
+    for (int round = 0; round < 30 && !stt; ++round) {
         slow = 0;
         int have_prev = 0, hess_age = 1 << 20, newton_ok = 1;
-        while (!stt && it < o.max_iterations) {
+        while (!stt && it < o.max_iterations && round < 10) {
             /* baseline at Level 0 for the local differences */
             double T0;
             stt = lap_time(&w, RBL_JERK_NONE, &T0, err);
@@ -786,8 +792,10 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
             }
         }
         if (stt) break;
-        /* the boundary check on the current line (the lean comes from the lap's channels) */
-        stt = lap_run(&w, o.jerk, 1, &T, err);
+        /* the boundary check on the current line, with the lean of the lap the caller will report (the default
+         * integrator: CVODE) */
+        double Tc;
+        stt = lap_run(&w, o.jerk, 1, RBL_INTEGRATOR_CVODE, &Tc, err);
         if (stt) break;
         rbl_boundary_report br;
         if (!walls) walls = rbl_boundary_walls_create(road, path);
@@ -796,7 +804,8 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
             break;
         }
         stt = rbl_boundary_check_walls(walls, road, path, rbl_profile_lap(w.prof), veh, &br, err);
-        if (stt || br.interval_count == 0) break;
+        if (!stt && br.interval_count == 0) passed = 1;
+        if (stt || passed) break;
         res->boundary_rounds = round + 1;
         /* tighten the control points within two spacings of each interval by the body's overhang there: the
          * leaned box reaches H |sin lean| + W/2 cos lean (+ L/2 |sin chi|) toward a wall, which the lateral
@@ -844,6 +853,10 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     free(freev);
     rbl_sparse_destroy(solver);
     rbl_boundary_walls_destroy(walls);
+    if (!stt && !passed)
+        stt = rbl_error_set(err, RBL_ERR_INFEASIBLE, NULL, -1, "a line that keeps the body inside the walls",
+                            "the line still touches a wall after %d tightening rounds (margin %.2f m; try a larger "
+                            "--margin)", res->boundary_rounds, margin);
     if (!stt) {
         apply_line(&w);
         res->lap_time = T;

@@ -855,8 +855,8 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     rbl_boundary_walls_destroy(walls);
     if (!stt && !passed)
         stt = rbl_error_set(err, RBL_ERR_INFEASIBLE, NULL, -1, "a line that keeps the body inside the walls",
-                            "the line still touches a wall after %d tightening rounds (margin %.2f m; try a larger "
-                            "--margin)", res->boundary_rounds, margin);
+                            "the line still touches a wall after %d tightening rounds (control points every %.1f m, "
+                            "margin %.2f m; try denser --knots)", res->boundary_rounds, w.line.spacing, margin);
     if (!stt) {
         apply_line(&w);
         res->lap_time = T;

@@ -432,6 +432,15 @@ static void constraints_and_levels(void **state) {
     assert_int_equal(rbl_profile_run(a.prof, &e), RBL_OK);
     assert_memory_equal(v1, a.lap->v, a.lap->count * sizeof *v1);
     assert_true(t1 == a.lap->lap_time);
+    /* without the output channels (the optimiser's objective) the same speeds and lap time, bitwise */
+    rbl_profile_options pc = rbl_profile_options_default();
+    pc.channels = 0;
+    rbl_profile_set_options(a.prof, &pc);
+    assert_int_equal(rbl_profile_run(a.prof, &e), RBL_OK);
+    assert_memory_equal(v1, a.lap->v, a.lap->count * sizeof *v1);
+    assert_true(t1 == a.lap->lap_time);
+    pc = rbl_profile_options_default();
+    rbl_profile_set_options(a.prof, &pc);
     free(v1);
     /* invariance: the same ribbon translated and rotated about the vertical */
     size_t n = rbl_road_node_count(road);

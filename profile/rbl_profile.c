@@ -434,6 +434,28 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
     double ui = u_out[i];
     double Ai = a_out[i], Aj;
     rbl_limit lj;
+    if (p->opt.integrator == RBL_INTEGRATOR_EXPLICIT) {
+        /* explicit Euler in u with the bound at (i, u_i) */
+        rbl_limit li = RBL_LIMIT_NONE;
+        double Vi = sqrt(rbl_max(ui, 1e-6));
+        if (dir > 0)
+            a_bounds(p, &ci, Vi, Ai, NULL, &Ai, &li, NULL, NULL, NULL);
+        else
+            a_bounds(p, &ci, Vi, Ai, &Ai, NULL, NULL, &li, NULL, NULL);
+        double uj = ui + dir * 2.0 * ds * ci.lam * Ai;
+        lj = li;
+        Aj = Ai;
+        if (uj >= p->u_lim[j]) {
+            uj = p->u_lim[j];
+            lj = (rbl_limit)p->lim_v[j];
+            Aj = apex_at(p, j);
+        }
+        if (uj < 1e-6) uj = 1e-6;
+        u_out[j] = uj;
+        a_out[j] = Aj;
+        lim_out[j] = (int)lj;
+        return;
+    }
     /* predictor */
     double up = ui + dir * 2.0 * ds * ci.lam * Ai;
     double Vp = sqrt(rbl_max(up, 1e-6));
@@ -850,6 +872,9 @@ const rbl_lap *rbl_profile_lap(const rbl_profile *p) { return &p->lap; }
 
 rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     const rbl_path_stations *st = rbl_path_get(p->path);
+    if (p->opt.integrator == RBL_INTEGRATOR_EXPLICIT && p->opt.jerk != RBL_JERK_NONE)
+        return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "Level 0 (--jerk none)",
+                             "the explicit integrator is for Level 0 only");
     size_t N = st->count;
     rbl_lap *lap = &p->lap;
     for (int w = 0; w < RBL_WARN_COUNT; ++w) {

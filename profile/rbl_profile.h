@@ -11,7 +11,10 @@
  *    rises faster than the jerk allows, the curve reaches V_lim); CVodeReInit at every event and apex
  *    restart;
  *  - RBL_INTEGRATOR_GRID: a second-order predictor-corrector station to station (the fast path, which the
- *    optimiser uses), A carried as a state at Levels 1-2.
+ *    optimiser uses), A carried as a state at Levels 1-2;
+ *  - RBL_INTEGRATOR_EXPLICIT: Level 0 only, the first-order explicit scheme of TUM's trajectory_planning_helpers
+ *    (u_j = u_i + 2 ds lambda_i A(u_i)), to reproduce results computed that way; its error is first order in
+ *    the station step (on TUM's Berlin line at 2 m: +0.5 % against the exact integration).
  * Both merge the curves the same way; at Levels 1-2 the braking onset is a one-dimensional shooting
  * problem on the station grid.
  *
@@ -30,7 +33,12 @@ extern "C" {
 #endif
 
 typedef enum rbl_jerk_level { RBL_JERK_NONE = 0, RBL_JERK_LONG = 1, RBL_JERK_FULL = 2 } rbl_jerk_level;
-typedef enum rbl_integrator { RBL_INTEGRATOR_CVODE = 0, RBL_INTEGRATOR_GRID = 1 } rbl_integrator;
+typedef enum rbl_integrator {
+    RBL_INTEGRATOR_CVODE = 0,
+    RBL_INTEGRATOR_GRID = 1,
+    RBL_INTEGRATOR_EXPLICIT = 2 /* Level 0: explicit first-order steps in V^2 with the bound at the step's start,
+                                 * like TUM's calc_vel_profile, for like-for-like comparisons with it */
+} rbl_integrator;
 
 typedef struct rbl_profile_options {
     rbl_jerk_level jerk;

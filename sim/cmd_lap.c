@@ -19,8 +19,9 @@ static const char *const help =
     "vehicle's g-g-g envelope, with the paper's jerk limits.\n\n"
     "  --path PATH.csv        path n(s): ribbonlap's s_m,n_m, or TUM's racing line s_opt,n_opt (default: centreline)\n"
     "  --jerk none|long|full  Level 0 (default), 1 (longitudinal jerk; lateral jerk as a speed cap), 2 (full)\n"
-    "  --integrator cvode|grid  curves by SUNDIALS CVODE with root-found mode switches (default) or the fast\n"
-    "                         station-grid predictor-corrector the optimiser uses\n"
+    "  --integrator cvode|grid|explicit  curves by SUNDIALS CVODE with root-found mode switches (default), the\n"
+    "                         fast station-grid predictor-corrector the optimiser uses, or (Level 0) the explicit\n"
+    "                         first-order steps of TUM's calc_vel_profile, to reproduce its results\n"
     "  --step M               station spacing (default 1 m)\n"
     "  --no-wdot              drop the normal-acceleration term of MODEL.md §2.3 (reproduces [BP24])\n"
     "  --v-start V            standing start or open road: initial speed (m/s); default a flying lap\n"
@@ -52,7 +53,8 @@ int rbl_cmd_lap(int argc, char **argv) {
     const char *integ = rbl_args_get(&a, "integrator");
     if (integ && strcmp(integ, "cvode") == 0) in.profile.integrator = RBL_INTEGRATOR_CVODE;
     else if (integ && strcmp(integ, "grid") == 0) in.profile.integrator = RBL_INTEGRATOR_GRID;
-    else if (integ) return rbl_cli_usage("lap", "--integrator %s: expected cvode or grid", integ);
+    else if (integ && strcmp(integ, "explicit") == 0) in.profile.integrator = RBL_INTEGRATOR_EXPLICIT;
+    else if (integ) return rbl_cli_usage("lap", "--integrator %s: expected cvode, grid or explicit", integ);
     if (rbl_args_double(&a, "step", 1.0, 0.05, 20.0, &in.path.step, &err) ||
         rbl_args_double(&a, "v-start", -1.0, 0.0, 150.0, &in.profile.v_start, &err))
         return rbl_cli_fail(&err);

@@ -573,10 +573,23 @@ static void berlin_peer(void **state) {
     run_lap(&r, road, &d, 2.0, po);
     double Tq = r.lap->lap_time;
     double Te = explicit_peer(r.veh, r.st, r.lap->v_lim);
+    /* the like-for-like mode: the explicit integrator reproduces the peer's scheme */
+    rbl_profile_options px = rbl_profile_options_default();
+    px.integrator = RBL_INTEGRATOR_EXPLICIT;
+    rbl_profile_set_options(r.prof, &px);
+    assert_int_equal(rbl_profile_run(r.prof, &e), RBL_OK);
+    double Tx = r.lap->lap_time;
     print_message("Berlin mincurv: ribbonlap %.3f s, peer 82.46 s (%+.2f %%); the peer's explicit scheme on the same "
-                  "geometry %.3f s\n", Tq, 100 * (Tq / 82.46 - 1), Te);
+                  "geometry %.3f s (this test's replica), %.3f s (--integrator explicit, %+.2f %%)\n",
+                  Tq, 100 * (Tq / 82.46 - 1), Te, Tx, 100 * (Tx / 82.46 - 1));
     assert_rel(Tq, 82.46, 0.01);
     assert_rel(Te, 82.46, 0.01);
+    assert_rel(Tx, Te, 1e-4);
+    assert_rel(Tx, 82.46, 3e-3);
+    /* the explicit integrator is Level 0 only */
+    px.jerk = RBL_JERK_LONG;
+    rbl_profile_set_options(r.prof, &px);
+    assert_int_equal(rbl_profile_run(r.prof, &e), RBL_ERR_USAGE);
     run_free(&r, 0);
 }
 

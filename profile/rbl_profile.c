@@ -174,6 +174,16 @@ static void a_bounds(const rbl_profile *p, const coef *c, double V, double guess
     if (clamped) *clamped = cl;
 }
 
+/* The bound a curve of direction dir follows: A_hi forward, A_lo backward. */
+static double a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
+    double A;
+    if (dir > 0)
+        a_bounds(p, c, V, guess, NULL, &A, lim, NULL, NULL, NULL);
+    else
+        a_bounds(p, c, V, guess, &A, NULL, NULL, lim, NULL, NULL);
+    return A;
+}
+
 /* Speed V_jy with V^2 |kappa_g'| = J_y(V) (Level 1 cap, §5.5). */
 static double v_jerk_cap(const rbl_profile *p, double dkg, double cap) {
     return rbl_vehicle_lateral_jerk_speed(p->veh, fabs(dkg), cap);
@@ -294,12 +304,7 @@ static int cv_rhs(sunrealtype s, N_Vector y, N_Vector ydot, void *user) {
     double V = sqrt(rbl_max(u, 1e-6));
     coef c;
     interp_coef(st, s, &c);
-    double A;
-    if (p->pass_dir > 0)
-        a_bounds(p, &c, V, c.gt, NULL, &A, NULL, NULL, NULL, NULL);
-    else
-        a_bounds(p, &c, V, c.gt, &A, NULL, NULL, NULL, NULL, NULL);
-    NV_Ith_S(ydot, 0) = 2.0 * c.lam * A;
+    NV_Ith_S(ydot, 0) = 2.0 * c.lam * a_side(p, &c, V, c.gt, p->pass_dir, NULL);
     ++p->rhs_calls;
     return 0;
 }
@@ -380,11 +385,7 @@ static rbl_status cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double 
             /* leave V_lim where it rises faster than the envelope can follow */
             coef c;
             station_coef(st, prev, &c);
-            double V = sqrt(p->u_lim[prev]), A;
-            if (dir > 0)
-                a_bounds(p, &c, V, c.gt, NULL, &A, NULL, NULL, NULL, NULL);
-            else
-                a_bounds(p, &c, V, c.gt, &A, NULL, NULL, NULL, NULL, NULL);
+            double A = a_side(p, &c, sqrt(p->u_lim[prev]), c.gt, dir, NULL);
             double du_env = 2.0 * ds * c.lam * (dir > 0 ? A : -A);
             if (p->u_lim[j] - p->u_lim[prev] > du_env) {
                 NV_Ith_S(p->y, 0) = p->u_lim[prev] * (1.0 - 1e-10);
@@ -434,49 +435,31 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
     double ui = u_out[i];
     double Ai = a_out[i], Aj;
     rbl_limit lj;
+    double uj;
     if (p->opt.integrator == RBL_INTEGRATOR_EXPLICIT) {
         /* explicit Euler in u with the bound at (i, u_i) */
-        rbl_limit li = RBL_LIMIT_NONE;
-        double Vi = sqrt(rbl_max(ui, 1e-6));
-        if (dir > 0)
-            a_bounds(p, &ci, Vi, Ai, NULL, &Ai, &li, NULL, NULL, NULL);
-        else
-            a_bounds(p, &ci, Vi, Ai, &Ai, NULL, NULL, &li, NULL, NULL);
-        double uj = ui + dir * 2.0 * ds * ci.lam * Ai;
-        lj = li;
+        Ai = a_side(p, &ci, sqrt(rbl_max(ui, 1e-6)), Ai, dir, &lj);
         Aj = Ai;
-        if (uj >= p->u_lim[j]) {
-            uj = p->u_lim[j];
-            lj = (rbl_limit)p->lim_v[j];
-            Aj = apex_at(p, j);
-        }
-        if (uj < 1e-6) uj = 1e-6;
-        u_out[j] = uj;
-        a_out[j] = Aj;
-        lim_out[j] = (int)lj;
-        return;
-    }
-    /* predictor */
-    double up = ui + dir * 2.0 * ds * ci.lam * Ai;
-    double Vp = sqrt(rbl_max(up, 1e-6));
-    if (dir > 0)
-        a_bounds(p, &cj, Vp, Ai, NULL, &Aj, &lj, NULL, NULL, NULL);
-    else
-        a_bounds(p, &cj, Vp, Ai, &Aj, NULL, NULL, &lj, NULL, NULL);
-    if (jerk) {
-        double jxa;
-        rbl_vehicle_jerk(p->veh, sqrt(rbl_max(ui, 1e-6)), &jxa, NULL, NULL);
-        if (dir > 0) {
-            if (Aj > Ai + jxa * ds) {
-                Aj = Ai + jxa * ds;
+        uj = ui + dir * 2.0 * ds * ci.lam * Ai;
+    } else {
+        /* predictor */
+        double up = ui + dir * 2.0 * ds * ci.lam * Ai;
+        Aj = a_side(p, &cj, sqrt(rbl_max(up, 1e-6)), Ai, dir, &lj);
+        if (jerk) {
+            double jxa;
+            rbl_vehicle_jerk(p->veh, sqrt(rbl_max(ui, 1e-6)), &jxa, NULL, NULL);
+            if (dir > 0) {
+                if (Aj > Ai + jxa * ds) {
+                    Aj = Ai + jxa * ds;
+                    lj = RBL_LIMIT_JERK;
+                }
+            } else if (Aj < Ai - jxa * ds) {
+                Aj = Ai - jxa * ds;
                 lj = RBL_LIMIT_JERK;
             }
-        } else if (Aj < Ai - jxa * ds) {
-            Aj = Ai - jxa * ds;
-            lj = RBL_LIMIT_JERK;
         }
+        uj = ui + dir * ds * (ci.lam * Ai + cj.lam * Aj);
     }
-    double uj = ui + dir * ds * (ci.lam * Ai + cj.lam * Aj);
     if (uj >= p->u_lim[j]) {
         /* on V_lim the envelope is the single apex point (§7 item 10): the curve restarts from the
          * apex state (V_lim, A_apex) */
@@ -552,12 +535,7 @@ static void grid_pass_both(rbl_profile *p, size_t f0, double uf0, double af0, si
 enum { CVJ_RAMP = 0, CVJ_RIDE = 1 };
 
 static double cvj_env(rbl_profile *p, const coef *c, double V, double guess, rbl_limit *lim) {
-    double A;
-    if (p->pass_dir > 0)
-        a_bounds(p, c, V, guess, NULL, &A, lim, NULL, NULL, NULL);
-    else
-        a_bounds(p, c, V, guess, &A, NULL, NULL, lim, NULL, NULL);
-    return A;
+    return a_side(p, c, V, guess, p->pass_dir, lim);
 }
 
 static int cvj_rhs(sunrealtype s, N_Vector y, N_Vector ydot, void *user) {
@@ -999,10 +977,8 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
             double A;
             if (on_lim)
                 A = apex_at(p, i);
-            else if (fwd)
-                a_bounds(p, &c, V, p->af[i], NULL, &A, &lh, NULL, NULL, NULL);
             else
-                a_bounds(p, &c, V, p->ab[i], &A, NULL, NULL, &ll, NULL, NULL);
+                A = a_side(p, &c, V, fwd ? p->af[i] : p->ab[i], fwd ? 1 : -1, fwd ? &lh : &ll);
             lap->ax[i] = A;
             lap->limit[i] = on_lim ? p->lim_v[i] : (int)(fwd ? lh : ll);
         } else if (lap->limit[i] != RBL_LIMIT_JERK) {
@@ -1147,6 +1123,34 @@ static double seg_time(double ds, double la, double lb, double va, double vb) {
     return 2.0 * 0.5 * ds * (la + lb) / (va + vb);
 }
 
+/* Re-run the stored curve of direction dir from station i0 with the same steps as the full run (grid_step)
+ * until, after at least min_steps, it rejoins the stored curve (the same u to 1e-10: from there on the
+ * recursion is identical). The overwritten states go to su, sa, sl; returns how many stations changed. */
+static size_t rerun_curve(rbl_profile *p, int dir, size_t i0, size_t min_steps, double *su, double *sa, int *sl) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    double *u = dir > 0 ? p->uf : p->ub, *a = dir > 0 ? p->af : p->ab;
+    int *lim = dir > 0 ? p->lim_f : p->lim_b;
+    size_t n = 0, i = i0;
+    for (size_t step = 1; step < st->count; ++step) {
+        size_t j = dir > 0 ? next_station(st, i) : prev_station(st, i);
+        double uo = u[j], ao = a[j];
+        int lo = lim[j];
+        grid_step(p, st, dir, i, j, u, a, lim);
+        if (step > min_steps && fabs(u[j] - uo) <= 1e-10 * u[j]) {
+            u[j] = uo;
+            a[j] = ao;
+            lim[j] = lo;
+            break;
+        }
+        su[n] = uo;
+        sa[n] = ao;
+        sl[n] = lo;
+        ++n;
+        i = j;
+    }
+    return n;
+}
+
 double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
@@ -1167,60 +1171,10 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
         p->u_lim[i] = V * V;
         p->lim_v[i] = (int)l;
     }
-    /* forward: from first - 1 */
-    size_t nf = 0;
-    {
-        size_t i = (first + N - 1) % N;
-        for (size_t step = 1; step < N; ++step) {
-            size_t j = next_station(st, i);
-            coef ci, cj;
-            station_coef(st, i, &ci);
-            station_coef(st, j, &cj);
-            double ui = p->uf[i], Ai = p->af[i], Aj;
-            double up = ui + 2.0 * ds * ci.lam * Ai;
-            a_bounds(p, &cj, sqrt(rbl_max(up, 1e-6)), Ai, NULL, &Aj, NULL, NULL, NULL, NULL);
-            double uj = ui + ds * (ci.lam * Ai + cj.lam * Aj);
-            if (uj >= p->u_lim[j]) {
-                uj = p->u_lim[j];
-                Aj = apex_at(p, j); /* as grid_pass does */
-            }
-            if (uj < 1e-6) uj = 1e-6;
-            if (step > count && fabs(uj - p->uf[j]) <= 1e-10 * uj) break; /* rejoined (to 1e-10) */
-            save_u[nf] = p->uf[j];
-            save_a[nf] = p->af[j];
-            ++nf;
-            p->uf[j] = uj;
-            p->af[j] = Aj;
-            i = j;
-        }
-    }
-    /* backward: from first + count */
-    size_t nb = 0;
-    {
-        size_t i = (first + count) % N;
-        for (size_t step = 1; step < N; ++step) {
-            size_t j = prev_station(st, i);
-            coef ci, cj;
-            station_coef(st, i, &ci);
-            station_coef(st, j, &cj);
-            double ui = p->ub[i], Ai = p->ab[i], Aj;
-            double up = ui - 2.0 * ds * ci.lam * Ai;
-            a_bounds(p, &cj, sqrt(rbl_max(up, 1e-6)), Ai, &Aj, NULL, NULL, NULL, NULL, NULL);
-            double uj = ui - ds * (ci.lam * Ai + cj.lam * Aj);
-            if (uj >= p->u_lim[j]) {
-                uj = p->u_lim[j];
-                Aj = apex_at(p, j);
-            }
-            if (uj < 1e-6) uj = 1e-6;
-            if (step > count && fabs(uj - p->ub[j]) <= 1e-10 * uj) break;
-            save_ub[nb] = p->ub[j];
-            save_ab[nb] = p->ab[j];
-            ++nb;
-            p->ub[j] = uj;
-            p->ab[j] = Aj;
-            i = j;
-        }
-    }
+    /* forward from first - 1, backward from first + count, each until it rejoins the stored curve */
+    int *save_lf = p->save_i + N, *save_lb = p->save_i + 2 * N;
+    size_t nf = rerun_curve(p, +1, (first + N - 1) % N, count, save_u, save_a, save_lf);
+    size_t nb = rerun_curve(p, -1, (first + count) % N, count, save_ub, save_ab, save_lb);
     /* touched stations, unwrapped offsets from first: [lo, hi] */
     long lo = rbl_min(0.0, (double)count - (double)nb), hi = rbl_max((double)nf - 1.0, (double)count - 1.0);
     double T = p->lap.lap_time;
@@ -1235,11 +1189,13 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
         size_t j = (first + k) % N;
         p->uf[j] = save_u[k];
         p->af[j] = save_a[k];
+        p->lim_f[j] = save_lf[k];
     }
     for (size_t k = 0; k < nb; ++k) {
         size_t j = (first + count + N - 1 - k) % N;
         p->ub[j] = save_ub[k];
         p->ab[j] = save_ab[k];
+        p->lim_b[j] = save_lb[k];
     }
     for (size_t k = 0; k < count; ++k) {
         size_t i = (first + k) % N;

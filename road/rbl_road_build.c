@@ -6,11 +6,11 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <stdio.h>
 
 #include "rbl_math.h"
 #include "rbl_sparse.h"
+#include "rbl_time.h"
 
 void rbl_edges_free(rbl_edges *e) {
     if (!e) return;
@@ -34,12 +34,6 @@ rbl_road_build_options rbl_road_build_options_default(void) {
     o.corner_tol = 0.5;
     o.max_iterations = 40;
     return o;
-}
-
-static double now_seconds(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static double dist3(const double *a, const double *b) {
@@ -782,7 +776,7 @@ static void reproject(const fit *f, const double *x, pairs *p) {
 rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *opt_in, rbl_road **out,
                           rbl_road_build_report *rep, rbl_error *err) {
     *out = NULL;
-    double t0 = now_seconds();
+    double t0 = rbl_seconds();
     rbl_road_build_options o = opt_in ? *opt_in : rbl_road_build_options_default();
     rbl_road_build_report local;
     if (!rep) rep = &local;
@@ -958,7 +952,7 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
         if (!st) rbl_road_set_georef(*out, &edges->geo);
     }
 cleanup:
-    rep->seconds = now_seconds() - t0;
+    rep->seconds = rbl_seconds() - t0;
     pairs_free(&p);
     free(f.dr);
     free(f.dl);

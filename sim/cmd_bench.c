@@ -52,9 +52,9 @@ int rbl_cmd_bench(int argc, char **argv) {
     for (int r = 0; r < rep; ++r) {
         rbl_road_destroy(road);
         road = NULL;
-        double t0 = rbl_cli_seconds();
+        double t0 = rbl_seconds();
         if (rbl_road_build(&edges, &bo, &road, &br, &err)) return rbl_cli_fail(&err);
-        best = fmin(best, rbl_cli_seconds() - t0);
+        best = fmin(best, rbl_seconds() - t0);
     }
     printf("%-44s %10.3f s  %zu + %zu edge points, %zu nodes, %.0f m, %d iterations\n", "road build (Mugello KML, 2 m grid)",
            best, edges.left_count, edges.right_count, br.node_count, br.length, br.iterations);
@@ -66,22 +66,22 @@ int rbl_cmd_bench(int argc, char **argv) {
     rbl_vehicle_def_free(&def);
     {
         const long n = 5000000;
-        double acc = 0.0, t0 = rbl_cli_seconds();
+        double acc = 0.0, t0 = rbl_seconds();
         rbl_bounds b;
         for (long i = 0; i < n; ++i) {
             rbl_vehicle_bounds(veh, 10.0 + (double)(i % 600) * 0.1, 9.81 * (0.6 + 0.001 * (double)(i % 800)),
                                (double)(i % 100) * 0.1, &b);
             acc += b.ax_max;
         }
-        double dt = rbl_cli_seconds() - t0;
+        double dt = rbl_seconds() - t0;
         printf("%-44s %10.1f ns  average over %ld queries (checksum %.3g)\n", "envelope bounds, one evaluation", 1e9 * dt / (double)n, n, acc);
         size_t nv = 35, ng = 37, na = 361;
         double *alpha = malloc(na * sizeof *alpha), *rho = malloc(na * sizeof *rho);
         for (size_t k = 0; k < na; ++k) alpha[k] = -3.14159265358979 + 6.28318530717959 * (double)k / (double)(na - 1);
-        t0 = rbl_cli_seconds();
+        t0 = rbl_seconds();
         for (size_t iv = 0; iv < nv; ++iv)
             for (size_t ig = 0; ig < ng; ++ig) rbl_vehicle_polar(veh, 5.0 + 2.5 * (double)iv, (0.2 + 0.05 * (double)ig) * 9.81, alpha, na, rho);
-        printf("%-44s %10.3f s  %zu x %zu x %zu rays (no file output)\n", "default polar table", rbl_cli_seconds() - t0, nv, ng, na);
+        printf("%-44s %10.3f s  %zu x %zu x %zu rays (no file output)\n", "default polar table", rbl_seconds() - t0, nv, ng, na);
         free(alpha);
         free(rho);
     }
@@ -100,9 +100,9 @@ int rbl_cmd_bench(int argc, char **argv) {
         rbl_profile *prof = rbl_profile_create(path, veh, &o);
         best = INFINITY;
         for (int r = 0; r < rep; ++r) {
-            double t0 = rbl_cli_seconds();
+            double t0 = rbl_seconds();
             if (rbl_profile_run(prof, &err)) return rbl_cli_fail(&err);
-            best = fmin(best, rbl_cli_seconds() - t0);
+            best = fmin(best, rbl_seconds() - t0);
         }
         const rbl_lap *lap = rbl_profile_lap(prof);
         printf("%-44s %10.2f ms  %.3f s lap, %zu stations (%.2f ms per 4 km)", names[c], 1e3 * best, lap->lap_time,
@@ -116,9 +116,9 @@ int rbl_cmd_bench(int argc, char **argv) {
         rbl_profile *prof = rbl_profile_create(path, veh, NULL);
         rbl_profile_run(prof, &err);
         rbl_boundary_report b;
-        double t0 = rbl_cli_seconds();
+        double t0 = rbl_seconds();
         if (rbl_boundary_check(road, path, rbl_profile_lap(prof), veh, &b, &err)) return rbl_cli_fail(&err);
-        printf("%-44s %10.3f s  %zu stations, min clearance %.2f m\n", "FCL boundary check, centreline", rbl_cli_seconds() - t0,
+        printf("%-44s %10.3f s  %zu stations, min clearance %.2f m\n", "FCL boundary check, centreline", rbl_seconds() - t0,
                b.stations, b.min_clearance);
         rbl_profile_destroy(prof);
     }

@@ -62,9 +62,9 @@ int rbl_cmd_lap(int argc, char **argv) {
     in.path.wdot = !rbl_args_flag(&a, "no-wdot");
     rbl_sim_run run;
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
-    double t0 = rbl_cli_seconds();
+    double t0 = rbl_seconds();
     rbl_status st = rbl_profile_run(run.profile, &err);
-    double dt = rbl_cli_seconds() - t0;
+    double dt = rbl_seconds() - t0;
     if (st) {
         rbl_sim_free(&run);
         return rbl_cli_fail(&err);

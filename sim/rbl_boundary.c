@@ -1,12 +1,11 @@
 /* The boundary check of MODEL.md §5.8 on top of the FCL adapter. */
-#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "rbl_fcl.h"
 #include "rbl_math.h"
+#include "rbl_time.h"
 
 /* Walls: a vertical strip from 0.5 m below to 1 m above each edge, in ENU, one quad per station. */
 static rbl_fcl_mesh *wall(const rbl_road *road, const rbl_path_stations *st, int side) {
@@ -129,8 +128,7 @@ static double distance_bound(const rbl_path_stations *st, const rbl_lap *lap, in
 rbl_status rbl_boundary_check_walls(const rbl_boundary_walls *wl, const rbl_road *road, const rbl_path *path,
                                     const rbl_lap *lap, const rbl_vehicle *veh, rbl_boundary_report *rep,
                                     rbl_error *err) {
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double t0 = rbl_seconds();
     memset(rep, 0, sizeof *rep);
     const rbl_path_stations *st = rbl_path_get(path);
     const rbl_vehicle_def *d = rbl_vehicle_get_def(veh);
@@ -228,7 +226,6 @@ rbl_status rbl_boundary_check_walls(const rbl_boundary_walls *wl, const rbl_road
         }
     }
     if (rep->min_clearance == INFINITY) rep->min_clearance = 0.0;
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    rep->seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    rep->seconds = rbl_seconds() - t0;
     return stt;
 }

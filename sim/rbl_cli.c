@@ -6,7 +6,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "rbl_csv.h"
@@ -112,12 +111,6 @@ int rbl_cli_usage(const char *cmd, const char *fmt, ...) {
 }
 
 int rbl_cli_tty(void) { return isatty(2); }
-
-double rbl_cli_seconds(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 int rbl_cli_begin(int argc, char **argv, const char *const *with_value, const char *const *flags, const char *help,
                   rbl_args *args, rbl_error *err) {

@@ -5,6 +5,7 @@
 #include <stddef.h>
 
 #include "rbl_status.h"
+#include "rbl_time.h"
 
 /* A parsed command line: options "--name value" or "--name" (flags), repeated options kept in order, and
  * positional arguments. */
@@ -50,7 +51,6 @@ int rbl_cli_usage(const char *cmd, const char *fmt, ...)
 
 /* 1 when stderr is a terminal (progress output). */
 int rbl_cli_tty(void);
-double rbl_cli_seconds(void);
 
 /* The subcommands. */
 int rbl_cmd_road(int argc, char **argv);

@@ -1,17 +1,16 @@
 /* Racing-line optimisation (MODEL.md §5.8): B-spline line, minimum-curvature warm start, projected
  * gradient descent on the QSS lap time with local finite differences. */
-#define _POSIX_C_SOURCE 200809L
 #include "rbl_optimize.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "rbl_math.h"
 #include "rbl_fcl.h"
 #include "rbl_sparse.h"
+#include "rbl_time.h"
 
 rbl_optimize_options rbl_optimize_options_default(void) {
     rbl_optimize_options o;
@@ -28,12 +27,6 @@ rbl_optimize_options rbl_optimize_options_default(void) {
     o.momentum = 0.6;
     o.hessian_every = 5;
     return o;
-}
-
-static double now_s(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* Uniform B-spline basis of degree 3 (C2) or 4 (C3) on t in [0, 1) and its first two derivatives (per unit
@@ -540,7 +533,7 @@ static size_t knot_map(const rbl_path_stations *st, double h, double *u, double 
 rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
                         const rbl_optimize_options *opt_in, double *n_out, rbl_optimize_result *res,
                         rbl_error *err) {
-    double t0 = now_s();
+    double t0 = rbl_seconds();
     rbl_optimize_options o = opt_in ? *opt_in : rbl_optimize_options_default();
     memset(res, 0, sizeof *res);
     const rbl_path_stations *st = rbl_path_get(path);
@@ -777,7 +770,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
             T = Tn;
             double mv = 0.0;
             for (size_t j = 0; j < K; ++j) mv = rbl_max(mv, fabs(c_prev[j]));
-            if (o.progress) o.progress(o.progress_ctx, it, T, mv, now_s() - t0);
+            if (o.progress) o.progress(o.progress_ctx, it, T, mv, rbl_seconds() - t0);
             /* stop when the relative improvement per iteration, averaged over the last 4 (a nonsmooth lap
              * time makes single iterations erratic), falls below the tolerance */
             hist[slow % 4] = rel;
@@ -865,7 +858,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     }
     res->laps_evaluated = w.laps;
     res->local_evaluations = w.locals;
-    res->seconds = now_s() - t0;
+    res->seconds = rbl_seconds() - t0;
     rbl_profile_destroy(w.prof);
     free(w.line.c);
     free(w.line.lo);

@@ -1,0 +1,10 @@
+#define _POSIX_C_SOURCE 200809L
+#include "rbl_time.h"
+
+#include <time.h>
+
+double rbl_seconds(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}

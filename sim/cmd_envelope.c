@@ -53,9 +53,8 @@ int rbl_cmd_envelope(int argc, char **argv) {
     for (int i = 0; i < nq; ++i)
         if (parse3(queries[i], qv[i]) != 0 || qv[i][0] < 0.0)
             return rbl_cli_usage("envelope", "--query %s: expected V,GTILDE,AY with V >= 0", queries[i]);
-    int pfi = 0;
-    if (rbl_cli_plot_format(&a, "envelope", &pfi)) return 2;
-    rbl_plot_format pf = (rbl_plot_format)pfi;
+    rbl_plot_format pf = RBL_PLOT_PNG;
+    if (rbl_cli_plot_format(&a, "envelope", &pf)) return 2;
     double v_step, g_step, na;
     if (rbl_args_double(&a, "v-step", 2.5, 0.1, 50, &v_step, &err) ||
         rbl_args_double(&a, "g-step", 0.05, 0.005, 1.0, &g_step, &err) ||

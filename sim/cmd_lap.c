@@ -38,9 +38,8 @@ int rbl_cmd_lap(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
-    int pfi = 0;
-    if (rbl_cli_plot_format(&a, "lap", &pfi)) return 2;
-    rbl_plot_format pf = (rbl_plot_format)pfi;
+    rbl_plot_format pf = RBL_PLOT_PNG;
+    if (rbl_cli_plot_format(&a, "lap", &pf)) return 2;
     rbl_sim_inputs in;
     rbl_sim_inputs_default(&in);
     in.road_path = rbl_args_get(&a, "road");

@@ -66,9 +66,8 @@ int rbl_cmd_optimize(int argc, char **argv) {
     oo.max_iterations = (int)maxit;
     oo.hessian_every = (int)hev;
     oo.adaptive_knots = rbl_args_flag(&a, "adaptive-knots");
-    int pfi = 0;
-    if (rbl_cli_plot_format(&a, "optimize", &pfi)) return 2;
-    rbl_plot_format pf = (rbl_plot_format)pfi;
+    rbl_plot_format pf = RBL_PLOT_PNG;
+    if (rbl_cli_plot_format(&a, "optimize", &pf)) return 2;
     const char *init = rbl_args_get(&a, "init");
     const char *init_path = NULL;
     if (!init || strcmp(init, "mincurv") == 0) oo.init = RBL_INIT_MINCURV;

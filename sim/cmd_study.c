@@ -118,9 +118,8 @@ int rbl_cmd_study(int argc, char **argv) {
     if (rbl_sim_parse_jerk(rbl_args_get(&a, "jerk"), &in.profile.jerk) != 0)
         return rbl_cli_usage("study", "--jerk %s: expected none, long or full", rbl_args_get(&a, "jerk"));
     if (rbl_args_double(&a, "step", 1.0, 0.1, 10.0, &in.path.step, &err)) return rbl_cli_fail(&err);
-    int pfi = 0;
-    if (rbl_cli_plot_format(&a, "study", &pfi)) return 2;
-    rbl_plot_format pf = (rbl_plot_format)pfi;
+    rbl_plot_format pf = RBL_PLOT_PNG;
+    if (rbl_cli_plot_format(&a, "study", &pf)) return 2;
     lapdata L[MAX_ROADS];
     memset(L, 0, sizeof L);
     int code = 0;

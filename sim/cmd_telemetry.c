@@ -40,9 +40,8 @@ int rbl_cmd_telemetry(int argc, char **argv) {
     if (against) paths[n++] = against;
     if (n < 1) return rbl_cli_usage("telemetry", "expected at least one --log");
     if (!dir) return rbl_cli_usage("telemetry", "missing -o DIR");
-    int pfi = 0;
-    if (rbl_cli_plot_format(&a, "telemetry", &pfi)) return 2;
-    rbl_plot_format pf = (rbl_plot_format)pfi;
+    rbl_plot_format pf = RBL_PLOT_PNG;
+    if (rbl_cli_plot_format(&a, "telemetry", &pf)) return 2;
     rbl_log logs[MAX_LOGS];
     memset(logs, 0, sizeof logs);
     int code = 0;

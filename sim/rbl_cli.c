@@ -124,11 +124,11 @@ int rbl_cli_begin(int argc, char **argv, const char *const *with_value, const ch
     return -1;
 }
 
-int rbl_cli_plot_format(const rbl_args *args, const char *cmd, int *format) {
+int rbl_cli_plot_format(const rbl_args *args, const char *cmd, rbl_plot_format *format) {
     rbl_plot_format f = RBL_PLOT_PNG;
     const char *s = rbl_args_get(args, "plot-format");
     if (s && rbl_plot_format_parse(s, &f) != 0)
         return rbl_cli_usage(cmd, "--plot-format %s: expected png, svg or pdf", s);
-    *format = (int)f;
+    *format = f;
     return 0;
 }

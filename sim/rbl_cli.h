@@ -4,6 +4,7 @@
 
 #include <stddef.h>
 
+#include "rbl_plot.h"
 #include "rbl_status.h"
 #include "rbl_time.h"
 
@@ -36,9 +37,9 @@ rbl_status rbl_args_double(const rbl_args *a, const char *name, double def, doub
 int rbl_cli_begin(int argc, char **argv, const char *const *with_value, const char *const *flags, const char *help,
                   rbl_args *args, rbl_error *err);
 
-/* --plot-format png|svg|pdf (default png) into *format (an int holding an rbl_plot_format); returns 0, or
- * prints the usage error for cmd and returns 2. */
-int rbl_cli_plot_format(const rbl_args *args, const char *cmd, int *format);
+/* --plot-format png|svg|pdf (default png) into *format; returns 0, or prints the usage error for cmd and
+ * returns 2. */
+int rbl_cli_plot_format(const rbl_args *args, const char *cmd, rbl_plot_format *format);
 
 /* Print "ribbonlap: <one line>" for err to stderr and return its exit code. */
 int rbl_cli_fail(const rbl_error *err);

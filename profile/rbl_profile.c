@@ -481,11 +481,6 @@ static inline size_t prev_station(const rbl_path_stations *st, size_t i) {
     return i > 0 ? i - 1 : (st->closed ? st->count - 1 : i);
 }
 
-static size_t wrap(const rbl_path_stations *st, long i) {
-    long N = (long)st->count;
-    return st->closed ? (size_t)(((i % N) + N) % N) : (size_t)i;
-}
-
 /* One curve (dir +1 forward on A_hi, -1 backward on A_lo) from station i0 over the lap (closed) or to the
  * far end (open). */
 static void grid_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out, double *a_out,
@@ -495,9 +490,10 @@ static void grid_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, 
     u_out[i0] = rbl_min(u0, p->u_lim[i0]);
     a_out[i0] = a0;
     lim_out[i0] = p->lim_v[i0];
-    for (size_t k = 1; k <= steps; ++k) {
-        long jl = (long)i0 + dir * (long)k;
-        grid_step(p, st, dir, wrap(st, jl - dir), wrap(st, jl), u_out, a_out, lim_out);
+    for (size_t k = 1, i = i0; k <= steps; ++k) {
+        size_t j = dir > 0 ? next_station(st, i) : prev_station(st, i);
+        grid_step(p, st, dir, i, j, u_out, a_out, lim_out);
+        i = j;
     }
 }
 

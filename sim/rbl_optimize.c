@@ -152,8 +152,6 @@ static void project(rbl_line *L) {
 }
 
 typedef struct work {
-    const rbl_road *road;
-    const rbl_vehicle *veh;
     rbl_path *path;
     rbl_profile *prof;
     rbl_line line;
@@ -547,8 +545,6 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     res->margin = margin;
     work w;
     memset(&w, 0, sizeof w);
-    w.road = road;
-    w.veh = veh;
     w.path = path;
     w.N = st->count;
     w.cap = o.jerk != RBL_JERK_NONE;

@@ -184,11 +184,6 @@ static double a_side(const rbl_profile *p, const coef *c, double V, double guess
     return A;
 }
 
-/* Speed V_jy with V^2 |kappa_g'| = J_y(V) (Level 1 cap, §5.5). */
-static double v_jerk_cap(const rbl_profile *p, double dkg, double cap) {
-    return rbl_vehicle_lateral_jerk_speed(p->veh, fabs(dkg), cap);
-}
-
 /* The apex (coasting) acceleration A at speed V: the middle of the envelope at V_lim (the single point of
  * §7 item 10 for the motorcycle). */
 static double apex_a(const rbl_profile *p, const coef *c, double V, int *feasible) {
@@ -216,7 +211,7 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *a_ap
         A = c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn + c.cax * A);
     }
     if (p->opt.jerk != RBL_JERK_NONE || p->opt.lateral_cap) {
-        double vj = v_jerk_cap(p, c.dkg, cap);
+        double vj = rbl_vehicle_lateral_jerk_speed(p->veh, fabs(c.dkg), cap); /* V_jy, Level 1 cap (§5.5) */
         if (vj < V) {
             V = vj;
             l = RBL_LIMIT_JERK;

@@ -30,6 +30,7 @@ rbl_path_options rbl_path_options_default(void) {
     rbl_path_options o;
     o.step = 1.0;
     o.wdot = 1;
+    o.omega_rate = RBL_OMEGA_RATE_SPLINE;
     o.gravity = 9.81;
     return o;
 }
@@ -72,6 +73,46 @@ static void cache_road(rbl_path *p, size_t i) {
     c->phi = r.phi;
     c->w_left = r.w_left;
     c->w_right = r.w_right;
+}
+
+/* RBL_OMEGA_RATE_NODES: Omega_x' and Omega_z' at the stations from forward differences of Omega between
+ * consecutive ribbon nodes (closed: the last node differences to the first one a lap on; open: the last
+ * copies the one before), interpolated linearly between nodes. */
+static rbl_status node_rates(rbl_path *p, rbl_error *err) {
+    const rbl_road *road = p->road;
+    size_t M = rbl_road_node_count(road);
+    const rbl_ribbon_node *nd = rbl_road_nodes(road);
+    double L = rbl_road_length(road);
+    int closed = rbl_road_closed(road);
+    double *fx = malloc(2 * M * sizeof *fx), *fz = fx ? fx + M : NULL;
+    if (!fx) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    rbl_road_point a, b;
+    for (size_t k = 0; k < M; ++k) {
+        size_t k1 = k + 1 < M ? k + 1 : (closed ? 0 : k);
+        if (k1 == k) {
+            fx[k] = fx[k - 1];
+            fz[k] = fz[k - 1];
+            continue;
+        }
+        double s0 = nd[k].s, s1 = k + 1 < M ? nd[k1].s : nd[0].s + L;
+        rbl_road_eval(road, s0, &a, NULL);
+        rbl_road_eval(road, s1, &b, NULL);
+        fx[k] = (b.omega[0] - a.omega[0]) / (s1 - s0);
+        fz[k] = (b.omega[2] - a.omega[2]) / (s1 - s0);
+    }
+    size_t k = 0;
+    for (size_t i = 0; i < p->st.count; ++i) {
+        double s = p->st.s[i];
+        if (closed) s = fmod(s, L);
+        while (k + 1 < M && nd[k + 1].s <= s) ++k;
+        size_t k1 = k + 1 < M ? k + 1 : (closed ? 0 : k);
+        double s1 = k + 1 < M ? nd[k1].s : nd[0].s + L;
+        double w = s1 > nd[k].s ? rbl_clamp((s - nd[k].s) / (s1 - nd[k].s), 0.0, 1.0) : 0.0;
+        p->sr[i].dox = fx[k] + w * (fx[k1] - fx[k]);
+        p->sr[i].doz = fz[k] + w * (fz[k1] - fz[k]);
+    }
+    free(fx);
+    return RBL_OK;
 }
 
 static void compute_station(rbl_path *p, size_t i) {
@@ -230,6 +271,17 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
     for (size_t i = 0; i < count; ++i) {
         s->s[i] = (double)i * s->ds;
         cache_road(p, i);
+    }
+    if (o.omega_rate == RBL_OMEGA_RATE_NODES) {
+        rbl_status st = node_rates(p, err);
+        if (st) {
+            rbl_path_destroy(p);
+            return st;
+        }
+    } else if (o.omega_rate != RBL_OMEGA_RATE_SPLINE) {
+        rbl_path_destroy(p);
+        return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "RBL_OMEGA_RATE_SPLINE or RBL_OMEGA_RATE_NODES",
+                             "omega_rate = %d", o.omega_rate);
     }
     if (n_count > 0) {
         if (n_count < 4) {

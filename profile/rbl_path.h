@@ -20,8 +20,15 @@ extern "C" {
 typedef struct rbl_path_options {
     double step;   /* m, station spacing (default 1) */
     int wdot;      /* 1: include the normal-acceleration term ẇ of §2.3 (default 1) */
+    int omega_rate; /* how Omega_x' and Omega_z' are formed: RBL_OMEGA_RATE_SPLINE (default) or _NODES */
     double gravity; /* m/s^2 (default 9.81) */
 } rbl_path_options;
+
+/* Omega_x' and Omega_z' enter the ẇ term and q' = -n' Oz - n Oz'. SPLINE differentiates the ribbon's
+ * splines (exact for the ribbon). NODES takes forward differences of Omega between consecutive ribbon nodes,
+ * interpolated linearly in s: the formulation of TUM's OCP (their src/track3D.py), for like-for-like
+ * checks on their ribbons; on a 2 m grid it shifts Omega_x' by about half a node spacing. */
+enum { RBL_OMEGA_RATE_SPLINE = 0, RBL_OMEGA_RATE_NODES = 1 };
 
 rbl_path_options rbl_path_options_default(void);
 

@@ -24,6 +24,8 @@ static const char *const help =
     "                         first-order steps of TUM's calc_vel_profile, to reproduce its results\n"
     "  --step M               station spacing (default 1 m)\n"
     "  --no-wdot              drop the normal-acceleration term of MODEL.md §2.3 (reproduces [BP24])\n"
+    "  --omega-rate spline|nodes  dOmega_x/ds and dOmega_z/ds from the ribbon's splines (default), or as forward\n"
+    "                         differences between the ribbon's nodes (TUM's OCP, for like-for-like checks)\n"
     "  --v-start V            standing start or open road: initial speed (m/s); default a flying lap\n"
     "  -o CHANNELS.csv        every channel at every station (docs/channels.md)\n"
     "  --summary SUMMARY.json lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings\n"
@@ -32,7 +34,7 @@ static const char *const help =
 
 int rbl_cmd_lap(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "path", "jerk", "integrator", "step", "v-start", "o",
-                                       "summary", "plot-dir", "plot-format", NULL};
+                                       "omega-rate", "summary", "plot-dir", "plot-format", NULL};
     static const char *const flags[] = {"help", "no-wdot", NULL};
     rbl_args a;
     rbl_error err;
@@ -59,6 +61,10 @@ int rbl_cmd_lap(int argc, char **argv) {
         return rbl_cli_fail(&err);
     if (!rbl_args_get(&a, "v-start")) in.profile.v_start = -1.0;
     in.path.wdot = !rbl_args_flag(&a, "no-wdot");
+    const char *rate = rbl_args_get(&a, "omega-rate");
+    if (rate && strcmp(rate, "nodes") == 0) in.path.omega_rate = RBL_OMEGA_RATE_NODES;
+    else if (rate && strcmp(rate, "spline") != 0)
+        return rbl_cli_usage("lap", "--omega-rate %s: expected spline or nodes", rate);
     rbl_sim_run run;
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
     double t0 = rbl_seconds();

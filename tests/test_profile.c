@@ -468,7 +468,9 @@ static void constraints_and_levels(void **state) {
 
 /* TUM Bathurst: their smoothed ribbon, their published time-optimal line, their AV-21 diamond table in the
  * velocity frame with gg_margin 0.1 and the ẇ term: the QSS (no jerk penalty) must be faster than their
- * 125.65 s, with apex speeds close to their v_opt */
+ * 125.65 s. Like for like (their Omega' as forward differences between the 2 m nodes), the apex speeds
+ * must agree with their v_opt: within 0.05 m/s wherever our lap rides V_lim, and at most of their other
+ * speed minima (the rest are braking-to-throttle switches that their jerk penalty rounds off). */
 static void bathurst_cross_check(void **state) {
     (void)state;
     char road_p[512], line_p[512], table_p[512];
@@ -485,46 +487,69 @@ static void bathurst_cross_check(void **state) {
     double *s, *n;
     size_t count;
     assert_int_equal(rbl_path_read(line_p, &s, &n, &count, &e), RBL_OK);
-    rbl_path *path;
-    assert_int_equal(rbl_path_create(road, s, n, count, NULL, &path, &e), RBL_OK);
-    rbl_profile *prof = rbl_profile_create(path, veh, NULL);
-    assert_int_equal(rbl_profile_run(prof, &e), RBL_OK);
-    const rbl_lap *lap = rbl_profile_lap(prof);
-    /* v_opt from the file */
     rbl_csv csv;
     assert_int_equal(rbl_csv_read(line_p, &csv, &e), RBL_OK);
     double *vo = malloc(csv.row_count * sizeof *vo);
     assert_int_equal(rbl_csv_column_numbers(&csv, "v_opt", vo, &e), RBL_OK);
-    const rbl_path_stations *st = rbl_path_get(path);
-    double sum = 0.0, worst = 0.0, s_worst = 0.0;
-    int apexes = 0, close = 0;
-    for (size_t k = 0; k < csv.row_count; ++k) {
-        double x = s[k] / st->ds;
-        size_t a = (size_t)x % st->count, b = (a + 1) % st->count;
-        double v = lap->v[a] + (x - floor(x)) * (lap->v[b] - lap->v[a]);
-        double dv = v - vo[k];
-        sum += dv * dv;
-        if (fabs(dv) > fabs(worst)) {
-            worst = dv;
-            s_worst = s[k];
+    double lap_time[2];
+    for (int mode = 0; mode < 2; ++mode) {
+        rbl_path_options po = rbl_path_options_default();
+        po.omega_rate = mode ? RBL_OMEGA_RATE_NODES : RBL_OMEGA_RATE_SPLINE;
+        rbl_path *path;
+        assert_int_equal(rbl_path_create(road, s, n, count, &po, &path, &e), RBL_OK);
+        rbl_profile *prof = rbl_profile_create(path, veh, NULL);
+        assert_int_equal(rbl_profile_run(prof, &e), RBL_OK);
+        const rbl_lap *lap = rbl_profile_lap(prof);
+        lap_time[mode] = lap->lap_time;
+        const rbl_path_stations *st = rbl_path_get(path);
+        size_t N = st->count;
+        double sum = 0.0, worst = 0.0, s_worst = 0.0, worst_ride = 0.0;
+        int minima = 0, close = 0, riding = 0;
+        for (size_t k = 0; k < csv.row_count; ++k) {
+            double x = s[k] / st->ds;
+            size_t a = (size_t)x % N, b = (a + 1) % N;
+            double v = lap->v[a] + (x - floor(x)) * (lap->v[b] - lap->v[a]);
+            double dv = v - vo[k];
+            sum += dv * dv;
+            if (fabs(dv) > fabs(worst)) {
+                worst = dv;
+                s_worst = s[k];
+            }
+            if (k == 0 || k + 1 >= csv.row_count || !(vo[k] < vo[k - 1] && vo[k] <= vo[k + 1] && vo[k] < 80.0))
+                continue;
+            ++minima;
+            close += fabs(dv) < 0.05;
+            /* does our lap ride V_lim within 2 m of their minimum? */
+            double gap = INFINITY;
+            for (long j = (long)a - 2; j <= (long)a + 3; ++j) {
+                size_t i = (size_t)((j + (long)N) % (long)N);
+                gap = fmin(gap, lap->v_lim[i] - lap->v[i]);
+            }
+            if (gap < 0.01) {
+                ++riding;
+                if (fabs(dv) > fabs(worst_ride)) worst_ride = dv;
+            }
         }
-        if (k > 0 && k + 1 < csv.row_count && vo[k] < vo[k - 1] && vo[k] <= vo[k + 1] && vo[k] < 80.0) {
-            ++apexes;
-            close += fabs(dv) < 0.1;
+        print_message("Bathurst (Omega' %s): QSS %.3f s (published 125.65 s), speed rms %.3f m/s, largest %+.2f m/s at "
+                      "s = %.0f m; %d of %d speed minima within 0.05 m/s; %d ride V_lim, worst %+.3f m/s\n",
+                      mode ? "nodes" : "spline", lap->lap_time, sqrt(sum / (double)csv.row_count), worst, s_worst,
+                      close, minima, riding, worst_ride);
+        assert_true(lap->lap_time < 125.65);
+        assert_true(lap->lap_time > 124.0);
+        if (mode) {
+            assert_true(riding >= 3);
+            assert_true(fabs(worst_ride) < 0.05);
+            assert_true(close * 10 >= minima * 8);
         }
+        rbl_profile_destroy(prof);
+        rbl_path_destroy(path);
     }
-    print_message("Bathurst: QSS %.3f s (published 125.65 s), speed rms %.3f m/s, largest %+.2f m/s at s = %.0f m, "
-                  "%d of %d apexes within 0.1 m/s\n",
-                  lap->lap_time, sqrt(sum / csv.row_count), worst, s_worst, close, apexes);
-    assert_true(lap->lap_time < 125.65);
-    assert_true(lap->lap_time > 124.0);
-    assert_true(close * 4 >= apexes * 3);
+    /* the formulations differ by the half-node shift of Omega_x' in ẇ: a few hundredths of a second */
+    assert_true(fabs(lap_time[1] - lap_time[0]) < 0.05);
     rbl_csv_free(&csv);
     free(vo);
     free(s);
     free(n);
-    rbl_profile_destroy(prof);
-    rbl_path_destroy(path);
     rbl_vehicle_destroy(veh);
     rbl_road_destroy(road);
 }

@@ -47,7 +47,7 @@ struct rbl_profile {
     rbl_lap lap;
     size_t n;
     double *u_lim, *uf, *ub, *af, *ab;
-    double *a_apex;        /* the apex acceleration at V_lim of each station (curves restart from it) */
+    double *a_vlo, *a_vhi; /* the envelope's bounds on A at V_lim of each station (NaN: not computed yet) */
     int *lim_v, *lim_f, *lim_b;
     double *lam_base;      /* lambda of the last full run (local re-evaluation) */
     double *save_d;        /* scratch: saved values of a local re-evaluation */
@@ -194,9 +194,8 @@ static double apex_a(const rbl_profile *p, const coef *c, double V, int *feasibl
 }
 
 /* V_lim at a station: the §3.5 closed form with g_nu corrected for the ẇ term at the apex acceleration,
- * iterated; Level 1 caps by V_jy; Level 2 bisects down to a non-empty A interval. *a_apex: the apex
- * acceleration there. */
-static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *a_apex) {
+ * iterated; Level 1 caps by V_jy; Level 2 bisects down to a non-empty A interval. */
+static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     coef c;
     station_coef(st, i, &c);
@@ -225,7 +224,7 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *a_ap
      * V_lim here (apex_at) */
     /* (1e-12 below the closed form: at V_lim the envelope is a single point, which round-off can miss) */
     if (check) V *= 1.0 - 1e-12;
-    double Aap = check ? apex_a(p, &c, V, &feas) : NAN;
+    if (check) apex_a(p, &c, V, &feas);
     if (!feas) {
         /* bisect down to a non-empty interval; the excess is usually tiny (the ẇ coupling), so try a
          * narrow bracket first */
@@ -250,23 +249,53 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *a_ap
                 b = mid;
         }
         V = a;
-        Aap = apex_a(p, &c, V, NULL);
         if (p->opt.jerk == RBL_JERK_FULL) l = RBL_LIMIT_JERK;
     }
-    *a_apex = Aap;
     if (l == RBL_LIMIT_NONE) l = RBL_LIMIT_TOP_SPEED;
     *lim = l;
     return V;
 }
 
-/* the apex acceleration at station i (at V_lim), cached */
-static double apex_at(rbl_profile *p, size_t i) {
-    if (isnan(p->a_apex[i])) {
-        coef c;
-        station_coef(rbl_path_get(p->path), i, &c);
-        p->a_apex[i] = apex_a(p, &c, sqrt(p->u_lim[i]), NULL);
+/* the next and previous station (closed: periodic; open: held at the ends), without integer division */
+static inline size_t next_station(const rbl_path_stations *st, size_t i) {
+    return i + 1 < st->count ? i + 1 : (st->closed ? 0 : i);
+}
+static inline size_t prev_station(const rbl_path_stations *st, size_t i) {
+    return i > 0 ? i - 1 : (st->closed ? st->count - 1 : i);
+}
+
+/* The state A of a curve on V_lim at station i (dir +1 forward, -1 backward, 0 the profile's own).
+ * Where V_lim is the envelope's own limit the envelope's bounds meet there and A is their single point (the
+ * coasting point, §7 item 10). Where V_lim is a pure speed cap (V_jy at Level 1, the top speed) the
+ * envelope is wide, and:
+ *  - at a local minimum of V_lim (an apex) every curve passes tangentially, A = 0 (within the bounds),
+ *    the one state that the braking and the accelerating curve share: the coasting point of MODEL §5.5
+ *    would brake on the cap, and Level 1 would then lose to Level 2, whose own V_lim there is the
+ *    envelope's single point;
+ *  - elsewhere the profile rides V_lim with its central slope, while a forward curve keeps the most A the
+ *    envelope allows and a backward curve the least, so that each stays an upper bound on the speeds
+ *    reachable from its side (exit_merge and onset_merge then join them jerk-limited).
+ * A fixed value on a cap, e.g. the middle of a wide envelope, would brake hard there and then leave the
+ * cap on a slow jerk ramp. */
+static double vlim_state(rbl_profile *p, size_t i, int dir) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    coef c;
+    station_coef(st, i, &c);
+    double V2 = p->u_lim[i];
+    if (isnan(p->a_vlo[i])) {
+        double V = sqrt(V2);
+        a_bounds(p, &c, V, c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V2 * c.kn), &p->a_vlo[i], &p->a_vhi[i],
+                 NULL, NULL, NULL, NULL);
     }
-    return p->a_apex[i];
+    double lo = p->a_vlo[i], hi = p->a_vhi[i];
+    if (!(hi > lo)) return 0.5 * (lo + hi);
+    size_t ip = next_station(st, i), im = prev_station(st, i);
+    double k = 1.0 / (2.0 * c.lam * st->ds);
+    double left = im != i ? (V2 - p->u_lim[im]) * k : -INFINITY, right = ip != i ? (p->u_lim[ip] - V2) * k : INFINITY;
+    if (left <= 0.0 && right >= 0.0) return rbl_clamp(0.0, lo, hi);
+    if (dir != 0) return dir > 0 ? hi : lo;
+    double slope = isfinite(left) && isfinite(right) ? 0.5 * (left + right) : (isfinite(left) ? left : right);
+    return rbl_clamp(slope, lo, hi);
 }
 
 static void warn(rbl_lap *lap, rbl_warning w, size_t i) {
@@ -361,7 +390,7 @@ static int cv_setup(rbl_profile *p) {
 static rbl_status cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u_out, rbl_error *err) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
-    size_t steps = st->closed ? N : N - 1;
+    size_t steps = st->closed ? N : (dir > 0 ? N - 1 - i0 : i0);
     double ds = st->ds;
     p->pass_dir = dir;
     double s0 = (double)i0 * ds;
@@ -460,7 +489,7 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
          * apex state (V_lim, A_apex) */
         uj = p->u_lim[j];
         lj = (rbl_limit)p->lim_v[j];
-        Aj = apex_at(p, j);
+        Aj = vlim_state(p, j, dir);
     }
     if (uj < 1e-6) uj = 1e-6;
     u_out[j] = uj;
@@ -468,13 +497,6 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
     lim_out[j] = (int)lj;
 }
 
-/* the next and previous station (closed: periodic; open: held at the ends), without integer division */
-static inline size_t next_station(const rbl_path_stations *st, size_t i) {
-    return i + 1 < st->count ? i + 1 : (st->closed ? 0 : i);
-}
-static inline size_t prev_station(const rbl_path_stations *st, size_t i) {
-    return i > 0 ? i - 1 : (st->closed ? st->count - 1 : i);
-}
 
 /* One curve (dir +1 forward on A_hi, -1 backward on A_lo) from station i0 over the lap (closed) or to the
  * far end (open). */
@@ -548,19 +570,21 @@ static int cvj_rhs(sunrealtype s, N_Vector y, N_Vector ydot, void *user) {
     return 0;
 }
 
-/* dA_env/ds along the curve (central difference over 5 cm, the curve's u carried along) */
+/* dA_env/ds along the curve ahead of it (a one-sided difference in the direction of travel, over 5 cm or
+ * up to the next station, where the interpolated path coefficients have their kinks; the curve's u carried
+ * along) */
 static double cvj_env_slope(rbl_profile *p, double s, double u, double A_env) {
     const rbl_path_stations *st = rbl_path_get(p->path);
-    const double h = 0.05;
-    coef c;
+    int dir = p->pass_dir;
+    double x = s / st->ds;
+    double to_node = dir > 0 ? (ceil(x + 1e-9) - x) * st->ds : (x - floor(x - 1e-9)) * st->ds;
+    double h = rbl_clamp(to_node, 1e-3, 0.05);
+    coef c, c1;
     interp_coef(st, s, &c);
-    double du = 2.0 * c.lam * A_env * h;
-    coef cp, cm;
-    interp_coef(st, s + h, &cp);
-    interp_coef(st, s - h, &cm);
-    double ap = cvj_env(p, &cp, sqrt(rbl_max(u + du, 1e-6)), A_env, NULL);
-    double am = cvj_env(p, &cm, sqrt(rbl_max(u - du, 1e-6)), A_env, NULL);
-    return (ap - am) / (2.0 * h);
+    interp_coef(st, s + dir * h, &c1);
+    double du = 2.0 * c.lam * A_env * h * dir;
+    double a1 = cvj_env(p, &c1, sqrt(rbl_max(u + du, 1e-6)), A_env, NULL);
+    return (a1 - A_env) / (dir * h);
 }
 
 static int cvj_root(sunrealtype s, N_Vector y, sunrealtype *g, void *user) {
@@ -587,12 +611,20 @@ static int cvj_setup(rbl_profile *p) { return cv_make(p, 2, cvj_rhs, 2, cvj_root
 static rbl_status cvj_start(rbl_profile *p, double s, double u, double A, rbl_error *err) {
     coef c;
     interp_coef(rbl_path_get(p->path), s, &c);
-    double env = cvj_env(p, &c, sqrt(rbl_max(u, 1e-6)), A, NULL);
+    double V = sqrt(rbl_max(u, 1e-6));
+    double env = cvj_env(p, &c, V, A, NULL);
+    p->jmode = CVJ_RAMP;
     if (p->pass_dir * (env - A) <= 1e-9) {
-        p->jmode = CVJ_RIDE;
-        A = env;
-    } else {
-        p->jmode = CVJ_RAMP;
+        /* on the bound: ride it only where it does not rise faster than the jerk allows (the RIDE root
+         * J_xa - dA_env/ds would not fire if it started negative); otherwise ramp away from it */
+        double jxa;
+        rbl_vehicle_jerk(p->veh, V, &jxa, NULL, NULL);
+        if (jxa - cvj_env_slope(p, s, u, env) >= 1e-3 * jxa) {
+            p->jmode = CVJ_RIDE;
+            A = env;
+        } else {
+            A = env - p->pass_dir * 1e-5;
+        }
     }
     NV_Ith_S(p->y2, 0) = u;
     NV_Ith_S(p->y2, 1) = A;
@@ -602,11 +634,24 @@ static rbl_status cvj_start(rbl_profile *p, double s, double u, double A, rbl_er
     return RBL_OK;
 }
 
+/* Store a curve's state at station j; with rejoin, stop instead (return 1) where it equals the stored
+ * curve already there: from that state on the recursion is the same. */
+static inline int store_state(double *u_out, double *a_out, int *lim_out, size_t j, double u, double A, int lim,
+                              int rejoin) {
+    if (rejoin && fabs(u - u_out[j]) <= 1e-10 * u && fabs(A - a_out[j]) <= 1e-9) return 1;
+    u_out[j] = u;
+    a_out[j] = A;
+    lim_out[j] = lim;
+    return 0;
+}
+
+/* One (u, A) curve from station i0 over the lap (closed) or to the far end (open); with rejoin, only until
+ * it meets the curve stored in u_out, a_out (the exit re-runs of exit_merge). */
 static rbl_status cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out, double *a_out,
-                           int *lim_out, rbl_error *err) {
+                           int *lim_out, int rejoin, rbl_error *err) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
-    size_t steps = st->closed ? N : N - 1;
+    size_t steps = st->closed ? N : (dir > 0 ? N - 1 - i0 : i0);
     double ds = st->ds;
     p->pass_dir = dir;
     double s0 = (double)i0 * ds;
@@ -625,15 +670,13 @@ static rbl_status cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double
         double s_target = s0 + dir * (double)k * ds;
         if (on_vlim) {
             /* leave V_lim where it rises faster than a curve from the apex state can follow */
-            double A_ap = apex_at(p, prev);
+            double A_ap = vlim_state(p, prev, dir);
             if (p->u_lim[j] - p->u_lim[prev] > 2.0 * ds * st->lambda[prev] * dir * A_ap) {
                 stt = cvj_start(p, s_target - dir * ds, p->u_lim[prev] * (1.0 - 1e-10), A_ap, err);
                 if (stt) return stt;
                 on_vlim = 0;
             } else {
-                u_out[j] = p->u_lim[j];
-                a_out[j] = apex_at(p, j);
-                lim_out[j] = p->lim_v[j];
+                if (store_state(u_out, a_out, lim_out, j, p->u_lim[j], vlim_state(p, j, dir), p->lim_v[j], rejoin)) break;
                 continue;
             }
         }
@@ -659,52 +702,51 @@ static rbl_status cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double
                 double u = NV_Ith_S(p->y2, 0);
                 double env = cvj_env(p, &c, sqrt(rbl_max(u, 1e-6)), NV_Ith_S(p->y2, 1), NULL);
                 int to_ride = p->jmode == CVJ_RAMP;
+                if (to_ride) {
+                    /* the ramp met the bound: ride it only if it does not rise faster than the jerk allows
+                     * (else the RIDE root J_xa - dA_env/ds would start negative and never fire) */
+                    double jxa;
+                    rbl_vehicle_jerk(p->veh, sqrt(rbl_max(u, 1e-6)), &jxa, NULL, NULL);
+                    if (jxa - cvj_env_slope(p, tret, u, env) < 1e-3 * jxa) to_ride = 0;
+                }
                 if (++events > 50) to_ride = 1; /* chattering on a noisy envelope: ride it */
                 p->jmode = to_ride ? CVJ_RIDE : CVJ_RAMP;
-                NV_Ith_S(p->y2, 1) = to_ride ? env : env - dir * 1e-9;
+                NV_Ith_S(p->y2, 1) = to_ride ? env : env - dir * 1e-5;
                 if (cv_reinit(p, p->cv2, tret, p->y2) != CV_SUCCESS)
                     return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed at s = %.1f m", tret);
                 ++p->lap.cvode_roots;
             }
         }
-        if (on_vlim) {
-            u_out[j] = p->u_lim[j];
-            a_out[j] = apex_at(p, j);
-            lim_out[j] = p->lim_v[j];
-            continue;
-        }
         double u = NV_Ith_S(p->y2, 0);
-        if (u >= p->u_lim[j]) {
+        if (on_vlim || u >= p->u_lim[j]) {
             on_vlim = 1;
-            u_out[j] = p->u_lim[j];
-            a_out[j] = apex_at(p, j);
-            lim_out[j] = p->lim_v[j];
+            if (store_state(u_out, a_out, lim_out, j, p->u_lim[j], vlim_state(p, j, dir), p->lim_v[j], rejoin)) break;
             continue;
         }
         if (u < 1e-6) u = 1e-6;
-        u_out[j] = u;
         coef cj;
         station_coef(st, j, &cj);
         rbl_limit l = RBL_LIMIT_JERK;
-        if (p->jmode == CVJ_RIDE)
-            a_out[j] = cvj_env(p, &cj, sqrt(u), NV_Ith_S(p->y2, 1), &l);
-        else
-            a_out[j] = NV_Ith_S(p->y2, 1);
-        lim_out[j] = (int)l;
+        double A = NV_Ith_S(p->y2, 1);
+        if (p->jmode == CVJ_RIDE) A = cvj_env(p, &cj, sqrt(u), A, &l);
+        if (store_state(u_out, a_out, lim_out, j, u, A, (int)l, rejoin)) break;
     }
     cv_count_steps(p, p->cv2);
     return RBL_OK;
 }
 
-/* One braking-onset ramp in mode M- (dA/ds = J_xd) from station k with F's state: it lands at the first
- * station where A reaches B's acceleration (r1) or the envelope's A_lo (r2). Returns the number of steps
- * (0: never landed), the landing station and Phi = u - u_B there. With write, the ramp is spliced into u, a. */
-static size_t onset_ramp(rbl_profile *p, size_t k, int write, double *u, double *a, int *lim, size_t *land,
+/* One braking-onset ramp in mode M- (dA/ds = J_xd) from station k with the state (su, sa) there: it lands
+ * at the first station, min_steps or more ahead, where A reaches the target curve's acceleration ta (r1) or
+ * the envelope's A_lo (r2).
+ * Returns the number of steps (0: never landed), the landing station and Phi = u - tu there. With write,
+ * the ramp is spliced into u, a wherever it is slower. */
+static size_t onset_ramp(rbl_profile *p, size_t k, const double *su, const double *sa, const double *tu,
+                         const double *ta, size_t min_steps, int write, double *u, double *a, int *lim, size_t *land,
                          double *phi) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
     double ds = st->ds;
-    double uu = p->uf[k], AA = p->af[k];
+    double uu = su[k], AA = sa[k];
     size_t m = k;
     for (size_t steps = 1; steps < 4000; ++steps) {
         if (!st->closed && m + 1 >= N) return 0;
@@ -723,7 +765,8 @@ static size_t onset_ramp(rbl_profile *p, size_t k, int write, double *u, double 
             A1 = lo;
             u1 = uu + ds * (cm.lam * AA + cm1.lam * A1);
         }
-        int r1 = A1 <= p->ab[m1];
+        int r1 = A1 <= ta[m1];
+        double ph = u1 - tu[m1];
         if (write && u1 < u[m1]) {
             u[m1] = u1;
             a[m1] = A1;
@@ -732,13 +775,38 @@ static size_t onset_ramp(rbl_profile *p, size_t k, int write, double *u, double 
         uu = u1;
         AA = A1;
         m = m1;
-        if (r1 || r2) {
+        if ((r1 || r2) && steps >= min_steps) {
             *land = m;
-            *phi = uu - p->ub[m];
+            *phi = ph;
             return steps;
         }
     }
     return 0;
+}
+
+/* Shoot for the latest onset station k <= c whose J_xd ramp from (su, sa) lands on the target (tu, ta) at
+ * or below it (Phi <= 0; Phi increases with k), past c with past_c, and splice it into u, a. Returns 0 when even an onset at c
+ * lands below the target (a kink milder than a full ramp: kept, and logged as a jerk excess), 1 when
+ * spliced, -1 when no onset lands within 3000 stations. */
+static int onset_splice(rbl_profile *p, size_t c, const double *su, const double *sa, const double *tu,
+                        const double *ta, int past_c, double *u, double *a, int *lim) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    for (size_t back = 0; back < 3000; ++back) {
+        long ks = (long)c - (long)back;
+        if (!st->closed && ks < 0) break;
+        size_t k = (size_t)(((ks % (long)N) + (long)N) % (long)N);
+        size_t land;
+        double phi;
+        size_t min_steps = past_c ? back + 1 : 1;
+        if (!onset_ramp(p, k, su, sa, tu, ta, min_steps, 0, u, a, lim, &land, &phi)) continue;
+        if (phi <= 0.0 && back == 0) return 0;
+        if (phi <= 0.0) {
+            onset_ramp(p, k, su, sa, tu, ta, min_steps, 1, u, a, lim, &land, &phi);
+            return 1;
+        }
+    }
+    return -1;
 }
 
 /* Braking-onset merge at Level >= 1 (§5.5): where the forward curve F meets the braking curve B, the
@@ -748,32 +816,65 @@ static size_t onset_ramp(rbl_profile *p, size_t k, int write, double *u, double 
 static void onset_merge(rbl_profile *p, double *u, double *a, int *lim) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
-    int closed = st->closed;
-    size_t limit_n = closed ? N : N - 1;
+    size_t limit_n = st->closed ? N : N - 1;
     for (size_t c = 0; c < limit_n; ++c) {
         size_t c1 = next_station(st, c);
         /* a switch from forward-limited to backward-limited */
         if (!(p->uf[c] < p->ub[c] && p->uf[c1] >= p->ub[c1])) continue;
-        int done = 0;
-        for (size_t back = 0; back < 3000 && !done; ++back) {
-            long ks = (long)c - (long)back;
-            if (!closed && ks < 0) break;
-            size_t k = (size_t)(((ks % (long)N) + (long)N) % (long)N);
-            size_t land;
-            double phi;
-            if (!onset_ramp(p, k, 0, u, a, lim, &land, &phi)) continue;
-            if (phi <= 0.0 && back == 0) {
-                /* even an onset at the crossing lands below B: the kink is milder than a full ramp; keep
-                 * it and log the jerk excess there (the physical bound wins, §7 item 11) */
-                warn(&p->lap, RBL_WARN_JERK, c1);
-                done = 1;
-            } else if (phi <= 0.0) {
-                onset_ramp(p, k, 1, u, a, lim, &land, &phi);
-                done = 1;
-            }
-        }
-        if (!done) warn(&p->lap, RBL_WARN_ONSET, c);
+        int r = onset_splice(p, c, p->uf, p->af, p->ub, p->ab, 0, u, a, lim);
+        if (r == 0) warn(&p->lap, RBL_WARN_JERK, c1);
+        if (r < 0) warn(&p->lap, RBL_WARN_ONSET, c);
     }
+    /* drops of A steeper than J_xd left on the merged profile (a curve that followed a bound falling faster
+     * than the jerk allows, e.g. Level 2's lateral-jerk bound entering a corner): brake earlier, on a J_xd
+     * ramp that lands on the profile itself */
+    for (size_t c = 0; c < limit_n; ++c) {
+        size_t c1 = next_station(st, c);
+        double jxd;
+        rbl_vehicle_jerk(p->veh, sqrt(rbl_max(u[c], 1e-6)), NULL, &jxd, NULL);
+        if (a[c1] >= a[c] + 1.02 * jxd * st->ds - 1e-6) continue;
+        int rr = onset_splice(p, c, u, a, u, a, 1, u, a, lim);
+        if (rr == 0) warn(&p->lap, RBL_WARN_JERK, c1);
+    }
+}
+
+/* Apex exits at Levels 1-2. Where the merged profile passes from the braking curve B to a forward curve F
+ * below it, F's state there is not the vehicle's: F got there along its own history (e.g. it rode a
+ * falling speed cap and left it decelerating), while the vehicle was on B, and the acceleration would drop
+ * at the switch. Re-run F from B's state at the switch until it rejoins the stored F. From B's state F
+ * stays at or above B until B's own start on V_lim, so the profile follows B to V_lim and leaves it with a
+ * continuous acceleration. (At Level 0 A is algebraic and F >= B wherever they meet off V_lim.) */
+static rbl_status exit_merge(rbl_profile *p, rbl_error *err) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    size_t limit_n = st->closed ? N : N - 1;
+    for (size_t c = 0; c < limit_n; ++c) {
+        size_t c1 = next_station(st, c);
+        if (!(p->ub[c] < p->uf[c] && p->uf[c1] < p->ub[c1] && p->af[c1] < p->ab[c] - 1e-3)) continue;
+        if (p->opt.integrator == RBL_INTEGRATOR_CVODE) {
+            rbl_status s = cvj_pass(p, +1, c, p->ub[c], p->ab[c], p->uf, p->af, p->lim_f, 1, err);
+            if (s) return s;
+            continue;
+        }
+        p->uf[c] = p->ub[c];
+        p->af[c] = p->ab[c];
+        p->lim_f[c] = p->lim_b[c];
+        size_t steps = st->closed ? N : N - 1 - c;
+        for (size_t k = 1, i = c; k <= steps; ++k) {
+            size_t j = next_station(st, i);
+            double uo = p->uf[j], ao = p->af[j];
+            int lo = p->lim_f[j];
+            grid_step(p, st, +1, i, j, p->uf, p->af, p->lim_f);
+            if (fabs(p->uf[j] - uo) <= 1e-10 * uo && fabs(p->af[j] - ao) <= 1e-9) {
+                p->uf[j] = uo;
+                p->af[j] = ao;
+                p->lim_f[j] = lo;
+                break;
+            }
+            i = j;
+        }
+    }
+    return RBL_OK;
 }
 
 /* ---- workspace ---- */
@@ -786,7 +887,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->opt = opt ? *opt : rbl_profile_options_default();
     size_t n = rbl_path_get(path)->count;
     p->n = n;
-    enum { D = 28, I = 8 };
+    enum { D = 30, I = 8 };
     p->block = calloc(D * n, sizeof(double));
     p->iblock = calloc(I * n, sizeof(int));
     if (!p->block || !p->iblock) {
@@ -799,7 +900,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
                        &p->lap.ay_tilde, &p->lap.g_tilde, &p->lap.t,     &p->lap.n_front, &p->lap.n_rear,
                        &p->lap.lean,     &p->lap.gear,  &p->lap.rpm,     &p->lap.jerk_x,  &p->lap.jerk_y,
                        &p->lam_base,     NULL,          NULL,            NULL,            NULL,
-                       NULL,             NULL,          &p->a_apex};
+                       NULL,             NULL,          NULL,            &p->a_vlo,       &p->a_vhi};
     for (size_t k = 0; k < D; ++k)
         if (arr[k]) *arr[k] = b + k * n;
     p->lim_v = p->iblock;
@@ -808,7 +909,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->lap.limit = p->iblock + 3 * n;
     p->lap.violation = p->iblock + 4 * n;
     p->save_i = p->iblock + 5 * n; /* 3 n ints */
-    p->save_d = b + 21 * n;        /* 6 n doubles */
+    p->save_d = b + 21 * n;        /* 7 n doubles */
     p->lap.count = n;
     if (cv_setup(p) != 0 || cvj_setup(p) != 0) {
         rbl_profile_destroy(p);
@@ -856,7 +957,8 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     size_t imin = 0;
     for (size_t i = 0; i < N; ++i) {
         rbl_limit l;
-        double V = speed_limit(p, i, &l, &p->a_apex[i]);
+        double V = speed_limit(p, i, &l);
+        p->a_vlo[i] = p->a_vhi[i] = NAN; /* computed when a curve first reaches V_lim here (vlim_state) */
         if (!(V > 0.05))
             return rbl_error_set(err, RBL_ERR_INFEASIBLE, NULL, (long)i, "a vehicle that can take every station",
                                  "no admissible speed at s = %.1f m (station %zu)", st->s[i], i);
@@ -878,8 +980,8 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     double ub0 = p->u_lim[bwd0];
     coef c0;
     station_coef(st, fwd0, &c0);
-    double a_f0 = st->closed ? apex_at(p, fwd0) : apex_a(p, &c0, sqrt(uf0), NULL);
-    double a_b0 = apex_at(p, bwd0);
+    double a_f0 = st->closed ? vlim_state(p, fwd0, 0) : apex_a(p, &c0, sqrt(uf0), NULL);
+    double a_b0 = vlim_state(p, bwd0, 0);
     rbl_status sstat = RBL_OK;
     /* A closed lap's passes end where they started (the last step lands on the start station again). When
      * the start apex is not active (e.g. a constant-radius circle with drag), the curve arrives below its
@@ -903,13 +1005,13 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         }
     } else if (p->opt.integrator == RBL_INTEGRATOR_CVODE) {
         for (int rep = 0; rep < 6 && !sstat; ++rep) {
-            sstat = cvj_pass(p, +1, fwd0, uf0, a_f0, p->uf, p->af, p->lim_f, err);
+            sstat = cvj_pass(p, +1, fwd0, uf0, a_f0, p->uf, p->af, p->lim_f, 0, err);
             if (sstat || !st->closed || p->uf[fwd0] >= uf0 * (1.0 - 1e-12)) break;
             uf0 = p->uf[fwd0];
             a_f0 = p->af[fwd0];
         }
         for (int rep = 0; rep < 6 && !sstat; ++rep) {
-            sstat = cvj_pass(p, -1, bwd0, ub0, a_b0, p->ub, p->ab, p->lim_b, err);
+            sstat = cvj_pass(p, -1, bwd0, ub0, a_b0, p->ub, p->ab, p->lim_b, 0, err);
             if (sstat || !st->closed || p->ub[bwd0] >= ub0 * (1.0 - 1e-12)) break;
             ub0 = p->ub[bwd0];
             a_b0 = p->ab[bwd0];
@@ -929,6 +1031,10 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
             a_b0 = p->ab[bwd0];
             grid_pass(p, -1, bwd0, ub0, a_b0, p->ub, p->ab, p->lim_b);
         }
+    }
+    if (p->opt.jerk != RBL_JERK_NONE) {
+        sstat = exit_merge(p, err);
+        if (sstat) return sstat;
     }
     /* merge: the slower of the two curves */
     double *u = p->lap.jerk_y; /* scratch: u on the merged profile (overwritten below) */
@@ -967,7 +1073,7 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         if (p->opt.jerk == RBL_JERK_NONE) {
             double A;
             if (on_lim)
-                A = apex_at(p, i);
+                A = vlim_state(p, i, 0);
             else
                 A = a_side(p, &c, V, fwd ? p->af[i] : p->ab[i], fwd ? 1 : -1, fwd ? &lh : &ll);
             lap->ax[i] = A;
@@ -1149,14 +1255,16 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
     double ds = st->ds;
     double *save_ulim = p->save_d, *save_u = p->save_d + N, *save_a = p->save_d + 2 * N;
     double *save_ub = p->save_d + 3 * N, *save_ab = p->save_d + 4 * N;
-    double *save_apex = p->save_d + 5 * N;
+    double *save_vlo = p->save_d + 5 * N, *save_vhi = p->save_d + 6 * N;
     int *save_lim = p->save_i;
     /* new speed limits in the window */
     for (size_t k = 0; k < count; ++k) {
         size_t i = (first + k) % N;
         rbl_limit l;
-        save_apex[k] = p->a_apex[i];
-        double V = speed_limit(p, i, &l, &p->a_apex[i]);
+        save_vlo[k] = p->a_vlo[i];
+        save_vhi[k] = p->a_vhi[i];
+        p->a_vlo[i] = p->a_vhi[i] = NAN;
+        double V = speed_limit(p, i, &l);
         save_ulim[k] = p->u_lim[i];
         save_lim[k] = p->lim_v[i];
         p->u_lim[i] = V * V;
@@ -1192,7 +1300,8 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
         size_t i = (first + k) % N;
         p->u_lim[i] = save_ulim[k];
         p->lim_v[i] = save_lim[k];
-        p->a_apex[i] = save_apex[k];
+        p->a_vlo[i] = save_vlo[k];
+        p->a_vhi[i] = save_vhi[k];
     }
     return T;
 }

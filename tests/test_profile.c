@@ -10,6 +10,7 @@
 #include "rbl_path.h"
 #include "rbl_profile.h"
 #include "rbl_road.h"
+#include "rbl_road_build.h"
 #include "rbl_road_input.h"
 #include "rbl_synth.h"
 #include "rbl_vehicle.h"
@@ -366,7 +367,7 @@ static void level0_reference(void **state) {
 }
 
 /* every output station: V <= V_lim, ax~ inside the envelope (A from the speed profile's central differences:
- * 1 % of g), dA/ds within [J_xd, J_xa] at Levels 1-2 outside logged violations; T2 >= T1 >= T0; grid
+ * 1 % of g), dA/ds within [J_xd, J_xa] at Levels 1-2 at every station (no logged violation on this circuit); T2 >= T1 >= T0; grid
  * convergence; determinism; translation/rotation invariance */
 static void constraints_and_levels(void **state) {
     (void)state;
@@ -401,21 +402,26 @@ static void constraints_and_levels(void **state) {
             if (!(r.lap->ax_tilde[i] >= b.ax_min - tol))
                 fail_msg("level %d station %zu s %.1f: ax~ %.4f below ax_min %.4f (V %.3f, V_lim %.3f, limit %d)", level, i,
                          r.st->s[i], r.lap->ax_tilde[i], b.ax_min, r.lap->v[i], r.lap->v_lim[i], r.lap->limit[i]);
-            if (level > 0 && !r.lap->violation[i]) {
+            if (level > 0) {
+                /* every station: this circuit has no interval where a bound falls faster than the jerk allows */
+                assert_int_equal(r.lap->violation[i], 0);
                 double xa, xd;
                 rbl_vehicle_jerk(r.veh, r.lap->v[i], &xa, &xd, NULL);
                 assert_true(r.lap->jerk_x[i] <= xa * 1.05 + 1e-3);
                 assert_true(r.lap->jerk_x[i] >= xd * 1.05 - 1e-3);
             }
         }
-        print_message("Level %d (%s): %.4f s, jerk warnings %ld, CVODE %ld steps %ld events\n", level, cv ? "CVODE" : "grid",
+        if (level > 0) assert_int_equal(r.lap->warning_count[RBL_WARN_JERK], 0);
+        print_message("Level %d (%s): %.10f s, jerk warnings %ld, CVODE %ld steps %ld events\n", level, cv ? "CVODE" : "grid",
                       r.lap->lap_time, r.lap->warning_count[RBL_WARN_JERK], r.lap->cvode_steps, r.lap->cvode_roots);
         run_free(&r, 1);
     }
+    /* Level 2 adds the lateral-jerk coupling to Level 1's constraints; where it never binds the two agree up
+     * to round-off (their V_lim come from a bisection and a closed form) */
     assert_true(T[1] >= T[0]);
-    assert_true(T[2] >= T[1]);
+    assert_true(T[2] >= T[1] * (1.0 - 1e-9));
     assert_true(Tc[1] >= T[0]);
-    assert_true(Tc[2] >= Tc[1]);
+    assert_true(Tc[2] >= Tc[1] * (1.0 - 1e-9));
     /* the two integrators of the jerk Levels agree (the grid's jerk ramps are first order in ds) */
     assert_rel(Tc[1], T[1], 2e-3);
     assert_rel(Tc[2], T[2], 2e-3);
@@ -554,6 +560,81 @@ static void bathurst_cross_check(void **state) {
     rbl_road_destroy(road);
 }
 
+/* T(Level 2) >= T(Level 1) >= T(Level 0) on real ribbons, with both integrators: the bundled Mugello KML
+ * (Supersport, centreline) and TUM's Bathurst line (AV-21 table). On a speed cap (V_jy) the curves pass its
+ * minima tangentially and leave the braking curve with a continuous acceleration (exit_merge); before
+ * that, Level 2 came out up to 0.85 s faster than Level 1 on Bathurst. */
+static void levels_on_real_ribbons(void **state) {
+    (void)state;
+    rbl_error e;
+    const char *paths[2] = {RBL_SOURCE_DIR "/examples/data/mugello/mugello_left_3d.kml",
+                            RBL_SOURCE_DIR "/examples/data/mugello/mugello_right_3d.kml"};
+    rbl_edges ed;
+    assert_int_equal(rbl_edges_read(paths, 2, NULL, &ed, &e), RBL_OK);
+    rbl_road_build_options bo = rbl_road_build_options_default();
+    rbl_road *mugello = NULL;
+    rbl_road_build_report rep;
+    assert_int_equal(rbl_road_build(&ed, &bo, &mugello, &rep, &e), RBL_OK);
+    rbl_edges_free(&ed);
+    char road_p[512], line_p[512];
+    char probe[512];
+    snprintf(probe, sizeof probe, "%s/tumrt-sampling-3d/track_data_smoothed/mpcb_3d_smoothed.csv", RBL_SHARED_DATA);
+    int have_tum = access(probe, R_OK) == 0; /* Mugello is bundled: only the Bathurst half needs ../shared */
+    for (int track = 0; track < 2; ++track) {
+        rbl_road *road = mugello;
+        double *s = NULL, *n = NULL;
+        size_t count = 0;
+        rbl_vehicle_def d;
+        if (track == 1) {
+            if (!have_tum) {
+                print_message("Bathurst levels: SKIPPED (../shared absent)\n");
+                break;
+            }
+            rbl_shared("tumrt-sampling-3d/track_data_smoothed/mpcb_3d_smoothed.csv", road_p, sizeof road_p);
+            rbl_shared("tumrt-sampling-3d/global_racing_lines/mpcb_3d_dallaraAV21_gg_0.1.csv", line_p, sizeof line_p);
+            assert_int_equal(rbl_road_read(road_p, -1, &road, &e), RBL_OK);
+            assert_int_equal(rbl_path_read(line_p, &s, &n, &count, &e), RBL_OK);
+            assert_int_equal(rbl_vehicle_def_load(RBL_SOURCE_DIR "/examples/vehicles/av21_ggg.yaml", &d, &e), RBL_OK);
+        } else {
+            assert_int_equal(rbl_vehicle_def_load(RBL_SOURCE_DIR "/examples/vehicles/supersport.yaml", &d, &e), RBL_OK);
+        }
+        rbl_vehicle *veh = rbl_vehicle_create(&d);
+        rbl_vehicle_def_free(&d);
+        rbl_path *path;
+        assert_int_equal(rbl_path_create(road, s, n, count, NULL, &path, &e), RBL_OK);
+        rbl_profile *prof = rbl_profile_create(path, veh, NULL);
+        for (int cv = 0; cv < 2; ++cv) {
+            double T[3];
+            long viol[3] = {0, 0, 0};
+            for (int level = 0; level < 3; ++level) {
+                rbl_profile_options po = rbl_profile_options_default();
+                po.jerk = (rbl_jerk_level)level;
+                po.integrator = cv ? RBL_INTEGRATOR_CVODE : RBL_INTEGRATOR_GRID;
+                rbl_profile_set_options(prof, &po);
+                assert_int_equal(rbl_profile_run(prof, &e), RBL_OK);
+                T[level] = rbl_profile_lap(prof)->lap_time;
+                viol[level] = rbl_profile_lap(prof)->warning_count[RBL_WARN_JERK];
+            }
+            size_t N = rbl_path_get(path)->count;
+            print_message("%s (%s): Level 0 %.4f s, Level 1 %.4f s, Level 2 %.4f s; jerk violations at %ld and %ld of "
+                          "%zu stations\n", track ? "Bathurst" : "Mugello", cv ? "CVODE" : "grid", T[0], T[1], T[2],
+                          viol[1], viol[2], N);
+            assert_true(T[1] >= T[0]);
+            assert_true(T[2] >= T[1] * (1.0 - 1e-9));
+            /* logged where a bound falls faster than the jerk allows (the envelope is the hard limit, §5.5):
+             * a few on Mugello, more on Bathurst, whose V_jy cap is noisy on 2 m nodes */
+            for (int level = 1; level < 3; ++level) assert_true((double)viol[level] < (track ? 0.02 : 0.005) * (double)N);
+        }
+        rbl_profile_destroy(prof);
+        rbl_path_destroy(path);
+        rbl_vehicle_destroy(veh);
+        free(s);
+        free(n);
+        if (track == 1) rbl_road_destroy(road);
+    }
+    rbl_road_destroy(mugello);
+}
+
 /* TUM's global_racetrajectory_optimization on Berlin: its minimum-curvature raceline taken as a flat road,
  * its ggv vehicle. Also the peer's own explicit scheme (v^2 steps with a at the station, 2 m grid) on the
  * same geometry, to show how much of the difference the integration explains. */
@@ -622,7 +703,8 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(circles),          cmocka_unit_test(straight_acceleration), cmocka_unit_test(stoppie_braking),
         cmocka_unit_test(crest_contact),    cmocka_unit_test(jerk_ramp),             cmocka_unit_test(level0_reference),
-        cmocka_unit_test(constraints_and_levels), cmocka_unit_test(bathurst_cross_check),
+        cmocka_unit_test(constraints_and_levels), cmocka_unit_test(levels_on_real_ribbons),
+        cmocka_unit_test(bathurst_cross_check),
         cmocka_unit_test(berlin_peer),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

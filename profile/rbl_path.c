@@ -13,7 +13,7 @@
  * optimiser recomputes stations thousands of times). */
 typedef struct station_road {
     double pos[3], nrm[3];   /* spine point and right normal (NED) */
-    double ox, oy, oz, dox, doz;
+    double ox, oy, oz, dox, doy, doz;
     double cm, sm, cp, sp;   /* cos, sin of mu and phi */
     double mu, phi, w_left, w_right;
 } station_road;
@@ -31,6 +31,7 @@ rbl_path_options rbl_path_options_default(void) {
     o.step = 1.0;
     o.wdot = 1;
     o.omega_rate = RBL_OMEGA_RATE_SPLINE;
+    o.geometry = RBL_GEOMETRY_PAPER;
     o.gravity = 9.81;
     return o;
 }
@@ -64,6 +65,7 @@ static void cache_road(rbl_path *p, size_t i) {
     c->oy = r.omega[1];
     c->oz = r.omega[2];
     c->dox = r.domega[0];
+    c->doy = r.domega[1];
     c->doz = r.domega[2];
     c->cm = cos(r.mu);
     c->sm = sin(r.mu);
@@ -142,6 +144,26 @@ static void compute_station(rbl_path *p, size_t i) {
     s->g_t[i] = g * (cm * sp * sc - sm * cc);
     s->g_b[i] = g * (sm * sc + cm * sp * cc);
     s->g_nu[i] = g * cm * cp;
+    if (p->opt.geometry == RBL_GEOMETRY_EXACT) {
+        /* §2.3, exact fixed path, in the road frame (t, n_hat, m): r' = (q, n', w), r'' below, w = n Ox */
+        double w = n * Ox, dw = dn * Ox + n * r->dox;
+        double r1[3] = {q, dn, w};
+        double r2[3] = {dq - dn * Oz + w * Oy, q * Oz + ddn - w * Ox, -q * Oy + dn * Ox + dw};
+        double lx = sqrt(q * q + dn * dn + w * w), hq = sqrt(q * q + w * w);
+        double T[3] = {r1[0] / lx, r1[1] / lx, r1[2] / lx};
+        double nu[3] = {-w / hq, 0.0, q / hq};
+        double B[3] = {nu[1] * T[2] - nu[2] * T[1], nu[2] * T[0] - nu[0] * T[2], nu[0] * T[1] - nu[1] * T[0]};
+        double G[3] = {-g * sm, g * cm * sp, g * cm * cp};
+        double l2 = lx * lx;
+        s->lambda[i] = lx;
+        s->zeta[i] = 1.0 / lx;
+        s->kappa_g[i] = (r2[0] * B[0] + r2[1] * B[1] + r2[2] * B[2]) / l2;
+        s->kappa_n[i] = -(r2[0] * nu[0] + r2[1] * nu[1] + r2[2] * nu[2]) / l2; /* internal sign: -(r'' . nu)/lambda^2 */
+        s->c_ax[i] = 0.0;
+        s->g_t[i] = G[0] * T[0] + G[1] * T[1] + G[2] * T[2];
+        s->g_b[i] = G[0] * B[0] + G[1] * B[1] + G[2] * B[2];
+        s->g_nu[i] = G[0] * nu[0] + G[1] * nu[1] + G[2] * nu[2];
+    }
     double P[3], enu[3];
     for (int k = 0; k < 3; ++k) P[k] = r->pos[k] + n * r->nrm[k];
     rbl_ned_to_enu(P, enu);
@@ -282,6 +304,11 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
         rbl_path_destroy(p);
         return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "RBL_OMEGA_RATE_SPLINE or RBL_OMEGA_RATE_NODES",
                              "omega_rate = %d", o.omega_rate);
+    }
+    if (o.geometry != RBL_GEOMETRY_PAPER && o.geometry != RBL_GEOMETRY_EXACT) {
+        rbl_path_destroy(p);
+        return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "RBL_GEOMETRY_PAPER or RBL_GEOMETRY_EXACT",
+                             "geometry = %d", o.geometry);
     }
     if (n_count > 0) {
         if (n_count < 4) {

@@ -21,6 +21,7 @@ typedef struct rbl_path_options {
     double step;   /* m, station spacing (default 1) */
     int wdot;      /* 1: include the normal-acceleration term ẇ of §2.3 (default 1) */
     int omega_rate; /* how Omega_x' and Omega_z' are formed: RBL_OMEGA_RATE_SPLINE (default) or _NODES */
+    int geometry;   /* RBL_GEOMETRY_PAPER (default: §2.2, plus ẇ with wdot) or RBL_GEOMETRY_EXACT */
     double gravity; /* m/s^2 (default 9.81) */
 } rbl_path_options;
 
@@ -29,6 +30,14 @@ typedef struct rbl_path_options {
  * interpolated linearly in s: the formulation of TUM's OCP (their src/track3D.py), for like-for-like
  * checks on their ribbons; on a 2 m grid it shifts Omega_x' by about half a node spacing. */
 enum { RBL_OMEGA_RATE_SPLINE = 0, RBL_OMEGA_RATE_NODES = 1 };
+
+/* PAPER: the in-plane forms of §2.2 ([BP24], "Omega_x and Omega_y small"), with the normal-acceleration
+ * term ẇ of §2.3 when wdot is set. EXACT: the exact fixed-path form of §2.3: the path r(s) = p + n n_hat on
+ * the ruled surface, r' = q t + n' n_hat + w m with w = n Omega_x (the surface tilts off the spine), its true
+ * surface normal nu = (q m - w t)/sqrt(q^2 + w^2), lambda = |r'|, and kappa_g, kappa_n, g_t, g_b, g_nu from r''
+ * in the frame (r'/lambda, nu x r'/lambda, nu). It contains the ẇ term and the products of w with Omega of
+ * §2.3 (ii) (g~ has no A part then: c_ax = 0), and reduces to PAPER with ẇ where w = 0. */
+enum { RBL_GEOMETRY_PAPER = 0, RBL_GEOMETRY_EXACT = 1 };
 
 rbl_path_options rbl_path_options_default(void);
 

@@ -24,6 +24,8 @@ static const char *const help =
     "                         first-order steps of TUM's calc_vel_profile, to reproduce its results\n"
     "  --step M               station spacing (default 1 m)\n"
     "  --no-wdot              drop the normal-acceleration term of MODEL.md §2.3 (reproduces [BP24])\n"
+    "  --geometry paper|exact the path geometry: MODEL.md §2.2 with the ẇ term (default), or the exact fixed-path\n"
+    "                         form of §2.3 (the ruled surface's tilt off the spine and its true normal)\n"
     "  --omega-rate spline|nodes  dOmega_x/ds and dOmega_z/ds from the ribbon's splines (default), or as forward\n"
     "                         differences between the ribbon's nodes (TUM's OCP, for like-for-like checks)\n"
     "  --v-start V            standing start or open road: initial speed (m/s); default a flying lap\n"
@@ -34,7 +36,7 @@ static const char *const help =
 
 int rbl_cmd_lap(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "path", "jerk", "integrator", "step", "v-start", "o",
-                                       "omega-rate", "summary", "plot-dir", "plot-format", NULL};
+                                       "omega-rate", "geometry", "summary", "plot-dir", "plot-format", NULL};
     static const char *const flags[] = {"help", "no-wdot", NULL};
     rbl_args a;
     rbl_error err;
@@ -61,6 +63,12 @@ int rbl_cmd_lap(int argc, char **argv) {
         return rbl_cli_fail(&err);
     if (!rbl_args_get(&a, "v-start")) in.profile.v_start = -1.0;
     in.path.wdot = !rbl_args_flag(&a, "no-wdot");
+    const char *geo = rbl_args_get(&a, "geometry");
+    if (geo && strcmp(geo, "exact") == 0) in.path.geometry = RBL_GEOMETRY_EXACT;
+    else if (geo && strcmp(geo, "paper") != 0)
+        return rbl_cli_usage("lap", "--geometry %s: expected paper or exact", geo);
+    if (in.path.geometry == RBL_GEOMETRY_EXACT && !in.path.wdot)
+        return rbl_cli_usage("lap", "--no-wdot with --geometry exact: the exact form contains the ẇ term");
     const char *rate = rbl_args_get(&a, "omega-rate");
     if (rate && strcmp(rate, "nodes") == 0) in.path.omega_rate = RBL_OMEGA_RATE_NODES;
     else if (rate && strcmp(rate, "spline") != 0)

@@ -74,6 +74,8 @@ expect_fail "lap step range" ch.csv "step" -- "$rbl" lap --road road.csv --vehic
 expect_fail "lap jerk value" ch.csv "jerk" -- "$rbl" lap --road road.csv --vehicle "$veh" --jerk sometimes -o ch.csv
 expect_fail "lap integrator value" ch.csv "integrator" -- "$rbl" lap --road road.csv --vehicle "$veh" --integrator rk4 -o ch.csv
 expect_fail "lap omega-rate value" ch.csv "omega-rate" -- "$rbl" lap --road road.csv --vehicle "$veh" --omega-rate central -o ch.csv
+expect_fail "lap geometry value" ch.csv "geometry" -- "$rbl" lap --road road.csv --vehicle "$veh" --geometry twisted -o ch.csv
+expect_fail "lap exact without wdot" ch.csv "no-wdot" -- "$rbl" lap --road road.csv --vehicle "$veh" --geometry exact --no-wdot -o ch.csv
 expect_fail "lap explicit at Level 1" ch.csv "explicit" -- "$rbl" lap --road road.csv --vehicle "$veh" --integrator explicit --jerk long -o ch.csv
 expect_fail "optimize margin range" out.csv "margin" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --margin -1
 expect_fail "optimize margin too wide" out.csv "narrower" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --margin 6

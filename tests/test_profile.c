@@ -560,6 +560,107 @@ static void bathurst_cross_check(void **state) {
     rbl_road_destroy(road);
 }
 
+/* The exact fixed-path geometry of MODEL §2.3 against finite differences of the path itself on a twisted,
+ * pitched ribbon: r(s) = p(s) + n(s) n_hat(s), with the spine p integrated from the frame's tangent
+ * (Simpson, p' = t) so that it is consistent with the frame, and the surface normal from the cross product
+ * of dP/ds and n_hat. lambda = |r'|, kappa_g = r''.B/lambda^2, kappa_n = -r''.nu/lambda^2, g_t, g_b, g_nu = G
+ * along (T, B, nu). The paper-level geometry (§2.2 with ẇ) differs by about w g in g_t. */
+static double exact_n(double s, int d) {
+    const double A = 4.0, k = RBL_TWO_PI * 7.0 / 2000.0;
+    return d == 0 ? A * sin(k * s) : (d == 1 ? A * k * cos(k * s) : -A * k * k * sin(k * s));
+}
+
+static void exact_point(const rbl_road *road, double s0, double s, double out[3]) {
+    /* p(s) - p(s0) by Simpson on t over 8 panels, plus n(s) n_hat(s) */
+    double acc[3] = {0, 0, 0};
+    const int M = 8;
+    for (int k = 0; k <= M; ++k) {
+        rbl_road_point q;
+        rbl_road_eval(road, s0 + (s - s0) * k / M, &q, NULL);
+        double w = (k == 0 || k == M) ? 1.0 : (k % 2 ? 4.0 : 2.0);
+        for (int c = 0; c < 3; ++c) acc[c] += w * q.t[c];
+    }
+    rbl_road_point q;
+    rbl_road_eval(road, s, &q, NULL);
+    for (int c = 0; c < 3; ++c) out[c] = acc[c] * (s - s0) / (3.0 * M) + exact_n(s, 0) * q.n[c];
+}
+
+static void exact_geometry(void **state) {
+    (void)state;
+    synth sy = synth_circuit3d();
+    rbl_road *road = road_from(&sy, 2000);
+    rbl_error e;
+    rbl_path *path[2];
+    for (int g = 0; g < 2; ++g) {
+        rbl_path_options po = rbl_path_options_default();
+        po.geometry = g ? RBL_GEOMETRY_EXACT : RBL_GEOMETRY_PAPER;
+        assert_int_equal(rbl_path_create(road, NULL, NULL, 0, &po, &path[g], &e), RBL_OK);
+        const rbl_path_stations *st = rbl_path_get(path[g]);
+        double *nv = malloc(3 * st->count * sizeof *nv);
+        for (size_t i = 0; i < st->count; ++i) {
+            nv[i] = exact_n(st->s[i], 0);
+            nv[st->count + i] = exact_n(st->s[i], 1);
+            nv[2 * st->count + i] = exact_n(st->s[i], 2);
+        }
+        rbl_path_set_offsets(path[g], nv, nv + st->count, nv + 2 * st->count);
+        free(nv);
+    }
+    const rbl_path_stations *ex = rbl_path_get(path[1]), *pa = rbl_path_get(path[0]);
+    double worst[6] = {0}, diff_gt = 0.0, diff_kg = 0.0, wmax = 0.0;
+    const double h = 1e-2;
+    for (size_t i = 37; i < ex->count; i += 97) {
+        double s = ex->s[i], rm[3], r0[3], rp[3];
+        exact_point(road, s, s - h, rm);
+        exact_point(road, s, s, r0);
+        exact_point(road, s, s + h, rp);
+        double r1[3], r2[3];
+        for (int c = 0; c < 3; ++c) {
+            r1[c] = (rp[c] - rm[c]) / (2.0 * h);
+            r2[c] = (rp[c] - 2.0 * r0[c] + rm[c]) / (h * h);
+        }
+        rbl_road_point q;
+        rbl_road_eval(road, s, &q, NULL);
+        /* dP/ds at (s, n) = q t + n Omega_x m, numerically: the spine's t plus n dn_hat/ds */
+        rbl_road_point qm, qp;
+        rbl_road_eval(road, s - h, &qm, NULL);
+        rbl_road_eval(road, s + h, &qp, NULL);
+        double n0 = exact_n(s, 0), dPs[3], nu[3];
+        for (int c = 0; c < 3; ++c) dPs[c] = q.t[c] + n0 * (qp.n[c] - qm.n[c]) / (2.0 * h);
+        nu[0] = dPs[1] * q.n[2] - dPs[2] * q.n[1];
+        nu[1] = dPs[2] * q.n[0] - dPs[0] * q.n[2];
+        nu[2] = dPs[0] * q.n[1] - dPs[1] * q.n[0];
+        double nn = sqrt(nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2]);
+        double lam = sqrt(r1[0] * r1[0] + r1[1] * r1[1] + r1[2] * r1[2]), T[3], B[3];
+        for (int c = 0; c < 3; ++c) {
+            nu[c] /= nn;
+            T[c] = r1[c] / lam;
+        }
+        B[0] = nu[1] * T[2] - nu[2] * T[1];
+        B[1] = nu[2] * T[0] - nu[0] * T[2];
+        B[2] = nu[0] * T[1] - nu[1] * T[0];
+        double Gw[3] = {0.0, 0.0, G}; /* NED: gravity along +z */
+        double num[6] = {lam, (r2[0] * B[0] + r2[1] * B[1] + r2[2] * B[2]) / (lam * lam),
+                         -(r2[0] * nu[0] + r2[1] * nu[1] + r2[2] * nu[2]) / (lam * lam), Gw[2] * T[2], Gw[2] * B[2],
+                         Gw[2] * nu[2]};
+        double got[6] = {ex->lambda[i], ex->kappa_g[i], ex->kappa_n[i], ex->g_t[i], ex->g_b[i], ex->g_nu[i]};
+        double scale[6] = {1.0, 1e-3, 1e-3, G, G, G};
+        for (int k = 0; k < 6; ++k) worst[k] = fmax(worst[k], fabs(got[k] - num[k]) / scale[k]);
+        diff_gt = fmax(diff_gt, fabs(ex->g_t[i] - pa->g_t[i]));
+        diff_kg = fmax(diff_kg, fabs(ex->kappa_g[i] / pa->kappa_g[i] - 1.0));
+        wmax = fmax(wmax, fabs(n0 * ex->omega_x[i]));
+    }
+    print_message("exact geometry vs finite differences of r(s): lambda %.1e, kappa_g %.1e, kappa_n %.1e (of 1e-3/m), "
+                  "g_t %.1e, g_b %.1e, g_nu %.1e (of g); against the paper form: |w| up to %.4f, g_t by %.3f m/s^2, "
+                  "kappa_g by %.2f %%\n", worst[0], worst[1], worst[2], worst[3], worst[4], worst[5], wmax, diff_gt,
+                  100.0 * diff_kg);
+    for (int k = 0; k < 6; ++k) assert_true(worst[k] < 1e-6);
+    /* the two forms differ, by about w g in g_t */
+    assert_true(diff_gt > 0.5 * wmax * G && diff_gt < 2.0 * wmax * G);
+    rbl_path_destroy(path[0]);
+    rbl_path_destroy(path[1]);
+    rbl_road_destroy(road);
+}
+
 /* T(Level 2) >= T(Level 1) >= T(Level 0) on real ribbons, with both integrators: the bundled Mugello KML
  * (Supersport, centreline) and TUM's Bathurst line (AV-21 table). On a speed cap (V_jy) the curves pass its
  * minima tangentially and leave the braking curve with a continuous acceleration (exit_merge); before
@@ -703,7 +804,8 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(circles),          cmocka_unit_test(straight_acceleration), cmocka_unit_test(stoppie_braking),
         cmocka_unit_test(crest_contact),    cmocka_unit_test(jerk_ramp),             cmocka_unit_test(level0_reference),
-        cmocka_unit_test(constraints_and_levels), cmocka_unit_test(levels_on_real_ribbons),
+        cmocka_unit_test(constraints_and_levels), cmocka_unit_test(exact_geometry),
+        cmocka_unit_test(levels_on_real_ribbons),
         cmocka_unit_test(bathurst_cross_check),
         cmocka_unit_test(berlin_peer),
     };

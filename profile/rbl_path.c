@@ -32,6 +32,7 @@ rbl_path_options rbl_path_options_default(void) {
     o.wdot = 1;
     o.omega_rate = RBL_OMEGA_RATE_SPLINE;
     o.geometry = RBL_GEOMETRY_PAPER;
+    o.cog_height = 0.0;
     o.gravity = 9.81;
     return o;
 }
@@ -164,6 +165,12 @@ static void compute_station(rbl_path *p, size_t i) {
         s->g_b[i] = G[0] * B[0] + G[1] * B[1] + G[2] * B[2];
         s->g_nu[i] = G[0] * nu[0] + G[1] * nu[1] + G[2] * nu[2];
     }
+    /* the vehicle's angular velocity per unit speed in its own frame (x along the path, z the road normal):
+     * omega = V (fx, fy, kappa_g), fx = zeta (Ox c_chi + Oy s_chi), fy = zeta (Oy c_chi - Ox s_chi); the CoG
+     * height h adds g~ -= h V^2 (fx^2 + fy^2) here and, with fx', fy' (cog_at), the terms of ax~ and ay~ */
+    s->fx[i] = s->zeta[i] * (Ox * cc + Oy * sc);
+    s->fy[i] = s->zeta[i] * (Oy * cc - Ox * sc);
+    s->kappa_n[i] -= p->opt.cog_height * (s->fx[i] * s->fx[i] + s->fy[i] * s->fy[i]);
     double P[3], enu[3];
     for (int k = 0; k < 3; ++k) P[k] = r->pos[k] + n * r->nrm[k];
     rbl_ned_to_enu(P, enu);
@@ -177,6 +184,37 @@ static void compute_station(rbl_path *p, size_t i) {
     s->omega_z[i] = Oz;
     s->mu[i] = r->mu;
     s->phi[i] = r->phi;
+}
+
+/* The CoG-height terms of §2.3 (iii) at station i, with omega = V f and d omega/dt = A f + V^2 zeta f'
+ * (f' by central differences, one-sided at open ends):
+ *   ax~ += -h (omega_y' + omega_z omega_x) = -h (A fy + V^2 (zeta fy' + kappa_g fx))
+ *   ay~ += h (omega_x' - omega_z omega_y)  =  h (A fx + V^2 (zeta fx' - kappa_g fy)) */
+static void cog_at(rbl_path *p, size_t i) {
+    rbl_path_stations *s = &p->st;
+    double h = p->opt.cog_height;
+    s->ax_a[i] = 1.0;
+    s->ax_u[i] = 0.0;
+    s->ay_u[i] = s->kappa_g[i];
+    s->ay_a[i] = 0.0;
+    if (!(h > 0.0)) return;
+    size_t N = s->count, ip, im;
+    double span;
+    if (s->closed) {
+        ip = (i + 1) % N;
+        im = (i + N - 1) % N;
+        span = 2.0 * s->ds;
+    } else {
+        ip = i + 1 < N ? i + 1 : i;
+        im = i > 0 ? i - 1 : i;
+        span = (double)(ip - im) * s->ds;
+    }
+    double dfx = (s->fx[ip] - s->fx[im]) / span, dfy = (s->fy[ip] - s->fy[im]) / span;
+    double z = s->zeta[i], kg = s->kappa_g[i];
+    s->ax_a[i] = 1.0 - h * s->fy[i];
+    s->ax_u[i] = h * (z * dfy + kg * s->fx[i]);
+    s->ay_u[i] = kg + h * (z * dfx - kg * s->fy[i]);
+    s->ay_a[i] = h * s->fx[i];
 }
 
 static void dkappa_at(rbl_path *p, size_t i) {
@@ -211,6 +249,7 @@ void rbl_path_update_range(rbl_path *p, size_t first, size_t count, const double
         if (s->closed) i = ((i % (long)N) + (long)N) % (long)N;
         else if (i < 0 || i >= (long)N) continue;
         dkappa_at(p, (size_t)i);
+        cog_at(p, (size_t)i);
     }
 }
 
@@ -219,7 +258,10 @@ static void finish(rbl_path *p) {
     size_t N = s->count;
     for (size_t i = 0; i < N; ++i) compute_station(p, i);
     /* kappa_g' by central differences (one-sided at open ends) */
-    for (size_t i = 0; i < N; ++i) dkappa_at(p, i);
+    for (size_t i = 0; i < N; ++i) {
+        dkappa_at(p, i);
+        cog_at(p, i);
+    }
     s->sigma[0] = 0.0;
     for (size_t i = 1; i < N; ++i) s->sigma[i] = s->sigma[i - 1] + 0.5 * s->ds * (s->lambda[i - 1] + s->lambda[i]);
 }
@@ -264,7 +306,7 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
     if (N < 4) N = 4;
     size_t count = closed ? N : N + 1;
     rbl_path *p = calloc(1, sizeof *p);
-    enum { ARRAYS = 29 };
+    enum { ARRAYS = 31 };
     double *block = p ? malloc(ARRAYS * count * sizeof *block) : NULL;
     station_road *sr = p ? malloc(count * sizeof *sr) : NULL;
     if (!p || !block || !sr) {
@@ -287,7 +329,8 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
                                &s->chi,     &s->kappa_g, &s->dkappa_g, &s->kappa_n, &s->c_ax,    &s->g_t,
                                &s->g_b,     &s->g_nu,    &s->x,       &s->y,       &s->z,       &s->w_left,
                                &s->w_right, &s->omega_x, &s->omega_y, &s->omega_z, &s->mu,      &s->phi,
-                               &s->sigma,   NULL,        NULL,        NULL,        NULL};
+                               &s->sigma,   &s->ax_a,    &s->ax_u,    &s->ay_u,    &s->ay_a,
+                               &s->fx,      &s->fy};
     for (size_t k = 0; k < ARRAYS; ++k)
         if (arrays[k]) *arrays[k] = block + k * count;
     for (size_t i = 0; i < count; ++i) {
@@ -304,6 +347,11 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
         rbl_path_destroy(p);
         return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "RBL_OMEGA_RATE_SPLINE or RBL_OMEGA_RATE_NODES",
                              "omega_rate = %d", o.omega_rate);
+    }
+    if (!(o.cog_height >= 0.0 && o.cog_height < 5.0)) {
+        rbl_path_destroy(p);
+        return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "0 <= cog_height < 5 m", "cog_height = %g",
+                             o.cog_height);
     }
     if (o.geometry != RBL_GEOMETRY_PAPER && o.geometry != RBL_GEOMETRY_EXACT) {
         rbl_path_destroy(p);

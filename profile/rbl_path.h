@@ -4,7 +4,8 @@
  * station it holds everything the speed profile needs, so that the apparent accelerations at (s_i, V, A)
  * are affine in V^2 and A (z-down convention, n and ay to the right):
  *   ax~ = A - g_t,   ay~ = V^2 kappa_g - g_b,   g~ = g_nu + V^2 kappa_n + c_ax A
- * where kappa_n already contains the ẇ term's V^2 part and c_ax its A part (§2.3 "revised choice"). */
+ * where kappa_n already contains the ẇ term's V^2 part and c_ax its A part (§2.3 "revised choice"); with the
+ * CoG-height terms (cog_height > 0) ax~ and ay~ take the general coefficients ax_a, ax_u, ay_u, ay_a. */
 #ifndef RBL_PATH_H
 #define RBL_PATH_H
 
@@ -22,6 +23,7 @@ typedef struct rbl_path_options {
     int wdot;      /* 1: include the normal-acceleration term ẇ of §2.3 (default 1) */
     int omega_rate; /* how Omega_x' and Omega_z' are formed: RBL_OMEGA_RATE_SPLINE (default) or _NODES */
     int geometry;   /* RBL_GEOMETRY_PAPER (default: §2.2, plus ẇ with wdot) or RBL_GEOMETRY_EXACT */
+    double cog_height; /* m: > 0 adds the rotational terms of the CoG height, MODEL §2.3 (iii) (default 0) */
     double gravity; /* m/s^2 (default 9.81) */
 } rbl_path_options;
 
@@ -57,6 +59,11 @@ typedef struct rbl_path_stations {
     double *omega_x, *omega_y, *omega_z; /* 1/m, internal signs */
     double *mu, *phi;            /* rad */
     double *sigma;               /* m, elapsed distance along the path at the station */
+    /* the apparent accelerations in full, with the CoG-height terms of §2.3 (iii) (without them ax_a = 1,
+     * ax_u = ay_a = 0 and ay_u = kappa_g):
+     *   ax~ = ax_a A - g_t - V^2 ax_u,   ay~ = V^2 ay_u + ay_a A - g_b */
+    double *ax_a, *ax_u, *ay_u, *ay_a;
+    double *fx, *fy;             /* 1/m, the vehicle's roll and pitch rates per unit speed, omega_x,y / V */
 } rbl_path_stations;
 
 typedef struct rbl_path rbl_path;

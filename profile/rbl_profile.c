@@ -35,6 +35,7 @@ rbl_profile_options rbl_profile_options_default(void) {
 /* Path coefficients at one point (a station, or interpolated between two). */
 typedef struct coef {
     double kg, dkg, kn, cax, gt, gb, gnu, lam, zeta;
+    double ayu, aya, axa, axu; /* ay~ = u ayu + aya A - gb, ax~ = axa A - gt - u axu (CoG-height terms) */
 } coef;
 
 /* Design: every per-lap array lives in one block allocated at creation, so that an optimiser can run
@@ -79,6 +80,10 @@ static void station_coef(const rbl_path_stations *st, size_t i, coef *c) {
     c->gnu = st->g_nu[i];
     c->lam = st->lambda[i];
     c->zeta = st->zeta[i];
+    c->ayu = st->ay_u[i];
+    c->aya = st->ay_a[i];
+    c->axa = st->ax_a[i];
+    c->axu = st->ax_u[i];
 }
 
 /* Linear interpolation of the coefficients at arc length s (unwrapped on a closed path). */
@@ -110,7 +115,7 @@ static void interp_coef(const rbl_path_stations *st, double s, coef *c) {
     station_coef(st, b, &cb);
     const double *pa = &ca.kg, *pb = &cb.kg;
     double *pc = &c->kg;
-    for (int k = 0; k < 9; ++k) pc[k] = pa[k] + f * (pb[k] - pa[k]);
+    for (int k = 0; k < 13; ++k) pc[k] = pa[k] + f * (pb[k] - pa[k]);
 }
 
 /* The bounds on A at (coefficients, V), §5.1: the envelope through the apparent accelerations, with a
@@ -126,21 +131,25 @@ static void a_bounds(const rbl_profile *p, const coef *c, double V, double guess
         if (!hi) hi = &hi_s;
     }
     double u = V * V;
-    double ay = u * c->kg - c->gb;
+    double ay = u * c->ayu - c->gb;
     double ah = guess, al = guess;
-    int iters = c->cax != 0.0 ? 2 : 1;
+    int iters = c->cax != 0.0 || c->aya != 0.0 ? 2 : 1;
     int feas = 1, cl = 0, f1 = 1, c1 = 0;
     rbl_limit l1 = RBL_LIMIT_NONE;
+    /* ax~ = axa A - gt - u axu: A from a bound b on ax~ (axa = 1, axu = 0 without the CoG-height terms) */
+    double ax_off = c->gt + u * c->axu;
     if (hi) {
         for (int it = 0; it < iters; ++it)
-            ah = rbl_vehicle_ax_bound(p->veh, 1, V, c->gnu + u * c->kn + c->cax * ah, ay, &l1, &f1, &c1) + c->gt;
+            ah = (rbl_vehicle_ax_bound(p->veh, 1, V, c->gnu + u * c->kn + c->cax * ah, ay + c->aya * ah, &l1, &f1, &c1) +
+                  ax_off) / c->axa;
         if (lhi) *lhi = l1;
         feas = f1;
         cl = c1;
     }
     if (lo) {
         for (int it = 0; it < iters; ++it)
-            al = rbl_vehicle_ax_bound(p->veh, -1, V, c->gnu + u * c->kn + c->cax * al, ay, &l1, &f1, &c1) + c->gt;
+            al = (rbl_vehicle_ax_bound(p->veh, -1, V, c->gnu + u * c->kn + c->cax * al, ay + c->aya * al, &l1, &f1, &c1) +
+                  ax_off) / c->axa;
         if (llo) *llo = l1;
         feas = feas && f1;
         cl = cl || c1;
@@ -204,10 +213,10 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim) {
     double V = cap;
     rbl_limit l = RBL_LIMIT_NONE;
     for (int it = 0; it < (c.cax != 0.0 ? 4 : 1); ++it) {
-        rbl_path_point pt = {c.kg, c.kn, c.gb, c.gnu + c.cax * A};
+        rbl_path_point pt = {c.ayu, c.kn, c.gb, c.gnu + c.cax * A};
         V = rbl_vehicle_speed_limit(p->veh, &pt, cap, &l);
         /* the coasting point at V, with the g~ it sees itself (rolling resistance, ẇ) */
-        A = c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn + c.cax * A);
+        A = (c.gt + V * V * c.axu - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn + c.cax * A)) / c.axa;
     }
     if (p->opt.jerk != RBL_JERK_NONE || p->opt.lateral_cap) {
         double vj = rbl_vehicle_lateral_jerk_speed(p->veh, fabs(c.dkg), cap); /* V_jy, Level 1 cap (§5.5) */
@@ -219,7 +228,8 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim) {
     /* any kind of envelope: make sure the interval is non-empty at V (tables, Level 2, wdot); for the
      * motorcycle without the ẇ coupling and the lateral-jerk bound the closed form is exact */
     int feas = 1;
-    int check = c.cax != 0.0 || p->opt.jerk == RBL_JERK_FULL || rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
+    int check = c.cax != 0.0 || c.aya != 0.0 || c.axa != 1.0 || c.axu != 0.0 || p->opt.jerk == RBL_JERK_FULL ||
+                rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
     /* the apex acceleration is needed for the check; otherwise it is computed when a curve first touches
      * V_lim here (apex_at) */
     /* (1e-12 below the closed form: at V_lim the envelope is a single point, which round-off can miss) */
@@ -1107,8 +1117,8 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         station_coef(st, i, &c);
         double V = lap->v[i], uu = V * V, A = lap->ax[i];
         lap->ay[i] = uu * c.kg;
-        lap->ax_tilde[i] = A - c.gt;
-        lap->ay_tilde[i] = uu * c.kg - c.gb;
+        lap->ax_tilde[i] = c.axa * A - c.gt - uu * c.axu;
+        lap->ay_tilde[i] = uu * c.ayu + c.aya * A - c.gb;
         lap->g_tilde[i] = c.gnu + uu * c.kn + c.cax * A;
         rbl_vehicle_loads(p->veh, V, lap->g_tilde[i], lap->ax_tilde[i], lap->ay_tilde[i], &lap->n_front[i],
                           &lap->n_rear[i]);

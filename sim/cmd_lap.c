@@ -26,6 +26,7 @@ static const char *const help =
     "  --no-wdot              drop the normal-acceleration term of MODEL.md §2.3 (reproduces [BP24])\n"
     "  --geometry paper|exact the path geometry: MODEL.md §2.2 with the ẇ term (default), or the exact fixed-path\n"
     "                         form of §2.3 (the ruled surface's tilt off the spine and its true normal)\n"
+    "  --cog-terms            add the rotational terms of the CoG height (MODEL.md §2.3 iii; a motorcycle)\n"
     "  --omega-rate spline|nodes  dOmega_x/ds and dOmega_z/ds from the ribbon's splines (default), or as forward\n"
     "                         differences between the ribbon's nodes (TUM's OCP, for like-for-like checks)\n"
     "  --v-start V            standing start or open road: initial speed (m/s); default a flying lap\n"
@@ -37,7 +38,7 @@ static const char *const help =
 int rbl_cmd_lap(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "path", "jerk", "integrator", "step", "v-start", "o",
                                        "omega-rate", "geometry", "summary", "plot-dir", "plot-format", NULL};
-    static const char *const flags[] = {"help", "no-wdot", NULL};
+    static const char *const flags[] = {"help", "no-wdot", "cog-terms", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
@@ -63,6 +64,7 @@ int rbl_cmd_lap(int argc, char **argv) {
         return rbl_cli_fail(&err);
     if (!rbl_args_get(&a, "v-start")) in.profile.v_start = -1.0;
     in.path.wdot = !rbl_args_flag(&a, "no-wdot");
+    in.cog_terms = rbl_args_flag(&a, "cog-terms");
     const char *geo = rbl_args_get(&a, "geometry");
     if (geo && strcmp(geo, "exact") == 0) in.path.geometry = RBL_GEOMETRY_EXACT;
     else if (geo && strcmp(geo, "paper") != 0)

@@ -46,6 +46,13 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
         rbl_sim_free(run);
         return st;
     }
+    if (in->cog_terms && def.kind != RBL_VEHICLE_MOTORCYCLE) {
+        rbl_vehicle_def_free(&def);
+        rbl_sim_free(run);
+        return rbl_error_set(err, RBL_ERR_USAGE, in->vehicle_path, -1, "kind: motorcycle (the CoG height h)",
+                             "--cog-terms with a vehicle that has no CoG height");
+    }
+    double cog_h = in->cog_terms ? def.cog_height : 0.0;
     run->vehicle = rbl_vehicle_create(&def);
     double g = def.gravity;
     rbl_vehicle_def_free(&def);
@@ -73,6 +80,7 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
         }
     }
     rbl_path_options po = in->path;
+    if (in->cog_terms) po.cog_height = cog_h;
     po.gravity = g;
     if (!st) st = rbl_path_create(run->road, s, n, count, &po, &run->path, err);
     free(s);

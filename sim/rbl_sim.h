@@ -16,6 +16,7 @@ typedef struct rbl_sim_inputs {
     const char *path_path;    /* path file or NULL (centreline) */
     rbl_path_options path;
     rbl_profile_options profile;
+    int cog_terms;            /* 1: path.cog_height from the vehicle (a motorcycle), MODEL §2.3 (iii) */
 } rbl_sim_inputs;
 
 typedef struct rbl_sim_run {

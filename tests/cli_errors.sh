@@ -76,6 +76,7 @@ expect_fail "lap integrator value" ch.csv "integrator" -- "$rbl" lap --road road
 expect_fail "lap omega-rate value" ch.csv "omega-rate" -- "$rbl" lap --road road.csv --vehicle "$veh" --omega-rate central -o ch.csv
 expect_fail "lap geometry value" ch.csv "geometry" -- "$rbl" lap --road road.csv --vehicle "$veh" --geometry twisted -o ch.csv
 expect_fail "lap exact without wdot" ch.csv "no-wdot" -- "$rbl" lap --road road.csv --vehicle "$veh" --geometry exact --no-wdot -o ch.csv
+expect_fail "lap cog-terms without a CoG" ch.csv "CoG height" -- "$rbl" lap --road road.csv --vehicle "$src/examples/vehicles/grto_ggv.yaml" --cog-terms -o ch.csv
 expect_fail "lap explicit at Level 1" ch.csv "explicit" -- "$rbl" lap --road road.csv --vehicle "$veh" --integrator explicit --jerk long -o ch.csv
 expect_fail "optimize margin range" out.csv "margin" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --margin -1
 expect_fail "optimize margin too wide" out.csv "narrower" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --margin 6

@@ -661,6 +661,67 @@ static void exact_geometry(void **state) {
     rbl_road_destroy(road);
 }
 
+/* The CoG-height terms of MODEL §2.3 (iii) on a banked circle, against rigid-body kinematics: the bike turns
+ * about the vertical axis at Omega = V/R, the CoG sits h above the contact along the road normal, so it runs
+ * on a circle Omega^2 h m_h closer in (m_h: the normal's horizontal part), and the apparent accelerations
+ * change by that difference along the road's lateral axis and normal. The lap's speed must then sit on the
+ * grip limit |ay~| = 1.13 g~ with those terms. */
+static void cog_terms_banked_circle(void **state) {
+    (void)state;
+    const double R = 50.0, phi = 10.0 * RBL_PI / 180.0;
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    d.drag_area = 0.0;
+    d.rolling_coeff = 0.0;
+    double h = d.cog_height;
+    synth sy = synth_circle(R, phi);
+    rbl_road *road = road_from(&sy, 500);
+    rbl_vehicle *veh = rbl_vehicle_create(&d);
+    rbl_error e;
+    double V[2];
+    for (int cog = 0; cog < 2; ++cog) {
+        rbl_path_options po = rbl_path_options_default();
+        po.cog_height = cog ? h : 0.0;
+        rbl_path *path;
+        assert_int_equal(rbl_path_create(road, NULL, NULL, 0, &po, &path, &e), RBL_OK);
+        rbl_profile *prof = rbl_profile_create(path, veh, NULL);
+        assert_int_equal(rbl_profile_run(prof, &e), RBL_OK);
+        const rbl_lap *lap = rbl_profile_lap(prof);
+        const rbl_path_stations *st = rbl_path_get(path);
+        size_t i = 17;
+        V[cog] = lap->v[i];
+        rbl_road_point q;
+        rbl_road_eval(road, st->s[i], &q, NULL);
+        double W = V[cog] / R, mh[3] = {q.m[0], q.m[1], 0.0};
+        double da_n = 0.0, da_m = 0.0, da_t = 0.0;
+        for (int c = 0; c < 3; ++c) {
+            da_n += cog * W * W * h * mh[c] * q.n[c];
+            da_m += cog * W * W * h * mh[c] * q.m[c];
+            da_t += cog * W * W * h * mh[c] * q.t[c];
+        }
+        double u = V[cog] * V[cog];
+        double ay = u * st->kappa_g[i] - st->g_b[i] + da_n, gn = st->g_nu[i] + u * st->kappa_n[i] - da_m;
+        if (cog) {
+            /* the path's kappa_n holds the CoG term already: take the plain one */
+            gn = st->g_nu[i] + u * (st->kappa_n[i] + h * (st->fx[i] * st->fx[i] + st->fy[i] * st->fy[i])) - da_m;
+        }
+        print_message("banked circle, CoG terms %s: V %.6f m/s, ay~ %.6f (expected %.6f), g~ %.6f (expected %.6f), "
+                      "ax~ %.2e (expected %.2e) m/s^2\n", cog ? "on " : "off", V[cog], lap->ay_tilde[i], ay,
+                      lap->g_tilde[i], gn, lap->ax_tilde[i], -da_t);
+        assert_near(lap->ay_tilde[i], ay, 1e-9);
+        assert_near(lap->g_tilde[i], gn, 1e-9);
+        assert_near(lap->ax_tilde[i], -da_t, 1e-9);
+        assert_rel(fabs(ay), 1.13 * gn, 1e-9); /* on the grip limit */
+        rbl_profile_destroy(prof);
+        rbl_path_destroy(path);
+    }
+    /* the CoG runs on a circle of radius R - h sin(phi), and the limit is the same point of the envelope:
+     * V grows by sqrt(R / (R - h sin phi)) (3 cm/s here) */
+    print_message("banked circle: V ratio %.9f, rigid body %.9f\n", V[1] / V[0], sqrt(R / (R - h * sin(phi))));
+    assert_rel(V[1] / V[0], sqrt(R / (R - h * sin(phi))), 1e-9);
+    rbl_vehicle_destroy(veh);
+    rbl_road_destroy(road);
+}
+
 /* T(Level 2) >= T(Level 1) >= T(Level 0) on real ribbons, with both integrators: the bundled Mugello KML
  * (Supersport, centreline) and TUM's Bathurst line (AV-21 table). On a speed cap (V_jy) the curves pass its
  * minima tangentially and leave the braking curve with a continuous acceleration (exit_merge); before
@@ -805,6 +866,7 @@ int main(void) {
         cmocka_unit_test(circles),          cmocka_unit_test(straight_acceleration), cmocka_unit_test(stoppie_braking),
         cmocka_unit_test(crest_contact),    cmocka_unit_test(jerk_ramp),             cmocka_unit_test(level0_reference),
         cmocka_unit_test(constraints_and_levels), cmocka_unit_test(exact_geometry),
+        cmocka_unit_test(cog_terms_banked_circle),
         cmocka_unit_test(levels_on_real_ribbons),
         cmocka_unit_test(bathurst_cross_check),
         cmocka_unit_test(berlin_peer),

@@ -323,6 +323,7 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
     rbl_path_stations *s = &p->st;
     s->count = count;
     s->closed = closed;
+    s->cog = o.cog_height > 0.0;
     s->ds = L / (double)N;
     s->length = L;
     double **arrays[ARRAYS] = {&s->s,       &s->n,       &s->dn,      &s->ddn,     &s->zeta,    &s->lambda,

@@ -49,6 +49,7 @@ typedef struct rbl_path_stations {
     int closed;
     double ds;        /* m */
     double length;    /* m, spine length of one lap */
+    int cog;          /* 1: the CoG-height terms are on (ax_a, ax_u, ay_u, ay_a are not the trivial ones) */
     double *s, *n, *dn, *ddn;    /* m, -, 1/m */
     double *zeta, *lambda, *chi; /* ṡ/V, dsigma/ds, rad */
     double *kappa_g, *dkappa_g;  /* 1/m, 1/m^2 (> 0 right-hand) */

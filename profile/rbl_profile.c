@@ -80,10 +80,16 @@ static void station_coef(const rbl_path_stations *st, size_t i, coef *c) {
     c->gnu = st->g_nu[i];
     c->lam = st->lambda[i];
     c->zeta = st->zeta[i];
-    c->ayu = st->ay_u[i];
-    c->aya = st->ay_a[i];
-    c->axa = st->ax_a[i];
-    c->axu = st->ax_u[i];
+    if (st->cog) {
+        c->ayu = st->ay_u[i];
+        c->aya = st->ay_a[i];
+        c->axa = st->ax_a[i];
+        c->axu = st->ax_u[i];
+    } else {
+        c->ayu = c->kg;
+        c->aya = c->axu = 0.0;
+        c->axa = 1.0;
+    }
 }
 
 /* Linear interpolation of the coefficients at arc length s (unwrapped on a closed path). */
@@ -115,7 +121,12 @@ static void interp_coef(const rbl_path_stations *st, double s, coef *c) {
     station_coef(st, b, &cb);
     const double *pa = &ca.kg, *pb = &cb.kg;
     double *pc = &c->kg;
-    for (int k = 0; k < 13; ++k) pc[k] = pa[k] + f * (pb[k] - pa[k]);
+    for (int k = 0; k < (st->cog ? 13 : 9); ++k) pc[k] = pa[k] + f * (pb[k] - pa[k]);
+    if (!st->cog) {
+        c->ayu = c->kg;
+        c->aya = c->axu = 0.0;
+        c->axa = 1.0;
+    }
 }
 
 /* The bounds on A at (coefficients, V), §5.1: the envelope through the apparent accelerations, with a
@@ -136,20 +147,23 @@ static void a_bounds(const rbl_profile *p, const coef *c, double V, double guess
     int iters = c->cax != 0.0 || c->aya != 0.0 ? 2 : 1;
     int feas = 1, cl = 0, f1 = 1, c1 = 0;
     rbl_limit l1 = RBL_LIMIT_NONE;
-    /* ax~ = axa A - gt - u axu: A from a bound b on ax~ (axa = 1, axu = 0 without the CoG-height terms) */
-    double ax_off = c->gt + u * c->axu;
+    /* ax~ = axa A - gt - u axu: A from a bound b on ax~ (the CoG-height terms; otherwise A = b + gt) */
+    int cog = c->axa != 1.0 || c->axu != 0.0;
+    double ax_off = cog ? c->gt + u * c->axu : 0.0, ax_inv = cog ? 1.0 / c->axa : 1.0;
     if (hi) {
-        for (int it = 0; it < iters; ++it)
-            ah = (rbl_vehicle_ax_bound(p->veh, 1, V, c->gnu + u * c->kn + c->cax * ah, ay + c->aya * ah, &l1, &f1, &c1) +
-                  ax_off) / c->axa;
+        for (int it = 0; it < iters; ++it) {
+            double b = rbl_vehicle_ax_bound(p->veh, 1, V, c->gnu + u * c->kn + c->cax * ah, ay + c->aya * ah, &l1, &f1, &c1);
+            ah = cog ? (b + ax_off) * ax_inv : b + c->gt;
+        }
         if (lhi) *lhi = l1;
         feas = f1;
         cl = c1;
     }
     if (lo) {
-        for (int it = 0; it < iters; ++it)
-            al = (rbl_vehicle_ax_bound(p->veh, -1, V, c->gnu + u * c->kn + c->cax * al, ay + c->aya * al, &l1, &f1, &c1) +
-                  ax_off) / c->axa;
+        for (int it = 0; it < iters; ++it) {
+            double b = rbl_vehicle_ax_bound(p->veh, -1, V, c->gnu + u * c->kn + c->cax * al, ay + c->aya * al, &l1, &f1, &c1);
+            al = cog ? (b + ax_off) * ax_inv : b + c->gt;
+        }
         if (llo) *llo = l1;
         feas = feas && f1;
         cl = cl || c1;
@@ -195,16 +209,20 @@ static double a_side(const rbl_profile *p, const coef *c, double V, double guess
 
 /* The apex (coasting) acceleration A at speed V: the middle of the envelope at V_lim (the single point of
  * §7 item 10 for the motorcycle). */
+static double apex_bounds(const rbl_profile *p, const coef *c, double V, double *lo, double *hi, int *feasible) {
+    a_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn), lo, hi, NULL, NULL, feasible,
+             NULL);
+    return 0.5 * (*lo + *hi);
+}
+
 static double apex_a(const rbl_profile *p, const coef *c, double V, int *feasible) {
     double lo, hi;
-    a_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn), &lo, &hi, NULL, NULL, feasible,
-             NULL);
-    return 0.5 * (lo + hi);
+    return apex_bounds(p, c, V, &lo, &hi, feasible);
 }
 
 /* V_lim at a station: the §3.5 closed form with g_nu corrected for the ẇ term at the apex acceleration,
  * iterated; Level 1 caps by V_jy; Level 2 bisects down to a non-empty A interval. */
-static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim) {
+static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out, double *hi_out) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     coef c;
     station_coef(st, i, &c);
@@ -234,7 +252,8 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim) {
      * V_lim here (apex_at) */
     /* (1e-12 below the closed form: at V_lim the envelope is a single point, which round-off can miss) */
     if (check) V *= 1.0 - 1e-12;
-    if (check) apex_a(p, &c, V, &feas);
+    *lo_out = *hi_out = NAN; /* the bounds at V_lim, kept for vlim_state when they are computed here */
+    if (check) apex_bounds(p, &c, V, lo_out, hi_out, &feas);
     if (!feas) {
         /* bisect down to a non-empty interval; the excess is usually tiny (the ẇ coupling), so try a
          * narrow bracket first */
@@ -259,6 +278,7 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim) {
                 b = mid;
         }
         V = a;
+        apex_bounds(p, &c, V, lo_out, hi_out, NULL);
         if (p->opt.jerk == RBL_JERK_FULL) l = RBL_LIMIT_JERK;
     }
     if (l == RBL_LIMIT_NONE) l = RBL_LIMIT_TOP_SPEED;
@@ -292,11 +312,7 @@ static double vlim_state(rbl_profile *p, size_t i, int dir) {
     coef c;
     station_coef(st, i, &c);
     double V2 = p->u_lim[i];
-    if (isnan(p->a_vlo[i])) {
-        double V = sqrt(V2);
-        a_bounds(p, &c, V, c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V2 * c.kn), &p->a_vlo[i], &p->a_vhi[i],
-                 NULL, NULL, NULL, NULL);
-    }
+    if (isnan(p->a_vlo[i])) apex_bounds(p, &c, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
     double lo = p->a_vlo[i], hi = p->a_vhi[i];
     if (!(hi > lo)) return 0.5 * (lo + hi);
     size_t ip = next_station(st, i), im = prev_station(st, i);
@@ -750,13 +766,15 @@ static rbl_status cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double
  * the envelope's A_lo (r2).
  * Returns the number of steps (0: never landed), the landing station and Phi = u - tu there. With write,
  * the ramp is spliced into u, a wherever it is slower. */
-static size_t onset_ramp(rbl_profile *p, size_t k, const double *su, const double *sa, const double *tu,
+static size_t onset_ramp(rbl_profile *p, size_t k, double theta, const double *su, const double *sa, const double *tu,
                          const double *ta, size_t min_steps, int write, double *u, double *a, int *lim, size_t *land,
                          double *phi) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
     double ds = st->ds;
-    double uu = su[k], AA = sa[k];
+    /* the onset theta of the way from station k to the next, with the start state interpolated there */
+    size_t k1 = next_station(st, k);
+    double uu = su[k] + theta * (su[k1] - su[k]), AA = sa[k] + theta * (sa[k1] - sa[k]);
     size_t m = k;
     for (size_t steps = 1; steps < 4000; ++steps) {
         if (!st->closed && m + 1 >= N) return 0;
@@ -764,16 +782,16 @@ static size_t onset_ramp(rbl_profile *p, size_t k, const double *su, const doubl
         coef cm, cm1;
         station_coef(st, m, &cm);
         station_coef(st, m1, &cm1);
-        double V = sqrt(rbl_max(uu, 1e-6)), jxd, lo;
+        double V = sqrt(rbl_max(uu, 1e-6)), jxd, lo, h = steps == 1 ? (1.0 - theta) * ds : ds;
         rbl_vehicle_jerk(p->veh, V, NULL, &jxd, NULL);
-        double A1 = AA + jxd * ds;
-        double u1 = uu + ds * (cm.lam * AA + cm1.lam * A1);
+        double A1 = AA + jxd * h;
+        double u1 = uu + h * (cm.lam * AA + cm1.lam * A1);
         if (u1 <= 1e-6) return 0;
         a_bounds(p, &cm1, sqrt(u1), A1, &lo, NULL, NULL, NULL, NULL, NULL);
         int r2 = A1 <= lo;
         if (r2) {
             A1 = lo;
-            u1 = uu + ds * (cm.lam * AA + cm1.lam * A1);
+            u1 = uu + h * (cm.lam * AA + cm1.lam * A1);
         }
         int r1 = A1 <= ta[m1];
         double ph = u1 - tu[m1];
@@ -802,6 +820,7 @@ static int onset_splice(rbl_profile *p, size_t c, const double *su, const double
                         const double *ta, int past_c, double *u, double *a, int *lim) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
+    double phi_next = NAN; /* Phi of the onset one station later (> 0), when it landed */
     for (size_t back = 0; back < 3000; ++back) {
         long ks = (long)c - (long)back;
         if (!st->closed && ks < 0) break;
@@ -809,12 +828,41 @@ static int onset_splice(rbl_profile *p, size_t c, const double *su, const double
         size_t land;
         double phi;
         size_t min_steps = past_c ? back + 1 : 1;
-        if (!onset_ramp(p, k, su, sa, tu, ta, min_steps, 0, u, a, lim, &land, &phi)) continue;
-        if (phi <= 0.0 && back == 0) return 0;
-        if (phi <= 0.0) {
-            onset_ramp(p, k, su, sa, tu, ta, min_steps, 1, u, a, lim, &land, &phi);
-            return 1;
+        if (!onset_ramp(p, k, 0.0, su, sa, tu, ta, min_steps, 0, u, a, lim, &land, &phi)) {
+            phi_next = NAN;
+            continue;
         }
+        if (phi <= 0.0 && back == 0) return 0;
+        if (phi > 0.0) {
+            phi_next = phi;
+            continue;
+        }
+        /* Phi(k) <= 0 < Phi(k + 1): the onset between the two stations where the ramp lands on the target
+         * (Phi = 0, regula falsi on the fraction theta, Illinois), so that the profile has no step there */
+        double t0 = 0.0, f0 = phi, t1 = 1.0, f1 = phi_next, th = 0.0;
+        if (isfinite(f1)) {
+            int side = 0;
+            for (int it = 0; it < 12; ++it) {
+                double tm = (t0 * f1 - t1 * f0) / (f1 - f0), fm;
+                size_t lm;
+                if (!onset_ramp(p, k, tm, su, sa, tu, ta, min_steps, 0, u, a, lim, &lm, &fm)) break;
+                if (fm <= 0.0) {
+                    t0 = tm;
+                    f0 = fm;
+                    th = tm;
+                    if (side == -1) f1 *= 0.5;
+                    side = -1;
+                } else {
+                    t1 = tm;
+                    f1 = fm;
+                    if (side == 1) f0 *= 0.5;
+                    side = 1;
+                }
+                if (fabs(fm) < 1e-4 || t1 - t0 < 1e-6) break; /* |Phi| in u: about 1e-6 m/s of V */
+            }
+        }
+        onset_ramp(p, k, th, su, sa, tu, ta, min_steps, 1, u, a, lim, &land, &phi);
+        return 1;
     }
     return -1;
 }
@@ -967,8 +1015,7 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     size_t imin = 0;
     for (size_t i = 0; i < N; ++i) {
         rbl_limit l;
-        double V = speed_limit(p, i, &l);
-        p->a_vlo[i] = p->a_vhi[i] = NAN; /* computed when a curve first reaches V_lim here (vlim_state) */
+        double V = speed_limit(p, i, &l, &p->a_vlo[i], &p->a_vhi[i]); /* NaN: computed when needed (vlim_state) */
         if (!(V > 0.05))
             return rbl_error_set(err, RBL_ERR_INFEASIBLE, NULL, (long)i, "a vehicle that can take every station",
                                  "no admissible speed at s = %.1f m (station %zu)", st->s[i], i);
@@ -1059,7 +1106,14 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
             lap->ax[i] = p->ab[i];
         }
     }
-    if (p->opt.jerk != RBL_JERK_NONE) onset_merge(p, u, lap->ax, lap->limit);
+    if (p->opt.jerk != RBL_JERK_NONE) {
+        /* on V_lim the profile's own A is the one that keeps it there (the curves' states are bounds) */
+        for (size_t i = 0; i < N; ++i)
+            if (u[i] >= p->u_lim[i]) {
+                lap->ax[i] = vlim_state(p, i, 0);
+            }
+        onset_merge(p, u, lap->ax, lap->limit);
+    }
     /* outputs */
     double ds = st->ds;
     lap->v_min = INFINITY;
@@ -1273,8 +1327,7 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
         rbl_limit l;
         save_vlo[k] = p->a_vlo[i];
         save_vhi[k] = p->a_vhi[i];
-        p->a_vlo[i] = p->a_vhi[i] = NAN;
-        double V = speed_limit(p, i, &l);
+        double V = speed_limit(p, i, &l, &p->a_vlo[i], &p->a_vhi[i]);
         save_ulim[k] = p->u_lim[i];
         save_lim[k] = p->lim_v[i];
         p->u_lim[i] = V * V;

@@ -448,6 +448,7 @@ static rbl_status cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double 
             }
         }
         sunrealtype tret;
+        CVodeSetStopTime(p->cv, s_target); /* the coefficients kink at every station: do not step across */
         int flag = CVode(p->cv, s_target, p->y, &tret, CV_NORMAL);
         if (flag == CV_ROOT_RETURN) {
             ++p->lap.cvode_roots;
@@ -709,6 +710,7 @@ static rbl_status cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double
         int events = 0;
         for (;;) {
             sunrealtype tret;
+            CVodeSetStopTime(p->cv2, s_target); /* the coefficients kink at every station */
             int flag = CVode(p->cv2, s_target, p->y2, &tret, CV_NORMAL);
             if (flag < 0)
                 return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVODE failed (flag %d) at s = %.1f m", flag,

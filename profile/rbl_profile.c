@@ -309,14 +309,16 @@ static inline size_t prev_station(const rbl_path_stations *st, size_t i) {
  * cap on a slow jerk ramp. */
 static double vlim_state(rbl_profile *p, size_t i, int dir) {
     const rbl_path_stations *st = rbl_path_get(p->path);
-    coef c;
-    station_coef(st, i, &c);
     double V2 = p->u_lim[i];
-    if (isnan(p->a_vlo[i])) apex_bounds(p, &c, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
+    if (isnan(p->a_vlo[i])) {
+        coef c;
+        station_coef(st, i, &c);
+        apex_bounds(p, &c, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
+    }
     double lo = p->a_vlo[i], hi = p->a_vhi[i];
     if (!(hi > lo)) return 0.5 * (lo + hi);
     size_t ip = next_station(st, i), im = prev_station(st, i);
-    double k = 1.0 / (2.0 * c.lam * st->ds);
+    double k = 1.0 / (2.0 * st->lambda[i] * st->ds);
     double left = im != i ? (V2 - p->u_lim[im]) * k : -INFINITY, right = ip != i ? (p->u_lim[ip] - V2) * k : INFINITY;
     if (left <= 0.0 && right >= 0.0) return rbl_clamp(0.0, lo, hi);
     if (dir != 0) return dir > 0 ? hi : lo;
@@ -1208,9 +1210,11 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     for (size_t i = 0; i < N; ++i) {
         lap->violation[i] = 0;
         if (p->opt.jerk == RBL_JERK_NONE) continue;
-        double xa, xd;
-        rbl_vehicle_jerk(p->veh, lap->v[i], &xa, &xd, NULL);
-        if (lap->jerk_x[i] < xd * 1.05 - 1e-3 || lap->jerk_x[i] > xa * 1.05 + 1e-3) {
+        double xa, xd, jyl;
+        rbl_vehicle_jerk(p->veh, lap->v[i], &xa, &xd, &jyl);
+        /* longitudinal at Levels 1-2, lateral (the coupling's d ay/ds) at Level 2 */
+        int lat = p->opt.jerk == RBL_JERK_FULL && fabs(lap->jerk_y[i]) > jyl * 1.05 + 1e-3;
+        if (lap->jerk_x[i] < xd * 1.05 - 1e-3 || lap->jerk_x[i] > xa * 1.05 + 1e-3 || lat) {
             warn(lap, RBL_WARN_JERK, i);
             lap->violation[i] = 1;
         }

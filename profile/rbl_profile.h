@@ -59,7 +59,8 @@ typedef enum rbl_warning {
     RBL_WARN_CONTACT = 0,  /* V_lim capped by contact loss (g~ -> g~_min) */
     RBL_WARN_SPEED_CAP,    /* V_lim at the global cap */
     RBL_WARN_TABLE_CLAMP,  /* an imported table queried outside its grid */
-    RBL_WARN_JERK,         /* a bound fell faster than J_xd: the physical bound wins (item 11) */
+    RBL_WARN_JERK,         /* dA/ds outside [J_xd, J_xa] (or, at Level 2, |d ay/ds| > J_y): a bound moved faster than
+                              the jerk allows and the physical bound wins (item 11) */
     RBL_WARN_BANKING,      /* extreme banking: a limit's right-hand side negative at u = 0 */
     RBL_WARN_ONSET,        /* a braking onset with no bracket (very short segment) */
     RBL_WARN_COUNT

@@ -409,6 +409,14 @@ static void constraints_and_levels(void **state) {
                 rbl_vehicle_jerk(r.veh, r.lap->v[i], &xa, &xd, NULL);
                 assert_true(r.lap->jerk_x[i] <= xa * 1.05 + 1e-3);
                 assert_true(r.lap->jerk_x[i] >= xd * 1.05 - 1e-3);
+                if (level == 2) {
+                    /* the lateral jerk d ay/ds = 2 kappa_g A/zeta + V^2 kappa_g' of the coupling bound */
+                    double jy;
+                    rbl_vehicle_jerk(r.veh, r.lap->v[i], NULL, NULL, &jy);
+                    if (!(fabs(r.lap->jerk_y[i]) <= jy * 1.05 + 1e-3))
+                        fail_msg("level 2 station %zu s %.1f: lateral jerk %.4f beyond J_y %.4f", i, r.st->s[i],
+                                 r.lap->jerk_y[i], jy);
+                }
             }
         }
         if (level > 0) assert_int_equal(r.lap->warning_count[RBL_WARN_JERK], 0);

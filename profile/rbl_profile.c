@@ -255,16 +255,19 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_o
     *lo_out = *hi_out = NAN; /* the bounds at V_lim, kept for vlim_state when they are computed here */
     if (check) apex_bounds(p, &c, V, lo_out, hi_out, &feas);
     if (!feas) {
-        /* bisect down to a non-empty interval; the excess is usually tiny (the ẇ coupling), so try a
-         * narrow bracket first */
+        /* bisect down to a non-empty interval, to about 1e-9 V. The excess is usually tiny (the closed
+         * form's fixed point in the ẇ coupling converges to about 1e-8), so try narrow brackets first: the
+         * optimiser's local re-evaluations land here at one station in ten */
+        static const double rel[4] = {1e-9, 1e-7, 1e-4, 1e-2};
+        static const int rel_its[4] = {0, 7, 17, 24};
         double a = 0.0, b = V;
         int its = 50;
-        for (int t = 0; t < 2; ++t) {
-            double a_try = V * (t == 0 ? 1.0 - 1e-4 : 1.0 - 1e-2);
+        for (int t = 0; t < 4; ++t) {
+            double a_try = V * (1.0 - rel[t]);
             apex_a(p, &c, a_try, &feas);
             if (feas) {
                 a = a_try;
-                its = t == 0 ? 20 : 27; /* ~1e-10 V either way */
+                its = rel_its[t];
                 break;
             }
             b = a_try;

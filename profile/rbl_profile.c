@@ -319,7 +319,8 @@ static double vlim_state(rbl_profile *p, size_t i, int dir) {
         apex_bounds(p, &c, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
     }
     double lo = p->a_vlo[i], hi = p->a_vhi[i];
-    if (!(hi > lo)) return 0.5 * (lo + hi);
+    /* the envelope's own limit: a single point, up to the 1e-12 V below the closed form that round-off needs */
+    if (!(hi > lo + 1e-6 * (1.0 + fabs(lo)))) return 0.5 * (lo + hi);
     size_t ip = next_station(st, i), im = prev_station(st, i);
     double k = 1.0 / (2.0 * st->lambda[i] * st->ds);
     double left = im != i ? (V2 - p->u_lim[im]) * k : -INFINITY, right = ip != i ? (p->u_lim[ip] - V2) * k : INFINITY;

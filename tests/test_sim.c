@@ -155,7 +155,8 @@ static void optimise_circuit(void **state) {
         setup(&f, 2.0);
         rbl_optimize_options o = rbl_optimize_options_default();
         o.knot_spacing = 20.0;
-        o.max_iterations = 120;
+        o.max_iterations = 160;
+        o.tolerance = 2e-6; /* converged well past the default stop, so that the two starts can be compared */
         o.init = start == 1 ? RBL_INIT_CENTRE : RBL_INIT_MINCURV;
         o.adaptive_knots = start == 2;
         rbl_optimize_result r;

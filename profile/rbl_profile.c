@@ -805,7 +805,9 @@ static size_t onset_ramp(rbl_profile *p, size_t k, double theta, const double *s
         double ph = u1 - tu[m1];
         if (write && u1 < u[m1]) {
             u[m1] = u1;
-            a[m1] = A1;
+            /* landing on the target (r1): take its A there, which is within one J_xd step of the ramp's,
+             * so that A meets the target without a rise at the next station */
+            a[m1] = r1 && !r2 && steps >= min_steps ? ta[m1] : A1;
             lim[m1] = RBL_LIMIT_JERK;
         }
         uu = u1;

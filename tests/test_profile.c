@@ -791,10 +791,9 @@ static void levels_on_real_ribbons(void **state) {
                           viol[1], viol[2], N);
             assert_true(T[1] >= T[0]);
             assert_true(T[2] >= T[1] * (1.0 - 1e-9));
-            /* logged where a bound falls faster than the jerk allows (the envelope is the hard limit, §5.5) and
-             * where a braking-onset ramp lands on its target between two stations (A within |J_xd| ds of it): a
+            /* logged where a bound moves faster than the jerk allows (the envelope is the hard limit, §5.5): a
              * few on Mugello, more on Bathurst, whose V_jy cap is noisy on 2 m nodes */
-            for (int level = 1; level < 3; ++level) assert_true((double)viol[level] < (track ? 0.025 : 0.005) * (double)N);
+            for (int level = 1; level < 3; ++level) assert_true((double)viol[level] < (track ? 0.02 : 0.004) * (double)N);
         }
         rbl_profile_destroy(prof);
         rbl_path_destroy(path);

@@ -268,6 +268,34 @@ static double speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_o
             if (feas) {
                 a = a_try;
                 its = rel_its[t];
+                if (t >= 2) {
+                    /* the interval's width w closes like sqrt(V_lim - V), so w^2 is nearly linear there:
+                     * extrapolate its root from two feasible speeds, and take it where it is feasible and
+                     * 2e-8 V above it is not (three evaluations against a 17-24-step bisection) */
+                    double lo1, hi1, lo2, hi2;
+                    int f2 = 0;
+                    double a2 = V * (1.0 - 2.0 * rel[t]);
+                    apex_bounds(p, &c, a, &lo1, &hi1, NULL);
+                    apex_bounds(p, &c, a2, &lo2, &hi2, &f2);
+                    double g1 = (hi1 - lo1) * (hi1 - lo1), g2 = (hi2 - lo2) * (hi2 - lo2);
+                    if (f2 && hi1 > lo1 && g2 > g1) {
+                        double vt = (a + (a - a2) * g1 / (g2 - g1)) * (1.0 - 1e-9);
+                        if (vt > a && vt < b) {
+                            apex_a(p, &c, vt, &feas);
+                            if (feas) {
+                                /* accepted when 2e-8 above it is infeasible; else bisect up from it */
+                                a = vt;
+                                int f3 = 0;
+                                apex_a(p, &c, vt * (1.0 + 2e-8), &f3);
+                                if (!f3) {
+                                    its = 0;
+                                } else {
+                                    its = (int)ceil(log2((b - a) / (1e-9 * V)));
+                                }
+                            }
+                        }
+                    }
+                }
                 break;
             }
             b = a_try;

@@ -186,6 +186,20 @@ static void compute_station(rbl_path *p, size_t i) {
     s->phi[i] = r->phi;
 }
 
+/* The stations either side of i for a central difference (closed: periodic; open: one-sided at the ends)
+ * and the span between them. */
+static double neighbours(const rbl_path_stations *s, size_t i, size_t *ip, size_t *im) {
+    size_t N = s->count;
+    if (s->closed) {
+        *ip = (i + 1) % N;
+        *im = (i + N - 1) % N;
+        return 2.0 * s->ds;
+    }
+    *ip = i + 1 < N ? i + 1 : i;
+    *im = i > 0 ? i - 1 : i;
+    return (double)(*ip - *im) * s->ds;
+}
+
 /* The CoG-height terms of §2.3 (iii) at station i, with omega = V f and d omega/dt = A f + V^2 zeta f'
  * (f' by central differences, one-sided at open ends):
  *   ax~ += -h (omega_y' + omega_z omega_x) = -h (A fy + V^2 (zeta fy' + kappa_g fx))
@@ -198,17 +212,8 @@ static void cog_at(rbl_path *p, size_t i) {
     s->ay_u[i] = s->kappa_g[i];
     s->ay_a[i] = 0.0;
     if (!(h > 0.0)) return;
-    size_t N = s->count, ip, im;
-    double span;
-    if (s->closed) {
-        ip = (i + 1) % N;
-        im = (i + N - 1) % N;
-        span = 2.0 * s->ds;
-    } else {
-        ip = i + 1 < N ? i + 1 : i;
-        im = i > 0 ? i - 1 : i;
-        span = (double)(ip - im) * s->ds;
-    }
+    size_t ip, im;
+    double span = neighbours(s, i, &ip, &im);
     double dfx = (s->fx[ip] - s->fx[im]) / span, dfy = (s->fy[ip] - s->fy[im]) / span;
     double z = s->zeta[i], kg = s->kappa_g[i];
     s->ax_a[i] = 1.0 - h * s->fy[i];
@@ -219,17 +224,8 @@ static void cog_at(rbl_path *p, size_t i) {
 
 static void dkappa_at(rbl_path *p, size_t i) {
     rbl_path_stations *s = &p->st;
-    size_t N = s->count, ip, im;
-    double span;
-    if (s->closed) {
-        ip = (i + 1) % N;
-        im = (i + N - 1) % N;
-        span = 2.0 * s->ds;
-    } else {
-        ip = i + 1 < N ? i + 1 : i;
-        im = i > 0 ? i - 1 : i;
-        span = (double)(ip - im) * s->ds;
-    }
+    size_t ip, im;
+    double span = neighbours(s, i, &ip, &im);
     s->dkappa_g[i] = (s->kappa_g[ip] - s->kappa_g[im]) / span;
 }
 
@@ -272,18 +268,11 @@ void rbl_path_set_offsets(rbl_path *p, const double *n, const double *dn, const 
     memcpy(s->n, n, N * sizeof *n);
     for (size_t i = 0; i < N; ++i) {
         size_t ip, im;
-        if (s->closed) {
-            ip = (i + 1) % N;
-            im = (i + N - 1) % N;
-        } else {
-            ip = i + 1 < N ? i + 1 : i;
-            im = i > 0 ? i - 1 : i;
-        }
-        double h = s->ds;
+        double span = neighbours(s, i, &ip, &im), h = s->ds;
         if (dn)
             s->dn[i] = dn[i];
         else
-            s->dn[i] = (n[ip] - n[im]) / ((double)(s->closed ? 2 : (ip - im)) * h);
+            s->dn[i] = (n[ip] - n[im]) / span;
         if (ddn)
             s->ddn[i] = ddn[i];
         else if (s->closed || (i > 0 && i + 1 < N))

@@ -70,6 +70,13 @@ struct rbl_profile {
     long counted1, counted2; /* steps of cv, cv2 since their last re-initialisation already counted */
 };
 
+/* The apparent-acceleration coefficients without the CoG-height terms (ax~ = A - gt, ay~ = u kg - gb). */
+static inline void coef_no_cog(coef *c) {
+    c->ayu = c->kg;
+    c->aya = c->axu = 0.0;
+    c->axa = 1.0;
+}
+
 static void station_coef(const rbl_path_stations *st, size_t i, coef *c) {
     c->kg = st->kappa_g[i];
     c->dkg = st->dkappa_g[i];
@@ -86,9 +93,7 @@ static void station_coef(const rbl_path_stations *st, size_t i, coef *c) {
         c->axa = st->ax_a[i];
         c->axu = st->ax_u[i];
     } else {
-        c->ayu = c->kg;
-        c->aya = c->axu = 0.0;
-        c->axa = 1.0;
+        coef_no_cog(c);
     }
 }
 
@@ -122,11 +127,7 @@ static void interp_coef(const rbl_path_stations *st, double s, coef *c) {
     const double *pa = &ca.kg, *pb = &cb.kg;
     double *pc = &c->kg;
     for (int k = 0; k < (st->cog ? 13 : 9); ++k) pc[k] = pa[k] + f * (pb[k] - pa[k]);
-    if (!st->cog) {
-        c->ayu = c->kg;
-        c->aya = c->axu = 0.0;
-        c->axa = 1.0;
-    }
+    if (!st->cog) coef_no_cog(c);
 }
 
 /* The bounds on A at (coefficients, V), §5.1: the envelope through the apparent accelerations, with a
@@ -695,11 +696,17 @@ static rbl_status cvj_start(rbl_profile *p, double s, double u, double A, rbl_er
     return RBL_OK;
 }
 
+/* A re-run curve has rejoined the stored one when its u (and, where A is a state, its A) equal the stored
+ * values: from there on the recursion is the same. */
+static inline int rejoined(double u, double u_old, double A, double a_old, int match_a) {
+    return fabs(u - u_old) <= 1e-10 * u && (!match_a || fabs(A - a_old) <= 1e-9);
+}
+
 /* Store a curve's state at station j; with rejoin, stop instead (return 1) where it equals the stored
- * curve already there: from that state on the recursion is the same. */
+ * curve already there. */
 static inline int store_state(double *u_out, double *a_out, int *lim_out, size_t j, double u, double A, int lim,
                               int rejoin) {
-    if (rejoin && fabs(u - u_out[j]) <= 1e-10 * u && fabs(A - a_out[j]) <= 1e-9) return 1;
+    if (rejoin && rejoined(u, u_out[j], A, a_out[j], 1)) return 1;
     u_out[j] = u;
     a_out[j] = A;
     lim_out[j] = lim;
@@ -934,6 +941,37 @@ static void onset_merge(rbl_profile *p, double *u, double *a, int *lim) {
     }
 }
 
+/* Re-run the stored curve of direction dir from station i0 with the same steps as the full run (grid_step),
+ * for at most max_steps, until, after more than min_steps, it rejoins the stored curve (match_a: A as well).
+ * The overwritten states go to su, sa, sl when they are given; returns how many stations changed. */
+static size_t rerun_curve(rbl_profile *p, int dir, size_t i0, size_t min_steps, size_t max_steps, int match_a,
+                          double *su, double *sa, int *sl) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    double *u = dir > 0 ? p->uf : p->ub, *a = dir > 0 ? p->af : p->ab;
+    int *lim = dir > 0 ? p->lim_f : p->lim_b;
+    size_t n = 0, i = i0;
+    for (size_t step = 1; step <= max_steps; ++step) {
+        size_t j = dir > 0 ? next_station(st, i) : prev_station(st, i);
+        double uo = u[j], ao = a[j];
+        int lo = lim[j];
+        grid_step(p, st, dir, i, j, u, a, lim);
+        if (step > min_steps && rejoined(u[j], uo, a[j], ao, match_a)) {
+            u[j] = uo;
+            a[j] = ao;
+            lim[j] = lo;
+            break;
+        }
+        if (su) {
+            su[n] = uo;
+            sa[n] = ao;
+            sl[n] = lo;
+        }
+        ++n;
+        i = j;
+    }
+    return n;
+}
+
 /* Apex exits at Levels 1-2. Where the merged profile passes from the braking curve B to a forward curve F
  * below it, F's state there is not the vehicle's: F got there along its own history (e.g. it rode a
  * falling speed cap and left it decelerating), while the vehicle was on B, and the acceleration would drop
@@ -955,20 +993,7 @@ static rbl_status exit_merge(rbl_profile *p, rbl_error *err) {
         p->uf[c] = p->ub[c];
         p->af[c] = p->ab[c];
         p->lim_f[c] = p->lim_b[c];
-        size_t steps = st->closed ? N : N - 1 - c;
-        for (size_t k = 1, i = c; k <= steps; ++k) {
-            size_t j = next_station(st, i);
-            double uo = p->uf[j], ao = p->af[j];
-            int lo = p->lim_f[j];
-            grid_step(p, st, +1, i, j, p->uf, p->af, p->lim_f);
-            if (fabs(p->uf[j] - uo) <= 1e-10 * uo && fabs(p->af[j] - ao) <= 1e-9) {
-                p->uf[j] = uo;
-                p->af[j] = ao;
-                p->lim_f[j] = lo;
-                break;
-            }
-            i = j;
-        }
+        rerun_curve(p, +1, c, 0, st->closed ? N : N - 1 - c, 1, NULL, NULL, NULL);
     }
     return RBL_OK;
 }
@@ -1324,34 +1349,6 @@ static double seg_time(double ds, double la, double lb, double va, double vb) {
     return 2.0 * 0.5 * ds * (la + lb) / (va + vb);
 }
 
-/* Re-run the stored curve of direction dir from station i0 with the same steps as the full run (grid_step)
- * until, after at least min_steps, it rejoins the stored curve (the same u to 1e-10: from there on the
- * recursion is identical). The overwritten states go to su, sa, sl; returns how many stations changed. */
-static size_t rerun_curve(rbl_profile *p, int dir, size_t i0, size_t min_steps, double *su, double *sa, int *sl) {
-    const rbl_path_stations *st = rbl_path_get(p->path);
-    double *u = dir > 0 ? p->uf : p->ub, *a = dir > 0 ? p->af : p->ab;
-    int *lim = dir > 0 ? p->lim_f : p->lim_b;
-    size_t n = 0, i = i0;
-    for (size_t step = 1; step < st->count; ++step) {
-        size_t j = dir > 0 ? next_station(st, i) : prev_station(st, i);
-        double uo = u[j], ao = a[j];
-        int lo = lim[j];
-        grid_step(p, st, dir, i, j, u, a, lim);
-        if (step > min_steps && fabs(u[j] - uo) <= 1e-10 * u[j]) {
-            u[j] = uo;
-            a[j] = ao;
-            lim[j] = lo;
-            break;
-        }
-        su[n] = uo;
-        sa[n] = ao;
-        sl[n] = lo;
-        ++n;
-        i = j;
-    }
-    return n;
-}
-
 double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
@@ -1375,8 +1372,8 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
     }
     /* forward from first - 1, backward from first + count, each until it rejoins the stored curve */
     int *save_lf = p->save_i + N, *save_lb = p->save_i + 2 * N;
-    size_t nf = rerun_curve(p, +1, (first + N - 1) % N, count, save_u, save_a, save_lf);
-    size_t nb = rerun_curve(p, -1, (first + count) % N, count, save_ub, save_ab, save_lb);
+    size_t nf = rerun_curve(p, +1, (first + N - 1) % N, count, N - 1, 0, save_u, save_a, save_lf);
+    size_t nb = rerun_curve(p, -1, (first + count) % N, count, N - 1, 0, save_ub, save_ab, save_lb);
     /* touched stations, unwrapped offsets from first: [lo, hi] */
     long lo = rbl_min(0.0, (double)count - (double)nb), hi = rbl_max((double)nf - 1.0, (double)count - 1.0);
     double T = p->lap.lap_time;

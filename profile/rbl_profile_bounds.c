@@ -1,0 +1,261 @@
+/* The bounds on A at (s, V) and the speed limit V_lim of the inner stage (MODEL.md §3.5, §5.1). */
+#include "rbl_profile_internal.h"
+
+#include <math.h>
+
+#include "rbl_math.h"
+
+/* Linear interpolation of the coefficients at arc length s (unwrapped on a closed path). */
+void prof_interp_coef(const rbl_path_stations *st, double s, coef *c) {
+    size_t N = st->count;
+    double x = s / st->ds;
+    double fl = floor(x);
+    double f = x - fl;
+    long i = (long)fl;
+    size_t a, b;
+    if (st->closed) {
+        long m = ((i % (long)N) + (long)N) % (long)N;
+        a = (size_t)m;
+        b = (a + 1) % N;
+    } else {
+        if (i < 0) {
+            i = 0;
+            f = 0.0;
+        }
+        if ((size_t)i >= N - 1) {
+            i = (long)N - 2;
+            f = 1.0;
+        }
+        a = (size_t)i;
+        b = a + 1;
+    }
+    coef ca, cb;
+    station_coef(st, a, &ca);
+    station_coef(st, b, &cb);
+    const double *pa = &ca.kg, *pb = &cb.kg;
+    double *pc = &c->kg;
+    for (int k = 0; k < (st->cog ? 13 : 9); ++k) pc[k] = pa[k] + f * (pb[k] - pa[k]);
+    if (!st->cog) coef_no_cog(c);
+}
+
+/* The bounds on A at (coefficients, V), §5.1: the envelope through the apparent accelerations, with a
+ * short fixed-point iteration for g~'s dependence on A (the ẇ term), plus at Level 2 the lateral-jerk
+ * coupling |2 kappa_g A/zeta + V^2 kappa_g'| <= J_y. */
+void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
+                     rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped) {
+    /* lo or hi may be NULL when only the other bound is needed (the passes); feasibility needs both */
+    double lo_s, hi_s;
+    if (p->opt.jerk == RBL_JERK_FULL) {
+        /* the lateral-jerk coupling is clipped to the envelope: it needs both bounds */
+        if (!lo) lo = &lo_s;
+        if (!hi) hi = &hi_s;
+    }
+    double u = V * V;
+    double ay = u * c->ayu - c->gb;
+    double ah = guess, al = guess;
+    int iters = c->cax != 0.0 || c->aya != 0.0 ? 2 : 1;
+    int feas = 1, cl = 0, f1 = 1, c1 = 0;
+    rbl_limit l1 = RBL_LIMIT_NONE;
+    /* ax~ = axa A - gt - u axu: A from a bound b on ax~ (the CoG-height terms; otherwise A = b + gt) */
+    int cog = c->axa != 1.0 || c->axu != 0.0;
+    double ax_off = cog ? c->gt + u * c->axu : 0.0, ax_inv = cog ? 1.0 / c->axa : 1.0;
+    if (hi) {
+        for (int it = 0; it < iters; ++it) {
+            double b = rbl_vehicle_ax_bound(p->veh, 1, V, c->gnu + u * c->kn + c->cax * ah, ay + c->aya * ah, &l1, &f1, &c1);
+            ah = cog ? (b + ax_off) * ax_inv : b + c->gt;
+        }
+        if (lhi) *lhi = l1;
+        feas = f1;
+        cl = c1;
+    }
+    if (lo) {
+        for (int it = 0; it < iters; ++it) {
+            double b = rbl_vehicle_ax_bound(p->veh, -1, V, c->gnu + u * c->kn + c->cax * al, ay + c->aya * al, &l1, &f1, &c1);
+            al = cog ? (b + ax_off) * ax_inv : b + c->gt;
+        }
+        if (llo) *llo = l1;
+        feas = feas && f1;
+        cl = cl || c1;
+    }
+    if (p->opt.jerk == RBL_JERK_FULL) {
+        double jy;
+        rbl_vehicle_jerk(p->veh, V, NULL, NULL, &jy);
+        if (fabs(c->kg) > 1e-9) {
+            double x1 = c->zeta * (jy - u * c->dkg) / (2.0 * c->kg), x2 = c->zeta * (-jy - u * c->dkg) / (2.0 * c->kg);
+            double jl = rbl_min(x1, x2), jh = rbl_max(x1, x2);
+            /* where the coupling cannot be met (jh < al or jl > ah) the path is not jerk-feasible at V:
+             * flag it and clip to the envelope, which is the hard physical limit (§5.5) */
+            if (hi && lo && (jh < al || jl > ah)) feas = 0;
+            double env_lo = lo ? al : -INFINITY, env_hi = hi ? ah : INFINITY;
+            if (hi && jh < ah) {
+                ah = lo ? rbl_max(jh, env_lo) : jh;
+                if (lhi) *lhi = RBL_LIMIT_JERK;
+            }
+            if (lo && jl > al) {
+                al = hi ? rbl_min(jl, env_hi) : jl;
+                if (llo) *llo = RBL_LIMIT_JERK;
+            }
+            if (hi && lo && al > ah) al = ah;
+        } else if (u * fabs(c->dkg) > jy) {
+            feas = 0;
+        }
+    }
+    if (hi) *hi = ah;
+    if (lo) *lo = al;
+    if (feasible) *feasible = feas && (!hi || !lo || al <= ah + 1e-12);
+    if (clamped) *clamped = cl;
+}
+
+/* The bound a curve of direction dir follows: A_hi forward, A_lo backward. */
+double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
+    double A;
+    if (dir > 0)
+        prof_a_bounds(p, c, V, guess, NULL, &A, lim, NULL, NULL, NULL);
+    else
+        prof_a_bounds(p, c, V, guess, &A, NULL, NULL, lim, NULL, NULL);
+    return A;
+}
+
+/* The apex (coasting) acceleration A at speed V: the middle of the envelope at V_lim (the single point of
+ * §7 item 10 for the motorcycle). */
+double prof_apex_bounds(const rbl_profile *p, const coef *c, double V, double *lo, double *hi, int *feasible) {
+    prof_a_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn), lo, hi, NULL, NULL, feasible,
+             NULL);
+    return 0.5 * (*lo + *hi);
+}
+
+double prof_apex_a(const rbl_profile *p, const coef *c, double V, int *feasible) {
+    double lo, hi;
+    return prof_apex_bounds(p, c, V, &lo, &hi, feasible);
+}
+
+/* V_lim at a station: the §3.5 closed form with g_nu corrected for the ẇ term at the apex acceleration,
+ * iterated; Level 1 caps by V_jy; Level 2 bisects down to a non-empty A interval. */
+double prof_speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out, double *hi_out) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    coef c;
+    station_coef(st, i, &c);
+    double cap = p->opt.v_cap;
+    double A = c.gt;
+    double V = cap;
+    rbl_limit l = RBL_LIMIT_NONE;
+    for (int it = 0; it < (c.cax != 0.0 ? 4 : 1); ++it) {
+        rbl_path_point pt = {c.ayu, c.kn, c.gb, c.gnu + c.cax * A};
+        V = rbl_vehicle_speed_limit(p->veh, &pt, cap, &l);
+        /* the coasting point at V, with the g~ it sees itself (rolling resistance, ẇ) */
+        A = (c.gt + V * V * c.axu - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn + c.cax * A)) / c.axa;
+    }
+    if (p->opt.jerk != RBL_JERK_NONE || p->opt.lateral_cap) {
+        double vj = rbl_vehicle_lateral_jerk_speed(p->veh, fabs(c.dkg), cap); /* V_jy, Level 1 cap (§5.5) */
+        if (vj < V) {
+            V = vj;
+            l = RBL_LIMIT_JERK;
+        }
+    }
+    /* any kind of envelope: make sure the interval is non-empty at V (tables, Level 2, wdot); for the
+     * motorcycle without the ẇ coupling and the lateral-jerk bound the closed form is exact */
+    int feas = 1;
+    int check = c.cax != 0.0 || c.aya != 0.0 || c.axa != 1.0 || c.axu != 0.0 || p->opt.jerk == RBL_JERK_FULL ||
+                rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
+    /* the apex acceleration is needed for the check; otherwise it is computed when a curve first touches
+     * V_lim here (apex_at) */
+    /* (1e-12 below the closed form: at V_lim the envelope is a single point, which round-off can miss) */
+    if (check) V *= 1.0 - 1e-12;
+    *lo_out = *hi_out = NAN; /* the bounds at V_lim, kept for prof_vlim_state when they are computed here */
+    if (check) prof_apex_bounds(p, &c, V, lo_out, hi_out, &feas);
+    if (!feas) {
+        /* bisect down to a non-empty interval, to about 1e-9 V. The excess is usually tiny (the closed
+         * form's fixed point in the ẇ coupling converges to about 1e-8), so try narrow brackets first: the
+         * optimiser's local re-evaluations land here at one station in ten */
+        static const double rel[4] = {1e-9, 1e-7, 1e-4, 1e-2};
+        static const int rel_its[4] = {0, 7, 17, 24};
+        double a = 0.0, b = V;
+        int its = 50;
+        for (int t = 0; t < 4; ++t) {
+            double a_try = V * (1.0 - rel[t]);
+            prof_apex_a(p, &c, a_try, &feas);
+            if (feas) {
+                a = a_try;
+                its = rel_its[t];
+                if (t >= 2) {
+                    /* the interval's width w closes like sqrt(V_lim - V), so w^2 is nearly linear there:
+                     * extrapolate its root from two feasible speeds, and take it where it is feasible and
+                     * 2e-8 V above it is not (three evaluations against a 17-24-step bisection) */
+                    double lo1, hi1, lo2, hi2;
+                    int f2 = 0;
+                    double a2 = V * (1.0 - 2.0 * rel[t]);
+                    prof_apex_bounds(p, &c, a, &lo1, &hi1, NULL);
+                    prof_apex_bounds(p, &c, a2, &lo2, &hi2, &f2);
+                    double g1 = (hi1 - lo1) * (hi1 - lo1), g2 = (hi2 - lo2) * (hi2 - lo2);
+                    if (f2 && hi1 > lo1 && g2 > g1) {
+                        double vt = (a + (a - a2) * g1 / (g2 - g1)) * (1.0 - 1e-9);
+                        if (vt > a && vt < b) {
+                            prof_apex_a(p, &c, vt, &feas);
+                            if (feas) {
+                                /* accepted when 2e-8 above it is infeasible; else bisect up from it */
+                                a = vt;
+                                int f3 = 0;
+                                prof_apex_a(p, &c, vt * (1.0 + 2e-8), &f3);
+                                if (!f3) {
+                                    its = 0;
+                                } else {
+                                    its = (int)ceil(log2((b - a) / (1e-9 * V)));
+                                }
+                            }
+                        }
+                    }
+                }
+                break;
+            }
+            b = a_try;
+        }
+        for (int it = 0; it < its; ++it) {
+            double mid = 0.5 * (a + b);
+            prof_apex_a(p, &c, mid, &feas);
+            if (feas)
+                a = mid;
+            else
+                b = mid;
+        }
+        V = a;
+        prof_apex_bounds(p, &c, V, lo_out, hi_out, NULL);
+        if (p->opt.jerk == RBL_JERK_FULL) l = RBL_LIMIT_JERK;
+    }
+    if (l == RBL_LIMIT_NONE) l = RBL_LIMIT_TOP_SPEED;
+    *lim = l;
+    return V;
+}
+
+
+/* The state A of a curve on V_lim at station i (dir +1 forward, -1 backward, 0 the profile's own).
+ * Where V_lim is the envelope's own limit the envelope's bounds meet there and A is their single point (the
+ * coasting point, §7 item 10). Where V_lim is a pure speed cap (V_jy at Level 1, the top speed) the
+ * envelope is wide, and:
+ *  - at a local minimum of V_lim (an apex) every curve passes tangentially, A = 0 (within the bounds),
+ *    the one state that the braking and the accelerating curve share: the coasting point of MODEL §5.5
+ *    would brake on the cap, and Level 1 would then lose to Level 2, whose own V_lim there is the
+ *    envelope's single point;
+ *  - elsewhere the profile rides V_lim with its central slope, while a forward curve keeps the most A the
+ *    envelope allows and a backward curve the least, so that each stays an upper bound on the speeds
+ *    reachable from its side (prof_exit_merge and prof_onset_merge then join them jerk-limited).
+ * A fixed value on a cap, e.g. the middle of a wide envelope, would brake hard there and then leave the
+ * cap on a slow jerk ramp. */
+double prof_vlim_state(rbl_profile *p, size_t i, int dir) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    double V2 = p->u_lim[i];
+    if (isnan(p->a_vlo[i])) {
+        coef c;
+        station_coef(st, i, &c);
+        prof_apex_bounds(p, &c, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
+    }
+    double lo = p->a_vlo[i], hi = p->a_vhi[i];
+    /* the envelope's own limit: a single point, up to the 1e-12 V below the closed form that round-off needs */
+    if (!(hi > lo + 1e-6 * (1.0 + fabs(lo)))) return 0.5 * (lo + hi);
+    size_t ip = next_station(st, i), im = prev_station(st, i);
+    double k = 1.0 / (2.0 * st->lambda[i] * st->ds);
+    double left = im != i ? (V2 - p->u_lim[im]) * k : -INFINITY, right = ip != i ? (p->u_lim[ip] - V2) * k : INFINITY;
+    if (left <= 0.0 && right >= 0.0) return rbl_clamp(0.0, lo, hi);
+    if (dir != 0) return dir > 0 ? hi : lo;
+    double slope = isfinite(left) && isfinite(right) ? 0.5 * (left + right) : (isfinite(left) ? left : right);
+    return rbl_clamp(slope, lo, hi);
+}

@@ -1,0 +1,161 @@
+/* profile/: the speed profile's workspace and the functions its files share (not installed).
+ *
+ * The inner stage is split by responsibility:
+ *   rbl_profile_bounds.c    the bounds on A at (s, V) and the speed limit V_lim (MODEL.md §3.5, §5.1)
+ *   rbl_profile_grid.c      the station-grid curves and the optimiser's local re-evaluation
+ *   rbl_profile_cvode.c     the CVODE curves: Level 0 on u = V^2, Levels 1-2 on (u, A) in two modes (§5.5-5.6)
+ *   rbl_profile_merge.c     the jerk-limited joins of the curves: braking onsets and apex exits (§5.5)
+ *   rbl_profile_channels.c  the output channels, their dictionary and the CSV writer
+ *   rbl_profile.c           the workspace and the lap: speed limits, passes, merge, outputs */
+#ifndef RBL_PROFILE_INTERNAL_H
+#define RBL_PROFILE_INTERNAL_H
+
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_nonlinearsolver.h>
+
+#include "rbl_profile.h"
+
+/* functions shared between the module's files are not exported from the shared library */
+#if defined(__GNUC__)
+#define PROF_HIDDEN __attribute__((visibility("hidden")))
+#else
+#define PROF_HIDDEN
+#endif
+
+/* Path coefficients at one point (a station, or interpolated between two). */
+typedef struct coef {
+    double kg, dkg, kn, cax, gt, gb, gnu, lam, zeta;
+    double ayu, aya, axa, axu; /* ay~ = u ayu + aya A - gb, ax~ = axa A - gt - u axu (CoG-height terms) */
+} coef;
+
+/* Design: every per-lap array lives in one block allocated at creation, so that an optimiser can run
+ * thousands of laps without allocating; CVODE's memory is likewise created once and re-initialised at
+ * every curve restart (CVodeReInit). */
+struct rbl_profile {
+    const rbl_path *path;
+    const rbl_vehicle *veh;
+    rbl_profile_options opt;
+    rbl_lap lap;
+    size_t n;
+    double *u_lim, *uf, *ub, *af, *ab;
+    double *a_vlo, *a_vhi; /* the envelope's bounds on A at V_lim of each station (NaN: not computed yet) */
+    int *lim_v, *lim_f, *lim_b;
+    double *lam_base;      /* lambda of the last full run (local re-evaluation) */
+    double *save_d;        /* scratch: saved values of a local re-evaluation */
+    int *save_i;
+    int base_valid;
+    double *block;
+    int *iblock;
+    /* CVODE */
+    SUNContext sun;
+    void *cv;
+    N_Vector y;
+    SUNNonlinearSolver nls;
+    void *cv2;       /* the (u, A) curves of Levels 1-2 */
+    N_Vector y2;
+    SUNNonlinearSolver nls2;
+    int jmode;       /* CVJ_RAMP or CVJ_RIDE */
+    int pass_dir;    /* +1 forward (A_hi), -1 backward (A_lo) */
+    long rhs_calls;
+    long counted1, counted2; /* steps of cv, cv2 since their last re-initialisation already counted */
+};
+
+/* ---- small inline helpers (hot paths) ---- */
+
+/* The apparent-acceleration coefficients without the CoG-height terms (ax~ = A - gt, ay~ = u kg - gb). */
+static inline void coef_no_cog(coef *c) {
+    c->ayu = c->kg;
+    c->aya = c->axu = 0.0;
+    c->axa = 1.0;
+}
+
+static inline void station_coef(const rbl_path_stations *st, size_t i, coef *c) {
+    c->kg = st->kappa_g[i];
+    c->dkg = st->dkappa_g[i];
+    c->kn = st->kappa_n[i];
+    c->cax = st->c_ax[i];
+    c->gt = st->g_t[i];
+    c->gb = st->g_b[i];
+    c->gnu = st->g_nu[i];
+    c->lam = st->lambda[i];
+    c->zeta = st->zeta[i];
+    if (st->cog) {
+        c->ayu = st->ay_u[i];
+        c->aya = st->ay_a[i];
+        c->axa = st->ax_a[i];
+        c->axu = st->ax_u[i];
+    } else {
+        coef_no_cog(c);
+    }
+}
+
+/* the next and previous station (closed: periodic; open: held at the ends), without integer division */
+static inline size_t next_station(const rbl_path_stations *st, size_t i) {
+    return i + 1 < st->count ? i + 1 : (st->closed ? 0 : i);
+}
+static inline size_t prev_station(const rbl_path_stations *st, size_t i) {
+    return i > 0 ? i - 1 : (st->closed ? st->count - 1 : i);
+}
+
+/* count a warning, remembering the first station */
+static inline void prof_warn(rbl_lap *lap, rbl_warning w, size_t i) {
+    if (lap->warning_count[w]++ == 0) lap->warning_first[w] = (long)i;
+}
+
+/* A re-run curve has rejoined the stored one when its u (and, where A is a state, its A) equal the stored
+ * values: from there on the recursion is the same. */
+static inline int rejoined(double u, double u_old, double A, double a_old, int match_a) {
+    return fabs(u - u_old) <= 1e-10 * u && (!match_a || fabs(A - a_old) <= 1e-9);
+}
+
+/* ---- rbl_profile_bounds.c ---- */
+
+/* linear interpolation of the coefficients at arc length s (unwrapped on a closed path) */
+PROF_HIDDEN void prof_interp_coef(const rbl_path_stations *st, double s, coef *c);
+/* the bounds on A at (c, V) (lo or hi may be NULL), their active limits, feasibility and table clamping */
+PROF_HIDDEN void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
+                               rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped);
+/* the bound a curve of direction dir follows: A_hi forward, A_lo backward */
+PROF_HIDDEN double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim);
+/* the apex (coasting) acceleration at V, the middle of the envelope there, with both bounds */
+PROF_HIDDEN double prof_apex_bounds(const rbl_profile *p, const coef *c, double V, double *lo, double *hi,
+                                    int *feasible);
+PROF_HIDDEN double prof_apex_a(const rbl_profile *p, const coef *c, double V, int *feasible);
+/* V_lim at station i, its limit, and the bounds on A there when they were computed (else NaN) */
+PROF_HIDDEN double prof_speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out, double *hi_out);
+/* the state A of a curve on V_lim at station i (dir +1 forward, -1 backward, 0 the profile's own) */
+PROF_HIDDEN double prof_vlim_state(rbl_profile *p, size_t i, int dir);
+
+/* ---- rbl_profile_grid.c ---- */
+
+PROF_HIDDEN void prof_grid_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out,
+                                double *a_out, int *lim_out);
+PROF_HIDDEN void prof_grid_pass_both(rbl_profile *p, size_t f0, double uf0, double af0, size_t b0, double ub0,
+                                     double ab0);
+PROF_HIDDEN size_t prof_rerun_curve(rbl_profile *p, int dir, size_t i0, size_t min_steps, size_t max_steps,
+                                    int match_a, double *su, double *sa, int *sl);
+
+/* ---- rbl_profile_cvode.c ---- */
+
+/* create the two CVODE instances (and the SUNDIALS context); 0 on success */
+PROF_HIDDEN int prof_cv_setup(rbl_profile *p);
+PROF_HIDDEN void prof_cv_free(rbl_profile *p);
+PROF_HIDDEN void prof_cv_set_tolerance(rbl_profile *p, double rtol);
+PROF_HIDDEN rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u_out, rbl_error *err);
+PROF_HIDDEN rbl_status prof_cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out,
+                                     double *a_out, int *lim_out, int rejoin, rbl_error *err);
+
+/* ---- rbl_profile_merge.c ---- */
+
+PROF_HIDDEN void prof_onset_merge(rbl_profile *p, double *u, double *a, int *lim);
+PROF_HIDDEN rbl_status prof_exit_merge(rbl_profile *p, rbl_error *err);
+
+/* ---- rbl_profile_channels.c ---- */
+
+/* the channels of the lap from its speeds and accelerations: apparent accelerations, loads, lean, gear,
+ * jerks, and the jerk violations they show */
+PROF_HIDDEN void prof_fill_channels(rbl_profile *p);
+
+#endif

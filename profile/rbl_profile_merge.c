@@ -1,0 +1,169 @@
+/* The jerk-limited joins of the forward and backward curves: braking onsets and apex exits (MODEL.md §5.5). */
+#include "rbl_profile_internal.h"
+
+#include <math.h>
+
+#include "rbl_math.h"
+/* One braking-onset ramp in mode M- (dA/ds = J_xd) from station k with the state (su, sa) there: it lands
+ * at the first station, min_steps or more ahead, where A reaches the target curve's acceleration ta (r1) or
+ * the envelope's A_lo (r2).
+ * Returns the number of steps (0: never landed), the landing station and Phi = u - tu there. With write,
+ * the ramp is spliced into u, a wherever it is slower. */
+static size_t onset_ramp(rbl_profile *p, size_t k, double theta, const double *su, const double *sa, const double *tu,
+                         const double *ta, size_t min_steps, int write, double *u, double *a, int *lim, size_t *land,
+                         double *phi) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    double ds = st->ds;
+    /* the onset theta of the way from station k to the next, with the start state interpolated there */
+    size_t k1 = next_station(st, k);
+    double uu = su[k] + theta * (su[k1] - su[k]), AA = sa[k] + theta * (sa[k1] - sa[k]);
+    size_t m = k;
+    for (size_t steps = 1; steps < 4000; ++steps) {
+        if (!st->closed && m + 1 >= N) return 0;
+        size_t m1 = next_station(st, m);
+        coef cm, cm1;
+        station_coef(st, m, &cm);
+        station_coef(st, m1, &cm1);
+        double V = sqrt(rbl_max(uu, 1e-6)), jxd, lo, h = steps == 1 ? (1.0 - theta) * ds : ds;
+        rbl_vehicle_jerk(p->veh, V, NULL, &jxd, NULL);
+        double A1 = AA + jxd * h;
+        double u1 = uu + h * (cm.lam * AA + cm1.lam * A1);
+        if (u1 <= 1e-6) return 0;
+        prof_a_bounds(p, &cm1, sqrt(u1), A1, &lo, NULL, NULL, NULL, NULL, NULL);
+        int r2 = A1 <= lo;
+        if (r2) {
+            A1 = lo;
+            u1 = uu + h * (cm.lam * AA + cm1.lam * A1);
+        }
+        int r1 = A1 <= ta[m1];
+        double ph = u1 - tu[m1];
+        if (write && u1 < u[m1]) {
+            u[m1] = u1;
+            /* landing on the target (r1): take its A there, which is within one J_xd step of the ramp's,
+             * so that A meets the target without a rise at the next station */
+            a[m1] = r1 && !r2 && steps >= min_steps ? ta[m1] : A1;
+            lim[m1] = RBL_LIMIT_JERK;
+        }
+        uu = u1;
+        AA = A1;
+        m = m1;
+        if ((r1 || r2) && steps >= min_steps) {
+            *land = m;
+            *phi = ph;
+            return steps;
+        }
+    }
+    return 0;
+}
+
+/* Shoot for the latest onset station k <= c whose J_xd ramp from (su, sa) lands on the target (tu, ta) at
+ * or below it (Phi <= 0; Phi increases with k), past c with past_c, and splice it into u, a. Returns 0 when even an onset at c
+ * lands below the target (a kink milder than a full ramp: kept, and logged as a jerk excess), 1 when
+ * spliced, -1 when no onset lands within 3000 stations. */
+static int onset_splice(rbl_profile *p, size_t c, const double *su, const double *sa, const double *tu,
+                        const double *ta, int past_c, double *u, double *a, int *lim) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    double phi_next = NAN; /* Phi of the onset one station later (> 0), when it landed */
+    for (size_t back = 0; back < 3000; ++back) {
+        long ks = (long)c - (long)back;
+        if (!st->closed && ks < 0) break;
+        size_t k = (size_t)(((ks % (long)N) + (long)N) % (long)N);
+        size_t land;
+        double phi;
+        size_t min_steps = past_c ? back + 1 : 1;
+        if (!onset_ramp(p, k, 0.0, su, sa, tu, ta, min_steps, 0, u, a, lim, &land, &phi)) {
+            phi_next = NAN;
+            continue;
+        }
+        if (phi <= 0.0 && back == 0) return 0;
+        if (phi > 0.0) {
+            phi_next = phi;
+            continue;
+        }
+        /* Phi(k) <= 0 < Phi(k + 1): the onset between the two stations where the ramp lands on the target
+         * (Phi = 0, regula falsi on the fraction theta, Illinois), so that the profile has no step there */
+        double t0 = 0.0, f0 = phi, t1 = 1.0, f1 = phi_next, th = 0.0;
+        if (isfinite(f1)) {
+            int side = 0;
+            for (int it = 0; it < 12; ++it) {
+                double tm = (t0 * f1 - t1 * f0) / (f1 - f0), fm;
+                size_t lm;
+                if (!onset_ramp(p, k, tm, su, sa, tu, ta, min_steps, 0, u, a, lim, &lm, &fm)) break;
+                if (fm <= 0.0) {
+                    t0 = tm;
+                    f0 = fm;
+                    th = tm;
+                    if (side == -1) f1 *= 0.5;
+                    side = -1;
+                } else {
+                    t1 = tm;
+                    f1 = fm;
+                    if (side == 1) f0 *= 0.5;
+                    side = 1;
+                }
+                if (fabs(fm) < 1e-4 || t1 - t0 < 1e-6) break; /* |Phi| in u: about 1e-6 m/s of V */
+            }
+        }
+        onset_ramp(p, k, th, su, sa, tu, ta, min_steps, 1, u, a, lim, &land, &phi);
+        return 1;
+    }
+    return -1;
+}
+
+/* Braking-onset merge at Level >= 1 (§5.5): where the forward curve F meets the braking curve B, the
+ * deceleration must ramp down at J_xd. Shoot from F's state at an onset station k* (one-dimensional in k*);
+ * Phi(k*) = V - V_B at the landing increases with k*; take the latest onset with Phi <= 0 and splice
+ * F | ramp | B. */
+void prof_onset_merge(rbl_profile *p, double *u, double *a, int *lim) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    size_t limit_n = st->closed ? N : N - 1;
+    for (size_t c = 0; c < limit_n; ++c) {
+        size_t c1 = next_station(st, c);
+        /* a switch from forward-limited to backward-limited */
+        if (!(p->uf[c] < p->ub[c] && p->uf[c1] >= p->ub[c1])) continue;
+        int r = onset_splice(p, c, p->uf, p->af, p->ub, p->ab, 0, u, a, lim);
+        if (r == 0) prof_warn(&p->lap, RBL_WARN_JERK, c1);
+        if (r < 0) prof_warn(&p->lap, RBL_WARN_ONSET, c);
+    }
+    /* drops of A steeper than J_xd left on the merged profile (a curve that followed a bound falling faster
+     * than the jerk allows, e.g. Level 2's lateral-jerk bound entering a corner): brake earlier, on a J_xd
+     * ramp that lands on the profile itself */
+    for (size_t c = 0; c < limit_n; ++c) {
+        size_t c1 = next_station(st, c);
+        double jxd;
+        rbl_vehicle_jerk(p->veh, sqrt(rbl_max(u[c], 1e-6)), NULL, &jxd, NULL);
+        if (a[c1] >= a[c] + 1.02 * jxd * st->ds - 1e-6) continue;
+        int rr = onset_splice(p, c, u, a, u, a, 1, u, a, lim);
+        if (rr == 0) prof_warn(&p->lap, RBL_WARN_JERK, c1);
+    }
+}
+
+
+/* Apex exits at Levels 1-2. Where the merged profile passes from the braking curve B to a forward curve F
+ * below it, F's state there is not the vehicle's: F got there along its own history (e.g. it rode a
+ * falling speed cap and left it decelerating), while the vehicle was on B, and the acceleration would drop
+ * at the switch. Re-run F from B's state at the switch until it rejoins the stored F. From B's state F
+ * stays at or above B until B's own start on V_lim, so the profile follows B to V_lim and leaves it with a
+ * continuous acceleration. (At Level 0 A is algebraic and F >= B wherever they meet off V_lim.) */
+rbl_status prof_exit_merge(rbl_profile *p, rbl_error *err) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count;
+    size_t limit_n = st->closed ? N : N - 1;
+    for (size_t c = 0; c < limit_n; ++c) {
+        size_t c1 = next_station(st, c);
+        if (!(p->ub[c] < p->uf[c] && p->uf[c1] < p->ub[c1] && p->af[c1] < p->ab[c] - 1e-3)) continue;
+        if (p->opt.integrator == RBL_INTEGRATOR_CVODE) {
+            rbl_status s = prof_cvj_pass(p, +1, c, p->ub[c], p->ab[c], p->uf, p->af, p->lim_f, 1, err);
+            if (s) return s;
+            continue;
+        }
+        p->uf[c] = p->ub[c];
+        p->af[c] = p->ab[c];
+        p->lim_f[c] = p->lim_b[c];
+        prof_rerun_curve(p, +1, c, 0, st->closed ? N : N - 1 - c, 1, NULL, NULL, NULL);
+    }
+    return RBL_OK;
+}

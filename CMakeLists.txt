@@ -25,6 +25,10 @@ include(RibbonlapDependencies)
 include(RibbonlapWarnings)
 include(GNUInstallDirs)
 
+# ---- the version header (RBL_VERSION_*), generated from the project version; base/ compiles rbl_version() ----
+set(RBL_GENERATED_DIR ${PROJECT_BINARY_DIR}/generated)
+configure_file(cmake/rbl_version.h.in ${RBL_GENERATED_DIR}/rbl_version.h @ONLY)
+
 # ---- the modules, as layers: base <- road, vehicle <- profile <- sim ----
 add_subdirectory(base)
 add_subdirectory(road)
@@ -40,21 +44,12 @@ add_library(ribbonlap::ribbonlap ALIAS ribbonlap_lib)
 set_target_properties(ribbonlap_lib PROPERTIES OUTPUT_NAME ribbonlap VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR} EXPORT_NAME ribbonlap LINKER_LANGUAGE CXX)
 target_link_libraries(ribbonlap_lib PRIVATE rbl_deps_all)
-target_include_directories(ribbonlap_lib INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/ribbonlap>)
+# consumers include <ribbonlap/...>: from the build tree's staged headers, or from the installed tree
+target_include_directories(ribbonlap_lib INTERFACE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-install(TARGETS ribbonlap_lib EXPORT ribbonlapTargets
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-get_property(RBL_PUBLIC_HEADERS GLOBAL PROPERTY RBL_PUBLIC_HEADERS_LIST)
-install(FILES ${RBL_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ribbonlap)
-install(EXPORT ribbonlapTargets NAMESPACE ribbonlap:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ribbonlap)
-include(CMakePackageConfigHelpers)
-configure_package_config_file(cmake/ribbonlapConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/ribbonlapConfig.cmake
-                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ribbonlap)
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ribbonlapConfigVersion.cmake
-                                 COMPATIBILITY SameMajorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ribbonlapConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/ribbonlapConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ribbonlap)
+# ---- headers as <ribbonlap/...>, the installed tree, the CMake and pkg-config packages ----
+include(RibbonlapPackaging)
 
 if(RBL_BUILD_TESTS)
   enable_testing()

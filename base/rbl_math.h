@@ -2,6 +2,10 @@
 #ifndef RBL_MATH_H
 #define RBL_MATH_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define RBL_PI 3.14159265358979323846
 #define RBL_TWO_PI 6.28318530717958647692
 
@@ -10,4 +14,7 @@ static inline double rbl_clamp(double x, double lo, double hi) { return x < lo ?
 static inline double rbl_min(double a, double b) { return a < b ? a : b; }
 static inline double rbl_max(double a, double b) { return a > b ? a : b; }
 
+#ifdef __cplusplus
+}
+#endif
 #endif

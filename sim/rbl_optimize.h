@@ -21,6 +21,10 @@
 #include "rbl_status.h"
 #include "rbl_vehicle.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum rbl_init { RBL_INIT_CENTRE = 0, RBL_INIT_MINCURV, RBL_INIT_GIVEN } rbl_init;
 
 typedef struct rbl_optimize_options {
@@ -80,4 +84,7 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *vehicle, rbl_pa
                         const rbl_optimize_options *options, double *n_out, rbl_optimize_result *result,
                         rbl_error *err);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

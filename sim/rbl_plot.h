@@ -8,6 +8,10 @@
 
 #include "rbl_status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum rbl_plot_format { RBL_PLOT_PNG = 0, RBL_PLOT_SVG, RBL_PLOT_PDF } rbl_plot_format;
 
 /* Parse "png", "svg" or "pdf"; returns 0 on success. */
@@ -29,4 +33,7 @@ rbl_status rbl_plot_lines(const char *path, rbl_plot_format format, const char *
 rbl_status rbl_plot_map(const char *path, rbl_plot_format format, const char *title, const double *x, const double *y,
                         const double *c, size_t count, const char *clabel, rbl_error *err);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

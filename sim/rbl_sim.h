@@ -10,6 +10,10 @@
 #include "rbl_road.h"
 #include "rbl_vehicle.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct rbl_sim_inputs {
     const char *road_path;    /* ribbon file */
     const char *vehicle_path; /* vehicle YAML */
@@ -43,4 +47,7 @@ rbl_status rbl_sim_plot_lap(const rbl_sim_run *run, const rbl_lap *lap, const ch
 /* mkdir -p */
 rbl_status rbl_sim_mkdir(const char *dir, rbl_error *err);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

@@ -14,6 +14,10 @@
 #include "rbl_road.h"
 #include "rbl_status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct rbl_log {
     char name[64];
     size_t count;         /* position samples */
@@ -63,4 +67,7 @@ double rbl_track_line(const rbl_log *logs, size_t count, const rbl_track_ref *re
 /* Time at distance s on an aligned lap (interpolated on its grid). */
 double rbl_aligned_time_at(const rbl_aligned *a, double s);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

@@ -40,3 +40,19 @@ if(NOT RBL_SANITIZE)
   add_test(NAME install_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${PROJECT_BINARY_DIR}
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_check)
 endif()
+
+# tests/consumer's programs built in-tree against ribbonlap::ribbonlap: <ribbonlap/...> from the build tree's
+# staged headers and the shared library, as a project that adds ribbonlap with add_subdirectory would. The
+# Mugello Level-1 centreline lap is the README's 136.56 s. (Not in the sanitizer build: the road build alone
+# takes 40 s there, and install_check is the exact comparison.)
+if(NOT RBL_SANITIZE)
+  foreach(lang c cpp)
+    add_executable(intree_lap_${lang} consumer/lap.${lang})
+    target_link_libraries(intree_lap_${lang} PRIVATE ribbonlap::ribbonlap rbl_flags)
+    add_test(NAME intree_lap_${lang}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/expect_lap.sh 136.56 0.05 $<TARGET_FILE:intree_lap_${lang}>
+                     ${PROJECT_SOURCE_DIR}/examples/data/mugello/mugello_left_3d.kml
+                     ${PROJECT_SOURCE_DIR}/examples/data/mugello/mugello_right_3d.kml
+                     ${PROJECT_SOURCE_DIR}/examples/vehicles/supersport.yaml)
+  endforeach()
+endif()

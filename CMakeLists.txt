@@ -50,6 +50,7 @@ target_include_directories(ribbonlap_lib INTERFACE $<BUILD_INTERFACE:${PROJECT_B
 
 # ---- headers as <ribbonlap/...>, the installed tree, the CMake and pkg-config packages ----
 include(RibbonlapPackaging)
+include(RibbonlapDocs)
 
 if(RBL_BUILD_TESTS)
   enable_testing()

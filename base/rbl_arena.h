@@ -10,6 +10,8 @@
 extern "C" {
 #endif
 
+/* An arena: a caller-owned struct (rbl_arena_init fills it, rbl_arena_free releases its block). One thread
+ * at a time. */
 typedef struct rbl_arena {
     unsigned char *base; /* owned block */
     size_t capacity;     /* bytes */
@@ -17,20 +19,25 @@ typedef struct rbl_arena {
     size_t peak;         /* largest used since creation */
 } rbl_arena;
 
-/* Allocate a block of capacity bytes; returns 0 on success, -1 when out of memory. */
+/* Allocate the arena's block of capacity bytes (arena is overwritten); returns 0 on success, -1 when out of
+ * memory (then the arena is zeroed). */
 int rbl_arena_init(rbl_arena *arena, size_t capacity);
 
-/* Free the block. Safe on a zeroed arena. */
+/* Free the block and zero the arena. arena may be NULL; safe on a zeroed arena. Every piece handed out
+ * becomes invalid. */
 void rbl_arena_free(rbl_arena *arena);
 
-/* An uninitialised piece of size bytes aligned to 16, or NULL when the arena is full. */
+/* An uninitialised piece of size bytes aligned to 16, valid until the arena is rewound past it or freed;
+ * NULL when the arena is full (nothing is allocated from the system). */
 void *rbl_arena_alloc(rbl_arena *arena, size_t size);
 
-/* Like rbl_arena_alloc for count doubles, zero-filled. */
+/* Like rbl_arena_alloc for count doubles, zero-filled; NULL when the arena is full. */
 double *rbl_arena_doubles(rbl_arena *arena, size_t count);
 
-/* Mark and rewind: everything allocated after the mark is released. */
+/* The arena's current fill, to rewind to later. */
 size_t rbl_arena_mark(const rbl_arena *arena);
+/* Release everything allocated after mark (a value of rbl_arena_mark); a mark beyond the current fill is
+ * ignored. */
 void rbl_arena_rewind(rbl_arena *arena, size_t mark);
 
 #ifdef __cplusplus

@@ -15,14 +15,17 @@
 extern "C" {
 #endif
 
+/* The end conditions of a cubic spline. */
 typedef enum rbl_spline_kind {
-    RBL_SPLINE_NATURAL = 0,
-    RBL_SPLINE_CLAMPED,
-    RBL_SPLINE_PERIODIC
+    RBL_SPLINE_NATURAL = 0, /* zero second derivative at both ends */
+    RBL_SPLINE_CLAMPED,     /* given first derivatives at both ends */
+    RBL_SPLINE_PERIODIC     /* value and first two derivatives continuous across the period */
 } rbl_spline_kind;
 
+/* A cubic spline: a caller-owned struct that rbl_spline_create fills and rbl_spline_destroy releases.
+ * Evaluation only reads it, so one spline may be evaluated by several threads (each with its own hint). */
 typedef struct rbl_spline {
-    rbl_spline_kind kind;
+    rbl_spline_kind kind; /* end conditions */
     size_t count;   /* number of knots */
     double period;  /* periodic only */
     double *x;      /* count knots */
@@ -30,11 +33,14 @@ typedef struct rbl_spline {
     double *m;      /* count second derivatives */
 } rbl_spline;
 
-/* Build a spline. slope0/slope1 are used by RBL_SPLINE_CLAMPED only, period by RBL_SPLINE_PERIODIC only.
- * Needs count >= 2 (>= 3 periodic), strictly increasing finite x. Errors name the offending index. */
+/* Build a spline through (x[i], y[i]), i < count (both copied). slope0/slope1 are used by RBL_SPLINE_CLAMPED
+ * only, period by RBL_SPLINE_PERIODIC only (> x[count-1] - x[0]). Needs count >= 2 (>= 3 periodic),
+ * strictly increasing finite x and finite y; errors (RBL_ERR_VALUE) name the offending index. sp is
+ * overwritten; after a failure it holds nothing to free. */
 rbl_status rbl_spline_create(rbl_spline *sp, rbl_spline_kind kind, const double *x, const double *y, size_t count,
                              double slope0, double slope1, double period, rbl_error *err);
 
+/* Free the spline's arrays and zero it; sp may be NULL; safe on a zeroed spline. */
 void rbl_spline_destroy(rbl_spline *sp);
 
 /* Value and derivatives at t: out[0] = f, out[1] = f', out[2] = f'', out[3] = f''' (piecewise constant).
@@ -42,7 +48,7 @@ void rbl_spline_destroy(rbl_spline *sp);
  * segment of the last call. Outside [x0, x_{n-1}] non-periodic splines extrapolate the end cubic. */
 void rbl_spline_eval(const rbl_spline *sp, double t, int order, double *out, size_t *hint);
 
-/* f(t) only. */
+/* f(t) only (no hint). */
 double rbl_spline_value(const rbl_spline *sp, double t);
 
 /* Integral of f over one period (periodic) or [x0, x_{n-1}]. */
@@ -55,7 +61,7 @@ rbl_status rbl_axis_check(const char *file, const char *name, const double *axis
  * clamped to [0, 1]; returns 1 if t was outside the axis (clamped), else 0. */
 int rbl_axis_locate(const double *axis, size_t n, double t, size_t *i, double *frac);
 
-/* Linear interpolation of y(x) on a sorted table, clamping at the ends. */
+/* Linear interpolation of y(x) on a table of n >= 1 points with increasing x, clamping at the ends. */
 double rbl_interp1(const double *x, const double *y, size_t n, double t);
 
 /* Bilinear interpolation of v[i*ny + j] on axes ax[nx], ay[ny]; clamps; *clamped (may be NULL) set to 1

@@ -18,8 +18,9 @@
 extern "C" {
 #endif
 
+/* Options of a path; start from rbl_path_options_default(). */
 typedef struct rbl_path_options {
-    double step;   /* m, station spacing (default 1) */
+    double step;   /* m, station spacing, in (0.01, 20] (default 1); rounded so that a lap holds whole steps */
     int wdot;      /* 1: include the normal-acceleration term ẇ of §2.3 (default 1) */
     int omega_rate; /* how Omega_x' and Omega_z' are formed: RBL_OMEGA_RATE_SPLINE (default) or _NODES */
     int geometry;   /* RBL_GEOMETRY_PAPER (default: §2.2, plus ẇ with wdot) or RBL_GEOMETRY_EXACT */
@@ -41,12 +42,15 @@ enum { RBL_OMEGA_RATE_SPLINE = 0, RBL_OMEGA_RATE_NODES = 1 };
  * §2.3 (ii) (g~ has no A part then: c_ax = 0), and reduces to PAPER with ẇ where w = 0. */
 enum { RBL_GEOMETRY_PAPER = 0, RBL_GEOMETRY_EXACT = 1 };
 
+/* Step 1 m, the ẇ term on, Omega' from the splines, the paper geometry, no CoG-height terms, g = 9.81. */
 rbl_path_options rbl_path_options_default(void);
 
-/* Station arrays (structure of arrays, count entries each; owned by the path). */
+/* Station arrays (structure of arrays, count entries each; owned by the path, valid while it lives and
+ * rewritten by rbl_path_set_offsets and rbl_path_update_range). Internal signs (z down, n and kappa_g > 0
+ * to the right) except x, y, z, which are ENU. */
 typedef struct rbl_path_stations {
-    size_t count;
-    int closed;
+    size_t count;     /* stations: N on a closed road (s_i = i ds, i < N), N + 1 on an open one */
+    int closed;       /* 1: periodic, the last station connects back to station 0 */
     double ds;        /* m */
     double length;    /* m, spine length of one lap */
     int cog;          /* 1: the CoG-height terms are on (ax_a, ax_u, ay_u, ay_a are not the trivial ones) */
@@ -67,28 +71,41 @@ typedef struct rbl_path_stations {
     double *fx, *fy;             /* 1/m, the vehicle's roll and pitch rates per unit speed, omega_x,y / V */
 } rbl_path_stations;
 
+/* A path n(s) on a road, sampled at stations (opaque): made by rbl_path_create, released by
+ * rbl_path_destroy. It keeps a pointer to its road, which must outlive it. One thread at a time (the
+ * offsets can change); a profile reads it. */
 typedef struct rbl_path rbl_path;
 
-/* Build a path on road: n_s[k], n_val[k] (k < n_count, s in [0, L), increasing; internal sign, > 0 right)
- * give n(s) through a periodic (closed road) or natural cubic spline; n_count = 0 is the centreline. */
+/* Build a path on road: n_s[k], n_val[k] (k < n_count, s in m in [0, L), increasing; n in m, internal sign,
+ * > 0 right; both copied) give n(s) through a periodic (closed road) or natural cubic spline; n_count = 0
+ * (n_s, n_val may be NULL) is the centreline. options may be NULL (the defaults). Errors: bad options
+ * (RBL_ERR_USAGE), fewer than 4 points or unsorted s (RBL_ERR_VALUE). On success *out is a new path that
+ * the caller destroys; on failure NULL. */
 rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double *n_val, size_t n_count,
                            const rbl_path_options *options, rbl_path **out, rbl_error *err);
+/* Free a path; path may be NULL. Profiles on it must be destroyed first. */
 void rbl_path_destroy(rbl_path *path);
 
-/* Replace n(s) by values at the stations (count = station count; internal sign) and its derivatives
- * (dn, ddn may be NULL: then finite differences are used). No allocation. */
+/* Replace n(s) by values at the stations (arrays of the station count, m, internal sign; copied) and its
+ * derivatives n' and n'' (dn, ddn may be NULL: then central differences are used), and recompute every
+ * station. No allocation. */
 void rbl_path_set_offsets(rbl_path *path, const double *n, const double *dn, const double *ddn);
 
-/* Replace n, n', n'' at count stations from first (wrapping on a closed path) and recompute their geometry
- * (and kappa_g' next to them). For local changes, e.g. the optimiser's finite differences. */
+/* Replace n, n', n'' at count stations from first (arrays of count values; wrapping on a closed path) and
+ * recompute their geometry (and kappa_g' next to them). For local changes, e.g. the optimiser's finite
+ * differences. No allocation. */
 void rbl_path_update_range(rbl_path *path, size_t first, size_t count, const double *n, const double *dn,
                            const double *ddn);
 
+/* The station arrays, owned by the path. */
 const rbl_path_stations *rbl_path_get(const rbl_path *path);
+/* The road the path lies on (the pointer given to rbl_path_create). */
 const rbl_road *rbl_path_road(const rbl_path *path);
 
 /* Read a path file: ribbonlap's own (s_m, n_m) or TUM's racing line (s_opt, n_opt); n in the file is
- * positive to the LEFT (§0.5) and is returned in the internal sign (> 0 right). *s and *n are malloc'd. */
+ * positive to the LEFT (§0.5) and is returned in the internal sign (> 0 right). On success *s and *n are
+ * malloc'd arrays of *count values, which the caller frees with free(); on failure both are NULL. Errors
+ * name the file and line (missing columns, bad numbers, unsorted s, fewer than 4 rows). */
 rbl_status rbl_path_read(const char *path, double **s, double **n, size_t *count, rbl_error *err);
 
 #ifdef __cplusplus

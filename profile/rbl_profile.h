@@ -32,16 +32,23 @@
 extern "C" {
 #endif
 
-typedef enum rbl_jerk_level { RBL_JERK_NONE = 0, RBL_JERK_LONG = 1, RBL_JERK_FULL = 2 } rbl_jerk_level;
+/* The jerk Level of MODEL §5.1 (the CLI's --jerk none|long|full). */
+typedef enum rbl_jerk_level {
+    RBL_JERK_NONE = 0, /* Level 0: no jerk limits (classic QSS) */
+    RBL_JERK_LONG = 1, /* Level 1: longitudinal jerk; the lateral jerk as the speed cap V_jy */
+    RBL_JERK_FULL = 2  /* Level 2: the lateral-jerk coupling as a state-dependent bound on A as well */
+} rbl_jerk_level;
+/* How the forward and backward curves are integrated (see the file's comment). */
 typedef enum rbl_integrator {
-    RBL_INTEGRATOR_CVODE = 0,
-    RBL_INTEGRATOR_GRID = 1,
+    RBL_INTEGRATOR_CVODE = 0, /* SUNDIALS CVODE with root-found events (default) */
+    RBL_INTEGRATOR_GRID = 1,  /* the station-grid predictor-corrector (the optimiser's) */
     RBL_INTEGRATOR_EXPLICIT = 2 /* Level 0: explicit first-order steps in V^2 with the bound at the step's start,
                                  * like TUM's calc_vel_profile, for like-for-like comparisons with it */
 } rbl_integrator;
 
+/* Options of a speed profile; start from rbl_profile_options_default(). */
 typedef struct rbl_profile_options {
-    rbl_jerk_level jerk;
+    rbl_jerk_level jerk;       /* the Level (default RBL_JERK_NONE) */
     rbl_integrator integrator; /* default CVODE */
     double v_start;   /* m/s: initial speed of a standing start or open road; < 0: flying lap (periodic) */
     double v_cap;     /* m/s, global speed cap for the passes (default 150) */
@@ -52,6 +59,7 @@ typedef struct rbl_profile_options {
                        * objective), no warnings from the channels */
 } rbl_profile_options;
 
+/* Level 0, CVODE at rtol 1e-8, a flying lap, cap 150 m/s, all channels. */
 rbl_profile_options rbl_profile_options_default(void);
 
 /* Counted warnings (MODEL.md §7 items 9-11), with the first station where they happened. */
@@ -63,15 +71,18 @@ typedef enum rbl_warning {
                               the jerk allows and the physical bound wins (item 11) */
     RBL_WARN_BANKING,      /* extreme banking: a limit's right-hand side negative at u = 0 */
     RBL_WARN_ONSET,        /* a braking onset with no bracket (very short segment) */
-    RBL_WARN_COUNT
+    RBL_WARN_COUNT         /* the number of warnings (not a warning) */
 } rbl_warning;
 
+/* Printable name of a warning ("contact_loss", "jerk_violation", ...), as the summaries write it: a static
+ * string, never NULL; "unknown" out of range. */
 const char *rbl_warning_name(rbl_warning w);
 
-/* Per-station results (arrays of the path's station count, owned by the workspace). Signs are internal
- * (z down, y and n to the right); the channel writer converts to file signs. */
+/* Per-station results (arrays of the path's station count, owned by the workspace: valid until it is
+ * destroyed, rewritten by its next rbl_profile_run). Signs are internal (z down, y and n to the right);
+ * the channel writer converts to file signs. */
 typedef struct rbl_lap {
-    size_t count;
+    size_t count;           /* stations (the path's station count) */
     double lap_time;        /* s */
     double distance;        /* m, elapsed distance along the path (one lap) */
     double v_min, v_max;    /* m/s */
@@ -82,27 +93,36 @@ typedef struct rbl_lap {
     double *t;              /* s, time at the station */
     double *n_front, *n_rear; /* N */
     double *lean;           /* rad, phi~ = atan(ay~/g~) */
-    double *gear, *rpm;
+    double *gear, *rpm;     /* gear number giving the engine force (0: none) and engine rpm in it (motorcycle) */
     double *jerk_x, *jerk_y; /* dA/ds, d(ay)/ds: 1/s^2 */
     int *limit;             /* rbl_limit active at the station */
     int *violation;         /* 1 where a jerk limit is exceeded because a physical bound fell faster (logged) */
-    long warning_count[RBL_WARN_COUNT];
-    long warning_first[RBL_WARN_COUNT]; /* station index, -1 if none */
+    long warning_count[RBL_WARN_COUNT]; /* stations (or events) where each rbl_warning happened */
+    long warning_first[RBL_WARN_COUNT]; /* station index of the first, -1 if none */
     long cvode_steps, cvode_rhs, cvode_roots; /* statistics of the last run (CVODE integrator) */
-    long apex_count;
+    long apex_count;        /* strict local minima of V_lim below the cap (for the report) */
 } rbl_lap;
 
+/* A speed-profile workspace (opaque): all the memory of a lap, allocated once, so that rbl_profile_run
+ * allocates nothing. Made by rbl_profile_create, released by rbl_profile_destroy. It keeps pointers to its
+ * path and vehicle. One thread at a time; several workspaces (each on its own path) may run in parallel on
+ * one road and vehicle. */
 typedef struct rbl_profile rbl_profile;
 
-/* Workspace for a path (its station count) and vehicle; both must outlive it. NULL when out of memory. */
+/* Workspace for a path (its station count) and vehicle; both must outlive it. options may be NULL (the
+ * defaults; copied). Returns the new workspace, which the caller destroys, or NULL when out of memory. */
 rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *vehicle, const rbl_profile_options *options);
+/* Free a workspace; prof may be NULL. Its lap arrays become invalid. */
 void rbl_profile_destroy(rbl_profile *prof);
+/* Replace the options (copied) for the next run. */
 void rbl_profile_set_options(rbl_profile *prof, const rbl_profile_options *options);
 
-/* Run one lap on the path's current offsets. Errors: an infeasible vehicle (V_lim = 0 somewhere), a
- * solver failure. */
+/* Run one lap on the path's current offsets. Errors: an infeasible vehicle (V_lim = 0 somewhere:
+ * RBL_ERR_INFEASIBLE, naming the station), the explicit integrator above Level 0 (RBL_ERR_USAGE), a solver
+ * failure (RBL_ERR_NUMERIC). The result is in rbl_profile_lap. */
 rbl_status rbl_profile_run(rbl_profile *prof, rbl_error *err);
 
+/* The result of the last run, owned by the workspace (undefined before the first successful run). */
 const rbl_lap *rbl_profile_lap(const rbl_profile *prof);
 
 /* The lap time after stations [first, first + count) of the path changed since the last full run, without
@@ -113,13 +133,17 @@ double rbl_profile_local_time(rbl_profile *prof, size_t first, size_t count);
 
 /* The output channel dictionary: name (with unit suffix), unit, sign, meaning. Generates the CSV header. */
 typedef struct rbl_channel_info {
-    const char *name, *unit, *sign, *meaning;
+    const char *name, *unit, *sign, *meaning; /* static strings: the CSV column, its unit, what positive means
+                                               * ("" when unsigned), a one-line description */
 } rbl_channel_info;
 
+/* The number of channels (columns of rbl_lap_write_channels). */
 size_t rbl_channel_count(void);
+/* Channel k (k < rbl_channel_count()), a static entry; NULL out of range. */
 const rbl_channel_info *rbl_channel(size_t k);
 
-/* Write all channels at every station to path (atomic CSV, file signs of MODEL.md §0.5). */
+/* Write all channels of lap (from a profile on path) at every station to file (atomic CSV, file signs of
+ * MODEL.md §0.5; docs/channels.md lists the columns). RBL_ERR_IO when file cannot be written. */
 rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, const char *file, rbl_error *err);
 
 #ifdef __cplusplus

@@ -12,10 +12,13 @@
 extern "C" {
 #endif
 
+/* A sparse LDL^T solver (opaque; one thread at a time). */
 typedef struct rbl_sparse_solver rbl_sparse_solver;
 
-/* An empty solver; it keeps the symbolic analysis of the last pattern for reuse. NULL when out of memory. */
+/* An empty solver; it keeps the symbolic analysis of the last pattern for reuse. Returns the new solver,
+ * which the caller destroys, or NULL when out of memory. */
 rbl_sparse_solver *rbl_sparse_create(void);
+/* Free a solver; solver may be NULL. */
 void rbl_sparse_destroy(rbl_sparse_solver *solver);
 
 /* Gauss-Newton / Levenberg-Marquardt step: solve (J^T J + lambda diag(J^T J) + tiny I) dx = -J^T r for

@@ -1,6 +1,7 @@
 /* Plots through PLplot's Cairo drivers (pngcairo, svgcairo, pdfcairo): line charts of channels against
  * distance, g-g scatter/outline charts, and a track map coloured by a channel. Each plot is written to a
- * temporary file and renamed, so a failed run leaves no partial picture. */
+ * temporary file and renamed, so a failed run leaves no partial picture. PLplot keeps global state: draw
+ * from one thread at a time. */
 #ifndef RBL_PLOT_H
 #define RBL_PLOT_H
 
@@ -12,24 +13,33 @@
 extern "C" {
 #endif
 
-typedef enum rbl_plot_format { RBL_PLOT_PNG = 0, RBL_PLOT_SVG, RBL_PLOT_PDF } rbl_plot_format;
+/* The file format of a plot. */
+typedef enum rbl_plot_format {
+    RBL_PLOT_PNG = 0, /* raster, 1000 x 650 pixels */
+    RBL_PLOT_SVG,     /* vector */
+    RBL_PLOT_PDF      /* vector */
+} rbl_plot_format;
 
-/* Parse "png", "svg" or "pdf"; returns 0 on success. */
+/* Parse "png", "svg" or "pdf" into *out; returns 0 on success, -1 otherwise (*out unchanged). */
 int rbl_plot_format_parse(const char *s, rbl_plot_format *out);
+/* The file extension of a format without the dot ("png", "svg", "pdf"): a static string. */
 const char *rbl_plot_extension(rbl_plot_format f);
 
+/* One series of a line chart; the arrays are the caller's, read during the call. */
 typedef struct rbl_series {
-    const double *x, *y;
-    size_t count;
-    const char *label;
+    const double *x, *y; /* count values each */
+    size_t count;        /* points */
+    const char *label;   /* legend text; NULL: none */
     int points; /* 1: draw as points instead of a line */
 } rbl_series;
 
-/* Line chart of up to 8 series. */
+/* Line chart of series[series_count] (up to 8 are drawn, with a legend) to path, with a title and axis
+ * labels (PLplot text; not NULL). Atomic; RBL_ERR_IO when the file cannot be written. */
 rbl_status rbl_plot_lines(const char *path, rbl_plot_format format, const char *title, const char *xlabel,
                           const char *ylabel, const rbl_series *series, size_t series_count, rbl_error *err);
 
-/* Map of x, y coloured by c (a colour bar labelled clabel), equal axis scales. */
+/* Map of the points (x[i], y[i]), i < count, coloured by c[i] (a colour bar labelled clabel), with equal
+ * axis scales, to path. Atomic; RBL_ERR_IO when the file cannot be written. */
 rbl_status rbl_plot_map(const char *path, rbl_plot_format format, const char *title, const double *x, const double *y,
                         const double *c, size_t count, const char *clabel, rbl_error *err);
 

@@ -1,4 +1,5 @@
-/* sim/: loading a run (road, vehicle, path, workspace) and summarising laps, shared by the commands. */
+/* sim/: loading a run (road, vehicle, path, workspace) from files and summarising laps, as the CLI's
+ * commands do: the shortest way from files to a lap. */
 #ifndef RBL_SIM_H
 #define RBL_SIM_H
 
@@ -14,37 +15,51 @@
 extern "C" {
 #endif
 
+/* What to load; start from rbl_sim_inputs_default(). The strings are borrowed: read by rbl_sim_load, and
+ * kept (as pointers, in rbl_sim_run.inputs) for the summaries. */
 typedef struct rbl_sim_inputs {
     const char *road_path;    /* ribbon file */
     const char *vehicle_path; /* vehicle YAML */
     const char *path_path;    /* path file or NULL (centreline) */
-    rbl_path_options path;
-    rbl_profile_options profile;
+    rbl_path_options path;    /* options of the path (gravity and cog_height are set from the vehicle) */
+    rbl_profile_options profile; /* options of the speed profile */
     int cog_terms;            /* 1: path.cog_height from the vehicle (a motorcycle), MODEL §2.3 (iii) */
 } rbl_sim_inputs;
 
+/* A loaded run: a caller-owned struct that rbl_sim_load fills and rbl_sim_free releases; it owns the four
+ * objects (the profile uses the path and vehicle, the path the road). */
 typedef struct rbl_sim_run {
-    rbl_road *road;
-    rbl_vehicle *vehicle;
-    rbl_path *path;
-    rbl_profile *profile;
-    rbl_sim_inputs inputs;
+    rbl_road *road;        /* the ribbon (owned) */
+    rbl_vehicle *vehicle;  /* the compiled vehicle (owned) */
+    rbl_path *path;        /* the path on the road (owned) */
+    rbl_profile *profile;  /* the speed-profile workspace on that path (owned) */
+    rbl_sim_inputs inputs; /* a copy of what was loaded */
 } rbl_sim_run;
 
+/* Fill *in with no files and the default path and profile options. */
 void rbl_sim_inputs_default(rbl_sim_inputs *in);
-/* Parse "none"/"long"/"full" (NULL keeps the default); 0 on success. */
+/* Parse "none"/"long"/"full" into *out (s = NULL keeps *out); 0 on success, -1 for another text. */
 int rbl_sim_parse_jerk(const char *s, rbl_jerk_level *out);
+/* "none", "long" or "full": a static string. */
 const char *rbl_sim_jerk_name(rbl_jerk_level j);
+/* Load the road, the vehicle and the path (checked to lie inside the edges) and create the workspace, into
+ * *run (overwritten). On failure run holds nothing (rbl_sim_free is harmless); errors name the file. */
 rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *err);
+/* Destroy what run owns and zero it; safe on a zeroed run. run must not be NULL. */
 void rbl_sim_free(rbl_sim_run *run);
+/* The CLI's human-readable summary of a lap of run (lap time, speeds, accelerations, warnings; seconds is the
+ * run time to report) to f. */
 void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, double seconds);
+/* The summary's members (lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings, ...)
+ * appended to a JSON object the caller opened with rbl_json_begin. */
 void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *lap);
 
-/* Plots of one lap into dir (created if missing): <prefix>_speed, _map, _gg, _loads, _road. */
+/* Plots of one lap of run into dir (created if missing): <prefix>_speed, _map, _gg, _loads, _road with the
+ * format's extension. Atomic per file; RBL_ERR_IO when dir or a file cannot be written. */
 #include "rbl_plot.h"
 rbl_status rbl_sim_plot_lap(const rbl_sim_run *run, const rbl_lap *lap, const char *dir, rbl_plot_format format,
                             const char *prefix, rbl_error *err);
-/* mkdir -p */
+/* Create directory dir and its parents where missing (mkdir -p); RBL_ERR_IO when that fails. */
 rbl_status rbl_sim_mkdir(const char *dir, rbl_error *err);
 
 #ifdef __cplusplus

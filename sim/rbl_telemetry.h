@@ -18,53 +18,62 @@
 extern "C" {
 #endif
 
+/* A logged lap: a caller-owned struct that rbl_log_read fills and rbl_log_free releases. */
 typedef struct rbl_log {
-    char name[64];
+    char name[64];        /* the driver or file name, for reports */
     size_t count;         /* position samples */
     double *t, *x, *y;    /* s, m, m */
     size_t v_count;       /* speed samples */
     double *tv, *v;       /* s, m/s */
     double logged_lap_time; /* s, from the file when known, else NAN */
-    double logged_sectors[3];
-    int has_positions;
+    double logged_sectors[3]; /* s, sector times from a FastF1 file, else 0 */
+    int has_positions;    /* 1: x, y hold positions (else count = 0) */
 } rbl_log;
 
-/* Read a log (CSV or FastF1 JSON). columns (may be NULL) maps names: "time=Col,speed=Col,x=Col,y=Col,
- * distance=Col" with an optional unit suffix ":kph" for speed. */
+/* Read a log (CSV or FastF1 JSON) into *log (overwritten). columns (may be NULL) maps names:
+ * "time=Col,speed=Col,x=Col,y=Col,distance=Col" with an optional unit suffix ":kph" for speed. The caller
+ * releases log with rbl_log_free, also after a failure. Errors name the file, row and column. */
 rbl_status rbl_log_read(const char *path, const char *columns, rbl_log *log, rbl_error *err);
+/* Free a log's arrays and zero it; log may be NULL. */
 void rbl_log_free(rbl_log *log);
 
-/* A closed track reference: a dense polyline (1 m) with arc length. */
+/* A closed track reference: a dense polyline with arc length; a caller-owned struct that
+ * rbl_track_ref_from_log or rbl_track_ref_from_road fills and rbl_track_ref_free releases. */
 typedef struct rbl_track_ref {
-    size_t count;
-    double *x, *y, *s;
-    double length;
+    size_t count;         /* points */
+    double *x, *y, *s;    /* m: position in the frame of the source, arc length from the first point */
+    double length;        /* m, length of the closed polyline */
 } rbl_track_ref;
 
-/* The reference from a log's own positions (a periodic smoothing spline through them). */
+/* The reference from a log's own positions (a periodic spline through them), into *ref (overwritten; at
+ * least 8 positions, else RBL_ERR_VALUE). */
 rbl_status rbl_track_ref_from_log(const rbl_log *log, rbl_track_ref *ref, rbl_error *err);
-/* The reference from a ribbon's centreline (ENU). */
+/* The reference from a ribbon's centreline (ENU, m), into *ref (overwritten). */
 rbl_status rbl_track_ref_from_road(const rbl_road *road, rbl_track_ref *ref, rbl_error *err);
+/* Free a reference's arrays and zero it; safe on a zeroed one. ref must not be NULL. */
 void rbl_track_ref_free(rbl_track_ref *ref);
 
 /* An aligned lap: distance s(t) of every position sample (from the line, increasing), and t(s) on a 1 m grid. */
+/* A caller-owned struct that rbl_align fills and rbl_aligned_free releases. */
 typedef struct rbl_aligned {
-    size_t count;
+    size_t count;          /* position samples */
     double *t, *s, *v;     /* per position sample: time, distance from the line, speed (merged by time) */
     double lap_time;       /* s, time at s = L (lap closed at the line) */
     size_t grid;           /* grid points, 1 m apart, 0..L */
-    double *t_grid, *v_grid;
+    double *t_grid, *v_grid; /* s and m/s at each grid point */
 } rbl_aligned;
 
-/* Align a log to a reference. The line is at the reference point s_line (from rbl_track_line). */
+/* Align a log to a reference into *out (overwritten). The line is at the reference point s_line (m, from
+ * rbl_track_line). Needs positions (at least 4 samples): RBL_ERR_VALUE otherwise. */
 rbl_status rbl_align(const rbl_log *log, const rbl_track_ref *ref, double s_line, rbl_aligned *out, rbl_error *err);
+/* Free an aligned lap's arrays and zero it; safe on a zeroed one. a must not be NULL. */
 void rbl_aligned_free(rbl_aligned *a);
 
-/* The line on the reference: where the logs' time is zero, extrapolated back from each log's first samples
- * with its speed, averaged over the logs. */
+/* The line on the reference (m along it): where the logs' time is zero, extrapolated back from each of the
+ * count logs' first samples with its speed, averaged over the logs (count >= 1, with positions). */
 double rbl_track_line(const rbl_log *logs, size_t count, const rbl_track_ref *ref);
 
-/* Time at distance s on an aligned lap (interpolated on its grid). */
+/* Time (s) at distance s (m) on an aligned lap, interpolated on its grid and clamped to its ends. */
 double rbl_aligned_time_at(const rbl_aligned *a, double s);
 
 #ifdef __cplusplus

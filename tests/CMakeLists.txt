@@ -56,3 +56,15 @@ if(NOT RBL_SANITIZE)
                      ${PROJECT_SOURCE_DIR}/examples/vehicles/supersport.yaml)
   endforeach()
 endif()
+
+# The API reference (cmake/RibbonlapDocs.cmake) builds without one Doxygen warning: every public declaration,
+# struct member and header is documented. Skipped, saying so, where doxygen is not installed
+# (.ci/setup-deps installs it). Once per configuration is enough: not in the sanitizer build.
+if(NOT RBL_SANITIZE)
+  if(RBL_DOXYGEN)
+    add_test(NAME api_docs COMMAND ${RBL_DOXYGEN} ${RBL_DOCS_DIR}/Doxyfile WORKING_DIRECTORY ${RBL_DOCS_DIR})
+  else()
+    add_test(NAME api_docs COMMAND bash -c "echo 'api_docs: skipped: doxygen is not installed (apt-get install doxygen)'; exit 77")
+    set_tests_properties(api_docs PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+endif()

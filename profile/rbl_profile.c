@@ -10,12 +10,18 @@
 #include "rbl_profile_internal.h"
 
 static const char *const warning_names[RBL_WARN_COUNT] = {
-    "contact_loss", "speed_cap", "table_clamped", "jerk_violation", "extreme_banking", "onset_unbracketed",
+    "contact_cap", "speed_cap", "table_clamped", "jerk_violation", "extreme_banking", "onset_unbracketed", "low_load",
 };
+static const char *const warning_units[RBL_WARN_COUNT] = {"m/s", "m/s", "m/s", "-", "", "", "m/s^2"};
 
 const char *rbl_warning_name(rbl_warning w) {
     if ((int)w < 0 || w >= RBL_WARN_COUNT) return "unknown";
     return warning_names[w];
+}
+
+const char *rbl_warning_unit(rbl_warning w) {
+    if ((int)w < 0 || w >= RBL_WARN_COUNT) return "";
+    return warning_units[w];
 }
 
 rbl_profile_options rbl_profile_options_default(void) {
@@ -27,6 +33,7 @@ rbl_profile_options rbl_profile_options_default(void) {
     o.v_start = -1.0;
     o.v_cap = 150.0;
     o.rtol = 1e-8;
+    o.low_load = 0.3 * 9.81;
     return o;
 }
 
@@ -93,7 +100,8 @@ static void reset_run(rbl_profile *p) {
     rbl_lap *lap = &p->lap;
     for (int w = 0; w < RBL_WARN_COUNT; ++w) {
         lap->warning_count[w] = 0;
-        lap->warning_first[w] = -1;
+        lap->warning_first[w] = lap->warning_worst[w] = -1;
+        lap->warning_value[w] = NAN;
     }
     lap->cvode_steps = lap->cvode_rhs = lap->cvode_roots = 0;
     p->rhs_calls = 0;
@@ -115,7 +123,7 @@ static rbl_status speed_limits(rbl_profile *p, size_t *imin_out, rbl_error *err)
         p->u_lim[i] = V * V;
         p->lim_v[i] = (int)l;
         lap->v_lim[i] = V;
-        if (l == RBL_LIMIT_CONTACT) prof_warn(lap, RBL_WARN_CONTACT, i);
+        if (l == RBL_LIMIT_CONTACT) prof_warn_at(lap, RBL_WARN_CONTACT, i, V, -1);
         if (p->u_lim[i] < p->u_lim[imin]) imin = i;
     }
     /* apexes: strict local minima of V_lim (counted for the report) */
@@ -160,12 +168,12 @@ static rbl_status cvode_passes(rbl_profile *p, pass_start ps, rbl_error *err) {
     rbl_status sstat = RBL_OK;
     if (p->opt.jerk == RBL_JERK_NONE) {
         for (int rep = 0; rep < 6 && !sstat; ++rep) {
-            sstat = prof_cv_pass(p, +1, ps.fwd0, ps.uf0, p->uf, err);
+            sstat = prof_cv_pass(p, +1, ps.fwd0, ps.uf0, p->uf, 0, err);
             if (sstat || !st->closed || p->uf[ps.fwd0] >= ps.uf0 * (1.0 - 1e-12)) break;
             ps.uf0 = p->uf[ps.fwd0];
         }
         for (int rep = 0; rep < 6 && !sstat; ++rep) {
-            sstat = prof_cv_pass(p, -1, ps.bwd0, ps.ub0, p->ub, err);
+            sstat = prof_cv_pass(p, -1, ps.bwd0, ps.ub0, p->ub, 0, err);
             if (sstat || !st->closed || p->ub[ps.bwd0] >= ps.ub0 * (1.0 - 1e-12)) break;
             ps.ub0 = p->ub[ps.bwd0];
         }
@@ -178,13 +186,13 @@ static rbl_status cvode_passes(rbl_profile *p, pass_start ps, rbl_error *err) {
         return RBL_OK;
     }
     for (int rep = 0; rep < 6 && !sstat; ++rep) {
-        sstat = prof_cvj_pass(p, +1, ps.fwd0, ps.uf0, ps.a_f0, p->uf, p->af, p->lim_f, 0, err);
+        sstat = prof_cvj_pass(p, +1, ps.fwd0, ps.uf0, ps.a_f0, p->uf, p->af, p->lim_f, 0, 0, err);
         if (sstat || !st->closed || p->uf[ps.fwd0] >= ps.uf0 * (1.0 - 1e-12)) break;
         ps.uf0 = p->uf[ps.fwd0];
         ps.a_f0 = p->af[ps.fwd0];
     }
     for (int rep = 0; rep < 6 && !sstat; ++rep) {
-        sstat = prof_cvj_pass(p, -1, ps.bwd0, ps.ub0, ps.a_b0, p->ub, p->ab, p->lim_b, 0, err);
+        sstat = prof_cvj_pass(p, -1, ps.bwd0, ps.ub0, ps.a_b0, p->ub, p->ab, p->lim_b, 0, 0, err);
         if (sstat || !st->closed || p->ub[ps.bwd0] >= ps.ub0 * (1.0 - 1e-12)) break;
         ps.ub0 = p->ub[ps.bwd0];
         ps.a_b0 = p->ab[ps.bwd0];
@@ -244,7 +252,7 @@ static void speeds_and_time(rbl_profile *p, const double *u) {
     lap->v_max = 0.0;
     for (size_t i = 0; i < N; ++i) {
         lap->v[i] = sqrt(u[i]);
-        if (lap->v[i] >= p->opt.v_cap * (1.0 - 1e-9)) prof_warn(lap, RBL_WARN_SPEED_CAP, i);
+        if (lap->v[i] >= p->opt.v_cap * (1.0 - 1e-9)) prof_warn_at(lap, RBL_WARN_SPEED_CAP, i, lap->v[i], +1);
         lap->v_min = rbl_min(lap->v_min, lap->v[i]);
         lap->v_max = rbl_max(lap->v_max, lap->v[i]);
     }

@@ -50,23 +50,34 @@ typedef struct rbl_profile_options {
                        * surrogate for the jerk Levels; default 0) */
     int channels;     /* 1 (default): every channel of rbl_lap; 0: speed, time and lap time only (an optimiser's
                        * objective), no warnings from the channels */
+    double low_load;  /* m/s^2: stations where the lap's g~ falls below this are counted as RBL_WARN_LOW_LOAD
+                       * (default 0.3 g = 2.943 m/s^2; the envelope itself is empty below 0.05 g) */
 } rbl_profile_options;
 
 rbl_profile_options rbl_profile_options_default(void);
 
-/* Counted warnings (MODEL.md §7 items 9-11), with the first station where they happened. */
+/* Counted warnings (MODEL.md §7 items 9-11): how many stations, the first (lowest s) and the worst one, with
+ * the value there (rbl_warning_unit names its unit). Each counts one thing, named by rbl_warning_name: */
 typedef enum rbl_warning {
-    RBL_WARN_CONTACT = 0,  /* V_lim capped by contact loss (g~ -> g~_min) */
-    RBL_WARN_SPEED_CAP,    /* V_lim at the global cap */
-    RBL_WARN_TABLE_CLAMP,  /* an imported table queried outside its grid */
-    RBL_WARN_JERK,         /* dA/ds outside [J_xd, J_xa] (or, at Level 2, |d ay/ds| > J_y): a bound moved faster than
-                              the jerk allows and the physical bound wins (item 11) */
-    RBL_WARN_BANKING,      /* extreme banking: a limit's right-hand side negative at u = 0 */
-    RBL_WARN_ONSET,        /* a braking onset with no bracket (very short segment) */
+    RBL_WARN_CONTACT = 0,  /* "contact_cap": V_lim set by the contact cap (the speed at which g~ falls to g~_min =
+                              0.05 g over a crest); worst = the lowest such V_lim, m/s. The lap's own load is
+                              RBL_WARN_LOW_LOAD */
+    RBL_WARN_SPEED_CAP,    /* "speed_cap": the speed at the global cap (options.v_cap); worst = the highest, m/s */
+    RBL_WARN_TABLE_CLAMP,  /* "table_clamped": an imported table queried outside its grid; worst = the fastest such
+                              station, m/s */
+    RBL_WARN_JERK,         /* "jerk_violation": dA/ds outside [J_xd, J_xa] by more than 5 % (or, at Level 2,
+                              |d ay/ds| > J_y): a bound moved faster than the jerk allows and the physical bound wins
+                              (item 11); worst = the largest ratio of the jerk to its limit, - */
+    RBL_WARN_BANKING,      /* "extreme_banking": reserved (a limit's right-hand side negative at u = 0); not raised */
+    RBL_WARN_ONSET,        /* "onset_unbracketed": a braking onset with no bracket (very short segment) */
+    RBL_WARN_LOW_LOAD,     /* "low_load": the lap's g~ below options.low_load (the front wheel close to leaving the
+                              road, e.g. a crest at speed); worst = the minimum g~, m/s^2 */
     RBL_WARN_COUNT
 } rbl_warning;
 
 const char *rbl_warning_name(rbl_warning w);
+/* the unit of rbl_lap.warning_value[w] ("m/s", "m/s^2", "-"; "" where the warning has no value) */
+const char *rbl_warning_unit(rbl_warning w);
 
 /* Per-station results (arrays of the path's station count, owned by the workspace). Signs are internal
  * (z down, y and n to the right); the channel writer converts to file signs. */
@@ -86,8 +97,10 @@ typedef struct rbl_lap {
     double *jerk_x, *jerk_y; /* dA/ds, d(ay)/ds: 1/s^2 */
     int *limit;             /* rbl_limit active at the station */
     int *violation;         /* 1 where a jerk limit is exceeded because a physical bound fell faster (logged) */
-    long warning_count[RBL_WARN_COUNT];
-    long warning_first[RBL_WARN_COUNT]; /* station index, -1 if none */
+    long warning_count[RBL_WARN_COUNT]; /* stations (each counted once) */
+    long warning_first[RBL_WARN_COUNT]; /* the lowest station index, -1 if none */
+    long warning_worst[RBL_WARN_COUNT]; /* the station of the worst case, -1 if none */
+    double warning_value[RBL_WARN_COUNT]; /* the value there (rbl_warning_unit), NAN if none */
     long cvode_steps, cvode_rhs, cvode_roots; /* statistics of the last run (CVODE integrator) */
     long apex_count;
 } rbl_lap;

@@ -114,8 +114,9 @@ void prof_fill_channels(rbl_profile *p) {
             int cl = 0;
             double lo, hi;
             prof_a_bounds(p, &c, V, A, &lo, &hi, NULL, NULL, NULL, &cl);
-            if (cl) prof_warn(lap, RBL_WARN_TABLE_CLAMP, i);
+            if (cl) prof_warn_at(lap, RBL_WARN_TABLE_CLAMP, i, V, +1);
         }
+        if (lap->g_tilde[i] < p->opt.low_load) prof_warn_at(lap, RBL_WARN_LOW_LOAD, i, lap->g_tilde[i], -1);
     }
     for (size_t i = 0; i < N; ++i) {
         size_t ip = next_station(st, i), im = prev_station(st, i);
@@ -139,7 +140,10 @@ void prof_fill_channels(rbl_profile *p) {
         /* longitudinal at Levels 1-2, lateral (the coupling's d ay/ds) at Level 2 */
         int lat = p->opt.jerk == RBL_JERK_FULL && fabs(lap->jerk_y[i]) > jyl * 1.05 + 1e-3;
         if (lap->jerk_x[i] < xd * 1.05 - 1e-3 || lap->jerk_x[i] > xa * 1.05 + 1e-3 || lat) {
-            prof_warn(lap, RBL_WARN_JERK, i);
+            /* the excess as the ratio of the jerk to the limit it exceeds */
+            double ratio = lap->jerk_x[i] > 0.0 ? lap->jerk_x[i] / xa : lap->jerk_x[i] / xd;
+            if (p->opt.jerk == RBL_JERK_FULL) ratio = fmax(ratio, fabs(lap->jerk_y[i]) / jyl);
+            prof_warn_at(lap, RBL_WARN_JERK, i, ratio, +1);
             lap->violation[i] = 1;
         }
     }

@@ -87,10 +87,10 @@ static int cv_make(rbl_profile *p, int dim, CVRhsFn rhs, int nroots, CVRootFn ro
 /* One CVODE pass (dir +1 forward on A_hi, -1 backward on A_lo) from station i0 over the lap (closed) or
  * from one end (open), into u_out; the curve restarts at V_lim wherever V_lim rises (forward) or falls
  * (backward) faster than the envelope allows. */
-rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u_out, rbl_error *err) {
+rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u_out, size_t steps, rbl_error *err) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
-    size_t steps = st->closed ? N : (dir > 0 ? N - 1 - i0 : i0);
+    if (steps == 0) steps = st->closed ? N : (dir > 0 ? N - 1 - i0 : i0);
     double ds = st->ds;
     p->pass_dir = dir;
     double s0 = (double)i0 * ds;
@@ -251,13 +251,64 @@ static inline int store_state(double *u_out, double *a_out, int *lim_out, size_t
     return 0;
 }
 
-/* One (u, A) curve from station i0 over the lap (closed) or to the far end (open); with rejoin, only until
- * it meets the curve stored in u_out, a_out (the exit re-runs of prof_exit_merge). */
+/* Switch modes at a root of the mode function at s: ride the envelope from its value, or ramp from it. */
+static rbl_status cvj_switch(rbl_profile *p, double s, int *events, rbl_error *err) {
+    coef c;
+    prof_interp_coef(rbl_path_get(p->path), s, &c);
+    int dir = p->pass_dir;
+    double u = NV_Ith_S(p->y2, 0);
+    double env = cvj_env(p, &c, sqrt(rbl_max(u, 1e-6)), NV_Ith_S(p->y2, 1), NULL);
+    int to_ride = p->jmode == CVJ_RAMP;
+    if (to_ride) {
+        /* the ramp met the bound: ride it only if it does not rise faster than the jerk allows (else the
+         * RIDE root J_xa - dA_env/ds would start negative and never fire) */
+        double jxa;
+        rbl_vehicle_jerk(p->veh, sqrt(rbl_max(u, 1e-6)), &jxa, NULL, NULL);
+        if (jxa - cvj_env_slope(p, s, u, env) < 1e-3 * jxa) to_ride = 0;
+    }
+    if (++*events > 50) to_ride = 1; /* chattering on a noisy envelope: ride it */
+    p->jmode = to_ride ? CVJ_RIDE : CVJ_RAMP;
+    NV_Ith_S(p->y2, 1) = to_ride ? env : env - dir * 1e-5;
+    if (cv_reinit(p, p->cv2, s, p->y2) != CV_SUCCESS)
+        return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed at s = %.1f m", s);
+    ++p->lap.cvode_roots;
+    return RBL_OK;
+}
+
+/* Integrate the (u, A) curve to the station at s_target (the coefficients kink at every station: CVODE stops
+ * there), switching modes at every root; *on_vlim is set where the curve reaches V_lim. */
+static rbl_status cvj_advance(rbl_profile *p, double s_target, int *on_vlim, rbl_error *err) {
+    int events = 0;
+    for (;;) {
+        sunrealtype tret;
+        CVodeSetStopTime(p->cv2, s_target);
+        int flag = CVode(p->cv2, s_target, p->y2, &tret, CV_NORMAL);
+        if (flag < 0)
+            return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVODE failed (flag %d) at s = %.1f m", flag,
+                                 tret);
+        if (flag != CV_ROOT_RETURN) return RBL_OK;
+        int info[2] = {0, 0};
+        CVodeGetRootInfo(p->cv2, info);
+        if (info[0] > 0 || (info[0] != 0 && NV_Ith_S(p->y2, 0) >= u_lim_at(p, tret))) {
+            *on_vlim = 1;
+            ++p->lap.cvode_roots;
+            return RBL_OK;
+        }
+        if (info[1] != 0) {
+            rbl_status s = cvj_switch(p, tret, &events, err);
+            if (s) return s;
+        }
+    }
+}
+
+/* One (u, A) curve from station i0 over the lap (closed) or to the far end (open), or over steps stations
+ * when steps > 0; with rejoin, only until it meets the curve stored in u_out, a_out (the exit re-runs of
+ * prof_exit_merge). */
 rbl_status prof_cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out, double *a_out,
-                           int *lim_out, int rejoin, rbl_error *err) {
+                           int *lim_out, int rejoin, size_t steps, rbl_error *err) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
-    size_t steps = st->closed ? N : (dir > 0 ? N - 1 - i0 : i0);
+    if (steps == 0) steps = st->closed ? N : (dir > 0 ? N - 1 - i0 : i0);
     double ds = st->ds;
     p->pass_dir = dir;
     double s0 = (double)i0 * ds;
@@ -270,6 +321,7 @@ rbl_status prof_cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double a
     --p->lap.cvode_roots;
     CVodeSetStopTime(p->cv2, s0 + dir * (double)steps * ds);
     size_t j = i0;
+    double a_last = a0; /* the curve's A at the previous station */
     for (size_t k = 1; k <= steps; ++k) {
         size_t prev = j;
         j = dir > 0 ? next_station(st, j) : prev_station(st, j);
@@ -281,53 +333,21 @@ rbl_status prof_cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double a
                 stt = cvj_start(p, s_target - dir * ds, p->u_lim[prev] * (1.0 - 1e-10), A_ap, err);
                 if (stt) return stt;
                 on_vlim = 0;
+                a_last = A_ap;
             } else {
-                if (store_state(u_out, a_out, lim_out, j, p->u_lim[j], prof_vlim_state(p, j, dir), p->lim_v[j], rejoin)) break;
+                a_last = prof_vlim_state(p, j, dir);
+                if (store_state(u_out, a_out, lim_out, j, p->u_lim[j], a_last, p->lim_v[j], rejoin)) break;
                 continue;
             }
         }
-        int events = 0;
-        for (;;) {
-            sunrealtype tret;
-            CVodeSetStopTime(p->cv2, s_target); /* the coefficients kink at every station */
-            int flag = CVode(p->cv2, s_target, p->y2, &tret, CV_NORMAL);
-            if (flag < 0)
-                return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVODE failed (flag %d) at s = %.1f m", flag,
-                                     tret);
-            if (flag != CV_ROOT_RETURN) break;
-            int info[2] = {0, 0};
-            CVodeGetRootInfo(p->cv2, info);
-            if (info[0] > 0 || (info[0] != 0 && NV_Ith_S(p->y2, 0) >= u_lim_at(p, tret))) {
-                on_vlim = 1;
-                ++p->lap.cvode_roots;
-                break;
-            }
-            if (info[1] != 0) {
-                /* mode switch: ride from the envelope value, or ramp from it */
-                coef c;
-                prof_interp_coef(st, tret, &c);
-                double u = NV_Ith_S(p->y2, 0);
-                double env = cvj_env(p, &c, sqrt(rbl_max(u, 1e-6)), NV_Ith_S(p->y2, 1), NULL);
-                int to_ride = p->jmode == CVJ_RAMP;
-                if (to_ride) {
-                    /* the ramp met the bound: ride it only if it does not rise faster than the jerk allows
-                     * (else the RIDE root J_xa - dA_env/ds would start negative and never fire) */
-                    double jxa;
-                    rbl_vehicle_jerk(p->veh, sqrt(rbl_max(u, 1e-6)), &jxa, NULL, NULL);
-                    if (jxa - cvj_env_slope(p, tret, u, env) < 1e-3 * jxa) to_ride = 0;
-                }
-                if (++events > 50) to_ride = 1; /* chattering on a noisy envelope: ride it */
-                p->jmode = to_ride ? CVJ_RIDE : CVJ_RAMP;
-                NV_Ith_S(p->y2, 1) = to_ride ? env : env - dir * 1e-5;
-                if (cv_reinit(p, p->cv2, tret, p->y2) != CV_SUCCESS)
-                    return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed at s = %.1f m", tret);
-                ++p->lap.cvode_roots;
-            }
-        }
+        double u_prev = NV_Ith_S(p->y2, 0);
+        stt = cvj_advance(p, s_target, &on_vlim, err);
+        if (stt) return stt;
         double u = NV_Ith_S(p->y2, 0);
         if (on_vlim || u >= p->u_lim[j]) {
             on_vlim = 1;
-            if (store_state(u_out, a_out, lim_out, j, p->u_lim[j], prof_vlim_state(p, j, dir), p->lim_v[j], rejoin)) break;
+            a_last = prof_vlim_state(p, j, dir);
+            if (store_state(u_out, a_out, lim_out, j, p->u_lim[j], a_last, p->lim_v[j], rejoin)) break;
             continue;
         }
         if (u < 1e-6) u = 1e-6;
@@ -335,7 +355,35 @@ rbl_status prof_cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double a
         station_coef(st, j, &cj);
         rbl_limit l = RBL_LIMIT_JERK;
         double A = NV_Ith_S(p->y2, 1);
-        if (p->jmode == CVJ_RIDE) A = cvj_env(p, &cj, sqrt(u), A, &l);
+        if (p->jmode == CVJ_RIDE) {
+            A = cvj_env(p, &cj, sqrt(u), A, &l);
+            /* the station's safety net: a ride whose bound rose faster than J_xa over the station (a root of
+             * J_xa - dA_env/ds missed between steps, or a bound that jumps) is redone from the previous station
+             * as a jerk ramp, as the station grid does */
+            double jxa;
+            rbl_vehicle_jerk(p->veh, sqrt(rbl_max(u_prev, 1e-6)), &jxa, NULL, NULL);
+            if (dir * (A - a_last) > 1.02 * jxa * ds + 1e-9) {
+                NV_Ith_S(p->y2, 0) = u_prev;
+                NV_Ith_S(p->y2, 1) = a_last;
+                p->jmode = CVJ_RAMP;
+                if (cv_reinit(p, p->cv2, s_target - dir * ds, p->y2) != CV_SUCCESS)
+                    return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed at s = %.1f m",
+                                         s_target - dir * ds);
+                ++p->lap.cvode_roots;
+                stt = cvj_advance(p, s_target, &on_vlim, err);
+                if (stt) return stt;
+                u = rbl_max(NV_Ith_S(p->y2, 0), 1e-6);
+                if (on_vlim || u >= p->u_lim[j]) {
+                    on_vlim = 1;
+                    a_last = prof_vlim_state(p, j, dir);
+                    if (store_state(u_out, a_out, lim_out, j, p->u_lim[j], a_last, p->lim_v[j], rejoin)) break;
+                    continue;
+                }
+                l = RBL_LIMIT_JERK;
+                A = p->jmode == CVJ_RIDE ? cvj_env(p, &cj, sqrt(u), NV_Ith_S(p->y2, 1), &l) : NV_Ith_S(p->y2, 1);
+            }
+        }
+        a_last = A;
         if (store_state(u_out, a_out, lim_out, j, u, A, (int)l, rejoin)) break;
     }
     cv_count_steps(p, p->cv2);

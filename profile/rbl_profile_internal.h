@@ -99,10 +99,22 @@ static inline size_t prev_station(const rbl_path_stations *st, size_t i) {
     return i > 0 ? i - 1 : (st->closed ? st->count - 1 : i);
 }
 
-/* count a warning, remembering the first station */
-static inline void prof_warn(rbl_lap *lap, rbl_warning w, size_t i) {
-    if (lap->warning_count[w]++ == 0) lap->warning_first[w] = (long)i;
+/* count a warning at station i (each station once per run), remembering the lowest station and the worst
+ * value (sense +1: larger is worse, -1: smaller is worse, 0: no value, the first station stands for it) */
+static inline void prof_warn_at(rbl_lap *lap, rbl_warning w, size_t i, double value, int sense) {
+    long k = (long)i;
+    int first = lap->warning_count[w]++ == 0;
+    if (first || k < lap->warning_first[w]) lap->warning_first[w] = k;
+    if (sense == 0) {
+        if (first || k < lap->warning_worst[w]) lap->warning_worst[w] = k;
+        return;
+    }
+    if (first || sense * (value - lap->warning_value[w]) > 0.0) {
+        lap->warning_worst[w] = k;
+        lap->warning_value[w] = value;
+    }
 }
+static inline void prof_warn(rbl_lap *lap, rbl_warning w, size_t i) { prof_warn_at(lap, w, i, NAN, 0); }
 
 /* A re-run curve has rejoined the stored one when its u (and, where A is a state, its A) equal the stored
  * values: from there on the recursion is the same. */
@@ -143,9 +155,13 @@ PROF_HIDDEN size_t prof_rerun_curve(rbl_profile *p, int dir, size_t i0, size_t m
 PROF_HIDDEN int prof_cv_setup(rbl_profile *p);
 PROF_HIDDEN void prof_cv_free(rbl_profile *p);
 PROF_HIDDEN void prof_cv_set_tolerance(rbl_profile *p, double rtol);
-PROF_HIDDEN rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u_out, rbl_error *err);
+/* one Level-0 curve from station i0 (steps stations, 0: the whole lap or road) */
+PROF_HIDDEN rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u_out, size_t steps,
+                                    rbl_error *err);
+/* one (u, A) curve of Levels 1-2 from station i0 (steps stations, 0: the whole lap or road; rejoin: until it
+ * meets the curve stored in u_out, a_out) */
 PROF_HIDDEN rbl_status prof_cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out,
-                                     double *a_out, int *lim_out, int rejoin, rbl_error *err);
+                                     double *a_out, int *lim_out, int rejoin, size_t steps, rbl_error *err);
 
 /* ---- rbl_profile_merge.c ---- */
 

@@ -124,8 +124,8 @@ void prof_onset_merge(rbl_profile *p, double *u, double *a, int *lim) {
         size_t c1 = next_station(st, c);
         /* a switch from forward-limited to backward-limited */
         if (!(p->uf[c] < p->ub[c] && p->uf[c1] >= p->ub[c1])) continue;
+        /* (a kink milder than a full ramp, r == 0, stays: the channels log it as a jerk excess) */
         int r = onset_splice(p, c, p->uf, p->af, p->ub, p->ab, 0, u, a, lim);
-        if (r == 0) prof_warn(&p->lap, RBL_WARN_JERK, c1);
         if (r < 0) prof_warn(&p->lap, RBL_WARN_ONSET, c);
     }
     /* drops of A steeper than J_xd left on the merged profile (a curve that followed a bound falling faster
@@ -136,8 +136,7 @@ void prof_onset_merge(rbl_profile *p, double *u, double *a, int *lim) {
         double jxd;
         rbl_vehicle_jerk(p->veh, sqrt(rbl_max(u[c], 1e-6)), NULL, &jxd, NULL);
         if (a[c1] >= a[c] + 1.02 * jxd * st->ds - 1e-6) continue;
-        int rr = onset_splice(p, c, u, a, u, a, 1, u, a, lim);
-        if (rr == 0) prof_warn(&p->lap, RBL_WARN_JERK, c1);
+        onset_splice(p, c, u, a, u, a, 1, u, a, lim);
     }
 }
 
@@ -156,7 +155,7 @@ rbl_status prof_exit_merge(rbl_profile *p, rbl_error *err) {
         size_t c1 = next_station(st, c);
         if (!(p->ub[c] < p->uf[c] && p->uf[c1] < p->ub[c1] && p->af[c1] < p->ab[c] - 1e-3)) continue;
         if (p->opt.integrator == RBL_INTEGRATOR_CVODE) {
-            rbl_status s = prof_cvj_pass(p, +1, c, p->ub[c], p->ab[c], p->uf, p->af, p->lim_f, 1, err);
+            rbl_status s = prof_cvj_pass(p, +1, c, p->ub[c], p->ab[c], p->uf, p->af, p->lim_f, 1, 0, err);
             if (s) return s;
             continue;
         }

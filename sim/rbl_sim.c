@@ -118,10 +118,18 @@ void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, 
     }
     fprintf(f, "lateral     max |ay| %.2f g; g~ %.2f .. %.2f g\n", aymax / 9.81, gmin / 9.81, gmax / 9.81);
     if (lap->cvode_steps) fprintf(f, "cvode       %ld steps, %ld rhs evaluations, %ld roots\n", lap->cvode_steps, lap->cvode_rhs, lap->cvode_roots);
-    for (int w = 0; w < RBL_WARN_COUNT; ++w)
-        if (lap->warning_count[w])
-            fprintf(f, "warning     %s: %ld stations, first at s = %.1f m\n", rbl_warning_name((rbl_warning)w),
-                    lap->warning_count[w], st->s[lap->warning_first[w]]);
+    for (int w = 0; w < RBL_WARN_COUNT; ++w) {
+        if (!lap->warning_count[w]) continue;
+        fprintf(f, "warning     %s: %ld stations, first at s = %.1f m", rbl_warning_name((rbl_warning)w),
+                lap->warning_count[w], st->s[lap->warning_first[w]]);
+        if (w == RBL_WARN_LOW_LOAD)
+            fprintf(f, " (g~ below %.2f g), minimum %.2f g at s = %.1f m", run->inputs.profile.low_load / 9.81,
+                    lap->warning_value[w] / 9.81, st->s[lap->warning_worst[w]]);
+        else if (isfinite(lap->warning_value[w]))
+            fprintf(f, ", worst %.3g %s at s = %.1f m", lap->warning_value[w], rbl_warning_unit((rbl_warning)w),
+                    st->s[lap->warning_worst[w]]);
+        fprintf(f, "\n");
+    }
 }
 
 void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *lap) {
@@ -141,8 +149,14 @@ void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *la
     int first = 1;
     for (int w = 0; w < RBL_WARN_COUNT; ++w) {
         if (!lap->warning_count[w]) continue;
-        rbl_text_printf(t, "%s\"%s\": {\"count\": %ld, \"first_s_m\": %.2f}", first ? "" : ", ",
-                        rbl_warning_name((rbl_warning)w), lap->warning_count[w], st->s[lap->warning_first[w]]);
+        /* count, first (lowest s) and worst station with the value there and its unit */
+        rbl_text_printf(t, "%s\"%s\": {\"count\": %ld, \"first_s_m\": %.2f, \"worst_s_m\": %.2f", first ? "" : ", ",
+                        rbl_warning_name((rbl_warning)w), lap->warning_count[w], st->s[lap->warning_first[w]],
+                        st->s[lap->warning_worst[w]]);
+        if (isfinite(lap->warning_value[w]))
+            rbl_text_printf(t, ", \"worst_value\": %.6g, \"unit\": \"%s\"", lap->warning_value[w],
+                            rbl_warning_unit((rbl_warning)w));
+        rbl_text_printf(t, "}");
         first = 0;
     }
     rbl_text_printf(t, "}");

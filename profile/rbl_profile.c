@@ -47,7 +47,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->opt = opt ? *opt : rbl_profile_options_default();
     size_t n = rbl_path_get(path)->count;
     p->n = n;
-    enum { D = 30, I = 8 };
+    enum { D = 32, I = 9 };
     p->block = calloc(D * n, sizeof(double));
     p->iblock = calloc(I * n, sizeof(int));
     if (!p->block || !p->iblock) {
@@ -60,7 +60,8 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
                        &p->lap.ay_tilde, &p->lap.g_tilde, &p->lap.t,     &p->lap.n_front, &p->lap.n_rear,
                        &p->lap.lean,     &p->lap.gear,  &p->lap.rpm,     &p->lap.jerk_x,  &p->lap.jerk_y,
                        &p->lam_base,     NULL,          NULL,            NULL,            NULL,
-                       NULL,             NULL,          NULL,            &p->a_vlo,       &p->a_vhi};
+                       NULL,             NULL,          NULL,            &p->a_vlo,       &p->a_vhi,
+                       &p->ul,           &p->al};
     for (size_t k = 0; k < D; ++k)
         if (arr[k]) *arr[k] = b + k * n;
     p->lim_v = p->iblock;
@@ -70,6 +71,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->lap.violation = p->iblock + 4 * n;
     p->save_i = p->iblock + 5 * n; /* 3 n ints */
     p->save_d = b + 21 * n;        /* 7 n doubles */
+    p->lim_l = p->iblock + 8 * n;
     p->lap.count = n;
     if (prof_cv_setup(p) != 0) {
         rbl_profile_destroy(p);
@@ -136,8 +138,9 @@ static rbl_status speed_limits(rbl_profile *p, size_t *imin_out, rbl_error *err)
     return RBL_OK;
 }
 
-/* Where the two curves start: both at the slowest station of a closed lap (its state on V_lim); on an open
- * road forward from the first station at v_start (or 0.5 m/s), backward from the last on V_lim. */
+/* Where the two curves of the flying profile start: both at the slowest station of a closed lap (its state
+ * on V_lim); on an open road forward from the first station and backward from the last, both on V_lim (a
+ * given start speed is the launch stage's, rbl_profile_launch.c). */
 typedef struct pass_start {
     size_t fwd0, bwd0;
     double uf0, ub0, a_f0, a_b0;
@@ -149,13 +152,10 @@ static pass_start pass_starts(rbl_profile *p, size_t imin) {
     pass_start ps;
     ps.fwd0 = st->closed ? imin : 0;
     ps.bwd0 = st->closed ? imin : N - 1;
-    ps.uf0 = st->closed ? p->u_lim[imin] : (p->opt.v_start >= 0 ? rbl_max(p->opt.v_start, 0.5) : 0.5);
-    ps.uf0 *= st->closed ? 1.0 : ps.uf0;
+    ps.uf0 = p->u_lim[ps.fwd0];
     ps.ub0 = p->u_lim[ps.bwd0];
-    coef c0;
-    station_coef(st, ps.fwd0, &c0);
-    ps.a_f0 = st->closed ? prof_vlim_state(p, ps.fwd0, 0) : prof_apex_a(p, &c0, sqrt(ps.uf0), NULL);
-    ps.a_b0 = prof_vlim_state(p, ps.bwd0, 0);
+    ps.a_f0 = prof_vlim_state(p, ps.fwd0, st->closed ? 0 : +1);
+    ps.a_b0 = prof_vlim_state(p, ps.bwd0, st->closed ? 0 : -1);
     return ps;
 }
 
@@ -264,8 +264,9 @@ static void speeds_and_time(rbl_profile *p, const double *u) {
         sigma += dsig;
     }
     if (st->closed) {
+        /* the last step ends on the line, at the lap's end speed (a flying lap: the speed at station 0) */
         double dsig = 0.5 * ds * (st->lambda[N - 1] + st->lambda[0]);
-        lap->lap_time = lap->t[N - 1] + 2.0 * dsig / (lap->v[N - 1] + lap->v[0]);
+        lap->lap_time = lap->t[N - 1] + 2.0 * dsig / (lap->v[N - 1] + sqrt(p->u_end));
         sigma += dsig;
     } else {
         lap->lap_time = lap->t[N - 1];
@@ -298,10 +299,16 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     /* the merged profile (u in lap.jerk_y as scratch until the channels overwrite it) and its time */
     double *u = p->lap.jerk_y;
     merge_curves(p, u);
+    p->u_end = u[0];
+    /* a lap from a given speed at s = 0: the launch curve joined to the flying profile */
+    if (p->opt.v_start >= 0.0) {
+        s = prof_launch(p, u, err);
+        if (s) return s;
+    }
     speeds_and_time(p, u);
-    /* the baseline of the optimiser's local re-evaluations */
+    /* the baseline of the optimiser's local re-evaluations (flying laps only) */
     memcpy(p->lam_base, st->lambda, st->count * sizeof(double));
-    p->base_valid = p->opt.jerk == RBL_JERK_NONE && p->opt.integrator == RBL_INTEGRATOR_GRID;
+    p->base_valid = p->opt.jerk == RBL_JERK_NONE && p->opt.integrator == RBL_INTEGRATOR_GRID && p->opt.v_start < 0.0;
     if (p->opt.channels) prof_fill_channels(p);
     return RBL_OK;
 }

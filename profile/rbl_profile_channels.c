@@ -118,17 +118,17 @@ void prof_fill_channels(rbl_profile *p) {
         }
         if (lap->g_tilde[i] < p->opt.low_load) prof_warn_at(lap, RBL_WARN_LOW_LOAD, i, lap->g_tilde[i], -1);
     }
-    for (size_t i = 0; i < N; ++i) {
-        size_t ip = next_station(st, i), im = prev_station(st, i);
-        double span = st->closed ? 2.0 * ds : (double)(ip - im) * ds;
-        lap->jerk_x[i] = (lap->ax[ip] - lap->ax[im]) / span;
-    }
-    /* the lateral jerk (jerk_y held the merged u above; use scratch so the passes' curves stay intact for
-     * rbl_profile_local_time) */
+    /* the jerks by central differences, one-sided at the ends of a lap that is not periodic (an open road, a
+     * launch on a closed circuit); the lateral jerk goes to scratch first (jerk_y held the merged u above),
+     * so that the passes' curves stay intact for rbl_profile_local_time */
+    int wrap = prof_periodic(p);
     double *jy = p->save_d;
     for (size_t i = 0; i < N; ++i) {
         size_t ip = next_station(st, i), im = prev_station(st, i);
-        double span = st->closed ? 2.0 * ds : (double)(ip - im) * ds;
+        if (!wrap && i == 0) im = 0;
+        if (!wrap && i + 1 == N) ip = N - 1;
+        double span = (ip == i || im == i) ? ds : 2.0 * ds;
+        lap->jerk_x[i] = (lap->ax[ip] - lap->ax[im]) / span;
         jy[i] = (lap->ay[ip] - lap->ay[im]) / span;
     }
     memcpy(lap->jerk_y, jy, N * sizeof(double));

@@ -65,10 +65,14 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
 void prof_grid_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out, double *a_out,
                       int *lim_out) {
     const rbl_path_stations *st = rbl_path_get(p->path);
-    size_t steps = st->closed ? st->count : st->count - 1;
     u_out[i0] = rbl_min(u0, p->u_lim[i0]);
     a_out[i0] = a0;
     lim_out[i0] = p->lim_v[i0];
+    prof_grid_curve(p, dir, i0, st->closed ? st->count : st->count - 1, u_out, a_out, lim_out);
+}
+
+void prof_grid_curve(rbl_profile *p, int dir, size_t i0, size_t steps, double *u_out, double *a_out, int *lim_out) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
     for (size_t k = 1, i = i0; k <= steps; ++k) {
         size_t j = dir > 0 ? next_station(st, i) : prev_station(st, i);
         grid_step(p, st, dir, i, j, u_out, a_out, lim_out);

@@ -5,6 +5,7 @@
  *   rbl_profile_grid.c      the station-grid curves and the optimiser's local re-evaluation
  *   rbl_profile_cvode.c     the CVODE curves: Level 0 on u = V^2, Levels 1-2 on (u, A) in two modes (§5.5-5.6)
  *   rbl_profile_merge.c     the jerk-limited joins of the curves: braking onsets and apex exits (§5.5)
+ *   rbl_profile_launch.c    the lap from a given speed at s = 0 (a standing start), joined to the flying profile
  *   rbl_profile_channels.c  the output channels, their dictionary and the CSV writer
  *   rbl_profile.c           the workspace and the lap: speed limits, passes, merge, outputs */
 #ifndef RBL_PROFILE_INTERNAL_H
@@ -42,6 +43,10 @@ struct rbl_profile {
     double *u_lim, *uf, *ub, *af, *ab;
     double *a_vlo, *a_vhi; /* the envelope's bounds on A at V_lim of each station (NaN: not computed yet) */
     int *lim_v, *lim_f, *lim_b;
+    double *ul, *al;       /* the launch curve from s = 0 at v_start (rbl_profile_launch.c) */
+    int *lim_l;
+    int launching;         /* 1 while the launch stage joins its curve: the merges do not wrap at the line */
+    double u_end;          /* u at s = L, the end of a closed lap (the flying lap: u at station 0) */
     double *lam_base;      /* lambda of the last full run (local re-evaluation) */
     double *save_d;        /* scratch: saved values of a local re-evaluation */
     int *save_i;
@@ -144,6 +149,9 @@ PROF_HIDDEN double prof_vlim_state(rbl_profile *p, size_t i, int dir);
 
 PROF_HIDDEN void prof_grid_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out,
                                 double *a_out, int *lim_out);
+/* a curve from the state already stored at station i0, over steps stations (wrapping on a closed path) */
+PROF_HIDDEN void prof_grid_curve(rbl_profile *p, int dir, size_t i0, size_t steps, double *u_out, double *a_out,
+                                 int *lim_out);
 PROF_HIDDEN void prof_grid_pass_both(rbl_profile *p, size_t f0, double uf0, double af0, size_t b0, double ub0,
                                      double ab0);
 PROF_HIDDEN size_t prof_rerun_curve(rbl_profile *p, int dir, size_t i0, size_t min_steps, size_t max_steps,
@@ -166,6 +174,19 @@ PROF_HIDDEN rbl_status prof_cvj_pass(rbl_profile *p, int dir, size_t i0, double 
 /* ---- rbl_profile_merge.c ---- */
 
 PROF_HIDDEN void prof_onset_merge(rbl_profile *p, double *u, double *a, int *lim);
+/* splice a J_xd onset ramp from the curve (su, sa), which crosses the profile (u, a) between stations c and
+ * c + 1, onto the profile; the return value of onset_splice (1 spliced, 0 a milder kink kept, -1 none) */
+PROF_HIDDEN int prof_onset_onto(rbl_profile *p, size_t c, const double *su, const double *sa, double *u, double *a,
+                                int *lim);
+
+/* ---- rbl_profile_launch.c ---- */
+
+/* the lap from v_start at s = 0 (options.v_start >= 0): its curve spliced into the merged profile u, A */
+PROF_HIDDEN rbl_status prof_launch(rbl_profile *p, double *u, rbl_error *err);
+/* 1 where the profile is periodic across the line (a flying lap on a closed path) */
+static inline int prof_periodic(const rbl_profile *p) {
+    return rbl_path_get(p->path)->closed && p->opt.v_start < 0.0;
+}
 PROF_HIDDEN rbl_status prof_exit_merge(rbl_profile *p, rbl_error *err);
 
 /* ---- rbl_profile_channels.c ---- */

@@ -20,7 +20,7 @@ static size_t onset_ramp(rbl_profile *p, size_t k, double theta, const double *s
     double uu = su[k] + theta * (su[k1] - su[k]), AA = sa[k] + theta * (sa[k1] - sa[k]);
     size_t m = k;
     for (size_t steps = 1; steps < 4000; ++steps) {
-        if (!st->closed && m + 1 >= N) return 0;
+        if ((!st->closed || p->launching) && m + 1 >= N) return 0;
         size_t m1 = next_station(st, m);
         coef cm, cm1;
         station_coef(st, m, &cm);
@@ -68,7 +68,7 @@ static int onset_splice(rbl_profile *p, size_t c, const double *su, const double
     double phi_next = NAN; /* Phi of the onset one station later (> 0), when it landed */
     for (size_t back = 0; back < 3000; ++back) {
         long ks = (long)c - (long)back;
-        if (!st->closed && ks < 0) break;
+        if ((!st->closed || p->launching) && ks < 0) break;
         size_t k = (size_t)(((ks % (long)N) + (long)N) % (long)N);
         size_t land;
         double phi;
@@ -110,6 +110,10 @@ static int onset_splice(rbl_profile *p, size_t c, const double *su, const double
         return 1;
     }
     return -1;
+}
+
+int prof_onset_onto(rbl_profile *p, size_t c, const double *su, const double *sa, double *u, double *a, int *lim) {
+    return onset_splice(p, c, su, sa, u, a, 1, u, a, lim);
 }
 
 /* Braking-onset merge at Level >= 1 (§5.5): where the forward curve F meets the braking curve B, the

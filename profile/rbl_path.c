@@ -353,9 +353,16 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
             rbl_path_destroy(p);
             return rbl_error_set(err, RBL_ERR_VALUE, NULL, -1, "at least 4 path points", "%zu points", n_count);
         }
-        /* a closed road's path must lie within one lap: drop a repeated closing point (s >= s0 + L) */
+        /* a closed road's path lies within one lap: a repeated closing point (s = s0 + L) is dropped, and a
+         * point past it (a file covering more than one lap) is an error rather than silently lost */
         size_t used = n_count;
         while (closed && used > 4 && n_s[used - 1] >= n_s[0] + L - 1e-6) --used;
+        if (closed && used < n_count && n_s[used] > n_s[0] + L + 1e-6 * L) {
+            rbl_path_destroy(p);
+            return rbl_error_set(err, RBL_ERR_VALUE, NULL, (long)used, "a path of one lap (s < s0 + road length)",
+                                 "path point %zu at s = %.3f m is past one lap (%.3f m from s0 = %.3f m)", used,
+                                 n_s[used], L, n_s[0]);
+        }
         rbl_spline sp;
         rbl_status st = rbl_spline_create(&sp, closed ? RBL_SPLINE_PERIODIC : RBL_SPLINE_NATURAL, n_s, n_val, used, 0,
                                           0, closed ? L : 0.0, err);

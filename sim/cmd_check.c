@@ -25,6 +25,7 @@ int rbl_cmd_check(int argc, char **argv) {
     in.road_path = rbl_args_get(&a, "road");
     in.vehicle_path = rbl_args_get(&a, "vehicle");
     in.path_path = rbl_args_get(&a, "path");
+    in.off_road = RBL_SIM_OFF_ROAD_ALLOW; /* the check reports where the path leaves the road itself */
     if (!in.road_path || !in.vehicle_path || !in.path_path)
         return rbl_cli_usage("check", "needs --road, --path and --vehicle");
     if (rbl_args_double(&a, "step", 1.0, 0.1, 10.0, &in.path.step, &err)) return rbl_cli_fail(&err);

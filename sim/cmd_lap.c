@@ -29,7 +29,10 @@ static const char *const help =
     "  --cog-terms            add the rotational terms of the CoG height (MODEL.md §2.3 iii; a motorcycle)\n"
     "  --omega-rate spline|nodes  dOmega_x/ds and dOmega_z/ds from the ribbon's splines (default), or as forward\n"
     "                         differences between the ribbon's nodes (TUM's OCP, for like-for-like checks)\n"
-    "  --v-start V            standing start or open road: initial speed (m/s); default a flying lap\n"
+    "  --v-start V            a lap from speed V (m/s) at s = 0, on a closed circuit one lap from the line (0: a\n"
+    "                         standing start, launched on the envelope's upper bound); default a flying lap (open\n"
+    "                         roads: entering on the speed limit)\n"
+    "  --off-road error|warn  a path that leaves the road at any station: exit 2 (default), or a warning and the lap\n"
     "  -o CHANNELS.csv        every channel at every station (docs/channels.md)\n"
     "  --summary SUMMARY.json lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings\n"
     "  --plot-dir DIR         plots: speed, track map coloured by speed, g-g diagram, vertical loads, road profile\n"
@@ -37,7 +40,7 @@ static const char *const help =
 
 int rbl_cmd_lap(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "path", "jerk", "integrator", "step", "v-start", "o",
-                                       "omega-rate", "geometry", "summary", "plot-dir", "plot-format", NULL};
+                                       "omega-rate", "geometry", "summary", "plot-dir", "plot-format", "off-road", NULL};
     static const char *const flags[] = {"help", "no-wdot", "cog-terms", NULL};
     rbl_args a;
     rbl_error err;
@@ -75,6 +78,10 @@ int rbl_cmd_lap(int argc, char **argv) {
     if (rate && strcmp(rate, "nodes") == 0) in.path.omega_rate = RBL_OMEGA_RATE_NODES;
     else if (rate && strcmp(rate, "spline") != 0)
         return rbl_cli_usage("lap", "--omega-rate %s: expected spline or nodes", rate);
+    const char *off = rbl_args_get(&a, "off-road");
+    if (off && strcmp(off, "warn") == 0) in.off_road = RBL_SIM_OFF_ROAD_WARN;
+    else if (off && strcmp(off, "error") != 0)
+        return rbl_cli_usage("lap", "--off-road %s: expected error or warn", off);
     rbl_sim_run run;
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
     double t0 = rbl_seconds();

@@ -35,6 +35,53 @@ void rbl_sim_free(rbl_sim_run *run) {
     memset(run, 0, sizeof *run);
 }
 
+/* A path file's points: inside the edges, and not past one lap (closed) or the road's end (open). */
+static rbl_status check_path_points(const rbl_sim_run *run, const char *file, const double *s, const double *n,
+                                    size_t count, rbl_error *err) {
+    double L = rbl_road_length(run->road), step = run->inputs.path.step;
+    int closed = rbl_road_closed(run->road);
+    double s_end = (closed ? s[0] : 0.0) + L + 0.5 * step;
+    for (size_t k = 0; k < count; ++k) {
+        if (s[k] > s_end)
+            return rbl_error_set(err, RBL_ERR_VALUE, file, (long)k + 2,
+                                 closed ? "one lap of the path (s within one road length of its first row)"
+                                        : "a path within the road (s up to its length)",
+                                 "s = %.1f m is past %s (%.1f m; the file covers %.2f road lengths)", s[k],
+                                 closed ? "one lap" : "the road's end", L, (s[count - 1] - s[0]) / L);
+        if (run->inputs.off_road == RBL_SIM_OFF_ROAD_ALLOW) continue;
+        rbl_road_point p;
+        rbl_road_eval(run->road, s[k], &p, NULL);
+        if (n[k] > p.w_right + 1e-6 || -n[k] > p.w_left + 1e-6)
+            return rbl_error_set(err, RBL_ERR_GEOMETRY, file, (long)k + 2, "a path inside the track edges",
+                                 "n_m = %.3f at s = %.1f m is off the road (edges at %.3f and %.3f)", -n[k], s[k],
+                                 p.w_left, -p.w_right);
+    }
+    return RBL_OK;
+}
+
+/* The path at every station of the lap, not only at its file's points (a spline through few points can
+ * swing off the road between them): the stations beyond an edge, the first and the worst. */
+static rbl_status check_path_stations(rbl_sim_run *run, const char *file, rbl_error *err) {
+    const rbl_path_stations *st = rbl_path_get(run->path);
+    rbl_sim_off_road *o = &run->off_road;
+    o->count = 0;
+    o->first = o->worst = -1;
+    o->distance = 0.0;
+    for (size_t i = 0; i < st->count; ++i) {
+        double beyond = fmax(st->n[i] - st->w_right[i], -st->n[i] - st->w_left[i]);
+        if (!(beyond > 1e-6)) continue;
+        if (o->count++ == 0) o->first = (long)i;
+        if (beyond > o->distance) {
+            o->distance = beyond;
+            o->worst = (long)i;
+        }
+    }
+    if (o->count == 0 || run->inputs.off_road != RBL_SIM_OFF_ROAD_ERROR) return RBL_OK;
+    return rbl_error_set(err, RBL_ERR_GEOMETRY, file, -1, "a path inside the track edges at every station (or lap --off-road warn)",
+                         "the path leaves the road at %ld of %zu stations: first at s = %.1f m, worst %.3f m beyond "
+                         "the edge at s = %.1f m", o->count, st->count, st->s[o->first], o->distance, st->s[o->worst]);
+}
+
 rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *err) {
     memset(run, 0, sizeof *run);
     run->inputs = *in;
@@ -68,16 +115,8 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
             rbl_sim_free(run);
             return st;
         }
-        /* the path must stay on the road */
-        for (size_t k = 0; k < count && !st; ++k) {
-            rbl_road_point p;
-            rbl_road_eval(run->road, s[k], &p, NULL);
-            if (n[k] > p.w_right + 1e-6 || -n[k] > p.w_left + 1e-6)
-                st = rbl_error_set(err, RBL_ERR_GEOMETRY, in->path_path, (long)k + 2,
-                                   "a path inside the track edges",
-                                   "n_m = %.3f at s = %.1f m is off the road (edges at %.3f and %.3f)", -n[k], s[k],
-                                   p.w_left, -p.w_right);
-        }
+        /* the path must stay on the road, within one lap */
+        st = check_path_points(run, in->path_path, s, n, count, err);
     }
     rbl_path_options po = in->path;
     if (in->cog_terms) po.cog_height = cog_h;
@@ -89,6 +128,15 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
         if (err && !err->file[0] && in->path_path) snprintf(err->file, sizeof err->file, "%s", in->path_path);
         rbl_sim_free(run);
         return st;
+    }
+    if (in->path_path) {
+        st = check_path_stations(run, in->path_path, err);
+        if (st) {
+            rbl_sim_free(run);
+            return st;
+        }
+    } else {
+        run->off_road.first = run->off_road.worst = -1;
     }
     run->profile = rbl_profile_create(run->path, run->vehicle, &in->profile);
     if (!run->profile) {
@@ -118,6 +166,9 @@ void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, 
     }
     fprintf(f, "lateral     max |ay| %.2f g; g~ %.2f .. %.2f g\n", aymax / 9.81, gmin / 9.81, gmax / 9.81);
     if (lap->cvode_steps) fprintf(f, "cvode       %ld steps, %ld rhs evaluations, %ld roots\n", lap->cvode_steps, lap->cvode_rhs, lap->cvode_roots);
+    if (run->off_road.count)
+        fprintf(f, "warning     path_off_road: %ld stations, first at s = %.1f m, worst %.3f m beyond the edge at s = %.1f m\n",
+                run->off_road.count, st->s[run->off_road.first], run->off_road.distance, st->s[run->off_road.worst]);
     for (int w = 0; w < RBL_WARN_COUNT; ++w) {
         if (!lap->warning_count[w]) continue;
         fprintf(f, "warning     %s: %ld stations, first at s = %.1f m", rbl_warning_name((rbl_warning)w),
@@ -147,6 +198,12 @@ void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *la
     rbl_json_int(t, "cvode_rhs", lap->cvode_rhs);
     rbl_text_printf(t, ",\n  \"warnings\": {");
     int first = 1;
+    if (run->off_road.count) {
+        rbl_text_printf(t, "\"path_off_road\": {\"count\": %ld, \"first_s_m\": %.2f, \"worst_s_m\": %.2f, "
+                           "\"worst_value\": %.6g, \"unit\": \"m\"}", run->off_road.count, st->s[run->off_road.first],
+                        st->s[run->off_road.worst], run->off_road.distance);
+        first = 0;
+    }
     for (int w = 0; w < RBL_WARN_COUNT; ++w) {
         if (!lap->warning_count[w]) continue;
         /* count, first (lowest s) and worst station with the value there and its unit */

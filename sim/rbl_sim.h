@@ -17,7 +17,18 @@ typedef struct rbl_sim_inputs {
     rbl_path_options path;
     rbl_profile_options profile;
     int cog_terms;            /* 1: path.cog_height from the vehicle (a motorcycle), MODEL §2.3 (iii) */
+    int off_road;             /* a path that leaves the road at a station: RBL_SIM_OFF_ROAD_ERROR (default),
+                               * _WARN (the lap, with run.off_road filled) or _ALLOW (the check command) */
 } rbl_sim_inputs;
+
+enum { RBL_SIM_OFF_ROAD_ERROR = 0, RBL_SIM_OFF_ROAD_WARN = 1, RBL_SIM_OFF_ROAD_ALLOW = 2 };
+
+/* Stations of the path outside the ribbon's edges (n beyond a half-width). */
+typedef struct rbl_sim_off_road {
+    long count;        /* stations off the road */
+    long first, worst; /* station indices (-1 if none) */
+    double distance;   /* m, how far beyond the edge at the worst station */
+} rbl_sim_off_road;
 
 typedef struct rbl_sim_run {
     rbl_road *road;
@@ -25,6 +36,7 @@ typedef struct rbl_sim_run {
     rbl_path *path;
     rbl_profile *profile;
     rbl_sim_inputs inputs;
+    rbl_sim_off_road off_road;
 } rbl_sim_run;
 
 void rbl_sim_inputs_default(rbl_sim_inputs *in);

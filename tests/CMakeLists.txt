@@ -30,6 +30,10 @@ if(RBL_BUILD_CLI)
   add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)
 endif()
+if(RBL_BUILD_CLI)
+  add_test(NAME lap_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lap_cases.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/lap_cases)
+endif()
 rbl_test(test_telemetry test_telemetry.c rbl_sim)
 if(RBL_BUILD_CLI)
   add_test(NAME plots_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots_check.sh $<TARGET_FILE:ribbonlap_cli>

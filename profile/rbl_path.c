@@ -391,11 +391,11 @@ rbl_status rbl_path_read(const char *path, double **s_out, double **n_out, size_
     rbl_csv csv;
     rbl_status st = rbl_csv_read(path, &csv, err);
     if (st) return st;
-    static const char *const s_names[] = {"s_m", "s_opt", NULL};
-    static const char *const n_names[] = {"n_m", "n_opt", NULL};
+    static const char *const s_names[] = {"s_m", "s_opt", "s", NULL};
+    static const char *const n_names[] = {"n_m", "n_opt", "n", NULL};
     int cs = rbl_csv_column_any(&csv, s_names), cn = rbl_csv_column_any(&csv, n_names);
     if (cs < 0 || cn < 0) {
-        st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a path with s_m,n_m (or TUM's s_opt,n_opt) columns",
+        st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a path with s_m,n_m (or TUM's s_opt,n_opt, or s,n) columns",
                            "missing %s", cs < 0 ? "s_m" : "n_m");
         rbl_csv_free(&csv);
         return st;

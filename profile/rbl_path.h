@@ -87,7 +87,7 @@ void rbl_path_update_range(rbl_path *path, size_t first, size_t count, const dou
 const rbl_path_stations *rbl_path_get(const rbl_path *path);
 const rbl_road *rbl_path_road(const rbl_path *path);
 
-/* Read a path file: ribbonlap's own (s_m, n_m) or TUM's racing line (s_opt, n_opt); n in the file is
+/* Read a path file: ribbonlap's own (s_m, n_m), TUM's racing line (s_opt, n_opt) or a generic s,n; n in the file is
  * positive to the LEFT (§0.5) and is returned in the internal sign (> 0 right). *s and *n are malloc'd. */
 rbl_status rbl_path_read(const char *path, double **s, double **n, size_t *count, rbl_error *err);
 

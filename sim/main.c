@@ -19,6 +19,7 @@ static const command commands[] = {
     {"envelope", rbl_cmd_envelope, "query a vehicle's g-g-g envelope, export its polar table and plot"},
 #ifdef RBL_HAVE_PROFILE
     {"lap", rbl_cmd_lap, "jerk-limited QSS lap on a fixed path (centreline, path file, TUM line)"},
+    {"crosscheck", rbl_cmd_crosscheck, "an optimal-control result against the QSS on its own path: times, speeds, apexes"},
 #endif
 #ifdef RBL_HAVE_OPTIMIZE
     {"optimize", rbl_cmd_optimize, "optimise the racing line over the ribbon"},

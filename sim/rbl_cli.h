@@ -57,6 +57,7 @@ int rbl_cli_tty(void);
 int rbl_cmd_road(int argc, char **argv);
 int rbl_cmd_envelope(int argc, char **argv);
 int rbl_cmd_lap(int argc, char **argv);
+int rbl_cmd_crosscheck(int argc, char **argv);
 int rbl_cmd_optimize(int argc, char **argv);
 int rbl_cmd_check(int argc, char **argv);
 int rbl_cmd_bench(int argc, char **argv);

@@ -70,5 +70,28 @@ grep -q '"low_load": {"count": [1-9][0-9]*, "first_s_m": [0-9.]*, "worst_s_m": 2
   && grep -q '"contact_cap": {"count": ' sum.json && grep -q "^warning     low_load: .* minimum 0\.[0-2][0-9] g at s = 2[0-9][0-9]\.[0-9] m" out.txt
 check warnings_summary $? "$(grep -o '"warnings".*' sum.json)"
 
+# crosscheck: a lap's own channel file against the lap is exact; the same speeds 1 m/s faster over 200 m are
+# one interval above the QSS there, worth the time the section shows
+"$rbl" lap --road closed.csv --vehicle "$veh" -o own.csv > /dev/null 2>&1
+"$rbl" crosscheck --road closed.csv --ocp own.csv --vehicle "$veh" --summary cc.json > cc.txt 2> err.txt
+code=$?
+grep -q '"dv_rms_mps": 0,\|"dv_rms_mps": [0-9.]*e-[0-9]*,' cc.json && grep -q '"stations_above": 0,' cc.json \
+  && grep -q '"stations_below": 0,' cc.json
+check crosscheck_self "$(( code != 0 || $? ))" "exit $code: $(head -3 cc.txt err.txt)"
+awk -F, 'NR == 1 {for (k = 1; k <= NF; ++k) if ($k == "v_mps") c = k; print; next}
+         {if ($1 >= 3000 && $1 < 3200) $c += 1.0; print}' OFS=, own.csv > faster.csv
+"$rbl" crosscheck --road closed.csv --ocp faster.csv --vehicle "$veh" --summary cc2.json -o cc2.csv --plot-dir ccp \
+  > cc2.txt 2> err.txt
+code=$?
+grep -q '"above": {"intervals": 1, "largest": \[{"s0_m": 3000\.[0-9]*, "s1_m": 3199\.[0-9]*, "peak_mps": 1\.0' cc2.json \
+  && grep -q '"s0_m": 3000, "dv_mean_mps": 1\.0000, "dt_s": -0\.[0-9]*' cc2.json && [ -s ccp/crosscheck_speed.png ] \
+  && [ "$(wc -l < cc2.csv)" -gt 5000 ]
+check crosscheck_faster "$(( code != 0 || $? ))" "exit $code: $(grep -o '"above": {[^]]*' cc2.json) $(cat err.txt)"
+# bad input: an OCP file without a speed column
+printf 's,n\n0,0\n10,0\n20,0\n30,0\n' > nov.csv
+"$rbl" crosscheck --road closed.csv --ocp nov.csv --vehicle "$veh" > out.txt 2> err.txt; code=$?
+grep -q "nov.csv: missing the v column" err.txt
+check crosscheck_no_v "$(( code != 2 || $? ))" "exit $code: $(cat err.txt)"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

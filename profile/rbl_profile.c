@@ -167,13 +167,14 @@ static rbl_status cvode_passes(rbl_profile *p, pass_start ps, rbl_error *err) {
     size_t N = st->count;
     rbl_status sstat = RBL_OK;
     if (p->opt.jerk == RBL_JERK_NONE) {
+        /* (the repeats re-run only up to where they rejoin the stored curve on V_lim) */
         for (int rep = 0; rep < 6 && !sstat; ++rep) {
-            sstat = prof_cv_pass(p, +1, ps.fwd0, ps.uf0, p->uf, 0, err);
+            sstat = prof_cv_pass(p, +1, ps.fwd0, ps.uf0, p->uf, 0, rep > 0, err);
             if (sstat || !st->closed || p->uf[ps.fwd0] >= ps.uf0 * (1.0 - 1e-12)) break;
             ps.uf0 = p->uf[ps.fwd0];
         }
         for (int rep = 0; rep < 6 && !sstat; ++rep) {
-            sstat = prof_cv_pass(p, -1, ps.bwd0, ps.ub0, p->ub, 0, err);
+            sstat = prof_cv_pass(p, -1, ps.bwd0, ps.ub0, p->ub, 0, rep > 0, err);
             if (sstat || !st->closed || p->ub[ps.bwd0] >= ps.ub0 * (1.0 - 1e-12)) break;
             ps.ub0 = p->ub[ps.bwd0];
         }
@@ -202,19 +203,20 @@ static rbl_status cvode_passes(rbl_profile *p, pass_start ps, rbl_error *err) {
     return RBL_OK;
 }
 
-/* The same on the station grid (both curves stepped together; repeated until periodic as above). */
+/* The same on the station grid (both curves stepped together; repeated until periodic as above, each repeat
+ * only up to where it rejoins the stored curve exactly: the same numbers as a whole lap). */
 static void grid_passes(rbl_profile *p, pass_start ps) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     prof_grid_pass_both(p, ps.fwd0, ps.uf0, ps.a_f0, ps.bwd0, ps.ub0, ps.a_b0);
     for (int rep = 0; rep < 5 && st->closed && p->uf[ps.fwd0] < ps.uf0 * (1.0 - 1e-12); ++rep) {
         ps.uf0 = p->uf[ps.fwd0];
         ps.a_f0 = p->af[ps.fwd0];
-        prof_grid_pass(p, +1, ps.fwd0, ps.uf0, ps.a_f0, p->uf, p->af, p->lim_f);
+        prof_grid_repeat(p, +1, ps.fwd0, ps.uf0, ps.a_f0, p->uf, p->af, p->lim_f);
     }
     for (int rep = 0; rep < 5 && st->closed && p->ub[ps.bwd0] < ps.ub0 * (1.0 - 1e-12); ++rep) {
         ps.ub0 = p->ub[ps.bwd0];
         ps.a_b0 = p->ab[ps.bwd0];
-        prof_grid_pass(p, -1, ps.bwd0, ps.ub0, ps.a_b0, p->ub, p->ab, p->lim_b);
+        prof_grid_repeat(p, -1, ps.bwd0, ps.ub0, ps.a_b0, p->ub, p->ab, p->lim_b);
     }
 }
 

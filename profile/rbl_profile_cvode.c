@@ -87,7 +87,8 @@ static int cv_make(rbl_profile *p, int dim, CVRhsFn rhs, int nroots, CVRootFn ro
 /* One CVODE pass (dir +1 forward on A_hi, -1 backward on A_lo) from station i0 over the lap (closed) or
  * from one end (open), into u_out; the curve restarts at V_lim wherever V_lim rises (forward) or falls
  * (backward) faster than the envelope allows. */
-rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u_out, size_t steps, rbl_error *err) {
+rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u_out, size_t steps, int rejoin,
+                        rbl_error *err) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
     if (steps == 0) steps = st->closed ? N : (dir > 0 ? N - 1 - i0 : i0);
@@ -126,6 +127,9 @@ rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u
         int flag = CVode(p->cv, s_target, p->y, &tret, CV_NORMAL);
         if (flag == CV_ROOT_RETURN) {
             ++p->lap.cvode_roots;
+            /* a re-run onto V_lim where the stored curve was on it too: from here on both are the same (the
+             * state on V_lim is the station's alone), so the stored values stand */
+            if (rejoin && u_out[j] == p->u_lim[j]) break;
             riding = 1;
             u_out[j] = p->u_lim[j];
             continue;
@@ -133,6 +137,7 @@ rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u
         if (flag < 0) return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVODE failed (flag %d) at s = %.1f m", flag, tret);
         double u = NV_Ith_S(p->y, 0);
         if (u >= p->u_lim[j]) {
+            if (rejoin && u_out[j] == p->u_lim[j]) break;
             riding = 1;
             u = p->u_lim[j];
         }

@@ -80,6 +80,24 @@ void prof_grid_curve(rbl_profile *p, int dir, size_t i0, size_t steps, double *u
     }
 }
 
+void prof_grid_repeat(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out, double *a_out,
+                      int *lim_out) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t steps = st->closed ? st->count : st->count - 1;
+    u_out[i0] = rbl_min(u0, p->u_lim[i0]);
+    a_out[i0] = a0;
+    lim_out[i0] = p->lim_v[i0];
+    for (size_t k = 1, i = i0; k <= steps; ++k) {
+        size_t j = dir > 0 ? next_station(st, i) : prev_station(st, i);
+        double uo = u_out[j], ao = a_out[j];
+        int lo = lim_out[j];
+        grid_step(p, st, dir, i, j, u_out, a_out, lim_out);
+        /* the step depends on the state at i only: from an equal state on, the stored curve stands */
+        if (k < steps && u_out[j] == uo && a_out[j] == ao && lim_out[j] == lo) break;
+        i = j;
+    }
+}
+
 /* Both curves in one loop: they are independent, and each is a chain of dependent divisions and square
  * roots, so stepping them together lets the processor overlap the two chains (same numbers as two
  * prof_grid_pass calls). */

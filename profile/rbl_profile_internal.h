@@ -163,9 +163,14 @@ PROF_HIDDEN size_t prof_rerun_curve(rbl_profile *p, int dir, size_t i0, size_t m
 PROF_HIDDEN int prof_cv_setup(rbl_profile *p);
 PROF_HIDDEN void prof_cv_free(rbl_profile *p);
 PROF_HIDDEN void prof_cv_set_tolerance(rbl_profile *p, double rtol);
-/* one Level-0 curve from station i0 (steps stations, 0: the whole lap or road) */
+/* one Level-0 curve from station i0 (steps stations, 0: the whole lap or road); with rejoin, a re-run that stops
+ * where it reaches V_lim at a station where the curve stored in u_out is on it too */
 PROF_HIDDEN rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u_out, size_t steps,
-                                    rbl_error *err);
+                                    int rejoin, rbl_error *err);
+/* re-run a grid curve from a new start state at i0 until its state equals the stored one exactly (from there on
+ * the recursion is the same) */
+PROF_HIDDEN void prof_grid_repeat(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out,
+                                  double *a_out, int *lim_out);
 /* one (u, A) curve of Levels 1-2 from station i0 (steps stations, 0: the whole lap or road; rejoin: until it
  * meets the curve stored in u_out, a_out) */
 PROF_HIDDEN rbl_status prof_cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out,

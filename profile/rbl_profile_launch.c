@@ -31,7 +31,7 @@ static rbl_status launch_curve(rbl_profile *p, double *u_end, rbl_error *err) {
         p->lim_l[0] = RBL_LIMIT_NONE;
         prof_grid_curve(p, +1, 0, steps, p->ul, p->al, p->lim_l);
     } else if (p->opt.jerk == RBL_JERK_NONE) {
-        s = prof_cv_pass(p, +1, 0, u0, p->ul, steps, err);
+        s = prof_cv_pass(p, +1, 0, u0, p->ul, steps, 0, err);
         /* Level 0: A is algebraic, the bound the curve follows (the channels take it from there) */
         for (size_t i = 0; i < N; ++i) {
             p->al[i] = a0;

@@ -189,6 +189,84 @@ static void straight_acceleration(void **state) {
     run_free(&r, 0);
 }
 
+/* A standing start (v_start = 0) on the open straight: the launch on the envelope's upper bound against an
+ * independent RK4 integration in time from rest; on the closed test circuit a lap from the line at 0 and
+ * 20 m/s, CVODE against the grid at every Level, slower than the flying lap and ordered by Level. */
+static void standing_start(void **state) {
+    (void)state;
+    feature f = {2000.0, 2001.0, 0.0, 0};
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    for (int integ = 0; integ < 2; ++integ) {
+        rbl_profile_options po = rbl_profile_options_default();
+        po.v_start = 0.0;
+        po.integrator = integ ? RBL_INTEGRATOR_GRID : RBL_INTEGRATOR_CVODE;
+        run r;
+        run_lap(&r, feature_road(&f, 600.0), &d, 1.0, po);
+        double V = 0.0, s = 0.0, t = 0.0, dt = 1e-4;
+        while (s < 600.0) {
+            rbl_bounds b;
+            double k[4], kv[4] = {0, 0, 0, 0};
+            for (int q = 0; q < 4; ++q) {
+                double Vq = V + (q == 0 ? 0.0 : (q == 3 ? dt : 0.5 * dt)) * (q ? kv[q - 1] : 0.0);
+                rbl_vehicle_bounds(r.veh, fmax(Vq, 1e-3), G, 0.0, &b);
+                kv[q] = b.ax_max;
+                k[q] = Vq;
+            }
+            double ds = dt / 6.0 * (k[0] + 2 * k[1] + 2 * k[2] + k[3]);
+            double dv = dt / 6.0 * (kv[0] + 2 * kv[1] + 2 * kv[2] + kv[3]);
+            if (s + ds >= 600.0) {
+                t += dt * (600.0 - s) / ds;
+                V += dv * (600.0 - s) / ds;
+                break;
+            }
+            s += ds;
+            V += dv;
+            t += dt;
+        }
+        size_t last = r.lap->count - 1;
+        print_message("standing start (%s): t = %.6f s, V = %.6f m/s at 600 m; RK4 %.6f s, %.6f m/s\n",
+                      integ ? "grid" : "CVODE", r.lap->t[last], r.lap->v[last], t, V);
+        assert_true(r.lap->v[0] == 0.0);
+        assert_rel(r.lap->t[last], t, 1e-4);
+        assert_rel(r.lap->v[last], V, 1e-4);
+        run_free(&r, 0);
+    }
+    synth sy = synth_circuit3d();
+    rbl_road *road = road_from(&sy, 2000);
+    double fly[3];
+    for (int level = 0; level < 3; ++level) {
+        rbl_profile_options po = rbl_profile_options_default();
+        po.jerk = (rbl_jerk_level)level;
+        run r;
+        run_lap(&r, road, &d, 1.0, po);
+        fly[level] = r.lap->lap_time;
+        run_free(&r, 1);
+    }
+    for (int vs = 0; vs < 2; ++vs) {
+        double T[2][3];
+        for (int integ = 0; integ < 2; ++integ)
+            for (int level = 0; level < 3; ++level) {
+                rbl_profile_options po = rbl_profile_options_default();
+                po.jerk = (rbl_jerk_level)level;
+                po.integrator = integ ? RBL_INTEGRATOR_GRID : RBL_INTEGRATOR_CVODE;
+                po.v_start = vs ? 20.0 : 0.0;
+                run r;
+                run_lap(&r, road, &d, 1.0, po);
+                T[integ][level] = r.lap->lap_time;
+                assert_near(r.lap->v[0], vs ? 20.0 : 0.0, 1e-12);
+                run_free(&r, 1);
+            }
+        print_message("test circuit from %d m/s: CVODE %.5f / %.5f / %.5f s, grid %.5f / %.5f / %.5f s (flying %.5f s)\n",
+                      vs ? 20 : 0, T[0][0], T[0][1], T[0][2], T[1][0], T[1][1], T[1][2], fly[0]);
+        for (int level = 0; level < 3; ++level) {
+            assert_rel(T[0][level], T[1][level], level == 2 ? 2e-4 : 1e-4);
+            assert_true(T[0][level] > fly[level] + 0.5);
+            if (level) assert_true(T[0][level] >= T[0][level - 1] * (1.0 - 1e-9));
+        }
+    }
+    rbl_road_destroy(road);
+}
+
 /* §5.7-4: braking into a hairpin is stoppie-limited: A = -(w-b) g/h - F_d h_p/(m h), N_r = 0 */
 static void stoppie_braking(void **state) {
     (void)state;
@@ -223,6 +301,24 @@ static void crest_contact(void **state) {
     assert_true(r.lap->warning_count[RBL_WARN_CONTACT] > 0);
     double s_first = r.st->s[r.lap->warning_first[RBL_WARN_CONTACT]];
     assert_true(s_first > 495.0 && s_first < 545.0);
+    /* the lap's own low load is its own warning: every station below 0.3 g counted once, the worst one the
+     * minimum of g~, the first the lowest s */
+    long low = 0, first = -1;
+    size_t imin = 0;
+    for (size_t i = 0; i < r.lap->count; ++i) {
+        if (r.lap->g_tilde[i] < r.lap->g_tilde[imin]) imin = i;
+        if (r.lap->g_tilde[i] < 0.3 * 9.81) {
+            ++low;
+            if (first < 0) first = (long)i;
+        }
+    }
+    assert_true(low > 0);
+    assert_int_equal(r.lap->warning_count[RBL_WARN_LOW_LOAD], low);
+    assert_int_equal(r.lap->warning_first[RBL_WARN_LOW_LOAD], first);
+    assert_int_equal(r.lap->warning_worst[RBL_WARN_LOW_LOAD], (long)imin);
+    assert_true(r.lap->warning_value[RBL_WARN_LOW_LOAD] == r.lap->g_tilde[imin]);
+    assert_string_equal(rbl_warning_name(RBL_WARN_LOW_LOAD), "low_load");
+    assert_string_equal(rbl_warning_name(RBL_WARN_CONTACT), "contact_cap");
     for (size_t i = 0; i < r.lap->count; ++i) {
         double s = r.st->s[i];
         if (s > 505.0 && s < 535.0) {
@@ -773,6 +869,7 @@ static void levels_on_real_ribbons(void **state) {
         rbl_path *path;
         assert_int_equal(rbl_path_create(road, s, n, count, NULL, &path, &e), RBL_OK);
         rbl_profile *prof = rbl_profile_create(path, veh, NULL);
+        long viol_cv[2] = {0, 0};
         for (int cv = 0; cv < 2; ++cv) {
             double T[3];
             long viol[3] = {0, 0, 0};
@@ -794,7 +891,13 @@ static void levels_on_real_ribbons(void **state) {
             /* logged where a bound moves faster than the jerk allows (the envelope is the hard limit, §5.5): a
              * few on Mugello, more on Bathurst, whose V_jy cap is noisy on 2 m nodes */
             for (int level = 1; level < 3; ++level) assert_true((double)viol[level] < (track ? 0.02 : 0.004) * (double)N);
+            viol_cv[cv] = viol[1];
         }
+        /* CVODE redoes a station as a jerk ramp where its ride rose faster than J_xa, as the grid does: about as
+         * many logged stations as the grid (Bathurst Level 1: 111 against 33 before, 23 against 15 now) */
+        print_message("%s Level 1 jerk violations: CVODE %ld, grid %ld\n", track ? "Bathurst" : "Mugello", viol_cv[1],
+                      viol_cv[0]);
+        assert_true(viol_cv[1] <= 2 * viol_cv[0] + 5);
         rbl_profile_destroy(prof);
         rbl_path_destroy(path);
         rbl_vehicle_destroy(veh);
@@ -872,7 +975,7 @@ static void berlin_peer(void **state) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(circles),          cmocka_unit_test(straight_acceleration), cmocka_unit_test(stoppie_braking),
-        cmocka_unit_test(crest_contact),    cmocka_unit_test(jerk_ramp),             cmocka_unit_test(level0_reference),
+        cmocka_unit_test(crest_contact),    cmocka_unit_test(jerk_ramp),             cmocka_unit_test(standing_start),             cmocka_unit_test(level0_reference),
         cmocka_unit_test(constraints_and_levels), cmocka_unit_test(exact_geometry),
         cmocka_unit_test(cog_terms_banked_circle),
         cmocka_unit_test(levels_on_real_ribbons),

@@ -38,6 +38,52 @@ void prof_interp_coef(const rbl_path_stations *st, double s, coef *c) {
     if (!st->cog) coef_no_cog(c);
 }
 
+/* Cubic Hermite (Catmull-Rom) interpolation of the coefficients at arc length s: through the station values
+ * with the central-difference slopes there (one-sided at an open path's ends), so C1 across the stations.
+ * The Level-0 CVODE curves use it: with the linear interpolant the right-hand side kinks at every station and
+ * CVODE's Adams steps shrink to a fraction of a station there. */
+void prof_interp_coef_smooth(const rbl_path_stations *st, double s, coef *c) {
+    size_t N = st->count;
+    double x = s / st->ds, fl = floor(x), f = x - fl;
+    long i = (long)fl;
+    size_t a, b, am, bp;
+    if (st->closed) {
+        a = (size_t)(((i % (long)N) + (long)N) % (long)N);
+        b = a + 1 < N ? a + 1 : 0;
+        am = a > 0 ? a - 1 : N - 1;
+        bp = b + 1 < N ? b + 1 : 0;
+    } else {
+        if (i < 0) {
+            i = 0;
+            f = 0.0;
+        }
+        if ((size_t)i >= N - 1) {
+            i = (long)N - 2;
+            f = 1.0;
+        }
+        a = (size_t)i;
+        b = a + 1;
+        am = a > 0 ? a - 1 : a;
+        bp = b + 1 < N ? b + 1 : b;
+    }
+    coef cam, ca, cb, cbp;
+    station_coef(st, am, &cam);
+    station_coef(st, a, &ca);
+    station_coef(st, b, &cb);
+    station_coef(st, bp, &cbp);
+    /* Hermite basis on [0, 1] with slopes per station step (halved central differences; one-sided at ends) */
+    double f2 = f * f, f3 = f2 * f;
+    double h00 = 2.0 * f3 - 3.0 * f2 + 1.0, h10 = f3 - 2.0 * f2 + f, h01 = -2.0 * f3 + 3.0 * f2, h11 = f3 - f2;
+    double wa = am == a ? 1.0 : 0.5, wb = bp == b ? 1.0 : 0.5;
+    const double *pm = &cam.kg, *pa = &ca.kg, *pb = &cb.kg, *pp = &cbp.kg;
+    double *pc = &c->kg;
+    for (int k = 0; k < (st->cog ? 13 : 9); ++k) {
+        double ma = wa * (pb[k] - pm[k]), mb = wb * (pp[k] - pa[k]);
+        pc[k] = h00 * pa[k] + h10 * ma + h01 * pb[k] + h11 * mb;
+    }
+    if (!st->cog) coef_no_cog(c);
+}
+
 /* The bounds on A at (coefficients, V), §5.1: the envelope through the apparent accelerations, with a
  * short fixed-point iteration for g~'s dependence on A (the ẇ term), plus at Level 2 the lateral-jerk
  * coupling |2 kappa_g A/zeta + V^2 kappa_g'| <= J_y. */

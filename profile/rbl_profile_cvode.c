@@ -31,7 +31,7 @@ static int cv_rhs(sunrealtype s, N_Vector y, N_Vector ydot, void *user) {
     double u = NV_Ith_S(y, 0);
     double V = sqrt(rbl_max(u, 1e-6));
     coef c;
-    prof_interp_coef(st, s, &c);
+    prof_interp_coef_smooth(st, s, &c);
     NV_Ith_S(ydot, 0) = 2.0 * c.lam * prof_a_side(p, &c, V, c.gt, p->pass_dir, NULL);
     ++p->rhs_calls;
     return 0;
@@ -123,8 +123,7 @@ rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u
             }
         }
         sunrealtype tret;
-        CVodeSetStopTime(p->cv, s_target); /* the coefficients kink at every station: do not step across */
-        int flag = CVode(p->cv, s_target, p->y, &tret, CV_NORMAL);
+        int flag = CVode(p->cv, s_target, p->y, &tret, CV_NORMAL); /* smooth coefficients: no stop at stations */
         if (flag == CV_ROOT_RETURN) {
             ++p->lap.cvode_roots;
             /* a re-run onto V_lim where the stored curve was on it too: from here on both are the same (the

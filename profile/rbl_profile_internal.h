@@ -131,6 +131,8 @@ static inline int rejoined(double u, double u_old, double A, double a_old, int m
 
 /* linear interpolation of the coefficients at arc length s (unwrapped on a closed path) */
 PROF_HIDDEN void prof_interp_coef(const rbl_path_stations *st, double s, coef *c);
+/* the same by cubic Hermite (Catmull-Rom) interpolation, C1 across the stations (Level-0 CVODE curves) */
+PROF_HIDDEN void prof_interp_coef_smooth(const rbl_path_stations *st, double s, coef *c);
 /* the bounds on A at (c, V) (lo or hi may be NULL), their active limits, feasibility and table clamping */
 PROF_HIDDEN void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
                                rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped);

@@ -77,7 +77,7 @@ void prof_fill_channels(rbl_profile *p) {
          * apex point on V_lim (§5.4); the active limit likewise */
         coef c;
         station_coef(st, i, &c);
-        double V = sqrt(u[i]), lo, hi;
+        double V = sqrt(u[i]);
         rbl_limit lh, ll;
         int on_lim = u[i] >= p->u_lim[i] * (1.0 - 1e-9);
         int fwd = p->uf[i] <= p->ub[i];
@@ -90,8 +90,13 @@ void prof_fill_channels(rbl_profile *p) {
             lap->ax[i] = A;
             lap->limit[i] = on_lim ? p->lim_v[i] : (int)(fwd ? lh : ll);
         } else if (lap->limit[i] != RBL_LIMIT_JERK) {
-            prof_a_bounds(p, &c, V, lap->ax[i], &lo, &hi, &lh, &ll, NULL, NULL);
-            lap->limit[i] = on_lim ? p->lim_v[i] : (int)(fwd ? lh : ll);
+            /* the active limit of the governing curve's bound (one side is enough) */
+            if (on_lim) {
+                lap->limit[i] = p->lim_v[i];
+            } else {
+                prof_a_side(p, &c, V, lap->ax[i], fwd ? 1 : -1, fwd ? &lh : &ll);
+                lap->limit[i] = (int)(fwd ? lh : ll);
+            }
         }
     }
     for (size_t i = 0; i < N; ++i) {

@@ -12,8 +12,7 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
                              double *a_out, int *lim_out) {
     double ds = st->ds;
     int jerk = p->opt.jerk != RBL_JERK_NONE;
-    coef ci, cj;
-    station_coef(st, i, &ci);
+    coef cj;
     station_coef(st, j, &cj);
     /* A at i: at Levels 1-2 the curve's state; at Level 0 the bound evaluated at the end of the previous
      * step (at its predicted speed; the apex point on V_lim): the predictor-corrector in PEC mode, second
@@ -24,12 +23,15 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
     double uj;
     if (p->opt.integrator == RBL_INTEGRATOR_EXPLICIT) {
         /* explicit Euler in u with the bound at (i, u_i) */
+        coef ci;
+        station_coef(st, i, &ci);
         Ai = prof_a_side(p, &ci, sqrt(rbl_max(ui, 1e-6)), Ai, dir, &lj);
         Aj = Ai;
-        uj = ui + dir * 2.0 * ds * ci.lam * Ai;
+        uj = ui + dir * 2.0 * ds * st->lambda[i] * Ai;
     } else {
         /* predictor */
-        double up = ui + dir * 2.0 * ds * ci.lam * Ai;
+        double lam_i = st->lambda[i];
+        double up = ui + dir * 2.0 * ds * lam_i * Ai;
         Aj = prof_a_side(p, &cj, sqrt(rbl_max(up, 1e-6)), Ai, dir, &lj);
         if (jerk) {
             double jxa;
@@ -44,7 +46,7 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
                 lj = RBL_LIMIT_JERK;
             }
         }
-        uj = ui + dir * ds * (ci.lam * Ai + cj.lam * Aj);
+        uj = ui + dir * ds * (lam_i * Ai + cj.lam * Aj);
     }
     if (uj >= p->u_lim[j]) {
         /* on V_lim the envelope is the single apex point (§7 item 10): the curve restarts from the

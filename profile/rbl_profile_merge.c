@@ -57,59 +57,87 @@ static size_t onset_ramp(rbl_profile *p, size_t k, double theta, const double *s
     return 0;
 }
 
+/* The onset `back` stations before c: the ramp's Phi there (0 if it never lands, else 1). */
+static int onset_try(rbl_profile *p, size_t c, size_t back, const double *su, const double *sa, const double *tu,
+                     const double *ta, int past_c, double *phi) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    size_t N = st->count, land;
+    long ks = (long)c - (long)back;
+    if ((!st->closed || p->launching) && ks < 0) return 0;
+    size_t k = (size_t)(((ks % (long)N) + (long)N) % (long)N);
+    return onset_ramp(p, k, 0.0, su, sa, tu, ta, past_c ? back + 1 : 1, 0, NULL, NULL, NULL, &land, phi) != 0;
+}
+
 /* Shoot for the latest onset station k <= c whose J_xd ramp from (su, sa) lands on the target (tu, ta) at
- * or below it (Phi <= 0; Phi increases with k), past c with past_c, and splice it into u, a. Returns 0 when even an onset at c
- * lands below the target (a kink milder than a full ramp: kept, and logged as a jerk excess), 1 when
- * spliced, -1 when no onset lands within 3000 stations. */
+ * or below it (Phi <= 0; Phi increases with k), past c with past_c, and splice it into u, a. Returns 0 when
+ * even an onset at c lands below the target (a kink milder than a full ramp: kept, and logged as a jerk
+ * excess), 1 when spliced, -1 when no onset lands within 3000 stations. Phi is monotone in k, so the
+ * latest onset is bracketed by doubling the distance back from c and then bisected (a dozen ramps instead of
+ * one per station back). */
 static int onset_splice(rbl_profile *p, size_t c, const double *su, const double *sa, const double *tu,
                         const double *ta, int past_c, double *u, double *a, int *lim) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     size_t N = st->count;
-    double phi_next = NAN; /* Phi of the onset one station later (> 0), when it landed */
-    for (size_t back = 0; back < 3000; ++back) {
-        long ks = (long)c - (long)back;
-        if ((!st->closed || p->launching) && ks < 0) break;
-        size_t k = (size_t)(((ks % (long)N) + (long)N) % (long)N);
-        size_t land;
-        double phi;
-        size_t min_steps = past_c ? back + 1 : 1;
-        if (!onset_ramp(p, k, 0.0, su, sa, tu, ta, min_steps, 0, u, a, lim, &land, &phi)) {
-            phi_next = NAN;
-            continue;
+    enum { MAX_BACK = 3000 };
+    double phi;
+    int landed = onset_try(p, c, 0, su, sa, tu, ta, past_c, &phi);
+    if (landed && phi <= 0.0) return 0;
+    /* bracket: back_lo does not land at or below the target, back_hi does */
+    size_t lo = 0, hi = 0;
+    double phi_hi = NAN;
+    for (size_t b = 1; b < MAX_BACK; b = b * 2 < MAX_BACK ? b * 2 : MAX_BACK - 1) {
+        double ph;
+        if (onset_try(p, c, b, su, sa, tu, ta, past_c, &ph) && ph <= 0.0) {
+            hi = b;
+            phi_hi = ph;
+            break;
         }
-        if (phi <= 0.0 && back == 0) return 0;
-        if (phi > 0.0) {
-            phi_next = phi;
-            continue;
-        }
-        /* Phi(k) <= 0 < Phi(k + 1): the onset between the two stations where the ramp lands on the target
-         * (Phi = 0, regula falsi on the fraction theta, Illinois), so that the profile has no step there */
-        double t0 = 0.0, f0 = phi, t1 = 1.0, f1 = phi_next, th = 0.0;
-        if (isfinite(f1)) {
-            int side = 0;
-            for (int it = 0; it < 12; ++it) {
-                double tm = (t0 * f1 - t1 * f0) / (f1 - f0), fm;
-                size_t lm;
-                if (!onset_ramp(p, k, tm, su, sa, tu, ta, min_steps, 0, u, a, lim, &lm, &fm)) break;
-                if (fm <= 0.0) {
-                    t0 = tm;
-                    f0 = fm;
-                    th = tm;
-                    if (side == -1) f1 *= 0.5;
-                    side = -1;
-                } else {
-                    t1 = tm;
-                    f1 = fm;
-                    if (side == 1) f0 *= 0.5;
-                    side = 1;
-                }
-                if (fabs(fm) < 1e-4 || t1 - t0 < 1e-6) break; /* |Phi| in u: about 1e-6 m/s of V */
-            }
-        }
-        onset_ramp(p, k, th, su, sa, tu, ta, min_steps, 1, u, a, lim, &land, &phi);
-        return 1;
+        lo = b;
+        if (b == MAX_BACK - 1) break;
+        long ks = (long)c - (long)b;
+        if ((!st->closed || p->launching) && ks <= 0) break;
     }
-    return -1;
+    if (hi == 0) return -1;
+    while (hi - lo > 1) {
+        size_t mid = lo + (hi - lo) / 2;
+        double ph;
+        if (onset_try(p, c, mid, su, sa, tu, ta, past_c, &ph) && ph <= 0.0) {
+            hi = mid;
+            phi_hi = ph;
+        } else {
+            lo = mid;
+        }
+    }
+    size_t back = hi, land;
+    size_t k = (size_t)((((long)c - (long)back) % (long)N + (long)N) % (long)N), min_steps = past_c ? back + 1 : 1;
+    double phi_next = NAN; /* Phi of the onset one station later (> 0), when it landed */
+    if (!onset_try(p, c, back - 1, su, sa, tu, ta, past_c, &phi_next)) phi_next = NAN;
+    /* Phi(k) <= 0 < Phi(k + 1): the onset between the two stations where the ramp lands on the target
+     * (Phi = 0, regula falsi on the fraction theta, Illinois), so that the profile has no step there */
+    double t0 = 0.0, f0 = phi_hi, t1 = 1.0, f1 = phi_next, th = 0.0;
+    if (isfinite(f1)) {
+        int side = 0;
+        for (int it = 0; it < 12; ++it) {
+            double tm = (t0 * f1 - t1 * f0) / (f1 - f0), fm;
+            size_t lm;
+            if (!onset_ramp(p, k, tm, su, sa, tu, ta, min_steps, 0, NULL, NULL, NULL, &lm, &fm)) break;
+            if (fm <= 0.0) {
+                t0 = tm;
+                f0 = fm;
+                th = tm;
+                if (side == -1) f1 *= 0.5;
+                side = -1;
+            } else {
+                t1 = tm;
+                f1 = fm;
+                if (side == 1) f0 *= 0.5;
+                side = 1;
+            }
+            if (fabs(fm) < 1e-4 || t1 - t0 < 1e-6) break; /* |Phi| in u: about 1e-6 m/s of V */
+        }
+    }
+    onset_ramp(p, k, th, su, sa, tu, ta, min_steps, 1, u, a, lim, &land, &phi);
+    return 1;
 }
 
 int prof_onset_onto(rbl_profile *p, size_t c, const double *su, const double *sa, double *u, double *a, int *lim) {

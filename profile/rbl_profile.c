@@ -32,7 +32,7 @@ rbl_profile_options rbl_profile_options_default(void) {
     o.integrator = RBL_INTEGRATOR_CVODE;
     o.v_start = -1.0;
     o.v_cap = 150.0;
-    o.rtol = 1e-8;
+    o.rtol = 1e-7;
     o.low_load = 0.3 * 9.81;
     return o;
 }

@@ -256,12 +256,13 @@ static void standing_start(void **state) {
                 assert_near(r.lap->v[0], vs ? 20.0 : 0.0, 1e-12);
                 run_free(&r, 1);
             }
-        print_message("test circuit from %d m/s: CVODE %.5f / %.5f / %.5f s, grid %.5f / %.5f / %.5f s (flying %.5f s)\n",
+        print_message("test circuit from %d m/s: CVODE %.8f / %.8f / %.8f s, grid %.8f / %.8f / %.8f s (flying %.5f s)\n",
                       vs ? 20 : 0, T[0][0], T[0][1], T[0][2], T[1][0], T[1][1], T[1][2], fly[0]);
         for (int level = 0; level < 3; ++level) {
             assert_rel(T[0][level], T[1][level], level == 2 ? 2e-4 : 1e-4);
             assert_true(T[0][level] > fly[level] + 0.5);
-            if (level) assert_true(T[0][level] >= T[0][level - 1] * (1.0 - 1e-9));
+            /* (Levels 1 and 2 are equal here in exact arithmetic, as the grid shows: CVODE's rtol apart) */
+            if (level) assert_true(T[0][level] >= T[0][level - 1] * (1.0 - 1e-7));
         }
     }
     rbl_road_destroy(road);

@@ -84,18 +84,11 @@ void prof_interp_coef_smooth(const rbl_path_stations *st, double s, coef *c) {
     if (!st->cog) coef_no_cog(c);
 }
 
-/* The bounds on A at (coefficients, V), §5.1: the envelope through the apparent accelerations, with a
- * short fixed-point iteration for g~'s dependence on A (the ẇ term), plus at Level 2 the lateral-jerk
- * coupling |2 kappa_g A/zeta + V^2 kappa_g'| <= J_y. */
-void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
-                     rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped) {
-    /* lo or hi may be NULL when only the other bound is needed (the passes); feasibility needs both */
-    double lo_s, hi_s;
-    if (p->opt.jerk == RBL_JERK_FULL) {
-        /* the lateral-jerk coupling is clipped to the envelope: it needs both bounds */
-        if (!lo) lo = &lo_s;
-        if (!hi) hi = &hi_s;
-    }
+/* The envelope's bounds on A at (coefficients, V) (lo or hi may be NULL): the vehicle's bounds on ax~ with a
+ * short fixed-point iteration for the A inside g~ (the ẇ term) and ay~ (the CoG-height terms), from guess;
+ * their active limits, feasibility and table clamping. */
+static inline void env_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
+                              rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped) {
     double u = V * V;
     double ay = u * c->ayu - c->gb;
     double ah = guess, al = guess;
@@ -113,6 +106,7 @@ void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, 
         if (lhi) *lhi = l1;
         feas = f1;
         cl = c1;
+        *hi = ah;
     }
     if (lo) {
         for (int it = 0; it < iters; ++it) {
@@ -122,33 +116,65 @@ void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, 
         if (llo) *llo = l1;
         feas = feas && f1;
         cl = cl || c1;
+        *lo = al;
     }
+    *feasible = feas;
+    *clamped = cl;
+}
+
+/* Level 2's lateral-jerk coupling |2 kappa_g A/zeta + V^2 kappa_g'| <= J_y as a window [*jl, *jh] on A; 0 when
+ * it is a pure speed condition (kappa_g = 0), with *ok saying whether it holds. */
+static inline int coupling_window(const rbl_profile *p, const coef *c, double V, double *jl, double *jh, int *ok) {
+    double jy, u = V * V;
+    rbl_vehicle_jerk(p->veh, V, NULL, NULL, &jy);
+    *ok = 1;
+    if (fabs(c->kg) > 1e-9) {
+        double x1 = c->zeta * (jy - u * c->dkg) / (2.0 * c->kg), x2 = c->zeta * (-jy - u * c->dkg) / (2.0 * c->kg);
+        *jl = rbl_min(x1, x2);
+        *jh = rbl_max(x1, x2);
+        return 1;
+    }
+    *ok = !(u * fabs(c->dkg) > jy);
+    return 0;
+}
+
+/* The bounds on A at (coefficients, V), §5.1: the envelope through the apparent accelerations, plus at Level 2
+ * the lateral-jerk coupling, clipped to the envelope where it cannot be met. */
+void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
+                     rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped) {
+    /* lo or hi may be NULL when only the other bound is needed (the passes); feasibility needs both */
+    double lo_s, hi_s;
     if (p->opt.jerk == RBL_JERK_FULL) {
-        double jy;
-        rbl_vehicle_jerk(p->veh, V, NULL, NULL, &jy);
-        if (fabs(c->kg) > 1e-9) {
-            double x1 = c->zeta * (jy - u * c->dkg) / (2.0 * c->kg), x2 = c->zeta * (-jy - u * c->dkg) / (2.0 * c->kg);
-            double jl = rbl_min(x1, x2), jh = rbl_max(x1, x2);
+        /* the lateral-jerk coupling is clipped to the envelope: it needs both bounds */
+        if (!lo) lo = &lo_s;
+        if (!hi) hi = &hi_s;
+    }
+    int feas, cl;
+    env_bounds(p, c, V, guess, lo, hi, lhi, llo, &feas, &cl);
+    if (p->opt.jerk == RBL_JERK_FULL) {
+        double jl, jh, al = *lo, ah = *hi;
+        int ok;
+        if (coupling_window(p, c, V, &jl, &jh, &ok)) {
             /* where the coupling cannot be met (jh < al or jl > ah) the path is not jerk-feasible at V:
              * flag it and clip to the envelope, which is the hard physical limit (§5.5) */
-            if (hi && lo && (jh < al || jl > ah)) feas = 0;
-            double env_lo = lo ? al : -INFINITY, env_hi = hi ? ah : INFINITY;
-            if (hi && jh < ah) {
-                ah = lo ? rbl_max(jh, env_lo) : jh;
+            if (jh < al || jl > ah) feas = 0;
+            double env_lo = al, env_hi = ah;
+            if (jh < ah) {
+                ah = rbl_max(jh, env_lo);
                 if (lhi) *lhi = RBL_LIMIT_JERK;
             }
-            if (lo && jl > al) {
-                al = hi ? rbl_min(jl, env_hi) : jl;
+            if (jl > al) {
+                al = rbl_min(jl, env_hi);
                 if (llo) *llo = RBL_LIMIT_JERK;
             }
-            if (hi && lo && al > ah) al = ah;
-        } else if (u * fabs(c->dkg) > jy) {
+            if (al > ah) al = ah;
+        } else if (!ok) {
             feas = 0;
         }
+        *lo = al;
+        *hi = ah;
     }
-    if (hi) *hi = ah;
-    if (lo) *lo = al;
-    if (feasible) *feasible = feas && (!hi || !lo || al <= ah + 1e-12);
+    if (feasible) *feasible = feas && (!hi || !lo || *lo <= *hi + 1e-12);
     if (clamped) *clamped = cl;
 }
 
@@ -175,8 +201,76 @@ double prof_apex_a(const rbl_profile *p, const coef *c, double V, int *feasible)
     return prof_apex_bounds(p, c, V, &lo, &hi, feasible);
 }
 
+/* The signed width of the interval of A at the coasting guess and speed V, min(A_hi, J_hi) - max(A_lo, J_lo)
+ * with Level 2's coupling window J (none at Levels 0-1): >= 0 where the state is feasible, NAN where the
+ * envelope itself is empty (over the grip limit, no contact), so not a measure of distance. */
+static double apex_margin(const rbl_profile *p, const coef *c, double V) {
+    double lo, hi, jl = -INFINITY, jh = INFINITY;
+    int feas, cl, ok = 1;
+    env_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn), &lo, &hi, NULL, NULL, &feas,
+               &cl);
+    if (p->opt.jerk == RBL_JERK_FULL) coupling_window(p, c, V, &jl, &jh, &ok);
+    if (!feas || !ok) return NAN;
+    return rbl_min(hi, jh) - rbl_max(lo, jl);
+}
+
+/* The largest feasible speed below V (infeasible) to about 1e-9 V. The excess is usually tiny (the closed
+ * form's fixed point in the ẇ coupling converges to about 1e-8), so narrow brackets are tried first: the
+ * optimiser's local re-evaluations land here at one station in ten. Wider ones (Level 2's coupling, which
+ * can lower V_lim by several per cent) are closed by regula falsi (Illinois) on the interval's signed width,
+ * which is smooth across the root, falling back to bisection where the width says nothing: 5-8 evaluations
+ * against the 17-24 of a bisection. */
+static double feasible_below(rbl_profile *p, const coef *c, double V) {
+    static const double rel[4] = {1e-9, 1e-7, 1e-4, 1e-2};
+    double a = 0.0, b = V;
+    int feas = 0, t = 0;
+    for (; t < 4; ++t) {
+        double a_try = V * (1.0 - rel[t]);
+        prof_apex_a(p, c, a_try, &feas);
+        if (feas) {
+            a = a_try;
+            break;
+        }
+        b = a_try;
+    }
+    if (t == 0) return a;
+    if (t == 1) {
+        /* between 1e-9 and 1e-7 below: bisection to 1e-9 V */
+        for (int it = 0; it < 7; ++it) {
+            double mid = 0.5 * (a + b);
+            prof_apex_a(p, c, mid, &feas);
+            if (feas) a = mid;
+            else b = mid;
+        }
+        return a;
+    }
+    /* Illinois on the signed width m (m(a) >= 0 > m(b)); a stays the feasible end */
+    double ma = apex_margin(p, c, a), mb = apex_margin(p, c, b);
+    int side = 0;
+    for (int it = 0; it < 60 && b - a > 1e-9 * V; ++it) {
+        double x = 0.5 * (a + b);
+        if (isfinite(ma) && isfinite(mb) && ma >= 0.0 && mb < 0.0) x = a + (b - a) * ma / (ma - mb);
+        /* stay strictly inside, and never closer than 1e-10 V to an end, so that the bracket shrinks */
+        x = rbl_clamp(x, a + 1e-10 * V, b - 1e-10 * V);
+        double mx = apex_margin(p, c, x);
+        if (isfinite(mx) && mx >= 0.0) {
+            a = x;
+            ma = mx;
+            if (side == +1) mb *= 0.5;
+            side = +1;
+        } else {
+            b = x;
+            if (isfinite(mx)) mb = mx;
+            if (side == -1) ma *= 0.5;
+            side = -1;
+        }
+    }
+    return a;
+}
+
 /* V_lim at a station: the §3.5 closed form with g_nu corrected for the ẇ term at the apex acceleration,
- * iterated; Level 1 caps by V_jy; Level 2 bisects down to a non-empty A interval. */
+ * iterated; Level 1 caps by V_jy; where the interval of A is empty there (tables, ẇ, Level 2's coupling),
+ * the largest speed below it where it is not. The bounds at V_lim go to lo_out, hi_out when computed here. */
 double prof_speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out, double *hi_out) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     coef c;
@@ -203,67 +297,13 @@ double prof_speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out
     int feas = 1;
     int check = c.cax != 0.0 || c.aya != 0.0 || c.axa != 1.0 || c.axu != 0.0 || p->opt.jerk == RBL_JERK_FULL ||
                 rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
-    /* the apex acceleration is needed for the check; otherwise it is computed when a curve first touches
-     * V_lim here (apex_at) */
-    /* (1e-12 below the closed form: at V_lim the envelope is a single point, which round-off can miss) */
+    /* (1e-12 below the closed form: at V_lim the envelope is a single point, which round-off can miss); the
+     * bounds at V_lim are kept for prof_vlim_state where they are computed here (else NaN: when needed) */
     if (check) V *= 1.0 - 1e-12;
-    *lo_out = *hi_out = NAN; /* the bounds at V_lim, kept for prof_vlim_state when they are computed here */
+    *lo_out = *hi_out = NAN;
     if (check) prof_apex_bounds(p, &c, V, lo_out, hi_out, &feas);
     if (!feas) {
-        /* bisect down to a non-empty interval, to about 1e-9 V. The excess is usually tiny (the closed
-         * form's fixed point in the ẇ coupling converges to about 1e-8), so try narrow brackets first: the
-         * optimiser's local re-evaluations land here at one station in ten */
-        static const double rel[4] = {1e-9, 1e-7, 1e-4, 1e-2};
-        static const int rel_its[4] = {0, 7, 17, 24};
-        double a = 0.0, b = V;
-        int its = 50;
-        for (int t = 0; t < 4; ++t) {
-            double a_try = V * (1.0 - rel[t]);
-            prof_apex_a(p, &c, a_try, &feas);
-            if (feas) {
-                a = a_try;
-                its = rel_its[t];
-                if (t >= 2) {
-                    /* the interval's width w closes like sqrt(V_lim - V), so w^2 is nearly linear there:
-                     * extrapolate its root from two feasible speeds, and take it where it is feasible and
-                     * 2e-8 V above it is not (three evaluations against a 17-24-step bisection) */
-                    double lo1, hi1, lo2, hi2;
-                    int f2 = 0;
-                    double a2 = V * (1.0 - 2.0 * rel[t]);
-                    prof_apex_bounds(p, &c, a, &lo1, &hi1, NULL);
-                    prof_apex_bounds(p, &c, a2, &lo2, &hi2, &f2);
-                    double g1 = (hi1 - lo1) * (hi1 - lo1), g2 = (hi2 - lo2) * (hi2 - lo2);
-                    if (f2 && hi1 > lo1 && g2 > g1) {
-                        double vt = (a + (a - a2) * g1 / (g2 - g1)) * (1.0 - 1e-9);
-                        if (vt > a && vt < b) {
-                            prof_apex_a(p, &c, vt, &feas);
-                            if (feas) {
-                                /* accepted when 2e-8 above it is infeasible; else bisect up from it */
-                                a = vt;
-                                int f3 = 0;
-                                prof_apex_a(p, &c, vt * (1.0 + 2e-8), &f3);
-                                if (!f3) {
-                                    its = 0;
-                                } else {
-                                    its = (int)ceil(log2((b - a) / (1e-9 * V)));
-                                }
-                            }
-                        }
-                    }
-                }
-                break;
-            }
-            b = a_try;
-        }
-        for (int it = 0; it < its; ++it) {
-            double mid = 0.5 * (a + b);
-            prof_apex_a(p, &c, mid, &feas);
-            if (feas)
-                a = mid;
-            else
-                b = mid;
-        }
-        V = a;
+        V = feasible_below(p, &c, V);
         prof_apex_bounds(p, &c, V, lo_out, hi_out, NULL);
         if (p->opt.jerk == RBL_JERK_FULL) l = RBL_LIMIT_JERK;
     }
@@ -271,7 +311,6 @@ double prof_speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out
     *lim = l;
     return V;
 }
-
 
 /* The state A of a curve on V_lim at station i (dir +1 forward, -1 backward, 0 the profile's own).
  * Where V_lim is the envelope's own limit the envelope's bounds meet there and A is their single point (the

@@ -144,6 +144,18 @@ void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, 
                      rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped) {
     /* lo or hi may be NULL when only the other bound is needed (the passes); feasibility needs both */
     double lo_s, hi_s;
+    if (p->opt.jerk == RBL_JERK_FULL && !lo && hi && !feasible && !clamped) {
+        /* A_hi alone: the envelope's A_lo is needed only where the coupling's upper side binds */
+        int feas, cl, ok;
+        double jl, jh;
+        env_bounds(p, c, V, guess, NULL, hi, lhi, NULL, &feas, &cl);
+        if (coupling_window(p, c, V, &jl, &jh, &ok) && jh < *hi) {
+            env_bounds(p, c, V, guess, &lo_s, NULL, NULL, NULL, &feas, &cl);
+            *hi = rbl_max(jh, lo_s);
+            if (lhi) *lhi = RBL_LIMIT_JERK;
+        }
+        return;
+    }
     if (p->opt.jerk == RBL_JERK_FULL) {
         /* the lateral-jerk coupling is clipped to the envelope: it needs both bounds */
         if (!lo) lo = &lo_s;

@@ -283,6 +283,36 @@ void rbl_path_set_offsets(rbl_path *p, const double *n, const double *dn, const 
     finish(p);
 }
 
+/* n, n', n'' at the stations from a periodic (closed road) or natural cubic spline through the path's points.
+ * A closed road's path lies within one lap: a repeated closing point (s = s0 + L) is dropped, and a point past
+ * it (a file covering more than one lap) is an error rather than silently lost. */
+static rbl_status sample_offsets(rbl_path *p, const double *n_s, const double *n_val, size_t n_count, rbl_error *err) {
+    rbl_path_stations *s = &p->st;
+    double L = s->length;
+    int closed = s->closed;
+    if (n_count < 4) return rbl_error_set(err, RBL_ERR_VALUE, NULL, -1, "at least 4 path points", "%zu points", n_count);
+    size_t used = n_count;
+    while (closed && used > 4 && n_s[used - 1] >= n_s[0] + L - 1e-6) --used;
+    if (closed && used < n_count && n_s[used] > n_s[0] + L + 1e-6 * L)
+        return rbl_error_set(err, RBL_ERR_VALUE, NULL, (long)used, "a path of one lap (s < s0 + road length)",
+                             "path point %zu at s = %.3f m is past one lap (%.3f m from s0 = %.3f m)", used, n_s[used], L,
+                             n_s[0]);
+    rbl_spline sp;
+    rbl_status st = rbl_spline_create(&sp, closed ? RBL_SPLINE_PERIODIC : RBL_SPLINE_NATURAL, n_s, n_val, used, 0, 0,
+                                      closed ? L : 0.0, err);
+    if (st) return st;
+    size_t hint = 0;
+    for (size_t i = 0; i < s->count; ++i) {
+        double f[3];
+        rbl_spline_eval(&sp, s->s[i], 2, f, &hint);
+        s->n[i] = f[0];
+        s->dn[i] = f[1];
+        s->ddn[i] = f[2];
+    }
+    rbl_spline_destroy(&sp);
+    return RBL_OK;
+}
+
 rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double *n_val, size_t n_count,
                            const rbl_path_options *opt, rbl_path **out, rbl_error *err) {
     *out = NULL;
@@ -349,36 +379,11 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
                              "geometry = %d", o.geometry);
     }
     if (n_count > 0) {
-        if (n_count < 4) {
-            rbl_path_destroy(p);
-            return rbl_error_set(err, RBL_ERR_VALUE, NULL, -1, "at least 4 path points", "%zu points", n_count);
-        }
-        /* a closed road's path lies within one lap: a repeated closing point (s = s0 + L) is dropped, and a
-         * point past it (a file covering more than one lap) is an error rather than silently lost */
-        size_t used = n_count;
-        while (closed && used > 4 && n_s[used - 1] >= n_s[0] + L - 1e-6) --used;
-        if (closed && used < n_count && n_s[used] > n_s[0] + L + 1e-6 * L) {
-            rbl_path_destroy(p);
-            return rbl_error_set(err, RBL_ERR_VALUE, NULL, (long)used, "a path of one lap (s < s0 + road length)",
-                                 "path point %zu at s = %.3f m is past one lap (%.3f m from s0 = %.3f m)", used,
-                                 n_s[used], L, n_s[0]);
-        }
-        rbl_spline sp;
-        rbl_status st = rbl_spline_create(&sp, closed ? RBL_SPLINE_PERIODIC : RBL_SPLINE_NATURAL, n_s, n_val, used, 0,
-                                          0, closed ? L : 0.0, err);
+        rbl_status st = sample_offsets(p, n_s, n_val, n_count, err);
         if (st) {
             rbl_path_destroy(p);
             return st;
         }
-        size_t hint = 0;
-        for (size_t i = 0; i < count; ++i) {
-            double f[3];
-            rbl_spline_eval(&sp, s->s[i], 2, f, &hint);
-            s->n[i] = f[0];
-            s->dn[i] = f[1];
-            s->ddn[i] = f[2];
-        }
-        rbl_spline_destroy(&sp);
     }
     finish(p);
     *out = p;

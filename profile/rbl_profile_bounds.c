@@ -343,15 +343,7 @@ double prof_vlim_state(rbl_profile *p, size_t i, int dir) {
     if (isnan(p->a_vlo[i])) {
         coef c;
         station_coef(st, i, &c);
-        /* the motorcycle on its grip limit, |ay~| = mu_y g~ (the closed form, exact there without the ẇ and CoG
-         * couplings): k = 0, and both bounds are the coasting point (§3.5, §7 item 10), with no need to evaluate
-         * an envelope that round-off would leave 1e-7 m/s^2 wide */
-        int simple = p->lim_v[i] == RBL_LIMIT_GRIP && p->opt.jerk != RBL_JERK_FULL && c.cax == 0.0 && c.aya == 0.0 &&
-                     c.axa == 1.0 && c.axu == 0.0 && rbl_vehicle_get_def(p->veh)->kind == RBL_VEHICLE_MOTORCYCLE;
-        if (simple)
-            p->a_vlo[i] = p->a_vhi[i] = c.gt - rbl_vehicle_resistance(p->veh, sqrt(V2), c.gnu + V2 * c.kn);
-        else
-            prof_apex_bounds(p, &c, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
+        prof_apex_bounds(p, &c, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
     }
     double lo = p->a_vlo[i], hi = p->a_vhi[i];
     /* the envelope's own limit: a single point, up to the 1e-12 V below the closed form that round-off needs */

@@ -102,10 +102,10 @@ const rbl_path_stations *rbl_path_get(const rbl_path *path);
 /* The road the path lies on (the pointer given to rbl_path_create). */
 const rbl_road *rbl_path_road(const rbl_path *path);
 
-/* Read a path file: ribbonlap's own (s_m, n_m) or TUM's racing line (s_opt, n_opt); n in the file is
- * positive to the LEFT (§0.5) and is returned in the internal sign (> 0 right). On success *s and *n are
- * malloc'd arrays of *count values, which the caller frees with free(); on failure both are NULL. Errors
- * name the file and line (missing columns, bad numbers, unsorted s, fewer than 4 rows). */
+/* Read a path file: ribbonlap's own (s_m, n_m), TUM's racing line (s_opt, n_opt) or a generic s,n; n in the
+ * file is positive to the LEFT (§0.5) and is returned in the internal sign (> 0 right). On success *s and *n
+ * are malloc'd arrays of *count values, which the caller frees with free(); on failure both are NULL. Errors
+ * name the file and line (missing columns, bad numbers, unsorted s, fewer than 4 rows, points past one lap). */
 rbl_status rbl_path_read(const char *path, double **s, double **n, size_t *count, rbl_error *err);
 
 #ifdef __cplusplus

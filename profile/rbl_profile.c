@@ -10,12 +10,18 @@
 #include "rbl_profile_internal.h"
 
 static const char *const warning_names[RBL_WARN_COUNT] = {
-    "contact_loss", "speed_cap", "table_clamped", "jerk_violation", "extreme_banking", "onset_unbracketed",
+    "contact_cap", "speed_cap", "table_clamped", "jerk_violation", "extreme_banking", "onset_unbracketed", "low_load",
 };
+static const char *const warning_units[RBL_WARN_COUNT] = {"m/s", "m/s", "m/s", "-", "", "", "m/s^2"};
 
 const char *rbl_warning_name(rbl_warning w) {
     if ((int)w < 0 || w >= RBL_WARN_COUNT) return "unknown";
     return warning_names[w];
+}
+
+const char *rbl_warning_unit(rbl_warning w) {
+    if ((int)w < 0 || w >= RBL_WARN_COUNT) return "";
+    return warning_units[w];
 }
 
 rbl_profile_options rbl_profile_options_default(void) {
@@ -26,7 +32,8 @@ rbl_profile_options rbl_profile_options_default(void) {
     o.integrator = RBL_INTEGRATOR_CVODE;
     o.v_start = -1.0;
     o.v_cap = 150.0;
-    o.rtol = 1e-8;
+    o.rtol = 1e-7;
+    o.low_load = 0.3 * 9.81;
     return o;
 }
 
@@ -40,7 +47,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->opt = opt ? *opt : rbl_profile_options_default();
     size_t n = rbl_path_get(path)->count;
     p->n = n;
-    enum { D = 30, I = 8 };
+    enum { D = 32, I = 9 };
     p->block = calloc(D * n, sizeof(double));
     p->iblock = calloc(I * n, sizeof(int));
     if (!p->block || !p->iblock) {
@@ -53,7 +60,8 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
                        &p->lap.ay_tilde, &p->lap.g_tilde, &p->lap.t,     &p->lap.n_front, &p->lap.n_rear,
                        &p->lap.lean,     &p->lap.gear,  &p->lap.rpm,     &p->lap.jerk_x,  &p->lap.jerk_y,
                        &p->lam_base,     NULL,          NULL,            NULL,            NULL,
-                       NULL,             NULL,          NULL,            &p->a_vlo,       &p->a_vhi};
+                       NULL,             NULL,          NULL,            &p->a_vlo,       &p->a_vhi,
+                       &p->ul,           &p->al};
     for (size_t k = 0; k < D; ++k)
         if (arr[k]) *arr[k] = b + k * n;
     p->lim_v = p->iblock;
@@ -63,6 +71,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->lap.violation = p->iblock + 4 * n;
     p->save_i = p->iblock + 5 * n; /* 3 n ints */
     p->save_d = b + 21 * n;        /* 7 n doubles */
+    p->lim_l = p->iblock + 8 * n;
     p->lap.count = n;
     if (prof_cv_setup(p) != 0) {
         rbl_profile_destroy(p);
@@ -93,7 +102,8 @@ static void reset_run(rbl_profile *p) {
     rbl_lap *lap = &p->lap;
     for (int w = 0; w < RBL_WARN_COUNT; ++w) {
         lap->warning_count[w] = 0;
-        lap->warning_first[w] = -1;
+        lap->warning_first[w] = lap->warning_worst[w] = -1;
+        lap->warning_value[w] = NAN;
     }
     lap->cvode_steps = lap->cvode_rhs = lap->cvode_roots = 0;
     p->rhs_calls = 0;
@@ -115,7 +125,7 @@ static rbl_status speed_limits(rbl_profile *p, size_t *imin_out, rbl_error *err)
         p->u_lim[i] = V * V;
         p->lim_v[i] = (int)l;
         lap->v_lim[i] = V;
-        if (l == RBL_LIMIT_CONTACT) prof_warn(lap, RBL_WARN_CONTACT, i);
+        if (l == RBL_LIMIT_CONTACT) prof_warn_at(lap, RBL_WARN_CONTACT, i, V, -1);
         if (p->u_lim[i] < p->u_lim[imin]) imin = i;
     }
     /* apexes: strict local minima of V_lim (counted for the report) */
@@ -128,8 +138,9 @@ static rbl_status speed_limits(rbl_profile *p, size_t *imin_out, rbl_error *err)
     return RBL_OK;
 }
 
-/* Where the two curves start: both at the slowest station of a closed lap (its state on V_lim); on an open
- * road forward from the first station at v_start (or 0.5 m/s), backward from the last on V_lim. */
+/* Where the two curves of the flying profile start: both at the slowest station of a closed lap (its state
+ * on V_lim); on an open road forward from the first station and backward from the last, both on V_lim (a
+ * given start speed is the launch stage's, rbl_profile_launch.c). */
 typedef struct pass_start {
     size_t fwd0, bwd0;
     double uf0, ub0, a_f0, a_b0;
@@ -141,13 +152,10 @@ static pass_start pass_starts(rbl_profile *p, size_t imin) {
     pass_start ps;
     ps.fwd0 = st->closed ? imin : 0;
     ps.bwd0 = st->closed ? imin : N - 1;
-    ps.uf0 = st->closed ? p->u_lim[imin] : (p->opt.v_start >= 0 ? rbl_max(p->opt.v_start, 0.5) : 0.5);
-    ps.uf0 *= st->closed ? 1.0 : ps.uf0;
+    ps.uf0 = p->u_lim[ps.fwd0];
     ps.ub0 = p->u_lim[ps.bwd0];
-    coef c0;
-    station_coef(st, ps.fwd0, &c0);
-    ps.a_f0 = st->closed ? prof_vlim_state(p, ps.fwd0, 0) : prof_apex_a(p, &c0, sqrt(ps.uf0), NULL);
-    ps.a_b0 = prof_vlim_state(p, ps.bwd0, 0);
+    ps.a_f0 = prof_vlim_state(p, ps.fwd0, st->closed ? 0 : +1);
+    ps.a_b0 = prof_vlim_state(p, ps.bwd0, st->closed ? 0 : -1);
     return ps;
 }
 
@@ -159,13 +167,14 @@ static rbl_status cvode_passes(rbl_profile *p, pass_start ps, rbl_error *err) {
     size_t N = st->count;
     rbl_status sstat = RBL_OK;
     if (p->opt.jerk == RBL_JERK_NONE) {
+        /* (the repeats re-run only up to where they rejoin the stored curve on V_lim) */
         for (int rep = 0; rep < 6 && !sstat; ++rep) {
-            sstat = prof_cv_pass(p, +1, ps.fwd0, ps.uf0, p->uf, err);
+            sstat = prof_cv_pass(p, +1, ps.fwd0, ps.uf0, p->uf, 0, rep > 0, err);
             if (sstat || !st->closed || p->uf[ps.fwd0] >= ps.uf0 * (1.0 - 1e-12)) break;
             ps.uf0 = p->uf[ps.fwd0];
         }
         for (int rep = 0; rep < 6 && !sstat; ++rep) {
-            sstat = prof_cv_pass(p, -1, ps.bwd0, ps.ub0, p->ub, err);
+            sstat = prof_cv_pass(p, -1, ps.bwd0, ps.ub0, p->ub, 0, rep > 0, err);
             if (sstat || !st->closed || p->ub[ps.bwd0] >= ps.ub0 * (1.0 - 1e-12)) break;
             ps.ub0 = p->ub[ps.bwd0];
         }
@@ -178,13 +187,13 @@ static rbl_status cvode_passes(rbl_profile *p, pass_start ps, rbl_error *err) {
         return RBL_OK;
     }
     for (int rep = 0; rep < 6 && !sstat; ++rep) {
-        sstat = prof_cvj_pass(p, +1, ps.fwd0, ps.uf0, ps.a_f0, p->uf, p->af, p->lim_f, 0, err);
+        sstat = prof_cvj_pass(p, +1, ps.fwd0, ps.uf0, ps.a_f0, p->uf, p->af, p->lim_f, 0, 0, err);
         if (sstat || !st->closed || p->uf[ps.fwd0] >= ps.uf0 * (1.0 - 1e-12)) break;
         ps.uf0 = p->uf[ps.fwd0];
         ps.a_f0 = p->af[ps.fwd0];
     }
     for (int rep = 0; rep < 6 && !sstat; ++rep) {
-        sstat = prof_cvj_pass(p, -1, ps.bwd0, ps.ub0, ps.a_b0, p->ub, p->ab, p->lim_b, 0, err);
+        sstat = prof_cvj_pass(p, -1, ps.bwd0, ps.ub0, ps.a_b0, p->ub, p->ab, p->lim_b, 0, 0, err);
         if (sstat || !st->closed || p->ub[ps.bwd0] >= ps.ub0 * (1.0 - 1e-12)) break;
         ps.ub0 = p->ub[ps.bwd0];
         ps.a_b0 = p->ab[ps.bwd0];
@@ -194,19 +203,20 @@ static rbl_status cvode_passes(rbl_profile *p, pass_start ps, rbl_error *err) {
     return RBL_OK;
 }
 
-/* The same on the station grid (both curves stepped together; repeated until periodic as above). */
+/* The same on the station grid (both curves stepped together; repeated until periodic as above, each repeat
+ * only up to where it rejoins the stored curve exactly: the same numbers as a whole lap). */
 static void grid_passes(rbl_profile *p, pass_start ps) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     prof_grid_pass_both(p, ps.fwd0, ps.uf0, ps.a_f0, ps.bwd0, ps.ub0, ps.a_b0);
     for (int rep = 0; rep < 5 && st->closed && p->uf[ps.fwd0] < ps.uf0 * (1.0 - 1e-12); ++rep) {
         ps.uf0 = p->uf[ps.fwd0];
         ps.a_f0 = p->af[ps.fwd0];
-        prof_grid_pass(p, +1, ps.fwd0, ps.uf0, ps.a_f0, p->uf, p->af, p->lim_f);
+        prof_grid_repeat(p, +1, ps.fwd0, ps.uf0, ps.a_f0, p->uf, p->af, p->lim_f);
     }
     for (int rep = 0; rep < 5 && st->closed && p->ub[ps.bwd0] < ps.ub0 * (1.0 - 1e-12); ++rep) {
         ps.ub0 = p->ub[ps.bwd0];
         ps.a_b0 = p->ab[ps.bwd0];
-        prof_grid_pass(p, -1, ps.bwd0, ps.ub0, ps.a_b0, p->ub, p->ab, p->lim_b);
+        prof_grid_repeat(p, -1, ps.bwd0, ps.ub0, ps.a_b0, p->ub, p->ab, p->lim_b);
     }
 }
 
@@ -244,7 +254,7 @@ static void speeds_and_time(rbl_profile *p, const double *u) {
     lap->v_max = 0.0;
     for (size_t i = 0; i < N; ++i) {
         lap->v[i] = sqrt(u[i]);
-        if (lap->v[i] >= p->opt.v_cap * (1.0 - 1e-9)) prof_warn(lap, RBL_WARN_SPEED_CAP, i);
+        if (lap->v[i] >= p->opt.v_cap * (1.0 - 1e-9)) prof_warn_at(lap, RBL_WARN_SPEED_CAP, i, lap->v[i], +1);
         lap->v_min = rbl_min(lap->v_min, lap->v[i]);
         lap->v_max = rbl_max(lap->v_max, lap->v[i]);
     }
@@ -256,8 +266,9 @@ static void speeds_and_time(rbl_profile *p, const double *u) {
         sigma += dsig;
     }
     if (st->closed) {
+        /* the last step ends on the line, at the lap's end speed (a flying lap: the speed at station 0) */
         double dsig = 0.5 * ds * (st->lambda[N - 1] + st->lambda[0]);
-        lap->lap_time = lap->t[N - 1] + 2.0 * dsig / (lap->v[N - 1] + lap->v[0]);
+        lap->lap_time = lap->t[N - 1] + 2.0 * dsig / (lap->v[N - 1] + sqrt(p->u_end));
         sigma += dsig;
     } else {
         lap->lap_time = lap->t[N - 1];
@@ -290,10 +301,16 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     /* the merged profile (u in lap.jerk_y as scratch until the channels overwrite it) and its time */
     double *u = p->lap.jerk_y;
     merge_curves(p, u);
+    p->u_end = u[0];
+    /* a lap from a given speed at s = 0: the launch curve joined to the flying profile */
+    if (p->opt.v_start >= 0.0) {
+        s = prof_launch(p, u, err);
+        if (s) return s;
+    }
     speeds_and_time(p, u);
-    /* the baseline of the optimiser's local re-evaluations */
+    /* the baseline of the optimiser's local re-evaluations (flying laps only) */
     memcpy(p->lam_base, st->lambda, st->count * sizeof(double));
-    p->base_valid = p->opt.jerk == RBL_JERK_NONE && p->opt.integrator == RBL_INTEGRATOR_GRID;
+    p->base_valid = p->opt.jerk == RBL_JERK_NONE && p->opt.integrator == RBL_INTEGRATOR_GRID && p->opt.v_start < 0.0;
     if (p->opt.channels) prof_fill_channels(p);
     return RBL_OK;
 }

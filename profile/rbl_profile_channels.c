@@ -77,7 +77,7 @@ void prof_fill_channels(rbl_profile *p) {
          * apex point on V_lim (§5.4); the active limit likewise */
         coef c;
         station_coef(st, i, &c);
-        double V = sqrt(u[i]), lo, hi;
+        double V = sqrt(u[i]);
         rbl_limit lh, ll;
         int on_lim = u[i] >= p->u_lim[i] * (1.0 - 1e-9);
         int fwd = p->uf[i] <= p->ub[i];
@@ -90,8 +90,13 @@ void prof_fill_channels(rbl_profile *p) {
             lap->ax[i] = A;
             lap->limit[i] = on_lim ? p->lim_v[i] : (int)(fwd ? lh : ll);
         } else if (lap->limit[i] != RBL_LIMIT_JERK) {
-            prof_a_bounds(p, &c, V, lap->ax[i], &lo, &hi, &lh, &ll, NULL, NULL);
-            lap->limit[i] = on_lim ? p->lim_v[i] : (int)(fwd ? lh : ll);
+            /* the active limit of the governing curve's bound (one side is enough) */
+            if (on_lim) {
+                lap->limit[i] = p->lim_v[i];
+            } else {
+                prof_a_side(p, &c, V, lap->ax[i], fwd ? 1 : -1, fwd ? &lh : &ll);
+                lap->limit[i] = (int)(fwd ? lh : ll);
+            }
         }
     }
     for (size_t i = 0; i < N; ++i) {
@@ -114,20 +119,21 @@ void prof_fill_channels(rbl_profile *p) {
             int cl = 0;
             double lo, hi;
             prof_a_bounds(p, &c, V, A, &lo, &hi, NULL, NULL, NULL, &cl);
-            if (cl) prof_warn(lap, RBL_WARN_TABLE_CLAMP, i);
+            if (cl) prof_warn_at(lap, RBL_WARN_TABLE_CLAMP, i, V, +1);
         }
+        if (lap->g_tilde[i] < p->opt.low_load) prof_warn_at(lap, RBL_WARN_LOW_LOAD, i, lap->g_tilde[i], -1);
     }
-    for (size_t i = 0; i < N; ++i) {
-        size_t ip = next_station(st, i), im = prev_station(st, i);
-        double span = st->closed ? 2.0 * ds : (double)(ip - im) * ds;
-        lap->jerk_x[i] = (lap->ax[ip] - lap->ax[im]) / span;
-    }
-    /* the lateral jerk (jerk_y held the merged u above; use scratch so the passes' curves stay intact for
-     * rbl_profile_local_time) */
+    /* the jerks by central differences, one-sided at the ends of a lap that is not periodic (an open road, a
+     * launch on a closed circuit); the lateral jerk goes to scratch first (jerk_y held the merged u above),
+     * so that the passes' curves stay intact for rbl_profile_local_time */
+    int wrap = prof_periodic(p);
     double *jy = p->save_d;
     for (size_t i = 0; i < N; ++i) {
         size_t ip = next_station(st, i), im = prev_station(st, i);
-        double span = st->closed ? 2.0 * ds : (double)(ip - im) * ds;
+        if (!wrap && i == 0) im = 0;
+        if (!wrap && i + 1 == N) ip = N - 1;
+        double span = (ip == i || im == i) ? ds : 2.0 * ds;
+        lap->jerk_x[i] = (lap->ax[ip] - lap->ax[im]) / span;
         jy[i] = (lap->ay[ip] - lap->ay[im]) / span;
     }
     memcpy(lap->jerk_y, jy, N * sizeof(double));
@@ -139,7 +145,10 @@ void prof_fill_channels(rbl_profile *p) {
         /* longitudinal at Levels 1-2, lateral (the coupling's d ay/ds) at Level 2 */
         int lat = p->opt.jerk == RBL_JERK_FULL && fabs(lap->jerk_y[i]) > jyl * 1.05 + 1e-3;
         if (lap->jerk_x[i] < xd * 1.05 - 1e-3 || lap->jerk_x[i] > xa * 1.05 + 1e-3 || lat) {
-            prof_warn(lap, RBL_WARN_JERK, i);
+            /* the excess as the ratio of the jerk to the limit it exceeds */
+            double ratio = lap->jerk_x[i] > 0.0 ? lap->jerk_x[i] / xa : lap->jerk_x[i] / xd;
+            if (p->opt.jerk == RBL_JERK_FULL) ratio = fmax(ratio, fabs(lap->jerk_y[i]) / jyl);
+            prof_warn_at(lap, RBL_WARN_JERK, i, ratio, +1);
             lap->violation[i] = 1;
         }
     }

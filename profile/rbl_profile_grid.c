@@ -12,8 +12,7 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
                              double *a_out, int *lim_out) {
     double ds = st->ds;
     int jerk = p->opt.jerk != RBL_JERK_NONE;
-    coef ci, cj;
-    station_coef(st, i, &ci);
+    coef cj;
     station_coef(st, j, &cj);
     /* A at i: at Levels 1-2 the curve's state; at Level 0 the bound evaluated at the end of the previous
      * step (at its predicted speed; the apex point on V_lim): the predictor-corrector in PEC mode, second
@@ -24,12 +23,15 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
     double uj;
     if (p->opt.integrator == RBL_INTEGRATOR_EXPLICIT) {
         /* explicit Euler in u with the bound at (i, u_i) */
+        coef ci;
+        station_coef(st, i, &ci);
         Ai = prof_a_side(p, &ci, sqrt(rbl_max(ui, 1e-6)), Ai, dir, &lj);
         Aj = Ai;
-        uj = ui + dir * 2.0 * ds * ci.lam * Ai;
+        uj = ui + dir * 2.0 * ds * st->lambda[i] * Ai;
     } else {
         /* predictor */
-        double up = ui + dir * 2.0 * ds * ci.lam * Ai;
+        double lam_i = st->lambda[i];
+        double up = ui + dir * 2.0 * ds * lam_i * Ai;
         Aj = prof_a_side(p, &cj, sqrt(rbl_max(up, 1e-6)), Ai, dir, &lj);
         if (jerk) {
             double jxa;
@@ -44,7 +46,7 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
                 lj = RBL_LIMIT_JERK;
             }
         }
-        uj = ui + dir * ds * (ci.lam * Ai + cj.lam * Aj);
+        uj = ui + dir * ds * (lam_i * Ai + cj.lam * Aj);
     }
     if (uj >= p->u_lim[j]) {
         /* on V_lim the envelope is the single apex point (§7 item 10): the curve restarts from the
@@ -65,13 +67,35 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
 void prof_grid_pass(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out, double *a_out,
                       int *lim_out) {
     const rbl_path_stations *st = rbl_path_get(p->path);
+    u_out[i0] = rbl_min(u0, p->u_lim[i0]);
+    a_out[i0] = a0;
+    lim_out[i0] = p->lim_v[i0];
+    prof_grid_curve(p, dir, i0, st->closed ? st->count : st->count - 1, u_out, a_out, lim_out);
+}
+
+void prof_grid_curve(rbl_profile *p, int dir, size_t i0, size_t steps, double *u_out, double *a_out, int *lim_out) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    for (size_t k = 1, i = i0; k <= steps; ++k) {
+        size_t j = dir > 0 ? next_station(st, i) : prev_station(st, i);
+        grid_step(p, st, dir, i, j, u_out, a_out, lim_out);
+        i = j;
+    }
+}
+
+void prof_grid_repeat(rbl_profile *p, int dir, size_t i0, double u0, double a0, double *u_out, double *a_out,
+                      int *lim_out) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
     size_t steps = st->closed ? st->count : st->count - 1;
     u_out[i0] = rbl_min(u0, p->u_lim[i0]);
     a_out[i0] = a0;
     lim_out[i0] = p->lim_v[i0];
     for (size_t k = 1, i = i0; k <= steps; ++k) {
         size_t j = dir > 0 ? next_station(st, i) : prev_station(st, i);
+        double uo = u_out[j], ao = a_out[j];
+        int lo = lim_out[j];
         grid_step(p, st, dir, i, j, u_out, a_out, lim_out);
+        /* the step depends on the state at i only: from an equal state on, the stored curve stands */
+        if (k < steps && u_out[j] == uo && a_out[j] == ao && lim_out[j] == lo) break;
         i = j;
     }
 }

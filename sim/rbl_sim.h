@@ -24,7 +24,18 @@ typedef struct rbl_sim_inputs {
     rbl_path_options path;    /* options of the path (gravity and cog_height are set from the vehicle) */
     rbl_profile_options profile; /* options of the speed profile */
     int cog_terms;            /* 1: path.cog_height from the vehicle (a motorcycle), MODEL §2.3 (iii) */
+    int off_road;             /* a path that leaves the road at a station: RBL_SIM_OFF_ROAD_ERROR (default),
+                               * _WARN (the lap, with run.off_road filled) or _ALLOW (the check command) */
 } rbl_sim_inputs;
+
+enum { RBL_SIM_OFF_ROAD_ERROR = 0, RBL_SIM_OFF_ROAD_WARN = 1, RBL_SIM_OFF_ROAD_ALLOW = 2 };
+
+/* Stations of the path outside the ribbon's edges (n beyond a half-width). */
+typedef struct rbl_sim_off_road {
+    long count;        /* stations off the road */
+    long first, worst; /* station indices (-1 if none) */
+    double distance;   /* m, how far beyond the edge at the worst station */
+} rbl_sim_off_road;
 
 /* A loaded run: a caller-owned struct that rbl_sim_load fills and rbl_sim_free releases; it owns the four
  * objects (the profile uses the path and vehicle, the path the road). */
@@ -34,6 +45,7 @@ typedef struct rbl_sim_run {
     rbl_path *path;        /* the path on the road (owned) */
     rbl_profile *profile;  /* the speed-profile workspace on that path (owned) */
     rbl_sim_inputs inputs; /* a copy of what was loaded */
+    rbl_sim_off_road off_road; /* the path's stations outside the edges, found by rbl_sim_load */
 } rbl_sim_run;
 
 /* Fill *in with no files and the default path and profile options. */

@@ -379,40 +379,149 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
 }
 
 rbl_status rbl_path_read(const char *path, double **s_out, double **n_out, size_t *count, rbl_error *err) {
+    return rbl_path_read_derivatives(path, s_out, n_out, NULL, NULL, count, err);
+}
+
+/* A column of numbers (row by row, with the file's sign flipped when flip) into a new array. */
+static rbl_status read_column(const rbl_csv *csv, const char *path, int col, int flip, double *out, rbl_error *err) {
+    for (size_t r = 0; r < csv->row_count; ++r) {
+        rbl_status st = rbl_csv_number(csv, r, (size_t)col, &out[r], err);
+        if (st) return st;
+        if (flip) out[r] = -out[r];
+    }
+    (void)path;
+    return RBL_OK;
+}
+
+rbl_status rbl_path_read_derivatives(const char *path, double **s_out, double **n_out, double **dn_out,
+                                     double **ddn_out, size_t *count, rbl_error *err) {
     *s_out = *n_out = NULL;
+    if (dn_out) *dn_out = NULL;
+    if (ddn_out) *ddn_out = NULL;
     *count = 0;
     rbl_csv csv;
     rbl_status st = rbl_csv_read(path, &csv, err);
     if (st) return st;
     static const char *const s_names[] = {"s_m", "s_opt", NULL};
     static const char *const n_names[] = {"n_m", "n_opt", NULL};
+    static const char *const dn_names[] = {"dn_ds", NULL};
+    static const char *const ddn_names[] = {"ddn_ds2", NULL};
     int cs = rbl_csv_column_any(&csv, s_names), cn = rbl_csv_column_any(&csv, n_names);
+    int cd = rbl_csv_column_any(&csv, dn_names), cdd = rbl_csv_column_any(&csv, ddn_names);
     if (cs < 0 || cn < 0) {
         st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a path with s_m,n_m (or TUM's s_opt,n_opt) columns",
                            "missing %s", cs < 0 ? "s_m" : "n_m");
         rbl_csv_free(&csv);
         return st;
     }
-    size_t n = csv.row_count;
-    double *s = malloc((n ? n : 1) * sizeof *s), *v = malloc((n ? n : 1) * sizeof *v);
-    if (!s || !v) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
-    for (size_t r = 0; r < n && !st; ++r) {
-        st = rbl_csv_number(&csv, r, (size_t)cs, &s[r], err);
-        if (!st) st = rbl_csv_number(&csv, r, (size_t)cn, &v[r], err);
-        if (!st && r > 0 && !(s[r] > s[r - 1]))
+    if (dn_out && (cd < 0) != (cdd < 0)) {
+        st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "both dn_ds and ddn_ds2, or neither", "only %s",
+                           cd < 0 ? "ddn_ds2" : "dn_ds");
+        rbl_csv_free(&csv);
+        return st;
+    }
+    int with_d = dn_out && cd >= 0;
+    size_t n = csv.row_count, cap = n ? n : 1;
+    double *s = malloc(cap * sizeof *s), *v = malloc(cap * sizeof *v);
+    double *d1 = with_d ? malloc(cap * sizeof *d1) : NULL, *d2 = with_d ? malloc(cap * sizeof *d2) : NULL;
+    if (!s || !v || (with_d && (!d1 || !d2))) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
+    /* file: n > 0 to the left; internal: > 0 to the right */
+    if (!st) st = read_column(&csv, path, cs, 0, s, err);
+    if (!st) st = read_column(&csv, path, cn, 1, v, err);
+    if (!st && with_d) st = read_column(&csv, path, cd, 1, d1, err);
+    if (!st && with_d) st = read_column(&csv, path, cdd, 1, d2, err);
+    for (size_t r = 1; r < n && !st; ++r)
+        if (!(s[r] > s[r - 1]))
             st = rbl_error_set(err, RBL_ERR_VALUE, path, csv.lines[r], "s strictly increasing", "s = %g after %g", s[r],
                                s[r - 1]);
-        v[r] = -v[r]; /* file: n > 0 to the left; internal: > 0 to the right */
-    }
     if (!st && n < 4) st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "at least 4 rows", "%zu rows", n);
     rbl_csv_free(&csv);
     if (st) {
         free(s);
         free(v);
+        free(d1);
+        free(d2);
         return st;
     }
     *s_out = s;
     *n_out = v;
+    if (with_d) {
+        *dn_out = d1;
+        *ddn_out = d2;
+    }
     *count = n;
     return RBL_OK;
+}
+
+/* Quintic Hermite basis on t in [0, 1] for (p0, h m0, h^2 a0, h^2 a1, h m1, p1), and its first and second
+ * derivatives per unit t. */
+static void hermite5(double t, double b[6], double d1[6], double d2[6]) {
+    double t2 = t * t, t3 = t2 * t, t4 = t3 * t, t5 = t4 * t;
+    b[0] = 1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5;
+    b[1] = t - 6.0 * t3 + 8.0 * t4 - 3.0 * t5;
+    b[2] = 0.5 * (t2 - 3.0 * t3 + 3.0 * t4 - t5);
+    b[3] = 0.5 * (t3 - 2.0 * t4 + t5);
+    b[4] = -4.0 * t3 + 7.0 * t4 - 3.0 * t5;
+    b[5] = 10.0 * t3 - 15.0 * t4 + 6.0 * t5;
+    d1[0] = -30.0 * t2 + 60.0 * t3 - 30.0 * t4;
+    d1[1] = 1.0 - 18.0 * t2 + 32.0 * t3 - 15.0 * t4;
+    d1[2] = 0.5 * (2.0 * t - 9.0 * t2 + 12.0 * t3 - 5.0 * t4);
+    d1[3] = 0.5 * (3.0 * t2 - 8.0 * t3 + 5.0 * t4);
+    d1[4] = -12.0 * t2 + 28.0 * t3 - 15.0 * t4;
+    d1[5] = 30.0 * t2 - 60.0 * t3 + 30.0 * t4;
+    d2[0] = -60.0 * t + 180.0 * t2 - 120.0 * t3;
+    d2[1] = -36.0 * t + 96.0 * t2 - 60.0 * t3;
+    d2[2] = 0.5 * (2.0 - 18.0 * t + 36.0 * t2 - 20.0 * t3);
+    d2[3] = 0.5 * (6.0 * t - 24.0 * t2 + 20.0 * t3);
+    d2[4] = -24.0 * t + 84.0 * t2 - 60.0 * t3;
+    d2[5] = 60.0 * t - 180.0 * t2 + 120.0 * t3;
+}
+
+void rbl_path_set_hermite(rbl_path *p, const double *s, const double *n, const double *dn, const double *ddn,
+                          size_t count) {
+    rbl_path_stations *st = &p->st;
+    size_t N = st->count, k = 0;
+    double L = st->length, snap = 1e-3 * st->ds;
+    double *v = st->kappa_g, *v1 = st->dkappa_g, *v2 = st->sigma; /* scratch until finish() recomputes them */
+    for (size_t i = 0; i < N; ++i) {
+        double x = st->s[i];
+        while (k + 1 < count && s[k + 1] <= x + snap) ++k;
+        /* the interval [s[k], s[k+1]) holding x; past the last point: to the first one a lap on (closed), or
+         * held (open); before the first point of a closed lap: from the last one a lap back */
+        size_t k0 = k, k1 = k + 1;
+        double a = s[k], b;
+        if (x + snap < s[0]) {
+            k0 = count - 1;
+            k1 = 0;
+            a = s[count - 1] - L;
+            b = s[0];
+        } else if (k + 1 < count) {
+            b = s[k + 1];
+        } else {
+            k1 = st->closed ? 0 : k;
+            b = st->closed ? s[0] + L : s[k];
+        }
+        if (fabs(x - a) <= snap || b <= a) {
+            v[i] = n[k0];
+            v1[i] = dn[k0];
+            v2[i] = ddn[k0];
+            continue;
+        }
+        double h = b - a, t = (x - a) / h, B[6], D1[6], D2[6];
+        hermite5(t, B, D1, D2);
+        double c[6] = {n[k0], h * dn[k0], h * h * ddn[k0], h * h * ddn[k1], h * dn[k1], n[k1]};
+        double f = 0.0, f1 = 0.0, f2 = 0.0;
+        for (int q = 0; q < 6; ++q) {
+            f += B[q] * c[q];
+            f1 += D1[q] * c[q];
+            f2 += D2[q] * c[q];
+        }
+        v[i] = f;
+        v1[i] = f1 / h;
+        v2[i] = f2 / (h * h);
+    }
+    memcpy(st->n, v, N * sizeof *v);
+    memcpy(st->dn, v1, N * sizeof *v1);
+    memcpy(st->ddn, v2, N * sizeof *v2);
+    finish(p);
 }

@@ -91,6 +91,19 @@ const rbl_road *rbl_path_road(const rbl_path *path);
  * positive to the LEFT (§0.5) and is returned in the internal sign (> 0 right). *s and *n are malloc'd. */
 rbl_status rbl_path_read(const char *path, double **s, double **n, size_t *count, rbl_error *err);
 
+/* The same, with the derivatives n' and n'' when the file has them (columns dn_ds and ddn_ds2, + left, as
+ * lap and optimize write them): *dn and *ddn are malloc'd (internal sign), or NULL when the file has
+ * neither column. */
+rbl_status rbl_path_read_derivatives(const char *path, double **s, double **n, double **dn, double **ddn,
+                                     size_t *count, rbl_error *err);
+
+/* Set the path's offsets from values and derivatives at points s[k] (count >= 2, increasing, within one lap
+ * of a closed road): a quintic Hermite interpolant between consecutive points (C2, and exactly the given
+ * n, n', n'' at a station that coincides with a point, to 1e-3 of a station spacing), so that a line
+ * written at the stations is rebuilt exactly. */
+void rbl_path_set_hermite(rbl_path *path, const double *s, const double *n, const double *dn, const double *ddn,
+                          size_t count);
+
 #ifdef __cplusplus
 }
 #endif

@@ -34,6 +34,8 @@ static const rbl_channel_info channels[] = {
     {"limit", "-", "", "active limit code: 0 none, 1 grip, 2 engine, 3 wheelie, 4 stoppie, 5 jerk, 6 top speed, 7 contact"},
     {"jerk_x_pm", "1/s^2", "", "dA/ds, longitudinal jerk per metre of s"},
     {"jerk_y_pm", "1/s^2", "+ left", "d(ay)/ds, lateral jerk per metre of s"},
+    {"dn_ds", "-", "+ left", "n', the path's offset rate (with n_m and ddn_ds2: rebuilds the path exactly)"},
+    {"ddn_ds2", "1/m", "+ left", "n'', the second derivative of the offset"},
 };
 
 size_t rbl_channel_count(void) { return sizeof channels / sizeof channels[0]; }
@@ -56,7 +58,7 @@ rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, cons
             lap->n_front[i], lap->n_rear[i],    lap->n_front[i] + lap->n_rear[i], -lap->lean[i],
             fabs(kg) > 1e-9 ? 1.0 / fabs(kg) : 1e9, lap->gear[i], lap->rpm[i], -st->n[i], -st->chi[i],
             st->x[i],        st->y[i],          st->z[i],          (double)lap->limit[i], lap->jerk_x[i],
-            -lap->jerk_y[i],
+            -lap->jerk_y[i], -st->dn[i],        -st->ddn[i],
         };
         rbl_csv_writer_row(&w, row, 0);
     }

@@ -1,5 +1,5 @@
 rbl_module(rbl_sim
-  SOURCES rbl_plot.c rbl_sim.c rbl_optimize.c rbl_boundary.c rbl_fcl.cpp rbl_telemetry.c
+  SOURCES rbl_plot.c rbl_sim.c rbl_optimize.c rbl_line.c rbl_mincurv.c rbl_descent.c rbl_boundary.c rbl_fcl.cpp rbl_telemetry.c
   HEADERS rbl_plot.h rbl_sim.h rbl_optimize.h rbl_fcl.h rbl_telemetry.h
   DEPS rbl_profile PkgConfig::PLPLOT fcl)
 

@@ -7,14 +7,16 @@
 #include "rbl_sim.h"
 
 static const char *const help =
-    "usage: ribbonlap check --road ROAD.csv --path PATH.csv --vehicle V.yaml [--summary CHECK.json]\n\n"
+    "usage: ribbonlap check --road ROAD.csv --path PATH.csv --vehicle V.yaml [--jerk none|long|full] [--step M]\n"
+    "                       [--summary CHECK.json]\n\n"
     "Check a path (ribbonlap's s_m,n_m or TUM's s_opt,n_opt) against the track boundaries with FCL: the edges as\n"
     "walls, the vehicle body as a box leaned by its lean angle at every station and swept between stations.\n"
     "Prints the minimum clearance and every interval where the body touches or crosses an edge; exits 3 when\n"
-    "there is any.\n";
+    "there is any. The lean comes from the lap at --jerk (default none; give the Level a line was optimised at to\n"
+    "reproduce the clearance 'optimize' reported).\n";
 
 int rbl_cmd_check(int argc, char **argv) {
-    static const char *const vals[] = {"road", "path", "vehicle", "summary", "step", NULL};
+    static const char *const vals[] = {"road", "path", "vehicle", "summary", "step", "jerk", NULL};
     static const char *const flags[] = {"help", NULL};
     rbl_args a;
     rbl_error err;
@@ -28,6 +30,8 @@ int rbl_cmd_check(int argc, char **argv) {
     if (!in.road_path || !in.vehicle_path || !in.path_path)
         return rbl_cli_usage("check", "needs --road, --path and --vehicle");
     if (rbl_args_double(&a, "step", 1.0, 0.1, 10.0, &in.path.step, &err)) return rbl_cli_fail(&err);
+    if (rbl_sim_parse_jerk(rbl_args_get(&a, "jerk"), &in.profile.jerk) != 0)
+        return rbl_cli_usage("check", "--jerk %s: expected none, long or full", rbl_args_get(&a, "jerk"));
     rbl_sim_run run;
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
     const rbl_lap *lap = NULL;

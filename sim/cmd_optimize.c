@@ -1,8 +1,11 @@
 /* ribbonlap optimize: the racing line over the ribbon (MODEL.md §5.8). */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "rbl_cli.h"
 #include "rbl_fcl.h"
@@ -13,10 +16,15 @@
 
 static const char *const help =
     "usage: ribbonlap optimize --road ROAD.csv --vehicle V.yaml -o PATH.csv [options]\n\n"
-    "Optimise the racing line n(s) (a periodic cubic B-spline over the ribbon) for the minimum lap time of the\n"
-    "inner stage, starting from a minimum-curvature line; check the result against the track boundaries (FCL).\n\n"
+    "Optimise the racing line n(s) (a periodic B-spline over the ribbon: cubic at Level 0, quartic at the jerk\n"
+    "Levels) for the minimum lap time of the inner stage. Every start (centreline, minimum curvature, --init) and\n"
+    "every iterate keeps the vehicle's leaned body clear of the walls (the clearance model of 'check'); the\n"
+    "result is never slower than the fastest such start. The lap time reported is the one 'lap --path PATH.csv'\n"
+    "gives on the written line at the same options (CVODE at the chosen Level); the optimiser's own objective\n"
+    "(the station grid) is reported beside it.\n\n"
     "  --jerk none|long|full  the Level of the objective (default none)\n"
-    "  --margin M             distance kept from each edge (default: half the vehicle width + its safety margin)\n"
+    "  --margin M             distance kept from each edge (default: half the vehicle width + its safety margin);\n"
+    "                         where the leaned body reaches further, that reach + 5 cm\n"
     "  --init centre|mincurv|PATH.csv   start line (default mincurv)\n"
     "  --knots M              control-point spacing (default 12 m)\n"
     "  --max-iter N           iteration cap (default 200); --tol T relative improvement to stop (1e-5)\n"
@@ -25,14 +33,234 @@ static const char *const help =
     "  --hessian-every N      iterations between banded-Hessian estimates for the Newton candidate (default 5;\n"
     "                         0: diagonal steps with momentum only)\n"
     "  --step M               station spacing (default 1 m)\n"
-    "  -o PATH.csv            the line: s_m, n_m (+ left), x/y/z and every profile channel\n"
-    "  --summary SUMMARY.json lap_time_s, centreline_lap_time_s, mincurv_lap_time_s, iterations, laps_evaluated,\n"
-    "                         min_clearance_m, boundary_violations, converged\n"
-    "  --plot-dir DIR, --plot-format F   plots of the optimised lap\n";
+    "  -o PATH.csv            the line: s_m, n_m (+ left), dn_ds, ddn_ds2 (which rebuild it exactly), x/y/z and\n"
+    "                         every profile channel\n"
+    "  --summary SUMMARY.json lap_time_s, every start with its lap time and feasibility, iterations, min_clearance_m,\n"
+    "                         boundary_violations, converged, stop_reason\n"
+    "  --plot-dir DIR, --plot-format F   plots of the optimised lap\n"
+    "  --quiet                no progress on stderr (default: a bar on a terminal, one line per iteration\n"
+    "                         otherwise)\n";
+
+/* ---- progress on stderr ---- */
+
+typedef struct progress_state {
+    int tty;          /* 1: a bar redrawn in place */
+    int bar_open;     /* a bar line is on screen (a message must start a new line) */
+    int max_iterations;
+    double last_T;    /* s, lap time of the previous report (NAN before the first) */
+} progress_state;
 
 static void progress(void *ctx, int it, double T, double step, double sec) {
-    (void)ctx;
-    fprintf(stderr, "ribbonlap optimize: iteration %3d  lap %.4f s  step %.3f m  %.1f s\n", it, T, step, sec);
+    progress_state *ps = ctx;
+    double gain = isnan(ps->last_T) ? 0.0 : ps->last_T - T;
+    ps->last_T = T;
+    if (!ps->tty) {
+        fprintf(stderr, "ribbonlap optimize: iteration %3d  lap %.4f s  improvement %.4f s  step %.3f m  %.1f s\n", it,
+                T, gain, step, sec);
+        return;
+    }
+    int width = 24, filled = (int)lround(width * (double)it / (double)(ps->max_iterations > 0 ? ps->max_iterations : 1));
+    char bar[32];
+    for (int k = 0; k < width; ++k) bar[k] = k < filled ? '#' : '.';
+    bar[width] = '\0';
+    fprintf(stderr, "\r[%s] iteration %3d/%d  lap %.4f s  improvement %.4f s  %.1f s ", bar, it, ps->max_iterations,
+            T, gain, sec);
+    ps->bar_open = 1;
+}
+
+static void message(void *ctx, const char *text) {
+    progress_state *ps = ctx;
+    if (ps->bar_open) fputc('\n', stderr);
+    ps->bar_open = 0;
+    fprintf(stderr, "ribbonlap optimize: %s\n", text);
+}
+
+/* ---- output paths, checked before the work starts ---- */
+
+/* 1 when a and b name the same existing file */
+static int same_file(const char *a, const char *b) {
+    struct stat sa, sb;
+    return a && b && stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+/* The folder part of a path ("." when it has none), into dir. */
+static void folder_of(const char *path, char *dir, size_t size) {
+    const char *slash = strrchr(path, '/');
+    if (!slash)
+        snprintf(dir, size, ".");
+    else if (slash == path)
+        snprintf(dir, size, "/");
+    else
+        snprintf(dir, size, "%.*s", (int)(slash - path), path);
+}
+
+/* An output file: in an existing, writable folder, not a folder itself, and none of the inputs. */
+static int check_output_file(const char *flag, const char *out, const char *const *inputs, int ninputs) {
+    char dir[1024];
+    struct stat sb;
+    folder_of(out, dir, sizeof dir);
+    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        return rbl_cli_usage("optimize", "%s %s: folder '%s' does not exist", flag, out, dir);
+    if (access(dir, W_OK) != 0) return rbl_cli_usage("optimize", "%s %s: folder '%s' is not writable", flag, out, dir);
+    if (stat(out, &sb) == 0 && S_ISDIR(sb.st_mode))
+        return rbl_cli_usage("optimize", "%s %s: is a folder, expected a file name", flag, out);
+    for (int k = 0; k < ninputs; ++k)
+        if (same_file(out, inputs[k]))
+            return rbl_cli_usage("optimize", "%s %s: is an input of this run (%s); refusing to overwrite it", flag, out,
+                                 inputs[k]);
+    return 0;
+}
+
+/* The plot folder: an existing writable folder, or one that can be created (its nearest existing ancestor is
+ * a writable folder). */
+static int check_output_dir(const char *flag, const char *dir) {
+    char probe[1024];
+    struct stat sb;
+    snprintf(probe, sizeof probe, "%s", dir);
+    while (stat(probe, &sb) != 0) {
+        char up[1024];
+        folder_of(probe, up, sizeof up);
+        if (strcmp(up, probe) == 0) break;
+        snprintf(probe, sizeof probe, "%s", up);
+    }
+    if (stat(probe, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        return rbl_cli_usage("optimize", "%s %s: '%s' is not a folder", flag, dir, probe);
+    if (access(probe, W_OK) != 0) return rbl_cli_usage("optimize", "%s %s: '%s' is not writable", flag, dir, probe);
+    return 0;
+}
+
+/* ---- the final evaluation ---- */
+
+/* The lap at the chosen Level with the default integrator (CVODE), as 'lap' runs it; where CVODE fails (a
+ * noisy road), a looser tolerance, then the station grid, with a warning naming the evaluator used. */
+static rbl_status final_lap(rbl_sim_run *run, rbl_jerk_level jerk, const char **evaluator, rbl_error *err) {
+    rbl_profile_options po = rbl_profile_options_default();
+    po.jerk = jerk;
+    rbl_profile_set_options(run->profile, &po);
+    *evaluator = "CVODE";
+    rbl_status stt = rbl_profile_run(run->profile, err);
+    if (!stt) return stt;
+    fprintf(stderr, "ribbonlap optimize: warning: %s; retrying CVODE with rtol 1e-6\n", err->what);
+    po.rtol = 1e-6;
+    rbl_profile_set_options(run->profile, &po);
+    *evaluator = "CVODE (rtol 1e-6)";
+    stt = rbl_profile_run(run->profile, err);
+    if (!stt) return stt;
+    fprintf(stderr, "ribbonlap optimize: warning: %s; the lap time below is the station grid's (lap --integrator grid)\n",
+            err->what);
+    po.integrator = RBL_INTEGRATOR_GRID;
+    rbl_profile_set_options(run->profile, &po);
+    *evaluator = "station grid";
+    return rbl_profile_run(run->profile, err);
+}
+
+/* ---- the summary ---- */
+
+static rbl_status write_summary(const char *file, const rbl_sim_run *run, const rbl_lap *lap,
+                                const rbl_optimize_result *res, const rbl_boundary_report *br, const char *evaluator,
+                                rbl_error *err) {
+    rbl_text t;
+    rbl_text_init(&t);
+    rbl_json_begin(&t);
+    rbl_sim_summary_json(&t, run, lap);
+    rbl_json_string(&t, "lap_time_evaluator", evaluator);
+    rbl_json_number(&t, "optimizer_lap_time_s", res->lap_time);
+    rbl_json_string(&t, "optimizer_evaluator", "station grid");
+    rbl_json_number(&t, "centreline_lap_time_s", res->centreline_lap_time);
+    rbl_json_number(&t, "mincurv_lap_time_s", res->mincurv_lap_time);
+    rbl_text_printf(&t, ",\n  \"starts\": [");
+    for (int k = 0; k < res->start_count; ++k)
+        rbl_text_printf(&t, "%s{\"name\": \"%s\", \"lap_time_s\": %.6f, \"min_clearance_m\": %.4f, \"feasible\": %s}",
+                        k ? ", " : "", res->starts[k].name, res->starts[k].lap_time, res->starts[k].min_clearance,
+                        res->starts[k].feasible ? "true" : "false");
+    rbl_text_printf(&t, "]");
+    rbl_json_string(&t, "start_used", res->start_index >= 0 ? res->starts[res->start_index].name : "");
+    rbl_json_string(&t, "returned", res->returned_start >= 0 ? res->starts[res->returned_start].name : "descent");
+    rbl_json_int(&t, "iterations", res->iterations);
+    rbl_json_int(&t, "laps_evaluated", res->laps_evaluated);
+    rbl_json_int(&t, "local_evaluations", res->local_evaluations);
+    rbl_json_number(&t, "min_clearance_m", br->min_clearance);
+    rbl_json_int(&t, "boundary_violations", (long)br->interval_count);
+    rbl_json_bool(&t, "converged", res->converged);
+    rbl_json_string(&t, "stop_reason", res->stop_reason);
+    rbl_json_number(&t, "margin_m", res->margin);
+    rbl_json_int(&t, "control_points", (long)res->knot_count);
+    rbl_json_number(&t, "control_point_spacing_m", res->line_spacing);
+    rbl_json_int(&t, "spline_degree", res->spline_degree);
+    rbl_json_int(&t, "boundary_tightening_rounds", res->boundary_rounds);
+    rbl_json_string(&t, "warning", res->warning);
+    rbl_json_number(&t, "seconds", res->seconds);
+    rbl_json_end(&t);
+    rbl_status stt = rbl_text_write(&t, file, err);
+    rbl_text_free(&t);
+    return stt;
+}
+
+static void print_result(const rbl_lap *lap, const rbl_optimize_result *res, const rbl_boundary_report *br,
+                         const char *evaluator) {
+    printf("optimised lap %.3f s (%s at the chosen Level, as 'lap --path' gives it); optimiser objective %.4f s "
+           "(station grid)\n",
+           lap->lap_time, evaluator, res->lap_time);
+    for (int k = 0; k < res->start_count; ++k)
+        printf("  start %-10s %.4f s (grid)  clearance %.3f m  %s%s\n", res->starts[k].name, res->starts[k].lap_time,
+               res->starts[k].min_clearance, res->starts[k].feasible ? "feasible" : "touches a wall",
+               k == res->start_index ? "  <- descent started here" : (k == res->returned_start ? "  <- returned" : ""));
+    printf("%d iterations, %ld laps + %ld local evaluations, %.2f s: %s\n", res->iterations, res->laps_evaluated,
+           res->local_evaluations, res->seconds, res->stop_reason);
+    printf("boundaries  min clearance %.3f m, %zu violation interval(s); margin %.3f m, %zu control points every %.2f m "
+           "(degree %d), %d tightening round(s)\n",
+           br->min_clearance, br->interval_count, res->margin, res->knot_count, res->line_spacing, res->spline_degree,
+           res->boundary_rounds);
+    if (res->warning[0]) printf("warning: %s\n", res->warning);
+}
+
+/* ---- the command ---- */
+
+/* The options of the optimiser from the command line; 0, or the exit code of a usage error. */
+static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_inputs *in, const char **init_path) {
+    rbl_error err;
+    if (rbl_sim_parse_jerk(rbl_args_get(a, "jerk"), &oo->jerk) != 0)
+        return rbl_cli_usage("optimize", "--jerk %s: expected none, long or full", rbl_args_get(a, "jerk"));
+    double maxit, hev;
+    if (rbl_args_double(a, "margin", -1.0, 0.0, 50.0, &oo->margin, &err) ||
+        rbl_args_double(a, "knots", 12.0, 2.0, 100.0, &oo->knot_spacing, &err) ||
+        rbl_args_double(a, "max-iter", 200, 0, 100000, &maxit, &err) ||
+        rbl_args_double(a, "tol", 1e-5, 0.0, 1.0, &oo->tolerance, &err) ||
+        rbl_args_double(a, "hessian-every", 5, 0, 1000, &hev, &err) ||
+        rbl_args_double(a, "step", 1.0, 0.1, 10.0, &in->path.step, &err))
+        return rbl_cli_fail(&err);
+    if (!rbl_args_get(a, "margin")) oo->margin = -1.0;
+    oo->max_iterations = (int)maxit;
+    oo->hessian_every = (int)hev;
+    oo->adaptive_knots = rbl_args_flag(a, "adaptive-knots");
+    const char *init = rbl_args_get(a, "init");
+    *init_path = NULL;
+    if (!init || strcmp(init, "mincurv") == 0) {
+        oo->init = RBL_INIT_MINCURV;
+    } else if (strcmp(init, "centre") == 0 || strcmp(init, "center") == 0) {
+        oo->init = RBL_INIT_CENTRE;
+    } else {
+        oo->init = RBL_INIT_GIVEN;
+        *init_path = init;
+    }
+    in->profile.jerk = oo->jerk;
+    return 0;
+}
+
+/* The start line's offsets at the stations of run's path (malloc'd). */
+static rbl_status load_init(const rbl_sim_inputs *in, const char *init_path, const rbl_sim_run *run, double **out,
+                            rbl_error *err) {
+    rbl_sim_inputs in2 = *in;
+    in2.path_path = init_path;
+    rbl_sim_run r2;
+    rbl_status stt = rbl_sim_load(&in2, &r2, err);
+    if (stt) return stt;
+    size_t N = rbl_path_get(run->path)->count;
+    *out = malloc(N * sizeof **out);
+    if (!*out) stt = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    else memcpy(*out, rbl_path_get(r2.path)->n, N * sizeof **out);
+    rbl_sim_free(&r2);
+    return stt;
 }
 
 int rbl_cmd_optimize(int argc, char **argv) {
@@ -43,7 +271,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
-    const char *out = rbl_args_get(&a, "o");
+    const char *out = rbl_args_get(&a, "o"), *sum = rbl_args_get(&a, "summary"), *pdir = rbl_args_get(&a, "plot-dir");
     rbl_sim_inputs in;
     rbl_sim_inputs_default(&in);
     in.road_path = rbl_args_get(&a, "road");
@@ -52,86 +280,46 @@ int rbl_cmd_optimize(int argc, char **argv) {
     if (!in.vehicle_path) return rbl_cli_usage("optimize", "missing --vehicle V.yaml");
     if (!out) return rbl_cli_usage("optimize", "missing -o PATH.csv");
     rbl_optimize_options oo = rbl_optimize_options_default();
-    if (rbl_sim_parse_jerk(rbl_args_get(&a, "jerk"), &oo.jerk) != 0)
-        return rbl_cli_usage("optimize", "--jerk %s: expected none, long or full", rbl_args_get(&a, "jerk"));
-    double maxit, hev;
-    if (rbl_args_double(&a, "margin", -1.0, 0.0, 50.0, &oo.margin, &err) ||
-        rbl_args_double(&a, "knots", 12.0, 2.0, 100.0, &oo.knot_spacing, &err) ||
-        rbl_args_double(&a, "max-iter", 200, 0, 100000, &maxit, &err) ||
-        rbl_args_double(&a, "tol", 1e-5, 0.0, 1.0, &oo.tolerance, &err) ||
-        rbl_args_double(&a, "hessian-every", 5, 0, 1000, &hev, &err) ||
-        rbl_args_double(&a, "step", 1.0, 0.1, 10.0, &in.path.step, &err))
-        return rbl_cli_fail(&err);
-    if (!rbl_args_get(&a, "margin")) oo.margin = -1.0;
-    oo.max_iterations = (int)maxit;
-    oo.hessian_every = (int)hev;
-    oo.adaptive_knots = rbl_args_flag(&a, "adaptive-knots");
+    const char *init_path = NULL;
+    int code = parse_options(&a, &oo, &in, &init_path);
+    if (code) return code;
     rbl_plot_format pf = RBL_PLOT_PNG;
     if (rbl_cli_plot_format(&a, "optimize", &pf)) return 2;
-    const char *init = rbl_args_get(&a, "init");
-    const char *init_path = NULL;
-    if (!init || strcmp(init, "mincurv") == 0) oo.init = RBL_INIT_MINCURV;
-    else if (strcmp(init, "centre") == 0 || strcmp(init, "center") == 0) oo.init = RBL_INIT_CENTRE;
-    else {
-        oo.init = RBL_INIT_GIVEN;
-        init_path = init;
+    /* every output checked before the work starts */
+    const char *inputs[3] = {in.road_path, in.vehicle_path, init_path};
+    if (check_output_file("-o", out, inputs, 3) || (sum && check_output_file("--summary", sum, inputs, 3)) ||
+        (pdir && check_output_dir("--plot-dir", pdir)))
+        return 2;
+    if (sum && strcmp(sum, out) == 0) return rbl_cli_usage("optimize", "--summary and -o name the same file %s", out);
+    progress_state ps = {rbl_cli_tty(), 0, oo.max_iterations, NAN};
+    if (!rbl_args_flag(&a, "quiet")) {
+        oo.progress = progress;
+        oo.message = message;
+        oo.progress_ctx = &ps;
     }
-    if (rbl_args_flag(&a, "progress") || (!rbl_args_flag(&a, "quiet") && rbl_cli_tty())) oo.progress = progress;
-    in.profile.jerk = oo.jerk;
     rbl_sim_run run;
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
-    const rbl_path_stations *st = rbl_path_get(run.path);
     double *init_n = NULL;
-    if (init_path) {
-        /* the start line's offsets at the stations */
-        rbl_sim_inputs in2 = in;
-        in2.path_path = init_path;
-        rbl_sim_run r2;
-        if (rbl_sim_load(&in2, &r2, &err)) {
-            rbl_sim_free(&run);
-            return rbl_cli_fail(&err);
-        }
-        init_n = malloc(st->count * sizeof *init_n);
-        memcpy(init_n, rbl_path_get(r2.path)->n, st->count * sizeof *init_n);
-        rbl_sim_free(&r2);
+    if (init_path && load_init(&in, init_path, &run, &init_n, &err)) {
+        rbl_sim_free(&run);
+        return rbl_cli_fail(&err);
     }
-    double *n = malloc(st->count * sizeof *n);
     rbl_optimize_result res;
-    rbl_status stt = rbl_optimize(run.road, run.vehicle, run.path, init_n, &oo, n, &res, &err);
+    rbl_status stt = rbl_optimize(run.road, run.vehicle, run.path, init_n, &oo, NULL, &res, &err);
     free(init_n);
-    if (stt) {
-        free(n);
-        rbl_sim_free(&run);
-        return rbl_cli_fail(&err);
-    }
-    /* final evaluation at the chosen Level with the default integrator */
-    rbl_profile_options po = rbl_profile_options_default();
-    po.jerk = oo.jerk;
-    rbl_profile_set_options(run.profile, &po);
-    stt = rbl_profile_run(run.profile, &err);
-    if (stt) {
-        free(n);
-        rbl_sim_free(&run);
-        return rbl_cli_fail(&err);
-    }
+    if (ps.bar_open) fputc('\n', stderr);
+    /* the final evaluation, as 'lap --path' runs it on the written line, and the boundary check on it */
+    const char *evaluator = "CVODE";
+    if (!stt) stt = final_lap(&run, oo.jerk, &evaluator, &err);
     const rbl_lap *lap = rbl_profile_lap(run.profile);
-    /* the boundary check: a line that fails it is never reported as the result */
     rbl_boundary_report br;
-    stt = rbl_boundary_check(run.road, run.path, lap, run.vehicle, &br, &err);
+    if (!stt) stt = rbl_boundary_check(run.road, run.path, lap, run.vehicle, &br, &err);
     if (stt) {
-        free(n);
         rbl_sim_free(&run);
         return rbl_cli_fail(&err);
     }
-    printf("optimised lap %.3f s (centreline %.3f s, minimum curvature %.3f s) in %d iterations, %ld laps + %ld local "
-           "evaluations, %.2f s: %s\n",
-           lap->lap_time, res.centreline_lap_time, res.mincurv_lap_time, res.iterations, res.laps_evaluated,
-           res.local_evaluations, res.seconds, res.stop_reason);
-    printf("boundaries  min clearance %.3f m, %zu violation interval(s); margin %.3f m, %zu control points (degree %d), "
-           "%d tightening round(s)\n",
-           br.min_clearance, br.interval_count, res.margin, res.knot_count, res.spline_degree, res.boundary_rounds);
+    print_result(lap, &res, &br, evaluator);
     rbl_sim_print_summary(stdout, &run, lap, 0.0);
-    int code = 0;
     if (br.interval_count > 0) {
         rbl_error_set(&err, RBL_ERR_GEOMETRY, out, -1, "a line inside the track boundaries",
                       "the optimised line touches or crosses the boundary on %zu interval(s), first at s = %.1f m; "
@@ -139,34 +327,8 @@ int rbl_cmd_optimize(int argc, char **argv) {
         code = rbl_cli_fail(&err);
     }
     if (!code && rbl_lap_write_channels(lap, run.path, out, &err)) code = rbl_cli_fail(&err);
-    const char *sum = rbl_args_get(&a, "summary");
-    if (!code && sum) {
-        rbl_text t;
-        rbl_text_init(&t);
-        rbl_json_begin(&t);
-        rbl_sim_summary_json(&t, &run, lap);
-        rbl_json_number(&t, "centreline_lap_time_s", res.centreline_lap_time);
-        rbl_json_number(&t, "mincurv_lap_time_s", res.mincurv_lap_time);
-        rbl_json_number(&t, "optimizer_lap_time_s", res.lap_time);
-        rbl_json_int(&t, "iterations", res.iterations);
-        rbl_json_int(&t, "laps_evaluated", res.laps_evaluated);
-        rbl_json_int(&t, "local_evaluations", res.local_evaluations);
-        rbl_json_number(&t, "min_clearance_m", br.min_clearance);
-        rbl_json_int(&t, "boundary_violations", (long)br.interval_count);
-        rbl_json_bool(&t, "converged", res.converged);
-        rbl_json_string(&t, "stop_reason", res.stop_reason);
-        rbl_json_number(&t, "margin_m", res.margin);
-        rbl_json_int(&t, "control_points", (long)res.knot_count);
-        rbl_json_int(&t, "spline_degree", res.spline_degree);
-        rbl_json_int(&t, "boundary_tightening_rounds", res.boundary_rounds);
-        rbl_json_number(&t, "seconds", res.seconds);
-        rbl_json_end(&t);
-        if (rbl_text_write(&t, sum, &err)) code = rbl_cli_fail(&err);
-        rbl_text_free(&t);
-    }
-    const char *pdir = rbl_args_get(&a, "plot-dir");
+    if (!code && sum && write_summary(sum, &run, lap, &res, &br, evaluator, &err)) code = rbl_cli_fail(&err);
     if (!code && pdir && rbl_sim_plot_lap(&run, lap, pdir, pf, "optimized", &err)) code = rbl_cli_fail(&err);
-    free(n);
     rbl_sim_free(&run);
     return code;
 }

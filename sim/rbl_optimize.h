@@ -1,15 +1,20 @@
 /* sim/: the racing line n(s) over the ribbon (MODEL.md §5.8), the outer stage of the two-stage design.
  *
- * n(s) is a periodic uniform cubic B-spline (C2; quartic, C3, when the objective is Level 2, whose lateral
- * jerk needs kappa_g') with control points every knot_spacing metres. Bounds on the line's value where each
- * control point peaks (inside the edges minus the margin there) keep the line in the allowed band; the FCL boundary check after convergence tightens them where the body touches a wall, so the line
- * reported always passes the check. The warm start is a minimum-curvature line (a sparse quadratic
- * problem in the control points, relinearised a few times, solved with Eigen through road/rbl_sparse.h);
- * then projected descent on the inner stage's lap time: each iteration tries a Newton step on a banded
- * finite-difference Hessian and a diagonal Newton step with momentum, each with a backtracking line search
- * on full laps at the Level the user chose, and keeps the better. Gradients are local finite differences
- * of the Level-0 profile (rbl_profile_local_time: a control point moves the profile only between the
- * active apexes around it). */
+ * n(s) is a periodic uniform B-spline with control points every knot_spacing metres: cubic (C2) at Level 0,
+ * quartic (C3) at the jerk Levels, whose lateral-jerk cap and coupling use kappa_g' (a cubic line makes it
+ * jump at every knot). The line stays in the band at two points per control point (where it peaks and
+ * half-way to the next), inside each edge by the larger of the margin and the reach of the body's leaned
+ * footprint there (the clearance model of the boundary check, at the lean of the current lap), so every
+ * start and every iterate is feasible for the check; the FCL check after convergence confirms it (and
+ * tightens the band where it does not, a fallback). The starts are the centreline, a minimum-curvature line
+ * (a sparse QP in the control points, relinearised, solved with Eigen through road/rbl_sparse.h) and a given
+ * line; each is evaluated and checked. Then projected descent on the inner stage's lap time from the chosen
+ * start: each iteration tries a Newton step on a banded finite-difference Hessian and a diagonal Newton step
+ * with momentum, each with a backtracking line search on full laps at the Level the user chose, and keeps
+ * the better. Gradients are local finite differences of the Level-0 profile (rbl_profile_local_time: a
+ * control point moves the profile only between the active apexes around it). The result is never slower
+ * than the best feasible start: where descent does not beat it, that start is returned and the result says
+ * so. */
 #ifndef RBL_OPTIMIZE_H
 #define RBL_OPTIMIZE_H
 
@@ -32,20 +37,39 @@ typedef struct rbl_optimize_options {
     rbl_init init;
     int max_iterations;    /* default 200 */
     double tolerance;      /* relative lap-time improvement per iteration to stop (default 1e-5) */
-    double fd_step;        /* m, finite-difference step on a control point (default 0.02) */
+    double fd_step;        /* m, finite-difference step on a control point (default 0.05) */
     rbl_jerk_level jerk;   /* the Level of the objective */
-    int mincurv_passes;
+    int mincurv_passes;    /* relinearisations of the minimum-curvature problem (default 4) */
     double momentum;       /* fraction of the last move added to a diagonal step (default 0.6) */
-    int hessian_every;     /* iterations between banded-Hessian estimates (default 5; 0: diagonal steps only) */    /* relinearisations of the minimum-curvature problem (default 4) */
-    /* progress: called after every iteration when non-NULL */
+    int hessian_every;     /* iterations between banded-Hessian estimates (default 5; 0: diagonal steps only) */
+    int degree;            /* 3 (cubic, C2) or 4 (quartic, C3); 0 (default): 3 at Level 0, 4 at the jerk Levels */
+    double clearance;      /* m kept between the leaned body and each edge on top of its reach (default 0.05) */
+    /* progress: called after every accepted iteration when non-NULL (lap_time at the objective's Level on
+     * the station grid, step = the largest control-point move in m, seconds since the start) */
     void (*progress)(void *ctx, int iteration, double lap_time, double step, double seconds);
-    void *progress_ctx;
+    /* stage messages (each start and its lap time, the boundary check, fallbacks) when non-NULL */
+    void (*message)(void *ctx, const char *text);
+    void *progress_ctx;    /* passed to both */
 } rbl_optimize_options;
 
 rbl_optimize_options rbl_optimize_options_default(void);
 
+/* One start of the descent, evaluated at the objective's Level on the station grid and checked against the
+ * walls (FCL) at the lean of that lap. */
+typedef struct rbl_optimize_start {
+    char name[16];          /* "centreline", "mincurv", "given" */
+    double lap_time;        /* s */
+    double min_clearance;   /* m */
+    int feasible;           /* 1: the body stays clear of both walls */
+} rbl_optimize_start;
+
 typedef struct rbl_optimize_result {
-    double lap_time, centreline_lap_time, mincurv_lap_time, init_lap_time; /* s, at the chosen Level */
+    /* s, at the chosen Level on the station grid (the optimiser's objective); lap_time is the returned line's */
+    double lap_time, centreline_lap_time, mincurv_lap_time, init_lap_time;
+    rbl_optimize_start starts[3];
+    int start_count;
+    int start_index;       /* the start the descent began from */
+    int returned_start;    /* -1: the descent's line; else the start returned (descent did not beat it) */
     int iterations;
     long laps_evaluated;   /* full laps */
     long local_evaluations; /* local re-evaluations (finite differences) */
@@ -55,7 +79,9 @@ typedef struct rbl_optimize_result {
     size_t knot_count;
     int spline_degree;     /* 3 (C2), or 4 (C3) at Level 2 */
     double margin;
-    int boundary_rounds;   /* times the bounds were tightened where the body touched a wall */
+    int boundary_rounds;   /* times the bounds were tightened where the body touched a wall (a fallback) */
+    double line_spacing;   /* m, the control-point spacing actually used (length / knot_count) */
+    char warning[160];     /* a fallback taken (a lap integrator that failed), or "" */
 } rbl_optimize_result;
 
 /* The B-spline line: control points c[knot_count] (internal sign, > 0 right); evaluates n, n', n'' at the

@@ -60,10 +60,10 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
         rbl_sim_free(run);
         return rbl_error_set(err, RBL_ERR_NOMEM, in->vehicle_path, -1, NULL, "out of memory");
     }
-    double *s = NULL, *n = NULL;
+    double *s = NULL, *n = NULL, *dn = NULL, *ddn = NULL;
     size_t count = 0;
     if (in->path_path) {
-        st = rbl_path_read(in->path_path, &s, &n, &count, err);
+        st = rbl_path_read_derivatives(in->path_path, &s, &n, &dn, &ddn, &count, err);
         if (st) {
             rbl_sim_free(run);
             return st;
@@ -82,9 +82,14 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
     rbl_path_options po = in->path;
     if (in->cog_terms) po.cog_height = cog_h;
     po.gravity = g;
-    if (!st) st = rbl_path_create(run->road, s, n, count, &po, &run->path, err);
+    /* a file with n' and n'' (written by lap and optimize) is rebuilt exactly: quintic Hermite, the given
+     * values at coinciding stations; a file with n alone through a periodic cubic spline */
+    if (!st) st = rbl_path_create(run->road, s, n, dn ? 0 : count, &po, &run->path, err);
+    if (!st && dn) rbl_path_set_hermite(run->path, s, n, dn, ddn, count);
     free(s);
     free(n);
+    free(dn);
+    free(ddn);
     if (st) {
         if (err && !err->file[0] && in->path_path) snprintf(err->file, sizeof err->file, "%s", in->path_path);
         rbl_sim_free(run);

@@ -127,6 +127,17 @@ static inline synth synth_circuit_tight(void) {
     return sy;
 }
 
+/* a tight closed circuit with esses: theta = 2 pi s/L + a sin(8 pi s/L) turns right at up to 3.4 times the
+ * mean rate and left at up to 1.4 times it (a = 0.6: radii from about 75 m right to 180 m left at L = 1600
+ * m), with the pitch and camber of synth_circuit3d; width 10 m. The half-lap symmetry closes it.
+ * par = {L, a, b, c0, c1, w0, w1} */
+static inline double es_theta(double s, const double *p) { return RBL_TWO_PI * s / p[0] + p[1] * sin(4.0 * RBL_TWO_PI * s / p[0]); }
+
+static inline synth synth_circuit_esses(void) {
+    synth sy = {1600.0, 1, es_theta, c3_mu, c3_phi, c3_width, {1600.0, 0.6, 0.03, 0.02, 0.02, 10.0, 0.0, 0}};
+    return sy;
+}
+
 static inline synth synth_circle(double R, double phi) {
     synth sy = {RBL_TWO_PI * R, 1, circ_theta, zero_fn, circ_phi, width10, {R, phi, 0, 0, 0, 0, 0, 0}};
     return sy;

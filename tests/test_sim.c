@@ -1,6 +1,8 @@
 /* sim/: the local re-evaluation against full laps, the finite-difference gradient, the optimiser on a closed
- * 3D test circuit (optimised < minimum curvature < centreline; two starts agree), and the FCL boundary check
- * on a path pushed past an edge over a known interval. */
+ * 3D test circuit (optimised < minimum curvature < centreline; centreline, minimum-curvature and perturbed
+ * starts agree), on a tight circuit with esses (every start feasible, never worse than a start, the written
+ * line rebuilt exactly: the same lap time and clearance), and the FCL boundary check on a path pushed past
+ * an edge over a known interval. */
 #include "rbl_test.h"
 
 #include <stdlib.h>
@@ -21,8 +23,7 @@ typedef struct fixture {
     rbl_profile *prof;
 } fixture;
 
-static void setup(fixture *f, double step) {
-    synth sy = synth_circuit_tight();
+static void setup_on(fixture *f, synth sy, double step) {
     rbl_ribbon_node *nd = synth_nodes(&sy, 1000);
     rbl_error e;
     assert_int_equal(rbl_road_create(nd, 1000, 1, sy.length, &f->road, &e), RBL_OK);
@@ -36,6 +37,8 @@ static void setup(fixture *f, double step) {
     o.integrator = RBL_INTEGRATOR_GRID;
     f->prof = rbl_profile_create(f->path, f->veh, &o);
 }
+
+static void setup(fixture *f, double step) { setup_on(f, synth_circuit_tight(), step); }
 
 static void teardown(fixture *f) {
     rbl_profile_destroy(f->prof);
@@ -144,43 +147,134 @@ static void gradient_check(void **state) {
     teardown(&f);
 }
 
-/* on the closed 3D circuit: optimised < minimum curvature < centreline; starts centre and minimum curvature
- * end within 0.1 %; the result passes the boundary check */
+/* on the closed 3D circuit: optimised < minimum curvature < centreline; the starts centre, minimum curvature and
+ * a perturbed line (the centreline plus 2 m at 7 waves per lap) end within 0.05 %, the adaptive knot density
+ * within 0.3 %; the result passes the boundary check */
 static void optimise_circuit(void **state) {
     (void)state;
-    double T[3];
-    /* starts: minimum curvature, centre, and minimum curvature with the adaptive knot density */
-    for (int start = 0; start < 3; ++start) {
+    double T[4];
+    static const char *const names[4] = {"mincurv", "centre", "mincurv, adaptive knots", "perturbed"};
+    for (int start = 0; start < 4; ++start) {
         fixture f;
         setup(&f, 2.0);
+        const rbl_path_stations *st = rbl_path_get(f.path);
+        double *init = NULL;
         rbl_optimize_options o = rbl_optimize_options_default();
         o.knot_spacing = 20.0;
         o.max_iterations = 160;
-        o.tolerance = 2e-6; /* converged well past the default stop, so that the two starts can be compared */
+        o.tolerance = 2e-6; /* converged well past the default stop, so that the starts can be compared */
         o.init = start == 1 ? RBL_INIT_CENTRE : RBL_INIT_MINCURV;
         o.adaptive_knots = start == 2;
+        if (start == 3) {
+            init = malloc(st->count * sizeof *init);
+            for (size_t i = 0; i < st->count; ++i) init[i] = 2.0 * sin(7.0 * RBL_TWO_PI * st->s[i] / st->length);
+            o.init = RBL_INIT_GIVEN;
+        }
         rbl_optimize_result r;
         rbl_error e;
-        assert_int_equal(rbl_optimize(f.road, f.veh, f.path, NULL, &o, NULL, &r, &e), RBL_OK);
-        print_message("start %s: centreline %.4f s, minimum curvature %.4f s, optimised %.4f s, %d iterations, %ld laps, "
-                      "%ld local, %.2f s, %s\n",
-                      start == 1 ? "centre" : (start ? "mincurv, adaptive knots" : "mincurv"), r.centreline_lap_time, r.mincurv_lap_time, r.lap_time, r.iterations,
+        assert_int_equal(rbl_optimize(f.road, f.veh, f.path, init, &o, NULL, &r, &e), RBL_OK);
+        free(init);
+        print_message("start %s: centreline %.4f s, minimum curvature %.4f s, start %.4f s, optimised %.4f s, %d "
+                      "iterations, %ld laps, %ld local, %.2f s, %s\n",
+                      names[start], r.centreline_lap_time, r.mincurv_lap_time, r.init_lap_time, r.lap_time, r.iterations,
                       r.laps_evaluated, r.local_evaluations, r.seconds, r.stop_reason);
         assert_true(r.mincurv_lap_time < r.centreline_lap_time);
         assert_true(r.lap_time < r.mincurv_lap_time);
+        assert_true(r.lap_time < r.init_lap_time);
+        assert_int_equal(r.returned_start, -1);
         T[start] = r.lap_time;
         rbl_profile_options po = rbl_profile_options_default();
         po.integrator = RBL_INTEGRATOR_GRID;
         rbl_profile_set_options(f.prof, &po);
         assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+        assert_rel(rbl_profile_lap(f.prof)->lap_time, r.lap_time, 1e-12); /* the path holds the returned line */
         rbl_boundary_report br;
         assert_int_equal(rbl_boundary_check(f.road, f.path, rbl_profile_lap(f.prof), f.veh, &br, &e), RBL_OK);
         assert_int_equal(br.interval_count, 0);
         assert_true(br.min_clearance >= 0.0);
         teardown(&f);
     }
-    assert_rel(T[0], T[1], 1e-3);
+    assert_rel(T[1], T[0], 5e-4);
+    assert_rel(T[3], T[0], 5e-4);
     assert_rel(T[2], T[0], 3e-3);
+}
+
+/* Write the path's line and lap as optimize does, read it back as lap --path does, and run CVODE at level on
+ * both: the lap time to 1e-7 and the boundary clearance to 1 mm. */
+static void round_trip(fixture *f, rbl_jerk_level level, const char *file) {
+    rbl_error e;
+    rbl_profile_options po = rbl_profile_options_default();
+    po.jerk = level;
+    rbl_profile_set_options(f->prof, &po);
+    assert_int_equal(rbl_profile_run(f->prof, &e), RBL_OK);
+    const rbl_lap *lap = rbl_profile_lap(f->prof);
+    rbl_boundary_report br, br2;
+    assert_int_equal(rbl_boundary_check(f->road, f->path, lap, f->veh, &br, &e), RBL_OK);
+    assert_int_equal(rbl_lap_write_channels(lap, f->path, file, &e), RBL_OK);
+    double *s, *n, *dn, *ddn;
+    size_t count;
+    assert_int_equal(rbl_path_read_derivatives(file, &s, &n, &dn, &ddn, &count, &e), RBL_OK);
+    assert_non_null(dn);
+    rbl_path *p2;
+    rbl_path_options pop = rbl_path_options_default();
+    pop.step = rbl_path_get(f->path)->ds;
+    assert_int_equal(rbl_path_create(f->road, NULL, NULL, 0, &pop, &p2, &e), RBL_OK);
+    rbl_path_set_hermite(p2, s, n, dn, ddn, count);
+    rbl_profile *q = rbl_profile_create(p2, f->veh, &po);
+    assert_int_equal(rbl_profile_run(q, &e), RBL_OK);
+    assert_int_equal(rbl_boundary_check(f->road, p2, rbl_profile_lap(q), f->veh, &br2, &e), RBL_OK);
+    print_message("round trip at Level %d: %.9f s -> %.9f s, clearance %.4f -> %.4f m\n", (int)level, lap->lap_time,
+                  rbl_profile_lap(q)->lap_time, br.min_clearance, br2.min_clearance);
+    assert_rel(rbl_profile_lap(q)->lap_time, lap->lap_time, 1e-7);
+    assert_near(br2.min_clearance, br.min_clearance, 1e-3);
+    assert_int_equal(br2.interval_count, br.interval_count);
+    /* a line rebuilt between the written stations (a 0.5 m grid) is still within 1e-4 of it */
+    rbl_profile_destroy(q);
+    rbl_path_destroy(p2);
+    pop.step = 0.5 * rbl_path_get(f->path)->ds;
+    assert_int_equal(rbl_path_create(f->road, NULL, NULL, 0, &pop, &p2, &e), RBL_OK);
+    rbl_path_set_hermite(p2, s, n, dn, ddn, count);
+    q = rbl_profile_create(p2, f->veh, &po);
+    assert_int_equal(rbl_profile_run(q, &e), RBL_OK);
+    assert_rel(rbl_profile_lap(q)->lap_time, lap->lap_time, 1e-4);
+    rbl_profile_destroy(q);
+    rbl_path_destroy(p2);
+    free(s);
+    free(n);
+    free(dn);
+    free(ddn);
+}
+
+/* A tight circuit with esses, the motorcycle leaning toward the inside walls at every apex: at Levels 0 and 1
+ * every start is clear of the walls at its own lean (no tightening after the descent), the result is never
+ * slower than a start, and the written line gives the same lap time and clearance when read back. */
+static void optimise_esses(void **state) {
+    (void)state;
+    for (int level = 0; level <= 1; ++level) {
+        fixture f;
+        setup_on(&f, synth_circuit_esses(), 1.0);
+        rbl_optimize_options o = rbl_optimize_options_default();
+        o.jerk = level ? RBL_JERK_LONG : RBL_JERK_NONE;
+        o.max_iterations = 60;
+        rbl_optimize_result r;
+        rbl_error e;
+        assert_int_equal(rbl_optimize(f.road, f.veh, f.path, NULL, &o, NULL, &r, &e), RBL_OK);
+        print_message("esses, Level %d: centreline %.4f s, minimum curvature %.4f s, optimised %.4f s (degree %d), %d "
+                      "iterations, %.2f s, %s\n",
+                      level, r.centreline_lap_time, r.mincurv_lap_time, r.lap_time, r.spline_degree, r.iterations,
+                      r.seconds, r.stop_reason);
+        assert_int_equal(r.start_count, 2);
+        for (int k = 0; k < r.start_count; ++k) {
+            assert_true(r.starts[k].feasible);
+            assert_true(r.lap_time <= r.starts[k].lap_time);
+        }
+        assert_int_equal(r.boundary_rounds, 0);
+        assert_int_equal(r.spline_degree, level ? 4 : 3);
+        char file[512];
+        snprintf(file, sizeof file, "%s/esses_line_%d.csv", RBL_TEST_TMP, level);
+        round_trip(&f, o.jerk, file);
+        teardown(&f);
+    }
 }
 
 /* FCL: a path 1 m past the right edge on s in [600, 700] m is reported on exactly that interval */
@@ -217,6 +311,7 @@ int main(void) {
         cmocka_unit_test(local_equals_full),
         cmocka_unit_test(gradient_check),
         cmocka_unit_test(optimise_circuit),
+        cmocka_unit_test(optimise_esses),
         cmocka_unit_test(boundary_known_interval),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,0 +1,348 @@
+/* The descent of the racing-line optimiser (MODEL.md §5.8): local finite differences of the Level-0 lap
+ * time, a Newton candidate on a banded Hessian and a diagonal one with momentum, each with a line search on
+ * full laps at the objective's Level, and the stopping rule. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "rbl_math.h"
+#include "rbl_optimize_internal.h"
+#include "rbl_sparse.h"
+#include "rbl_time.h"
+
+/* control point j at the lower (upper) bound where it peaks */
+static int at_lo(const opt_work *w, size_t j) {
+    const line_constraint *k = &w->cons[2 * j];
+    return line_constraint_value(&w->line, k) <= k->lo + 1e-9;
+}
+static int at_hi(const opt_work *w, size_t j) {
+    const line_constraint *k = &w->cons[2 * j];
+    return line_constraint_value(&w->line, k) >= k->hi - 1e-9;
+}
+
+/* stations covered by control point j's support: u in [j-2, j+2) (quartic: [j-2, j+3)), cyclic */
+static void support(const opt_work *w, size_t j, size_t *first, size_t *count) {
+    const rbl_path_stations *st = rbl_path_get(w->path);
+    double ds = st->ds, K = (double)w->line.knot_count;
+    double a = (double)j - 2.0, b = a + (double)(w->line.degree + 1);
+    /* the arc lengths of the ends, unwrapped so that b's is after a's */
+    double sa = line_s_of_u(&w->line, st, fmod(a + K, K)), sb = line_s_of_u(&w->line, st, fmod(b + K, K));
+    if (sb <= sa) sb += st->length;
+    long f = (long)ceil(sa / ds - 1e-9);
+    long e = (long)ceil(sb / ds - 1e-9);
+    long N = (long)w->N;
+    *first = (size_t)(((f % N) + N) % N);
+    *count = (size_t)(e - f);
+    if (*count > w->N - 2) *count = w->N - 2;
+}
+
+/* The window's offsets with control points j[0..nj) shifted by delta. */
+static void window_offsets(opt_work *w, const size_t *j, int nj, double delta, size_t first, size_t count) {
+    const rbl_path_stations *st = rbl_path_get(w->path);
+    for (int k = 0; k < nj; ++k) w->line.c[j[k]] += delta;
+    for (size_t k = 0; k < count; ++k) {
+        size_t i = (first + k) % w->N;
+        rbl_line_eval(&w->line, st, i, &w->tn[k], &w->tdn[k], &w->tddn[k]);
+    }
+    for (int k = 0; k < nj; ++k) w->line.c[j[k]] -= delta;
+}
+
+/* The Level-0 lap time with control point a (and b, when b != a: a pair within a few spacings) shifted by
+ * delta, against the baseline run: each control point moves only the stations of its support, and
+ * rbl_profile_local_time re-runs only what they change. */
+static double local_shift2(opt_work *w, size_t a, size_t b, double delta) {
+    size_t first, count;
+    support(w, a, &first, &count);
+    if (b != a) {
+        size_t fb, cb;
+        support(w, b, &fb, &cb);
+        size_t end = (fb + cb + w->N - first) % w->N; /* b's window ends d spacings after a's */
+        if (end > count) count = end;
+        if (count > w->N - 2) count = w->N - 2;
+    }
+    size_t js[2] = {a, b};
+    window_offsets(w, js, b != a ? 2 : 1, delta, first, count);
+    rbl_path_update_range(w->path, first, count, w->tn, w->tdn, w->tddn);
+    double T = rbl_profile_local_time(w->prof, first, count);
+    ++w->locals;
+    for (size_t k = 0; k < count; ++k) {
+        size_t i = (first + k) % w->N;
+        w->tn[k] = w->n[i];
+        w->tdn[k] = w->dn[i];
+        w->tddn[k] = w->ddn[i];
+    }
+    rbl_path_update_range(w->path, first, count, w->tn, w->tdn, w->tddn);
+    return T;
+}
+
+static double local_shift(opt_work *w, size_t j, double delta) { return local_shift2(w, j, j, delta); }
+
+/* dT/dc_j and d2T/dc_j^2 by local central differences; tp[j] = T(c + h e_j) is kept for the Hessian. */
+static void gradient(opt_work *w, double h, double T0, double *curv, double *tp) {
+    for (size_t j = 0; j < w->line.knot_count; ++j) {
+        double p = local_shift(w, j, h), m = local_shift(w, j, -h);
+        w->g[j] = (p - m) / (2.0 * h);
+        curv[j] = (p - 2.0 * T0 + m) / (h * h);
+        tp[j] = p;
+    }
+}
+
+/* The band of the Hessian within 3 control points (cyclic, H[j * 7 + d + 3] couples j and j + d): the
+ * diagonal from the central differences, the rest from T(c + h e_j + h e_k). Made positive definite by
+ * diagonal dominance (Gershgorin), which keeps the coupling that matters: neighbours moving together
+ * shift the line sideways at little curvature, alternating moves bend it. */
+static void hessian_band(opt_work *w, double h, double T0, const double *curv, const double *tp, double *H) {
+    size_t K = w->line.knot_count;
+    memset(H, 0, K * 7 * sizeof *H);
+    for (size_t j = 0; j < K; ++j) H[j * 7 + 3] = curv[j];
+    for (int d = 1; d <= 3; ++d)
+        for (size_t j = 0; j < K; ++j) {
+            size_t k = (j + (size_t)d) % K;
+            double hjk = (local_shift2(w, j, k, h) - tp[j] - tp[k] + T0) / (h * h);
+            H[j * 7 + (size_t)(3 + d)] = hjk;
+            H[k * 7 + (size_t)(3 - d)] = hjk;
+        }
+    double dmax = 0.0;
+    for (size_t j = 0; j < K; ++j) dmax = rbl_max(dmax, fabs(H[j * 7 + 3]));
+    for (size_t j = 0; j < K; ++j) {
+        double off = 0.0;
+        for (int d = -3; d <= 3; ++d)
+            if (d) off += fabs(H[j * 7 + (size_t)(d + 3)]);
+        H[j * 7 + 3] = rbl_max(H[j * 7 + 3], rbl_max(1.02 * off, 1e-3 * dmax + 1e-12));
+    }
+}
+
+/* The Newton direction on the free control points: H_FF d_F = -g_F, d = 0 on the others. */
+static rbl_status newton_direction(opt_work *w, const double *H, const int *freev, rbl_sparse_solver *solver, int *ri,
+                                   int *ci, double *val, double *rhs, double *x, int *map, double *dir,
+                                   rbl_error *err) {
+    size_t K = w->line.knot_count, nfree = 0, nnz = 0;
+    for (size_t j = 0; j < K; ++j) map[j] = freev[j] ? (int)nfree++ : -1;
+    for (size_t j = 0; j < K; ++j) {
+        if (!freev[j]) continue;
+        for (int d = -3; d <= 3; ++d) {
+            size_t k = (size_t)((((long)j + d) % (long)K + (long)K) % (long)K);
+            double hv = H[j * 7 + (size_t)(d + 3)];
+            if (hv == 0.0 || !freev[k]) continue;
+            ri[nnz] = map[j];
+            ci[nnz] = map[k];
+            val[nnz] = hv;
+            ++nnz;
+        }
+        rhs[map[j]] = -w->g[j];
+    }
+    if (nfree > 0) {
+        rbl_status stt = rbl_sparse_solve_spd(solver, nfree, nnz, ri, ci, val, rhs, x, err);
+        if (stt) return stt;
+    }
+    for (size_t j = 0; j < K; ++j) dir[j] = freev[j] ? x[map[j]] : 0.0;
+    return RBL_OK;
+}
+
+/* Backtracking line search from c0 along dir on the projected path (steps 1, 0.3, 0.09, ...; after a unit
+ * step that improved, 2, 4, 8 while they keep improving). *T_new is the best lap time found (T if none
+ * improved); the line is left at c0 + alpha dir, *alpha = 0 when no step improved. */
+static rbl_status line_search(opt_work *w, const double *c0, const double *dir, double T, rbl_jerk_level level,
+                              double *T_new, double *alpha_out, rbl_error *err) {
+    size_t K = w->line.knot_count;
+    double alpha = 1.0, Tn = T;
+    int accepted = 0;
+    rbl_status stt = RBL_OK;
+#define SET_LINE(a)                                                                                            \
+    do {                                                                                                       \
+        for (size_t j = 0; j < K; ++j) w->line.c[j] = c0[j] + (a) * dir[j];                                     \
+        line_project(&w->line, w->cons, w->cons_count);                                                                                     \
+        opt_apply_line(w);                                                                                         \
+    } while (0)
+    for (int bt = 0; bt < 8 && !stt; ++bt) {
+        SET_LINE(alpha);
+        stt = opt_lap_time(w, level, &Tn, err);
+        if (!stt && Tn < T) {
+            accepted = 1;
+            break;
+        }
+        alpha *= 0.3;
+    }
+    for (int ex = 0; !stt && accepted && alpha >= 1.0 && ex < 3; ++ex) {
+        double T2;
+        SET_LINE(2.0 * alpha);
+        stt = opt_lap_time(w, level, &T2, err);
+        if (stt || !(T2 < Tn)) break;
+        Tn = T2;
+        alpha *= 2.0;
+    }
+    if (!accepted) alpha = 0.0;
+    if (!stt) SET_LINE(alpha);
+#undef SET_LINE
+    *T_new = accepted ? Tn : T;
+    *alpha_out = alpha;
+    return stt;
+}
+
+
+/* The free control points (those not held by a bound the gradient pushes against) and the largest
+ * gradient among them. */
+static double free_set(opt_work *w) {
+    double gmax = 0.0;
+    for (size_t j = 0; j < w->line.knot_count; ++j) {
+        w->freev[j] = !((at_lo(w, j) && w->g[j] > 0.0) || (at_hi(w, j) && w->g[j] < 0.0));
+        if (w->freev[j]) gmax = rbl_max(gmax, fabs(w->g[j]));
+    }
+    return gmax;
+}
+
+/* The diagonal Newton step, clipped to 1 m, plus momentum (part of the last move, which carries the
+ * coupling the diagonal model does not see). */
+static void diagonal_direction(opt_work *w, double gmax, int have_prev, double *d) {
+    for (size_t j = 0; j < w->line.knot_count; ++j) {
+        double hj = w->curv[j], gj = w->g[j];
+        double v = hj > 1e-9 ? -gj / hj : -0.5 * gj / gmax;
+        d[j] = w->freev[j] ? rbl_clamp(v, -1.0, 1.0) : 0.0;
+        if (have_prev && w->freev[j]) d[j] += w->o.momentum * w->c_prev[j];
+    }
+}
+
+/* no move through an active bound; at most 2 m on any control point */
+static void limit_direction(opt_work *w, double *d) {
+    size_t K = w->line.knot_count;
+    double dmax = 0.0;
+    for (size_t j = 0; j < K; ++j) {
+        if ((at_lo(w, j) && d[j] < 0.0) || (at_hi(w, j) && d[j] > 0.0)) d[j] = 0.0;
+        dmax = rbl_max(dmax, fabs(d[j]));
+    }
+    if (dmax > 2.0)
+        for (size_t j = 0; j < K; ++j) d[j] *= 2.0 / dmax;
+}
+
+/* The state of the descent between iterations. */
+typedef struct descent {
+    int have_prev;   /* c_prev holds the last move */
+    int hess_age;    /* iterations since the banded Hessian was estimated */
+    int newton_ok;   /* 0: the fresh Hessian failed too, diagonal steps until one is accepted */
+    int slow;        /* iterations counted by the stopping rule */
+    double hist[4];  /* their relative improvements */
+} descent;
+
+/* One iteration: the gradient on a Level-0 baseline, the candidates, their line searches. *accepted = 1
+ * when the line moved to a lower lap time *T; *stop = 1 when no candidate can improve. */
+static rbl_status iterate(opt_work *w, descent *ds, double *T, int *accepted, int *stop, rbl_optimize_result *res,
+                          rbl_error *err) {
+    size_t K = w->line.knot_count;
+    const rbl_optimize_options *o = &w->o;
+    *accepted = *stop = 0;
+    /* baseline at Level 0 for the local differences, and the footprint bounds at its lean: a line that
+     * no longer fits them (its lean changed with the last step) is moved back inside first */
+    double T0;
+    rbl_status stt = opt_lap_time(w, RBL_JERK_NONE, &T0, err);
+    if (stt) return stt;
+    if (opt_update_bounds(w) > 1e-6) {
+        line_project(&w->line, w->cons, w->cons_count);
+        opt_apply_line(w);
+        stt = opt_lap_time(w, o->jerk, T, err);
+        if (!stt) stt = opt_lap_time(w, RBL_JERK_NONE, &T0, err);
+        if (stt) return stt;
+    }
+    gradient(w, o->fd_step, T0, w->curv, w->tp);
+    double gmax = free_set(w);
+    if (gmax == 0.0) {
+        *stop = 1;
+        res->converged = 1;
+        snprintf(res->stop_reason, sizeof res->stop_reason, "projected gradient is zero");
+        return RBL_OK;
+    }
+    /* two candidate directions: the Newton step on the banded Hessian (when it is a descent direction) and
+     * the diagonal step with momentum; each gets its own line search, the lower lap time wins */
+    double *dirs[2] = {w->dir, w->dir2};
+    int ndir = 0;
+    if (o->hessian_every > 0 && ds->newton_ok) {
+        if (ds->hess_age >= o->hessian_every) {
+            hessian_band(w, o->fd_step, T0, w->curv, w->tp, w->H);
+            ds->hess_age = 0;
+        }
+        ++ds->hess_age;
+        stt = newton_direction(w, w->H, w->freev, w->solver, w->ri, w->ci, w->val, w->rhs, w->x, w->map, w->dir, err);
+        if (stt) return stt;
+        double gd = 0.0;
+        for (size_t j = 0; j < K; ++j) gd += w->g[j] * w->dir[j];
+        if (gd < 0.0) ndir = 1;
+    }
+    diagonal_direction(w, gmax, ds->have_prev, dirs[ndir]);
+    ++ndir;
+    for (int k = 0; k < ndir; ++k) limit_direction(w, dirs[k]);
+    memcpy(w->c_try, w->line.c, K * sizeof(double));
+    double Tk[2], ak[2];
+    for (int k = 0; k < ndir; ++k) {
+        stt = line_search(w, w->c_try, dirs[k], *T, o->jerk, &Tk[k], &ak[k], err);
+        if (stt) return stt;
+        if (ndir == 2 && k == 0) memcpy(w->c_prev, w->line.c, K * sizeof(double)); /* park the Newton line */
+    }
+    int best = ndir - 1, use_newton = 0;
+    if (ndir == 2 && Tk[0] < Tk[1]) {
+        best = 0;
+        use_newton = 1;
+        memcpy(w->line.c, w->c_prev, K * sizeof(double));
+        opt_apply_line(w);
+    }
+    if (!(ak[best] > 0.0)) {
+        /* neither improved: back to the start of the iteration */
+        if (ndir == 2) use_newton = 1;
+        memcpy(w->line.c, w->c_try, K * sizeof(double));
+        opt_apply_line(w);
+        int had_momentum = ds->have_prev;
+        ds->have_prev = 0;
+        if (use_newton) {
+            /* a stale or poor Hessian: refresh it, and if the fresh one fails too, go diagonal */
+            if (ds->hess_age > 1)
+                ds->hess_age = 1 << 20;
+            else
+                ds->newton_ok = 0;
+            return RBL_OK;
+        }
+        if (had_momentum) return RBL_OK; /* once more, the plain diagonal step */
+        *stop = 1;
+        res->converged = 0;
+        snprintf(res->stop_reason, sizeof res->stop_reason, "no descent step along the projected gradient");
+        return RBL_OK;
+    }
+    *accepted = 1;
+    ds->newton_ok = 1;
+    for (size_t j = 0; j < K; ++j) w->c_prev[j] = w->line.c[j] - w->c_try[j];
+    ds->have_prev = 1;
+    *T = Tk[best];
+    return RBL_OK;
+}
+
+rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_result *res, rbl_error *err) {
+    const rbl_optimize_options *o = &w->o;
+    size_t K = w->line.knot_count;
+    descent ds;
+    memset(&ds, 0, sizeof ds);
+    ds.hess_age = 1 << 20;
+    ds.newton_ok = 1;
+    snprintf(res->stop_reason, sizeof res->stop_reason, "iteration cap (%d)", o->max_iterations);
+    res->converged = 0;
+    while (*iterations < o->max_iterations) {
+        double T_before = *T;
+        int accepted, stop;
+        rbl_status stt = iterate(w, &ds, T, &accepted, &stop, res, err);
+        if (stt) return stt;
+        if (stop) break;
+        if (!accepted) continue;
+        ++*iterations;
+        double rel = (T_before - *T) / T_before, mv = 0.0;
+        for (size_t j = 0; j < K; ++j) mv = rbl_max(mv, fabs(w->c_prev[j]));
+        if (o->progress) o->progress(o->progress_ctx, *iterations, *T, mv, rbl_seconds() - w->t0);
+        /* stop when the relative improvement per iteration, averaged over the last 4 (a nonsmooth lap time
+         * makes single iterations erratic), falls below the tolerance */
+        ds.hist[ds.slow % 4] = rel;
+        ++ds.slow;
+        double avg = 0.25 * (ds.hist[0] + ds.hist[1] + ds.hist[2] + ds.hist[3]);
+        if (ds.slow >= 4 && avg < o->tolerance) {
+            res->converged = 1;
+            snprintf(res->stop_reason, sizeof res->stop_reason,
+                     "relative improvement %.2g per iteration (last 4) below %.2g", avg, o->tolerance);
+            break;
+        }
+    }
+    return RBL_OK;
+}

@@ -1,0 +1,110 @@
+/* sim/: the racing-line optimiser's stages and the state they share (not installed).
+ *
+ *   rbl_line.c      the periodic B-spline line: basis, evaluation, the knot coordinate, the constraint
+ *                   points and their projection, the fit of a line to given offsets
+ *   rbl_mincurv.c   the minimum-curvature start (a bound-constrained QP, relinearised)
+ *   rbl_descent.c   the objective and its local finite differences, the two candidate directions, the line
+ *                   search and the descent loop
+ *   rbl_optimize.c  the public entry point: set-up, the starts, the footprint bounds, the boundary check,
+ *                   the result */
+#ifndef RBL_OPTIMIZE_INTERNAL_H
+#define RBL_OPTIMIZE_INTERNAL_H
+
+#include <stddef.h>
+
+#include "rbl_fcl.h"
+#include "rbl_optimize.h"
+#include "rbl_sparse.h"
+
+/* A point of the line where it must stay inside the band: the line's value there is w . c[idx] (the
+ * B-spline basis at that point), bounded by [lo, hi] (internal sign, > 0 right). Two per control point:
+ * where it peaks and half-way to the next one (between peaks a convex apex bulges past both). */
+typedef struct line_constraint {
+    size_t idx[5];
+    double w[5];
+    double w2;           /* sum of w^2 (the minimal-norm correction) */
+    double s;            /* m, arc length of the point */
+    size_t station;      /* the nearest station */
+    double w_left, w_right; /* m, the half-widths there */
+    double lo, hi;       /* m */
+} line_constraint;
+
+/* ---- rbl_line.c ---- */
+
+/* interval parameter and the degree + 1 control-point indices at knot coordinate x */
+void line_locate_u(const rbl_line *L, double x, size_t *idx, double *t);
+/* the basis of the line's degree at t in [0, 1) and its first two derivatives per unit t */
+void line_basis(int degree, double t, double *b, double *d1, double *d2);
+/* the knot coordinate u at station i (uniform: s / spacing) */
+double line_u_at(const rbl_line *L, const rbl_path_stations *st, size_t i);
+/* the arc length where u(s) = x (0 <= x < K) */
+double line_s_of_u(const rbl_line *L, const rbl_path_stations *st, double x);
+/* where control point j peaks */
+double line_peak_s(const rbl_line *L, const rbl_path_stations *st, size_t j);
+/* the line's value at a constraint point */
+double line_constraint_value(const rbl_line *L, const line_constraint *k);
+/* the 2 K constraint points of the line (positions, weights, half-widths; bounds left to the caller) */
+void line_constraints_build(const rbl_line *L, const rbl_path_stations *st, const rbl_road *road, line_constraint *k);
+/* Move the control points, by the minimal-norm correction of one violated constraint at a time
+ * (Gauss-Seidel sweeps, i.e. alternating projections onto the half-spaces), until every constraint holds
+ * to 1e-10 m; returns the worst violation left. */
+double line_project(rbl_line *L, const line_constraint *k, size_t count);
+/* The knot coordinate u(s) of the adaptive density (rbl_optimize_options.adaptive_knots); returns K. */
+size_t line_knot_map(const rbl_path_stations *st, double h, double *u, double *du, double *ddu, double *tmp);
+/* Fit the control points to offsets at the stations (least squares on the stations, a few Jacobi sweeps
+ * from the values at the peaks). */
+void line_fit(rbl_line *L, const rbl_path_stations *st, const double *n);
+
+/* ---- the optimiser's state ---- */
+
+typedef struct opt_work {
+    const rbl_road *road;
+    const rbl_vehicle *veh;
+    rbl_path *path;
+    rbl_profile *prof;
+    rbl_optimize_options o;
+    rbl_line line;
+    size_t N;                /* stations */
+    line_constraint *cons;   /* 2 K */
+    size_t cons_count;
+    double margin;           /* m, the user's distance from each edge */
+    double body[3];          /* m, length, width, height of the body box */
+    int leans;               /* 1: a motorcycle (the body leans) */
+    double *n, *dn, *ddn;    /* station arrays of the line */
+    double *tn, *tdn, *tddn; /* scratch for a window */
+    double *g, *curv, *tp, *dir, *dir2, *c_try, *c_prev, *c_best;
+    double *H;               /* the band of the Hessian, 7 per control point */
+    double *val, *rhs, *x;   /* sparse solve */
+    int *ri, *ci, *map, *freev;
+    double *tight;           /* m, 2 per constraint point (left, right): added by failed boundary checks */
+    double *umap;            /* adaptive knot coordinate (4 N) or NULL */
+    double *block;           /* the double arrays above, one allocation */
+    int *iblock;             /* the int arrays */
+    rbl_sparse_solver *solver;
+    rbl_boundary_walls *walls; /* FCL wall meshes, built at the first check */
+    long laps, locals;
+    int cap;                 /* the objective is a jerk Level: Level-0 baselines with the lateral-jerk cap */
+    double t0;               /* s, wall clock at the start */
+} opt_work;
+
+/* ---- rbl_optimize.c (used by the descent) ---- */
+
+/* the line's offsets onto the path */
+void opt_apply_line(opt_work *w);
+/* a full lap at level (grid integrator, no channels): its time */
+rbl_status opt_lap_time(opt_work *w, rbl_jerk_level level, double *T, rbl_error *err);
+/* the footprint bounds from the current lap's lean (after a lap on the current line); returns the largest
+ * amount by which the line violates them */
+double opt_update_bounds(opt_work *w);
+
+/* ---- rbl_mincurv.c ---- */
+
+rbl_status opt_mincurv(opt_work *w, int passes, rbl_error *err);
+
+/* ---- rbl_descent.c ---- */
+
+/* Projected descent from the current (feasible) line, lap time *T at the objective's Level; *iterations
+ * counts accepted steps across calls. Fills converged and stop_reason of res. */
+rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_result *res, rbl_error *err);
+
+#endif

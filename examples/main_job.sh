@@ -20,6 +20,14 @@ if "$rbl" --help | grep -q '^  optimize'; then
   "$rbl" lap --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
     --path "$out/mugello_line.csv" --jerk long -o "$out/mugello_channels.csv" --summary "$out/mugello_lap.json" \
     --plot-dir "$out"
+  # one line, one number: lap on the written line gives the lap time optimize reported (to 1e-5), and check at
+  # the same Level finds the body clear of the walls
+  t_opt=$(sed -n 's/^  "lap_time_s": \(.*\),$/\1/p' "$out/mugello_optimize.json")
+  t_lap=$(sed -n 's/^  "lap_time_s": \(.*\),$/\1/p' "$out/mugello_lap.json")
+  awk -v a="$t_opt" -v b="$t_lap" 'BEGIN { d = (a - b) / b; if (d < 0) d = -d;
+    printf "round trip: optimize %s s, lap --path %s s (relative %.1e)\n", a, b, d; exit !(d <= 1e-5) }'
+  "$rbl" check --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
+    --path "$out/mugello_line.csv" --jerk long
 else
   "$rbl" lap --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
     -o "$out/mugello_channels.csv" --summary "$out/mugello_lap.json" --plot-dir "$out"

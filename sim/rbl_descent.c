@@ -321,6 +321,8 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
     ds.newton_ok = 1;
     snprintf(res->stop_reason, sizeof res->stop_reason, "iteration cap (%d)", o->max_iterations);
     res->converged = 0;
+    /* iteration 0: where the descent starts (the progress display's reference) */
+    if (o->progress && *iterations == 0) o->progress(o->progress_ctx, 0, *T, 0.0, rbl_seconds() - w->t0);
     while (*iterations < o->max_iterations) {
         double T_before = *T;
         int accepted, stop;

@@ -44,7 +44,8 @@ typedef struct rbl_optimize_options {
     int hessian_every;     /* iterations between banded-Hessian estimates (default 5; 0: diagonal steps only) */
     int degree;            /* 3 (cubic, C2) or 4 (quartic, C3); 0 (default): 3 at Level 0, 4 at the jerk Levels */
     double clearance;      /* m kept between the leaned body and each edge on top of its reach (default 0.05) */
-    /* progress: called after every accepted iteration when non-NULL (lap_time at the objective's Level on
+    /* progress: called with iteration 0 at the start of the descent, then after every accepted iteration, when
+     * non-NULL (lap_time at the objective's Level on
      * the station grid, step = the largest control-point move in m, seconds since the start) */
     void (*progress)(void *ctx, int iteration, double lap_time, double step, double seconds);
     /* stage messages (each start and its lap time, the boundary check, fallbacks) when non-NULL */

@@ -30,6 +30,8 @@ static const char *const help =
     "  --max-iter N           iteration cap (default 200); --tol T relative improvement to stop (1e-5)\n"
     "  --adaptive-knots       control points 1.5x denser in corners and where the curvature changes fast\n"
     "                         (default: evenly spaced)\n"
+    "  --coarse-to-fine       first with control points twice as far apart (half the iterations), then from that\n"
+    "                         line at --knots\n"
     "  --hessian-every N      iterations between banded-Hessian estimates for the Newton candidate (default 5;\n"
     "                         0: diagonal steps with momentum only)\n"
     "  --step M               station spacing (default 1 m)\n"
@@ -197,7 +199,7 @@ static rbl_status write_summary(const char *file, const rbl_sim_run *run, const 
 }
 
 static void print_result(const rbl_lap *lap, const rbl_optimize_result *res, const rbl_boundary_report *br,
-                         const char *evaluator) {
+                         const char *evaluator, const char *first_stage) {
     printf("optimised lap %.3f s (%s at the chosen Level, as 'lap --path' gives it); optimiser objective %.4f s "
            "(station grid)\n",
            lap->lap_time, evaluator, res->lap_time);
@@ -205,6 +207,9 @@ static void print_result(const rbl_lap *lap, const rbl_optimize_result *res, con
         printf("  start %-10s %.4f s (grid)  clearance %.3f m  %s%s\n", res->starts[k].name, res->starts[k].lap_time,
                res->starts[k].min_clearance, res->starts[k].feasible ? "feasible" : "touches a wall",
                k == res->start_index ? "  <- descent started here" : (k == res->returned_start ? "  <- returned" : ""));
+    if (res->first_stage_iterations)
+        printf("first stage (%s): %d iterations to %.4f s (grid); its line is the start \"given\" below\n",
+               first_stage, res->first_stage_iterations, res->first_stage_lap_time);
     printf("%d iterations, %ld laps + %ld local evaluations, %.2f s: %s\n", res->iterations, res->laps_evaluated,
            res->local_evaluations, res->seconds, res->stop_reason);
     printf("boundaries  min clearance %.3f m, %zu violation interval(s); margin %.3f m, %zu control points every %.2f m "
@@ -233,6 +238,7 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
     oo->max_iterations = (int)maxit;
     oo->hessian_every = (int)hev;
     oo->adaptive_knots = rbl_args_flag(a, "adaptive-knots");
+    oo->coarse_to_fine = rbl_args_flag(a, "coarse-to-fine");
     const char *init = rbl_args_get(a, "init");
     *init_path = NULL;
     if (!init || strcmp(init, "mincurv") == 0) {
@@ -266,7 +272,7 @@ static rbl_status load_init(const rbl_sim_inputs *in, const char *init_path, con
 int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
                                        "hessian-every", "o", "summary", "plot-dir", "plot-format", NULL};
-    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", NULL};
+    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
@@ -318,7 +324,8 @@ int rbl_cmd_optimize(int argc, char **argv) {
         rbl_sim_free(&run);
         return rbl_cli_fail(&err);
     }
-    print_result(lap, &res, &br, evaluator);
+    print_result(lap, &res, &br, evaluator,
+                 oo.jerk == RBL_JERK_FULL ? "the line at Level 1" : "control points twice as far apart");
     rbl_sim_print_summary(stdout, &run, lap, 0.0);
     if (br.interval_count > 0) {
         rbl_error_set(&err, RBL_ERR_GEOMETRY, out, -1, "a line inside the track boundaries",

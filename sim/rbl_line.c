@@ -1,10 +1,12 @@
 /* The racing line n(s) as a periodic uniform B-spline (MODEL.md §5.8): evaluation, the knot coordinate,
  * the constraint points that keep it in the band, and the fit to given offsets. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "rbl_math.h"
 #include "rbl_optimize_internal.h"
+#include "rbl_sparse.h"
 
 /* Uniform B-spline basis of degree 3 (C2) or 4 (C3) on t in [0, 1) and its first two derivatives (per unit
  * t): entries k = 0..degree belong to control points m - 2 + k (cubic: m - 1 + k) of interval m. Control
@@ -186,31 +188,35 @@ size_t line_knot_map(const rbl_path_stations *st, double h, double *u, double *d
     return K;
 }
 
-/* Least squares on the stations by Jacobi-preconditioned gradient sweeps: the residual at every station,
- * spread back onto its control points with the basis weights, each divided by its column's sum of
- * squared weights. */
-void line_fit(rbl_line *L, const rbl_path_stations *st, const double *n) {
-    size_t K = L->knot_count, N = st->count;
-    double *acc = L->lo, *diag = L->hi; /* scratch: the caller sets the bounds afterwards */
-    for (size_t j = 0; j < K; ++j) L->c[j] = n[(size_t)lround(line_peak_s(L, st, j) / st->ds) % N];
-    memset(diag, 0, K * sizeof *diag);
-    for (size_t i = 0; i < N; ++i) {
+/* Least squares on the stations: the normal equations B^T B c = B^T n (cyclic band of half-width degree,
+ * duplicate triplets summed by the solver) solved with Eigen's sparse LDL^T. */
+rbl_status line_fit(rbl_line *L, const rbl_path_stations *st, const double *n, rbl_error *err) {
+    size_t K = L->knot_count, N = st->count, P = (size_t)L->degree + 1;
+    size_t nnz = N * P * P;
+    int *ri = malloc(nnz * sizeof *ri), *ci = malloc(nnz * sizeof *ci);
+    double *val = malloc(nnz * sizeof *val), *rhs = calloc(K, sizeof *rhs);
+    rbl_sparse_solver *solver = rbl_sparse_create();
+    rbl_status stt = RBL_OK;
+    if (!ri || !ci || !val || !rhs || !solver) stt = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    for (size_t i = 0, q = 0; i < N && !stt; ++i) {
         size_t idx[5];
         double t, b[5], d1[5], d2[5];
         line_locate_u(L, line_u_at(L, st, i), idx, &t);
         line_basis(L->degree, t, b, d1, d2);
-        for (int q = 0; q <= L->degree; ++q) diag[idx[q]] += b[q] * b[q];
-    }
-    for (int sweep = 0; sweep < 80; ++sweep) {
-        memset(acc, 0, K * sizeof *acc);
-        for (size_t i = 0; i < N; ++i) {
-            size_t idx[5];
-            double t, b[5], d1[5], d2[5], v = 0.0;
-            line_locate_u(L, line_u_at(L, st, i), idx, &t);
-            line_basis(L->degree, t, b, d1, d2);
-            for (int q = 0; q <= L->degree; ++q) v += b[q] * L->c[idx[q]];
-            for (int q = 0; q <= L->degree; ++q) acc[idx[q]] += b[q] * (n[i] - v);
+        for (size_t j = 0; j < P; ++j) {
+            rhs[idx[j]] += b[j] * n[i];
+            for (size_t k = 0; k < P; ++k, ++q) {
+                ri[q] = (int)idx[j];
+                ci[q] = (int)idx[k];
+                val[q] = b[j] * b[k];
+            }
         }
-        for (size_t j = 0; j < K; ++j) L->c[j] += 0.9 * acc[j] / diag[j]; /* under-relaxed: diag^-1 B^T B reaches about 2.1 */
     }
+    if (!stt) stt = rbl_sparse_solve_spd(solver, K, nnz, ri, ci, val, rhs, L->c, err);
+    rbl_sparse_destroy(solver);
+    free(ri);
+    free(ci);
+    free(val);
+    free(rhs);
+    return stt;
 }

@@ -324,8 +324,7 @@ static rbl_status run_starts(opt_work *w, const double *init_n, rbl_optimize_res
             stt = opt_mincurv(w, w->o.mincurv_passes, err);
         } else {
             if (!init_n) break;
-            line_fit(&w->line, st, init_n);
-            opt_update_bounds(w); /* (line_fit used the peak bounds as scratch) */
+            stt = line_fit(&w->line, st, init_n, err);
         }
         if (!stt) stt = settle(w, &Ts[k], err);
         if (!stt) stt = record_start(w, k == 0 ? "centreline" : (k == 1 ? "mincurv" : "given"), Ts[k], res, err);
@@ -408,10 +407,11 @@ static rbl_status choose_result(opt_work *w, double T, int passed, double T_best
     return RBL_OK;
 }
 
-rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
-                        const rbl_optimize_options *opt_in, double *n_out, rbl_optimize_result *res,
-                        rbl_error *err) {
-    rbl_optimize_options o = opt_in ? *opt_in : rbl_optimize_options_default();
+/* One optimisation at the options' spacing. */
+static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
+                              const rbl_optimize_options *opt_in, double *n_out, rbl_optimize_result *res,
+                              rbl_error *err) {
+    rbl_optimize_options o = *opt_in;
     memset(res, 0, sizeof *res);
     const rbl_path_stations *st = rbl_path_get(path);
     if (!st->closed)
@@ -440,4 +440,54 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     res->seconds = rbl_seconds() - w.t0;
     work_free(&w);
     return stt;
+}
+
+/* Two stages, the first one's line the second one's given start (the second still tries the centreline and
+ * the minimum-curvature line, so the result is never slower than those): coarse to fine (control points
+ * twice as far apart, half the iterations, first), and at Level 2 always Level 1 first. Level 2's lap time is
+ * rough in the line (its lateral-jerk coupling switches bounds along the whole lap), so its descent stalls
+ * early: on Catalunya it stopped at 125.594 s while the Level-1 line ran at Level 2 in 125.165 s. */
+static rbl_status two_stages(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
+                             const rbl_optimize_options *first, const rbl_optimize_options *second, double *n_out,
+                             rbl_optimize_result *res, rbl_error *err) {
+    double t0 = rbl_seconds();
+    const rbl_path_stations *st = rbl_path_get(path);
+    double *line = malloc(st->count * sizeof *line);
+    if (!line) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    rbl_optimize_result r1;
+    rbl_status stt = optimize_at(road, veh, path, init_n, first, line, &r1, err);
+    if (!stt) {
+        rbl_optimize_options o2 = *second;
+        o2.init = RBL_INIT_GIVEN;
+        stt = optimize_at(road, veh, path, line, &o2, n_out, res, err);
+        res->first_stage_iterations = r1.iterations;
+        res->first_stage_lap_time = r1.lap_time;
+        res->laps_evaluated += r1.laps_evaluated;
+        res->local_evaluations += r1.local_evaluations;
+        res->seconds = rbl_seconds() - t0;
+    }
+    free(line);
+    return stt;
+}
+
+rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
+                        const rbl_optimize_options *opt_in, double *n_out, rbl_optimize_result *res,
+                        rbl_error *err) {
+    rbl_optimize_options o = opt_in ? *opt_in : rbl_optimize_options_default();
+    const rbl_path_stations *st = rbl_path_get(path);
+    if (!st->closed) return optimize_at(road, veh, path, init_n, &o, n_out, res, err);
+    if (o.jerk == RBL_JERK_FULL) {
+        rbl_optimize_options o1 = o;
+        o1.jerk = RBL_JERK_LONG;
+        o1.degree = o.degree ? o.degree : 4; /* the Level-2 line's degree, so that the start is its own line */
+        return two_stages(road, veh, path, init_n, &o1, &o, n_out, res, err);
+    }
+    if (o.coarse_to_fine && 2.0 * o.knot_spacing <= 100.0) {
+        rbl_optimize_options oc = o;
+        oc.knot_spacing = 2.0 * o.knot_spacing;
+        oc.max_iterations = o.max_iterations / 2;
+        oc.tolerance = 4.0 * o.tolerance;
+        return two_stages(road, veh, path, init_n, &oc, &o, n_out, res, err);
+    }
+    return optimize_at(road, veh, path, init_n, &o, n_out, res, err);
 }

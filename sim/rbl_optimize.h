@@ -44,6 +44,10 @@ typedef struct rbl_optimize_options {
     int hessian_every;     /* iterations between banded-Hessian estimates (default 5; 0: diagonal steps only) */
     int degree;            /* 3 (cubic, C2) or 4 (quartic, C3); 0 (default): 3 at Level 0, 4 at the jerk Levels */
     double clearance;      /* m kept between the leaned body and each edge on top of its reach (default 0.05) */
+    int coarse_to_fine;    /* 1: first the whole optimisation with control points twice as far apart (half the
+                            * iterations), then from its line at the given spacing (default 0: on Berlin it
+                            * gained 0.6 s, on Mugello at Level 1 it lost 0.57 s). At Level 2 the first stage
+                            * is always the optimisation at Level 1 instead. */
     /* progress: called with iteration 0 at the start of the descent, then after every accepted iteration, when
      * non-NULL (lap_time at the objective's Level on
      * the station grid, step = the largest control-point move in m, seconds since the start) */
@@ -78,7 +82,11 @@ typedef struct rbl_optimize_result {
     char stop_reason[96];
     double seconds;
     size_t knot_count;
-    int spline_degree;     /* 3 (C2), or 4 (C3) at Level 2 */
+    int spline_degree;     /* 3 (C2), or 4 (C3) at the jerk Levels */
+    /* the first of two stages (coarse_to_fine; Level 2 always optimises at Level 1 first): its iterations and
+     * lap time (s, grid, at its own Level); 0 without one */
+    int first_stage_iterations;
+    double first_stage_lap_time;
     double margin;
     int boundary_rounds;   /* times the bounds were tightened where the body touched a wall (a fallback) */
     double line_spacing;   /* m, the control-point spacing actually used (length / knot_count) */

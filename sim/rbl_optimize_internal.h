@@ -51,9 +51,8 @@ void line_constraints_build(const rbl_line *L, const rbl_path_stations *st, cons
 double line_project(rbl_line *L, const line_constraint *k, size_t count);
 /* The knot coordinate u(s) of the adaptive density (rbl_optimize_options.adaptive_knots); returns K. */
 size_t line_knot_map(const rbl_path_stations *st, double h, double *u, double *du, double *ddu, double *tmp);
-/* Fit the control points to offsets at the stations (least squares on the stations, a few Jacobi sweeps
- * from the values at the peaks). */
-void line_fit(rbl_line *L, const rbl_path_stations *st, const double *n);
+/* Fit the control points to offsets at the stations (least squares on the stations). */
+rbl_status line_fit(rbl_line *L, const rbl_path_stations *st, const double *n, rbl_error *err);
 
 /* ---- the optimiser's state ---- */
 

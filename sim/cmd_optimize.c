@@ -34,6 +34,7 @@ static const char *const help =
     "                         line at --knots\n"
     "  --hessian-every N      iterations between banded-Hessian estimates for the Newton candidate (default 5;\n"
     "                         0: diagonal steps with momentum only)\n"
+    "  --lbfgs M              a projected L-BFGS candidate with M pairs instead of the banded Newton one (0: off)\n"
     "  --step M               station spacing (default 1 m)\n"
     "  -o PATH.csv            the line: s_m, n_m (+ left), dn_ds, ddn_ds2 (which rebuild it exactly), x/y/z and\n"
     "                         every profile channel\n"
@@ -226,17 +227,19 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
     rbl_error err;
     if (rbl_sim_parse_jerk(rbl_args_get(a, "jerk"), &oo->jerk) != 0)
         return rbl_cli_usage("optimize", "--jerk %s: expected none, long or full", rbl_args_get(a, "jerk"));
-    double maxit, hev;
+    double maxit, hev, lbm;
     if (rbl_args_double(a, "margin", -1.0, 0.0, 50.0, &oo->margin, &err) ||
         rbl_args_double(a, "knots", 12.0, 2.0, 100.0, &oo->knot_spacing, &err) ||
         rbl_args_double(a, "max-iter", 200, 0, 100000, &maxit, &err) ||
         rbl_args_double(a, "tol", 1e-5, 0.0, 1.0, &oo->tolerance, &err) ||
         rbl_args_double(a, "hessian-every", 5, 0, 1000, &hev, &err) ||
+        rbl_args_double(a, "lbfgs", 0, 0, 64, &lbm, &err) ||
         rbl_args_double(a, "step", 1.0, 0.1, 10.0, &in->path.step, &err))
         return rbl_cli_fail(&err);
     if (!rbl_args_get(a, "margin")) oo->margin = -1.0;
     oo->max_iterations = (int)maxit;
     oo->hessian_every = (int)hev;
+    oo->lbfgs_memory = (int)lbm;
     oo->adaptive_knots = rbl_args_flag(a, "adaptive-knots");
     oo->coarse_to_fine = rbl_args_flag(a, "coarse-to-fine");
     const char *init = rbl_args_get(a, "init");
@@ -271,7 +274,7 @@ static rbl_status load_init(const rbl_sim_inputs *in, const char *init_path, con
 
 int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
-                                       "hessian-every", "o", "summary", "plot-dir", "plot-format", NULL};
+                                       "hessian-every", "lbfgs", "o", "summary", "plot-dir", "plot-format", NULL};
     static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", NULL};
     rbl_args a;
     rbl_error err;

@@ -214,6 +214,65 @@ static void limit_direction(opt_work *w, double *d) {
         for (size_t j = 0; j < K; ++j) d[j] *= 2.0 / dmax;
 }
 
+/* The L-BFGS memory after a new gradient at the current line: the pair (s, y) from the last gradient, kept
+ * when it has positive curvature (s . y > 1e-10 |s| |y|). */
+static void lbfgs_update(opt_work *w) {
+    size_t K = w->line.knot_count, m = (size_t)w->o.lbfgs_memory;
+    if (w->have_last) {
+        double *s = w->lb_s + (size_t)w->lb_head * K, *y = w->lb_y + (size_t)w->lb_head * K;
+        double sy = 0.0, ss = 0.0, yy = 0.0;
+        for (size_t j = 0; j < K; ++j) {
+            s[j] = w->line.c[j] - w->c_last[j];
+            y[j] = w->g[j] - w->g_last[j];
+            sy += s[j] * y[j];
+            ss += s[j] * s[j];
+            yy += y[j] * y[j];
+        }
+        if (sy > 1e-10 * sqrt(ss * yy)) {
+            w->lb_rho[w->lb_head] = 1.0 / sy;
+            w->lb_head = (int)(((size_t)w->lb_head + 1) % m);
+            if ((size_t)w->lb_count < m) ++w->lb_count;
+        }
+    }
+    memcpy(w->c_last, w->line.c, K * sizeof(double));
+    memcpy(w->g_last, w->g, K * sizeof(double));
+    w->have_last = 1;
+}
+
+/* The L-BFGS direction on the free control points (two-loop recursion, initial scaling s.y / y.y of the
+ * newest pair); 0 when there is no pair yet. */
+static int lbfgs_direction(opt_work *w, double *d) {
+    size_t K = w->line.knot_count, m = (size_t)w->o.lbfgs_memory;
+    if (w->lb_count == 0) return 0;
+    double alpha[64];
+    for (size_t j = 0; j < K; ++j) d[j] = w->freev[j] ? w->g[j] : 0.0;
+    for (int k = 0; k < w->lb_count; ++k) {
+        size_t idx = ((size_t)w->lb_head + m - 1 - (size_t)k) % m;
+        const double *s = w->lb_s + idx * K, *y = w->lb_y + idx * K;
+        double a = 0.0;
+        for (size_t j = 0; j < K; ++j) a += s[j] * d[j];
+        a *= w->lb_rho[idx];
+        alpha[k] = a;
+        for (size_t j = 0; j < K; ++j) d[j] -= a * y[j];
+    }
+    size_t newest = ((size_t)w->lb_head + m - 1) % m;
+    const double *yn = w->lb_y + newest * K;
+    double yy = 0.0;
+    for (size_t j = 0; j < K; ++j) yy += yn[j] * yn[j];
+    double gamma = 1.0 / (w->lb_rho[newest] * yy);
+    for (size_t j = 0; j < K; ++j) d[j] *= gamma;
+    for (int k = w->lb_count - 1; k >= 0; --k) {
+        size_t idx = ((size_t)w->lb_head + m - 1 - (size_t)k) % m;
+        const double *s = w->lb_s + idx * K, *y = w->lb_y + idx * K;
+        double b = 0.0;
+        for (size_t j = 0; j < K; ++j) b += y[j] * d[j];
+        b *= w->lb_rho[idx];
+        for (size_t j = 0; j < K; ++j) d[j] += s[j] * (alpha[k] - b);
+    }
+    for (size_t j = 0; j < K; ++j) d[j] = w->freev[j] ? -d[j] : 0.0;
+    return 1;
+}
+
 /* The state of the descent between iterations. */
 typedef struct descent {
     int have_prev;   /* c_prev holds the last move */
@@ -254,7 +313,14 @@ static rbl_status iterate(opt_work *w, descent *ds, double *T, int *accepted, in
      * the diagonal step with momentum; each gets its own line search, the lower lap time wins */
     double *dirs[2] = {w->dir, w->dir2};
     int ndir = 0;
-    if (o->hessian_every > 0 && ds->newton_ok) {
+    if (o->lbfgs_memory > 0) {
+        lbfgs_update(w);
+        if (lbfgs_direction(w, w->dir)) {
+            double gd = 0.0;
+            for (size_t j = 0; j < K; ++j) gd += w->g[j] * w->dir[j];
+            if (gd < 0.0) ndir = 1;
+        }
+    } else if (o->hessian_every > 0 && ds->newton_ok) {
         if (ds->hess_age >= o->hessian_every) {
             hessian_band(w, o->fd_step, T0, w->curv, w->tp, w->H);
             ds->hess_age = 0;
@@ -290,6 +356,11 @@ static rbl_status iterate(opt_work *w, descent *ds, double *T, int *accepted, in
         opt_apply_line(w);
         int had_momentum = ds->have_prev;
         ds->have_prev = 0;
+        if (use_newton && o->lbfgs_memory > 0) {
+            /* a poor quasi-Newton model: forget it, start again from the diagonal step */
+            w->lb_count = w->lb_head = w->have_last = 0;
+            return RBL_OK;
+        }
         if (use_newton) {
             /* a stale or poor Hessian: refresh it, and if the fresh one fails too, go diagonal */
             if (ds->hess_age > 1)

@@ -66,17 +66,35 @@ extern "C" int rbl_fcl_box_distance(const rbl_fcl_mesh *mesh, const double size[
     }
 }
 
+/* The sweep as discrete collision tests at poses between the two ends (translation linear, rotation by
+ * quaternion slerp), 6 intervals as FCL's naive CCD would take. FCL 0.7's continuousCollide on a BVH model
+ * refits that model's bounding volumes as it goes (its "Jacobi transform" warnings), which degraded every
+ * later query on the same walls: an optimiser's second boundary check took 7 s instead of 0.1 s. */
 extern "C" int rbl_fcl_box_sweep(const rbl_fcl_mesh *mesh, const double size[3], const double R0[9],
                                  const double t0[3], const double R1[9], const double t1[3], int *collide,
                                  double *toc) {
     try {
+        const int steps = 6;
+        fcl::Transform3d a = pose(R0, t0), b = pose(R1, t1);
+        fcl::Quaterniond qa(a.linear()), qb(b.linear());
         auto box = std::make_shared<fcl::Boxd>(size[0], size[1], size[2]);
-        fcl::ContinuousCollisionRequestd req(6, 1e-4, fcl::CCDM_LINEAR, fcl::GST_LIBCCD, fcl::CCDC_NAIVE);
-        fcl::ContinuousCollisionResultd res;
-        fcl::Transform3d id = fcl::Transform3d::Identity();
-        fcl::continuousCollide(box.get(), pose(R0, t0), pose(R1, t1), mesh->model.get(), id, id, req, res);
-        *collide = res.is_collide ? 1 : 0;
-        *toc = res.time_of_contact;
+        *collide = 0;
+        *toc = 1.0;
+        for (int k = 0; k <= steps; ++k) {
+            double u = (double)k / steps;
+            fcl::Transform3d tf = fcl::Transform3d::Identity();
+            tf.linear() = qa.slerp(u, qb).toRotationMatrix();
+            tf.translation() = (1.0 - u) * a.translation() + u * b.translation();
+            fcl::CollisionObjectd ob(box, tf);
+            fcl::CollisionRequestd req;
+            fcl::CollisionResultd res;
+            fcl::collide(&ob, mesh->object.get(), req, res);
+            if (res.isCollision()) {
+                *collide = 1;
+                *toc = u;
+                break;
+            }
+        }
         return 0;
     } catch (...) {
         return -1;

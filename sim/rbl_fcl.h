@@ -25,7 +25,8 @@ void rbl_fcl_mesh_destroy(rbl_fcl_mesh *mesh);
 int rbl_fcl_box_distance(const rbl_fcl_mesh *mesh, const double size[3], const double R[9], const double t[3],
                          double *distance, int *collide);
 
-/* The box swept from pose 0 to pose 1 (FCL continuous collision): *collide and the time of contact. */
+/* The box swept from pose 0 to pose 1 (collision tests at 7 poses, the ends included: translation linear,
+ * rotation slerp): *collide and the first pose fraction in contact. */
 int rbl_fcl_box_sweep(const rbl_fcl_mesh *mesh, const double size[3], const double R0[9], const double t0[3],
                       const double R1[9], const double t1[3], int *collide, double *time_of_contact);
 

@@ -254,8 +254,9 @@ static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehic
     w->line.degree = o->degree ? o->degree : (o->jerk == RBL_JERK_NONE ? 3 : 4);
     w->line.spacing = st->length / (double)K;
     /* every array in two blocks: 6 N station arrays, 15 K + 7 K (Hessian) + 7 K (sparse values) + 4 K
-     * (tightening) doubles; 2 x 7 K + 2 K ints */
-    size_t nd = 6 * N + 33 * K, ni = 16 * K;
+     * (tightening) + (2 m + 2) K + m (L-BFGS) doubles; 2 x 7 K + 2 K ints */
+    size_t m = o->lbfgs_memory > 0 ? (size_t)o->lbfgs_memory : 0;
+    size_t nd = 6 * N + 33 * K + (2 * m + 2) * K + m, ni = 16 * K;
     w->block = calloc(nd, sizeof(double));
     w->iblock = calloc(ni, sizeof(int));
     w->cons_count = 2 * K;
@@ -279,6 +280,12 @@ static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehic
     w->H = b + 2 * K;
     w->val = b + 9 * K;
     w->tight = b + 16 * K; /* 2 per constraint point: left, right */
+    b += 20 * K;
+    w->lb_s = b;
+    w->lb_y = b + m * K;
+    w->g_last = b + 2 * m * K;
+    w->c_last = b + (2 * m + 1) * K;
+    w->lb_rho = b + (2 * m + 2) * K;
     w->ri = w->iblock;
     w->ci = w->iblock + 7 * K;
     w->map = w->iblock + 14 * K;
@@ -299,7 +306,7 @@ static rbl_status record_start(opt_work *w, const char *name, double T, rbl_opti
     s->lap_time = T;
     s->min_clearance = br.min_clearance;
     s->feasible = br.interval_count == 0;
-    say(w, "start %-10s %.4f s (grid), clearance %.3f m, %s", name, T, br.min_clearance,
+    say(w, "start %-10s %.4f s (grid), clearance %.3f m (checked in %.2f s), %s", name, T, br.min_clearance, br.seconds,
         s->feasible ? "feasible" : "touches a wall");
     return RBL_OK;
 }
@@ -421,6 +428,8 @@ static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_
                              "knot spacing %g m", o.knot_spacing);
     if (o.degree != 0 && o.degree != 3 && o.degree != 4)
         return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "degree 3 or 4 (0: by Level)", "degree %d", o.degree);
+    if (o.lbfgs_memory < 0 || o.lbfgs_memory > 64)
+        return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "0 to 64 L-BFGS pairs", "lbfgs_memory %d", o.lbfgs_memory);
     if (o.init == RBL_INIT_GIVEN && !init_n)
         return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "the offsets of the given start", "init_n is NULL");
     opt_work w;

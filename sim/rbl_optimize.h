@@ -42,6 +42,8 @@ typedef struct rbl_optimize_options {
     int mincurv_passes;    /* relinearisations of the minimum-curvature problem (default 4) */
     double momentum;       /* fraction of the last move added to a diagonal step (default 0.6) */
     int hessian_every;     /* iterations between banded-Hessian estimates (default 5; 0: diagonal steps only) */
+    int lbfgs_memory;      /* > 0: the first candidate is a projected L-BFGS step with this many pairs instead of
+                            * the banded Newton step */
     int degree;            /* 3 (cubic, C2) or 4 (quartic, C3); 0 (default): 3 at Level 0, 4 at the jerk Levels */
     double clearance;      /* m kept between the leaned body and each edge on top of its reach (default 0.05) */
     int coarse_to_fine;    /* 1: first the whole optimisation with control points twice as far apart (half the

@@ -75,6 +75,9 @@ typedef struct opt_work {
     double *H;               /* the band of the Hessian, 7 per control point */
     double *val, *rhs, *x;   /* sparse solve */
     int *ri, *ci, *map, *freev;
+    /* L-BFGS memory: the last pairs s = c_{k+1} - c_k, y = g_{k+1} - g_k (lbfgs_memory of them, cyclic) */
+    double *lb_s, *lb_y, *lb_rho, *g_last, *c_last;
+    int lb_count, lb_head, have_last;
     double *tight;           /* m, 2 per constraint point (left, right): added by failed boundary checks */
     double *umap;            /* adaptive knot coordinate (4 N) or NULL */
     double *block;           /* the double arrays above, one allocation */

@@ -118,21 +118,19 @@ static rbl_status node_rates(rbl_path *p, rbl_error *err) {
     return RBL_OK;
 }
 
-static void compute_station(rbl_path *p, size_t i) {
-    rbl_path_stations *s = &p->st;
+/* The coefficients of station i at (n, n', n''), paper or exact geometry (see compute_station). */
+static void station_coefs(const rbl_path *p, size_t i, double n, double dn, double ddn, rbl_path_coefs *o) {
     const station_road *r = &p->sr[i];
-    double n = s->n[i], dn = s->dn[i], ddn = s->ddn[i];
     double Ox = r->ox, Oy = r->oy, Oz = r->oz;
     double q = 1.0 - n * Oz, dq = -dn * Oz - n * r->doz;
     double lam = sqrt(q * q + dn * dn), zeta = 1.0 / lam;
-    double chi = atan2(dn, q), cc = q / lam, sc = dn / lam;
+    double cc = q / lam, sc = dn / lam;
     double dchi = (q * ddn - dn * dq) / (lam * lam);
     double g = p->opt.gravity;
     double cm = r->cm, sm = r->sm, cp = r->cp, sp = r->sp;
-    s->zeta[i] = zeta;
-    s->lambda[i] = lam;
-    s->chi[i] = chi;
-    s->kappa_g[i] = (dchi + Oz) / lam;
+    o->zeta = zeta;
+    o->lambda = lam;
+    o->kappa_g = (dchi + Oz) / lam;
     double kn = (q * Oy - dn * Ox) / (lam * lam);
     double cax = 0.0;
     if (p->opt.wdot) {
@@ -140,11 +138,11 @@ static void compute_station(rbl_path *p, size_t i) {
         kn -= zeta * zeta * (dn * Ox + n * r->dox) + n * Ox * zeta * dzeta;
         cax = -n * Ox * zeta;
     }
-    s->kappa_n[i] = kn;
-    s->c_ax[i] = cax;
-    s->g_t[i] = g * (cm * sp * sc - sm * cc);
-    s->g_b[i] = g * (sm * sc + cm * sp * cc);
-    s->g_nu[i] = g * cm * cp;
+    o->kappa_n = kn;
+    o->c_ax = cax;
+    o->g_t = g * (cm * sp * sc - sm * cc);
+    o->g_b = g * (sm * sc + cm * sp * cc);
+    o->g_nu = g * cm * cp;
     if (p->opt.geometry == RBL_GEOMETRY_EXACT) {
         /* §2.3, exact fixed path, in the road frame (t, n_hat, m): r' = (q, n', w), r'' below, w = n Ox */
         double w = n * Ox, dw = dn * Ox + n * r->dox;
@@ -156,15 +154,39 @@ static void compute_station(rbl_path *p, size_t i) {
         double B[3] = {nu[1] * T[2] - nu[2] * T[1], nu[2] * T[0] - nu[0] * T[2], nu[0] * T[1] - nu[1] * T[0]};
         double G[3] = {-g * sm, g * cm * sp, g * cm * cp};
         double l2 = lx * lx;
-        s->lambda[i] = lx;
-        s->zeta[i] = 1.0 / lx;
-        s->kappa_g[i] = (r2[0] * B[0] + r2[1] * B[1] + r2[2] * B[2]) / l2;
-        s->kappa_n[i] = -(r2[0] * nu[0] + r2[1] * nu[1] + r2[2] * nu[2]) / l2; /* internal sign: -(r'' . nu)/lambda^2 */
-        s->c_ax[i] = 0.0;
-        s->g_t[i] = G[0] * T[0] + G[1] * T[1] + G[2] * T[2];
-        s->g_b[i] = G[0] * B[0] + G[1] * B[1] + G[2] * B[2];
-        s->g_nu[i] = G[0] * nu[0] + G[1] * nu[1] + G[2] * nu[2];
+        o->lambda = lx;
+        o->zeta = 1.0 / lx;
+        o->kappa_g = (r2[0] * B[0] + r2[1] * B[1] + r2[2] * B[2]) / l2;
+        o->kappa_n = -(r2[0] * nu[0] + r2[1] * nu[1] + r2[2] * nu[2]) / l2; /* internal sign: -(r'' . nu)/lambda^2 */
+        o->c_ax = 0.0;
+        o->g_t = G[0] * T[0] + G[1] * T[1] + G[2] * T[2];
+        o->g_b = G[0] * B[0] + G[1] * B[1] + G[2] * B[2];
+        o->g_nu = G[0] * nu[0] + G[1] * nu[1] + G[2] * nu[2];
     }
+}
+
+void rbl_path_station_coefs(const rbl_path *p, size_t i, double n, double dn, double ddn, rbl_path_coefs *out) {
+    station_coefs(p, i, n, dn, ddn, out);
+}
+
+static void compute_station(rbl_path *p, size_t i) {
+    rbl_path_stations *s = &p->st;
+    const station_road *r = &p->sr[i];
+    double n = s->n[i], dn = s->dn[i];
+    double Ox = r->ox, Oy = r->oy, Oz = r->oz;
+    double q = 1.0 - n * Oz;
+    double cc = q / sqrt(q * q + dn * dn), sc = dn / sqrt(q * q + dn * dn);
+    rbl_path_coefs c;
+    station_coefs(p, i, n, dn, s->ddn[i], &c);
+    s->chi[i] = atan2(dn, q);
+    s->zeta[i] = c.zeta;
+    s->lambda[i] = c.lambda;
+    s->kappa_g[i] = c.kappa_g;
+    s->kappa_n[i] = c.kappa_n;
+    s->c_ax[i] = c.c_ax;
+    s->g_t[i] = c.g_t;
+    s->g_b[i] = c.g_b;
+    s->g_nu[i] = c.g_nu;
     /* the vehicle's angular velocity per unit speed in its own frame (x along the path, z the road normal):
      * omega = V (fx, fy, kappa_g), fx = zeta (Ox c_chi + Oy s_chi), fy = zeta (Oy c_chi - Ox s_chi); the CoG
      * height h adds g~ -= h V^2 (fx^2 + fy^2) here and, with fx', fy' (cog_at), the terms of ax~ and ay~ */

@@ -85,6 +85,14 @@ void rbl_path_update_range(rbl_path *path, size_t first, size_t count, const dou
                            const double *ddn);
 
 const rbl_path_stations *rbl_path_get(const rbl_path *path);
+
+/* The coefficients the speed profile reads at station i for given n, n', n'' there (the path unchanged),
+ * as compute_station forms them (paper or exact geometry, the ẇ term); without the CoG-height terms. For
+ * derivatives of the lap time with respect to the line (rbl_profile_gradient). */
+typedef struct rbl_path_coefs {
+    double kappa_g, kappa_n, c_ax, g_t, g_b, g_nu, lambda, zeta;
+} rbl_path_coefs;
+void rbl_path_station_coefs(const rbl_path *path, size_t i, double n, double dn, double ddn, rbl_path_coefs *out);
 const rbl_road *rbl_path_road(const rbl_path *path);
 
 /* Read a path file: ribbonlap's own (s_m, n_m) or TUM's racing line (s_opt, n_opt); n in the file is

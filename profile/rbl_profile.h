@@ -111,6 +111,13 @@ const rbl_lap *rbl_profile_lap(const rbl_profile *prof);
  * time is the same as a full run's, up to round-off. */
 double rbl_profile_local_time(rbl_profile *prof, size_t first, size_t count);
 
+/* The gradient of the last run's lap time with respect to n, n', n'' at every station (arrays of the
+ * station count): the adjoint of the station-grid passes, exact along the branches the run took (where a
+ * curve restarts on V_lim, which curve governs), with the envelope's local partials by central
+ * differences. Needs the last run to be Level 0 on the grid (lateral_cap allowed) on a closed path without
+ * the CoG-height terms; RBL_ERR_USAGE otherwise. Uses the workspace's scratch; the stored run is kept. */
+rbl_status rbl_profile_gradient(rbl_profile *prof, double *g_n, double *g_dn, double *g_ddn, rbl_error *err);
+
 /* The output channel dictionary: name (with unit suffix), unit, sign, meaning. Generates the CSV header. */
 typedef struct rbl_channel_info {
     const char *name, *unit, *sign, *meaning;

@@ -132,9 +132,13 @@ double prof_apex_a(const rbl_profile *p, const coef *c, double V, int *feasible)
 /* V_lim at a station: the §3.5 closed form with g_nu corrected for the ẇ term at the apex acceleration,
  * iterated; Level 1 caps by V_jy; Level 2 bisects down to a non-empty A interval. */
 double prof_speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out, double *hi_out) {
-    const rbl_path_stations *st = rbl_path_get(p->path);
     coef c;
-    station_coef(st, i, &c);
+    station_coef(rbl_path_get(p->path), i, &c);
+    return prof_speed_limit_coef(p, &c, lim, lo_out, hi_out);
+}
+
+double prof_speed_limit_coef(const rbl_profile *p, const coef *cp, rbl_limit *lim, double *lo_out, double *hi_out) {
+    const coef c = *cp;
     double cap = p->opt.v_cap;
     double A = c.gt;
     double V = cap;

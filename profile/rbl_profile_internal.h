@@ -6,6 +6,7 @@
  *   rbl_profile_cvode.c     the CVODE curves: Level 0 on u = V^2, Levels 1-2 on (u, A) in two modes (§5.5-5.6)
  *   rbl_profile_merge.c     the jerk-limited joins of the curves: braking onsets and apex exits (§5.5)
  *   rbl_profile_channels.c  the output channels, their dictionary and the CSV writer
+ *   rbl_profile_adjoint.c   the gradient of the grid lap time with respect to the path (the optimiser's)
  *   rbl_profile.c           the workspace and the lap: speed limits, passes, merge, outputs */
 #ifndef RBL_PROFILE_INTERNAL_H
 #define RBL_PROFILE_INTERNAL_H
@@ -125,6 +126,9 @@ PROF_HIDDEN double prof_apex_bounds(const rbl_profile *p, const coef *c, double 
 PROF_HIDDEN double prof_apex_a(const rbl_profile *p, const coef *c, double V, int *feasible);
 /* V_lim at station i, its limit, and the bounds on A there when they were computed (else NaN) */
 PROF_HIDDEN double prof_speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out, double *hi_out);
+/* the same at given coefficients */
+PROF_HIDDEN double prof_speed_limit_coef(const rbl_profile *p, const coef *c, rbl_limit *lim, double *lo_out,
+                                         double *hi_out);
 /* the state A of a curve on V_lim at station i (dir +1 forward, -1 backward, 0 the profile's own) */
 PROF_HIDDEN double prof_vlim_state(rbl_profile *p, size_t i, int dir);
 

@@ -147,6 +147,82 @@ static void gradient_check(void **state) {
     teardown(&f);
 }
 
+/* The adjoint of the Level-0 grid lap (rbl_profile_gradient) onto the control points of a line on the test
+ * circuit, against central differences of full laps (h = 1e-4 m, where h = 1e-3 m agrees with it to 1e-3,
+ * i.e. no branch switch in between), cubic and quartic, with and without the lateral-jerk cap: within 1e-3
+ * (measured: 1.1e-5 cubic, 8.6e-4 quartic, where the differences themselves disagree by 2e-4). The circuit's
+ * slowest corner is not an active apex, so this covers the periodic start of the passes too. */
+static void adjoint_check(void **state) {
+    (void)state;
+    fixture f;
+    setup(&f, 1.0);
+    rbl_error e;
+    const rbl_path_stations *st = rbl_path_get(f.path);
+    size_t N = st->count;
+    double *n = malloc(N * sizeof *n), *dn = malloc(N * sizeof *dn), *ddn = malloc(N * sizeof *ddn);
+    double *gn = malloc(N * sizeof *gn), *gdn = malloc(N * sizeof *gdn), *gddn = malloc(N * sizeof *gddn);
+    for (int variant = 0; variant < 3; ++variant) {
+        int degree = variant == 1 ? 4 : 3, cap = variant == 2;
+        rbl_line line = {0};
+        line.degree = degree;
+        line.knot_count = 92;
+        line.spacing = st->length / 92.0;
+        line.c = calloc(92, sizeof(double));
+        for (size_t j = 0; j < 92; ++j) line.c[j] = 2.5 * sin(0.37 * (double)j) + 1.0 * cos(0.11 * (double)j);
+        rbl_profile_options po = rbl_profile_options_default();
+        po.integrator = RBL_INTEGRATOR_GRID;
+        po.lateral_cap = cap;
+        po.channels = 0;
+        rbl_profile_set_options(f.prof, &po);
+        int checked = 0;
+        double worst = 0.0;
+        for (size_t j = 2; j < 92; j += 3) {
+            double T[4];
+            static const double hs[4] = {1e-4, -1e-4, 1e-3, -1e-3};
+            double c0 = line.c[j];
+            for (int k = 0; k < 4; ++k) {
+                line.c[j] = c0 + hs[k];
+                for (size_t i = 0; i < N; ++i) rbl_line_eval(&line, st, i, &n[i], &dn[i], &ddn[i]);
+                rbl_path_set_offsets(f.path, n, dn, ddn);
+                assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+                T[k] = rbl_profile_lap(f.prof)->lap_time;
+            }
+            line.c[j] = c0;
+            double g1 = (T[0] - T[1]) / 2e-4, g2 = (T[2] - T[3]) / 2e-3;
+            for (size_t i = 0; i < N; ++i) rbl_line_eval(&line, st, i, &n[i], &dn[i], &ddn[i]);
+            rbl_path_set_offsets(f.path, n, dn, ddn);
+            assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+            assert_int_equal(rbl_profile_gradient(f.prof, gn, gdn, gddn, &e), RBL_OK);
+            /* chain onto control point j: n = B c, n' = B' c / h, n'' = B'' c / h^2 */
+            double ga = 0.0;
+            rbl_line unit = line;
+            unit.c = calloc(92, sizeof(double));
+            unit.c[j] = 1.0;
+            for (size_t i = 0; i < N; ++i) {
+                double b, b1, b2;
+                rbl_line_eval(&unit, st, i, &b, &b1, &b2);
+                ga += gn[i] * b + gdn[i] * b1 + gddn[i] * b2;
+            }
+            free(unit.c);
+            if (fabs(g1 - g2) > 1e-3 * fabs(g1) + 1e-9) continue; /* a branch switch within 1 mm */
+            worst = fmax(worst, fabs(ga - g1) / (fabs(g1) + 1e-6));
+            assert_near(ga, g1, 1e-3 * fabs(g1) + 1e-8);
+            ++checked;
+        }
+        print_message("adjoint, degree %d%s: %d control points within %.1e of central differences\n", degree,
+                      cap ? ", lateral-jerk cap" : "", checked, worst);
+        assert_true(checked >= 15);
+        free(line.c);
+    }
+    free(n);
+    free(dn);
+    free(ddn);
+    free(gn);
+    free(gdn);
+    free(gddn);
+    teardown(&f);
+}
+
 /* on the closed 3D circuit: optimised < minimum curvature < centreline; the starts centre, minimum curvature and
  * a perturbed line (the centreline plus 2 m at 7 waves per lap) end within 0.05 %, the adaptive knot density
  * within 0.3 %; the result passes the boundary check */
@@ -310,6 +386,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(local_equals_full),
         cmocka_unit_test(gradient_check),
+        cmocka_unit_test(adjoint_check),
         cmocka_unit_test(optimise_circuit),
         cmocka_unit_test(optimise_esses),
         cmocka_unit_test(boundary_known_interval),

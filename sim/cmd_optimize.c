@@ -34,7 +34,9 @@ static const char *const help =
     "                         line at --knots\n"
     "  --hessian-every N      iterations between banded-Hessian estimates for the Newton candidate (default 5;\n"
     "                         0: diagonal steps with momentum only)\n"
-    "  --lbfgs M              a projected L-BFGS candidate with M pairs instead of the banded Newton one (0: off)\n"
+    "  --lbfgs M              L-BFGS pairs (default 10): the descent takes the adjoint gradient of the Level-0\n"
+    "                         lap and projected L-BFGS steps, then, at a jerk Level, local differences at that\n"
+    "                         Level; 0: local differences with banded-Newton and diagonal steps throughout\n"
     "  --step M               station spacing (default 1 m)\n"
     "  -o PATH.csv            the line: s_m, n_m (+ left), dn_ds, ddn_ds2 (which rebuild it exactly), x/y/z and\n"
     "                         every profile channel\n"
@@ -233,7 +235,7 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
         rbl_args_double(a, "max-iter", 200, 0, 100000, &maxit, &err) ||
         rbl_args_double(a, "tol", 1e-5, 0.0, 1.0, &oo->tolerance, &err) ||
         rbl_args_double(a, "hessian-every", 5, 0, 1000, &hev, &err) ||
-        rbl_args_double(a, "lbfgs", 0, 0, 64, &lbm, &err) ||
+        rbl_args_double(a, "lbfgs", 10, 0, 64, &lbm, &err) ||
         rbl_args_double(a, "step", 1.0, 0.1, 10.0, &in->path.step, &err))
         return rbl_cli_fail(&err);
     if (!rbl_args_get(a, "margin")) oo->margin = -1.0;

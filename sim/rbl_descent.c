@@ -87,6 +87,27 @@ static void gradient(opt_work *w, double h, double T0, double *curv, double *tp)
     }
 }
 
+/* dT/dc from the adjoint of the baseline lap (rbl_profile_gradient: dT/dn, dn', dn'' at the stations, here
+ * in tn, tdn, tddn) chained onto the control points: n = B c, n' = B' c u', n'' = (B'' u'^2 + B' u'') c.
+ * 0 when the adjoint is not available for this path (the CoG-height terms). */
+static int adjoint_gradient(opt_work *w) {
+    const rbl_path_stations *st = rbl_path_get(w->path);
+    if (rbl_profile_gradient(w->prof, w->tn, w->tdn, w->tddn, NULL) != RBL_OK) return 0;
+    const rbl_line *L = &w->line;
+    memset(w->g, 0, L->knot_count * sizeof *w->g);
+    for (size_t i = 0; i < w->N; ++i) {
+        size_t idx[5];
+        double t, b[5], d1[5], d2[5];
+        line_locate_u(L, line_u_at(L, st, i), idx, &t);
+        line_basis(L->degree, t, b, d1, d2);
+        double du = L->u ? L->du[i] : 1.0 / L->spacing, ddu = L->u ? L->ddu[i] : 0.0;
+        for (int k = 0; k <= L->degree; ++k)
+            w->g[idx[k]] += w->tn[i] * b[k] + w->tdn[i] * d1[k] * du + w->tddn[i] * (d2[k] * du * du + d1[k] * ddu);
+    }
+    ++w->gradients;
+    return 1;
+}
+
 /* The band of the Hessian within 3 control points (cyclic, H[j * 7 + d + 3] couples j and j + d): the
  * diagonal from the central differences, the rest from T(c + h e_j + h e_k). Made positive definite by
  * diagonal dominance (Gershgorin), which keeps the coupling that matters: neighbours moving together
@@ -280,12 +301,15 @@ typedef struct descent {
     int newton_ok;   /* 0: the fresh Hessian failed too, diagonal steps until one is accepted */
     int slow;        /* iterations counted by the stopping rule */
     double hist[4];  /* their relative improvements */
+    rbl_jerk_level level; /* the Level of this phase's lap times (the line search's) */
+    int adjoint;     /* 1: the adjoint gradient and the L-BFGS candidate alone */
+    int polish;      /* 1: the second phase at a jerk Level (local differences, banded Newton and diagonal) */
 } descent;
 
 /* One iteration: the gradient on a Level-0 baseline, the candidates, their line searches. *accepted = 1
  * when the line moved to a lower lap time *T; *stop = 1 when no candidate can improve. */
-static rbl_status iterate(opt_work *w, descent *ds, double *T, int *accepted, int *stop, rbl_optimize_result *res,
-                          rbl_error *err) {
+static rbl_status iterate(opt_work *w, descent *ds, double *T, double *T_start, int *accepted, int *stop,
+                          rbl_optimize_result *res, rbl_error *err) {
     size_t K = w->line.knot_count;
     const rbl_optimize_options *o = &w->o;
     *accepted = *stop = 0;
@@ -297,11 +321,20 @@ static rbl_status iterate(opt_work *w, descent *ds, double *T, int *accepted, in
     if (opt_update_bounds(w) > 1e-6) {
         line_project(&w->line, w->cons, w->cons_count);
         opt_apply_line(w);
-        stt = opt_lap_time(w, o->jerk, T, err);
-        if (!stt) stt = opt_lap_time(w, RBL_JERK_NONE, &T0, err);
+        if (ds->level == RBL_JERK_NONE) {
+            stt = opt_lap_time(w, RBL_JERK_NONE, &T0, err);
+            *T = T0;
+        } else {
+            stt = opt_lap_time(w, ds->level, T, err);
+            if (!stt) stt = opt_lap_time(w, RBL_JERK_NONE, &T0, err);
+        }
         if (stt) return stt;
     }
-    gradient(w, o->fd_step, T0, w->curv, w->tp);
+    *T_start = *T;
+    /* the gradient: the adjoint with the L-BFGS candidate alone, else local central differences (which also
+     * give the diagonal curvature for the diagonal candidate) */
+    int adjoint = ds->adjoint && adjoint_gradient(w);
+    if (!adjoint) gradient(w, o->fd_step, T0, w->curv, w->tp);
     double gmax = free_set(w);
     if (gmax == 0.0) {
         *stop = 1;
@@ -313,7 +346,7 @@ static rbl_status iterate(opt_work *w, descent *ds, double *T, int *accepted, in
      * the diagonal step with momentum; each gets its own line search, the lower lap time wins */
     double *dirs[2] = {w->dir, w->dir2};
     int ndir = 0;
-    if (o->lbfgs_memory > 0) {
+    if (ds->adjoint || (o->lbfgs_memory > 0 && !ds->polish)) {
         lbfgs_update(w);
         if (lbfgs_direction(w, w->dir)) {
             double gd = 0.0;
@@ -332,13 +365,19 @@ static rbl_status iterate(opt_work *w, descent *ds, double *T, int *accepted, in
         for (size_t j = 0; j < K; ++j) gd += w->g[j] * w->dir[j];
         if (gd < 0.0) ndir = 1;
     }
-    diagonal_direction(w, gmax, ds->have_prev, dirs[ndir]);
-    ++ndir;
+    if (adjoint && ndir == 0) {
+        /* no quasi-Newton model yet: the steepest descent, at most 0.5 m on a control point */
+        for (size_t j = 0; j < K; ++j) dirs[0][j] = w->freev[j] ? -0.5 * w->g[j] / gmax : 0.0;
+        ndir = 1;
+    } else if (!adjoint) {
+        diagonal_direction(w, gmax, ds->have_prev, dirs[ndir]);
+        ++ndir;
+    }
     for (int k = 0; k < ndir; ++k) limit_direction(w, dirs[k]);
     memcpy(w->c_try, w->line.c, K * sizeof(double));
     double Tk[2], ak[2];
     for (int k = 0; k < ndir; ++k) {
-        stt = line_search(w, w->c_try, dirs[k], *T, o->jerk, &Tk[k], &ak[k], err);
+        stt = line_search(w, w->c_try, dirs[k], *T, ds->level, &Tk[k], &ak[k], err);
         if (stt) return stt;
         if (ndir == 2 && k == 0) memcpy(w->c_prev, w->line.c, K * sizeof(double)); /* park the Newton line */
     }
@@ -356,7 +395,19 @@ static rbl_status iterate(opt_work *w, descent *ds, double *T, int *accepted, in
         opt_apply_line(w);
         int had_momentum = ds->have_prev;
         ds->have_prev = 0;
-        if (use_newton && o->lbfgs_memory > 0) {
+        if (ds->adjoint && w->lb_count > 0) {
+            /* a poor quasi-Newton model: forget it, start again from the steepest descent */
+            w->lb_count = w->lb_head = w->have_last = 0;
+            return RBL_OK;
+        }
+        if (ds->adjoint) {
+            /* the steepest descent fails too: a kink of the lap time, which the local differences (5 cm)
+             * step across; the second phase takes over */
+            *stop = 1;
+            snprintf(res->stop_reason, sizeof res->stop_reason, "no descent step along the adjoint gradient");
+            return RBL_OK;
+        }
+        if (use_newton && o->lbfgs_memory > 0 && !ds->polish) {
             /* a poor quasi-Newton model: forget it, start again from the diagonal step */
             w->lb_count = w->lb_head = w->have_last = 0;
             return RBL_OK;
@@ -383,34 +434,32 @@ static rbl_status iterate(opt_work *w, descent *ds, double *T, int *accepted, in
     return RBL_OK;
 }
 
-rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_result *res, rbl_error *err) {
+/* One phase of the descent: iterations at ds->level until the stopping rule, the iteration cap or no step. */
+static rbl_status phase(opt_work *w, descent *ds, double *T, int *iterations, rbl_optimize_result *res,
+                        rbl_error *err) {
     const rbl_optimize_options *o = &w->o;
     size_t K = w->line.knot_count;
-    descent ds;
-    memset(&ds, 0, sizeof ds);
-    ds.hess_age = 1 << 20;
-    ds.newton_ok = 1;
     snprintf(res->stop_reason, sizeof res->stop_reason, "iteration cap (%d)", o->max_iterations);
     res->converged = 0;
-    /* iteration 0: where the descent starts (the progress display's reference) */
-    if (o->progress && *iterations == 0) o->progress(o->progress_ctx, 0, *T, 0.0, rbl_seconds() - w->t0);
+    ds->slow = 0;
     while (*iterations < o->max_iterations) {
-        double T_before = *T;
+        double T_start = *T;
         int accepted, stop;
-        rbl_status stt = iterate(w, &ds, T, &accepted, &stop, res, err);
+        rbl_status stt = iterate(w, ds, T, &T_start, &accepted, &stop, res, err);
         if (stt) return stt;
         if (stop) break;
         if (!accepted) continue;
         ++*iterations;
-        double rel = (T_before - *T) / T_before, mv = 0.0;
+        /* (from the lap time after the footprint projection, which may have raised it) */
+        double rel = (T_start - *T) / T_start, mv = 0.0;
         for (size_t j = 0; j < K; ++j) mv = rbl_max(mv, fabs(w->c_prev[j]));
         if (o->progress) o->progress(o->progress_ctx, *iterations, *T, mv, rbl_seconds() - w->t0);
         /* stop when the relative improvement per iteration, averaged over the last 4 (a nonsmooth lap time
          * makes single iterations erratic), falls below the tolerance */
-        ds.hist[ds.slow % 4] = rel;
-        ++ds.slow;
-        double avg = 0.25 * (ds.hist[0] + ds.hist[1] + ds.hist[2] + ds.hist[3]);
-        if (ds.slow >= 4 && avg < o->tolerance) {
+        ds->hist[ds->slow % 4] = rel;
+        ++ds->slow;
+        double avg = 0.25 * (ds->hist[0] + ds->hist[1] + ds->hist[2] + ds->hist[3]);
+        if (ds->slow >= 4 && avg < o->tolerance) {
             res->converged = 1;
             snprintf(res->stop_reason, sizeof res->stop_reason,
                      "relative improvement %.2g per iteration (last 4) below %.2g", avg, o->tolerance);
@@ -418,4 +467,48 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
         }
     }
     return RBL_OK;
+}
+
+/* With the adjoint: a first phase of L-BFGS on the Level-0 lap (with the lateral-jerk cap when the
+ * objective is a jerk Level: the surrogate whose gradient the adjoint gives, so that the quasi-Newton model
+ * and the line search see the same function), then a second phase at the objective's Level with local
+ * differences (banded Newton and diagonal candidates) from its line: they step across the kinks of the lap
+ * time (a curve meeting V_lim, the governing curve changing) where the exact gradient stalls, and see the
+ * jerk Levels. Without the adjoint, the second kind alone. */
+rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_result *res, rbl_error *err) {
+    const rbl_optimize_options *o = &w->o;
+    descent ds;
+    memset(&ds, 0, sizeof ds);
+    ds.hess_age = 1 << 20;
+    ds.newton_ok = 1;
+    ds.level = o->jerk;
+    /* iteration 0: where the descent starts (the progress display's reference) */
+    if (o->progress && *iterations == 0) o->progress(o->progress_ctx, 0, *T, 0.0, rbl_seconds() - w->t0);
+    rbl_status stt = RBL_OK;
+    if (o->lbfgs_memory > 0 && o->gradient == RBL_GRADIENT_ADJOINT && !rbl_path_get(w->path)->cog) {
+        ds.adjoint = 1;
+        ds.level = RBL_JERK_NONE;
+        double Ts = *T;
+        if (o->jerk != RBL_JERK_NONE) stt = opt_lap_time(w, RBL_JERK_NONE, &Ts, err);
+        if (!stt) stt = phase(w, &ds, &Ts, iterations, res, err);
+        if (stt) return stt;
+        *T = Ts;
+        if (o->jerk != RBL_JERK_NONE) stt = opt_lap_time(w, o->jerk, T, err);
+        if (stt) return stt;
+        if (o->message) {
+            char text[320];
+            snprintf(text, sizeof text, "phase 1 (adjoint L-BFGS on the Level-0 lap%s): %d iterations to %.4f s (%s); "
+                     "at Level %d %.4f s", w->cap ? " with the lateral-jerk cap" : "", *iterations, Ts, res->stop_reason,
+                     (int)o->jerk, *T);
+            o->message(o->progress_ctx, text);
+        }
+        /* the second phase at the objective's Level */
+        memset(&ds, 0, sizeof ds);
+        ds.hess_age = 1 << 20;
+        ds.newton_ok = 1;
+        ds.level = o->jerk;
+        ds.polish = 1;
+        w->lb_count = w->lb_head = w->have_last = 0;
+    }
+    return phase(w, &ds, T, iterations, res, err);
 }

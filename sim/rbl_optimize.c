@@ -31,6 +31,8 @@ rbl_optimize_options rbl_optimize_options_default(void) {
     o.hessian_every = 5;
     o.degree = 0;
     o.clearance = 0.05;
+    o.lbfgs_memory = 10;
+    o.gradient = RBL_GRADIENT_ADJOINT;
     return o;
 }
 
@@ -446,6 +448,7 @@ static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_
     if (!stt && n_out) memcpy(n_out, w.n, w.N * sizeof(double));
     res->laps_evaluated = w.laps;
     res->local_evaluations = w.locals;
+    res->adjoint_gradients = w.gradients;
     res->seconds = rbl_seconds() - w.t0;
     work_free(&w);
     return stt;
@@ -473,6 +476,7 @@ static rbl_status two_stages(const rbl_road *road, const rbl_vehicle *veh, rbl_p
         res->first_stage_lap_time = r1.lap_time;
         res->laps_evaluated += r1.laps_evaluated;
         res->local_evaluations += r1.local_evaluations;
+        res->adjoint_gradients += r1.adjoint_gradients;
         res->seconds = rbl_seconds() - t0;
     }
     free(line);

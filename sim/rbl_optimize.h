@@ -28,6 +28,11 @@
 
 typedef enum rbl_init { RBL_INIT_CENTRE = 0, RBL_INIT_MINCURV, RBL_INIT_GIVEN } rbl_init;
 
+/* How the descent takes dT/dc: the adjoint of the Level-0 grid lap (rbl_profile_gradient; with the L-BFGS
+ * candidate; local differences where the adjoint is not available, i.e. with the CoG-height terms), or local
+ * central differences of it. */
+typedef enum rbl_gradient { RBL_GRADIENT_ADJOINT = 0, RBL_GRADIENT_DIFFERENCES } rbl_gradient;
+
 typedef struct rbl_optimize_options {
     double knot_spacing;   /* m (default 12); with adaptive_knots the mean spacing */
     int adaptive_knots;    /* 1: 1.5 times denser in corners and where the curvature changes fast; 0 (default):
@@ -43,7 +48,8 @@ typedef struct rbl_optimize_options {
     double momentum;       /* fraction of the last move added to a diagonal step (default 0.6) */
     int hessian_every;     /* iterations between banded-Hessian estimates (default 5; 0: diagonal steps only) */
     int lbfgs_memory;      /* > 0: the first candidate is a projected L-BFGS step with this many pairs instead of
-                            * the banded Newton step */
+                            * the banded Newton step; with the adjoint gradient it is the only one */
+    rbl_gradient gradient; /* default RBL_GRADIENT_ADJOINT (used with lbfgs_memory > 0) */
     int degree;            /* 3 (cubic, C2) or 4 (quartic, C3); 0 (default): 3 at Level 0, 4 at the jerk Levels */
     double clearance;      /* m kept between the leaned body and each edge on top of its reach (default 0.05) */
     int coarse_to_fine;    /* 1: first the whole optimisation with control points twice as far apart (half the
@@ -80,6 +86,7 @@ typedef struct rbl_optimize_result {
     int iterations;
     long laps_evaluated;   /* full laps */
     long local_evaluations; /* local re-evaluations (finite differences) */
+    long adjoint_gradients; /* gradients by the adjoint */
     int converged;         /* 1: relative improvement below the tolerance; 0: iteration cap or no step */
     char stop_reason[96];
     double seconds;

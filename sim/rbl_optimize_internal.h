@@ -84,7 +84,7 @@ typedef struct opt_work {
     int *iblock;             /* the int arrays */
     rbl_sparse_solver *solver;
     rbl_boundary_walls *walls; /* FCL wall meshes, built at the first check */
-    long laps, locals;
+    long laps, locals, gradients;
     int cap;                 /* the objective is a jerk Level: Level-0 baselines with the lateral-jerk cap */
     double t0;               /* s, wall clock at the start */
 } opt_work;

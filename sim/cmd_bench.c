@@ -22,7 +22,7 @@ static const char *const help =
     "Times, on the bundled Mugello KML edges and the Supersport bike: the road build (2 m grid), one envelope\n"
     "bounds evaluation, the default polar table, one lap per Level at 1 m stations with each integrator (the\n"
     "station grid, and CVODE with its step and event counts), the FCL boundary check,\n"
-    "and with --optimize the racing-line optimisation at Level 1 to convergence.\n";
+    "and with --optimize the racing-line optimisation at Levels 0 and 1 to convergence.\n";
 
 int rbl_cmd_bench(int argc, char **argv) {
     static const char *const vals[] = {"examples", "repeat", NULL};
@@ -122,14 +122,16 @@ int rbl_cmd_bench(int argc, char **argv) {
                b.stations, b.min_clearance);
         rbl_profile_destroy(prof);
     }
-    if (rbl_args_flag(&a, "optimize")) {
+    /* the optimiser to convergence at Levels 0 and 1, from the minimum-curvature start */
+    for (int level = 0; level <= 1 && rbl_args_flag(&a, "optimize"); ++level) {
         rbl_optimize_options o = rbl_optimize_options_default();
-        o.jerk = RBL_JERK_LONG;
+        o.jerk = level ? RBL_JERK_LONG : RBL_JERK_NONE;
         rbl_optimize_result r;
         if (rbl_optimize(road, veh, path, NULL, &o, NULL, &r, &err)) return rbl_cli_fail(&err);
-        printf("%-44s %10.2f s  %d iterations, %ld laps + %ld local, %.3f s (centreline %.3f s), %s\n",
-               "optimisation Level 1, Mugello", r.seconds, r.iterations, r.laps_evaluated, r.local_evaluations, r.lap_time,
-               r.centreline_lap_time, r.stop_reason);
+        printf("%-44s %10.2f s  %d iterations, %ld laps + %ld local + %ld adjoint, %.3f s (centreline %.3f s), %s\n",
+               level ? "optimisation Level 1, Mugello" : "optimisation Level 0, Mugello", r.seconds, r.iterations,
+               r.laps_evaluated, r.local_evaluations, r.adjoint_gradients, r.lap_time, r.centreline_lap_time,
+               r.stop_reason);
     }
     rbl_path_destroy(path);
     rbl_vehicle_destroy(veh);

@@ -469,46 +469,70 @@ static rbl_status phase(opt_work *w, descent *ds, double *T, int *iterations, rb
     return RBL_OK;
 }
 
-/* With the adjoint: a first phase of L-BFGS on the Level-0 lap (with the lateral-jerk cap when the
- * objective is a jerk Level: the surrogate whose gradient the adjoint gives, so that the quasi-Newton model
- * and the line search see the same function), then a second phase at the objective's Level with local
- * differences (banded Newton and diagonal candidates) from its line: they step across the kinks of the lap
- * time (a curve meeting V_lim, the governing curve changing) where the exact gradient stalls, and see the
- * jerk Levels. Without the adjoint, the second kind alone. */
+/* A fresh descent state for a phase at level. */
+static void phase_init(descent *ds, opt_work *w, rbl_jerk_level level, int adjoint) {
+    memset(ds, 0, sizeof *ds);
+    ds->hess_age = 1 << 20;
+    ds->newton_ok = 1;
+    ds->level = level;
+    ds->adjoint = adjoint;
+    ds->polish = !adjoint;
+    w->lb_count = w->lb_head = w->have_last = 0;
+}
+
+/* phase 1's stop reason says it met a kink (not the tolerance, not the cap) */
+static int stalled(const rbl_optimize_result *res) { return strstr(res->stop_reason, "adjoint gradient") != NULL; }
+
+/* With the adjoint: phase 1, L-BFGS on the Level-0 lap (with the lateral-jerk cap when the objective is a jerk
+ * Level: the surrogate whose gradient the adjoint gives, so that the quasi-Newton model and the line search
+ * see the same function); then phase 2, local differences (banded Newton and diagonal candidates) at the
+ * objective's Level from its line: they step across the kinks of the lap time (a curve meeting V_lim, the
+ * governing curve changing) where the exact gradient stalls, and see the jerk Levels. At a jerk Level phase 2
+ * runs to the stopping rule. At Level 0 it runs for at most 10 iterations after a stall on a kink, 5 after
+ * phase 1 met its tolerance (one costs about 2K local re-evaluations: 3 s on Bathurst's table vehicle), and
+ * phase 1 resumes after it while it gains, up to 5 times. Without the adjoint, phase 2 alone. */
 rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_result *res, rbl_error *err) {
     const rbl_optimize_options *o = &w->o;
     descent ds;
-    memset(&ds, 0, sizeof ds);
-    ds.hess_age = 1 << 20;
-    ds.newton_ok = 1;
-    ds.level = o->jerk;
     /* iteration 0: where the descent starts (the progress display's reference) */
     if (o->progress && *iterations == 0) o->progress(o->progress_ctx, 0, *T, 0.0, rbl_seconds() - w->t0);
+    int adjoint = o->lbfgs_memory > 0 && o->gradient == RBL_GRADIENT_ADJOINT && !rbl_path_get(w->path)->cog;
+    if (!adjoint) {
+        phase_init(&ds, w, o->jerk, 0);
+        return phase(w, &ds, T, iterations, res, err);
+    }
     rbl_status stt = RBL_OK;
-    if (o->lbfgs_memory > 0 && o->gradient == RBL_GRADIENT_ADJOINT && !rbl_path_get(w->path)->cog) {
-        ds.adjoint = 1;
-        ds.level = RBL_JERK_NONE;
-        double Ts = *T;
-        if (o->jerk != RBL_JERK_NONE) stt = opt_lap_time(w, RBL_JERK_NONE, &Ts, err);
-        if (!stt) stt = phase(w, &ds, &Ts, iterations, res, err);
+    double Ts = *T;
+    if (o->jerk != RBL_JERK_NONE) stt = opt_lap_time(w, RBL_JERK_NONE, &Ts, err);
+    for (int round = 0; round < 5 && !stt; ++round) {
+        phase_init(&ds, w, RBL_JERK_NONE, 1);
+        stt = phase(w, &ds, &Ts, iterations, res, err);
         if (stt) return stt;
         *T = Ts;
         if (o->jerk != RBL_JERK_NONE) stt = opt_lap_time(w, o->jerk, T, err);
         if (stt) return stt;
         if (o->message) {
             char text[320];
-            snprintf(text, sizeof text, "phase 1 (adjoint L-BFGS on the Level-0 lap%s): %d iterations to %.4f s (%s); "
-                     "at Level %d %.4f s", w->cap ? " with the lateral-jerk cap" : "", *iterations, Ts, res->stop_reason,
-                     (int)o->jerk, *T);
+            snprintf(text, sizeof text, "phase 1 (adjoint L-BFGS on the Level-0 lap%s): %d iterations to %.4f s (%s)%s",
+                     w->cap ? " with the lateral-jerk cap" : "", *iterations, Ts, res->stop_reason,
+                     o->jerk != RBL_JERK_NONE ? "; phase 2 at the objective's Level" : "");
             o->message(o->progress_ctx, text);
         }
-        /* the second phase at the objective's Level */
-        memset(&ds, 0, sizeof ds);
-        ds.hess_age = 1 << 20;
-        ds.newton_ok = 1;
-        ds.level = o->jerk;
-        ds.polish = 1;
-        w->lb_count = w->lb_head = w->have_last = 0;
+        if (o->jerk != RBL_JERK_NONE) {
+            phase_init(&ds, w, o->jerk, 0);
+            return phase(w, &ds, T, iterations, res, err);
+        }
+        if (*iterations >= o->max_iterations) break;
+        /* Level 0: a few iterations of local differences (across the kink where phase 1 stalled, or out of the
+         * slow region where its steps became too small to count), then phase 1 again while they gain */
+        phase_init(&ds, w, RBL_JERK_NONE, 0);
+        double T_before = *T;
+        int cap = o->max_iterations, it0 = *iterations;
+        w->o.max_iterations = rbl_min(cap, it0 + (stalled(res) ? 10 : 5));
+        stt = phase(w, &ds, T, iterations, res, err);
+        w->o.max_iterations = cap;
+        Ts = *T;
+        if (stt || !((T_before - *T) > o->tolerance * T_before) || *iterations >= cap) break;
     }
-    return phase(w, &ds, T, iterations, res, err);
+    return stt;
 }

@@ -532,6 +532,12 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
         stt = phase(w, &ds, T, iterations, res, err);
         w->o.max_iterations = cap;
         Ts = *T;
+        if (*iterations < cap && strncmp(res->stop_reason, "iteration cap", 13) == 0) {
+            /* (the few iterations of phase 2 ran out, not the optimiser's cap) */
+            res->converged = !((T_before - *T) > o->tolerance * T_before);
+            snprintf(res->stop_reason, sizeof res->stop_reason, "%s %d local-difference iterations after phase 1",
+                     res->converged ? "less than the tolerance gained in" : "phase 1 resumes after", *iterations - it0);
+        }
         if (stt || !((T_before - *T) > o->tolerance * T_before) || *iterations >= cap) break;
     }
     return stt;

@@ -308,7 +308,7 @@ static rbl_status record_start(opt_work *w, const char *name, double T, rbl_opti
     s->lap_time = T;
     s->min_clearance = br.min_clearance;
     s->feasible = br.interval_count == 0;
-    say(w, "start %-10s %.4f s (grid), clearance %.3f m (checked in %.2f s), %s", name, T, br.min_clearance, br.seconds,
+    say(w, "start %-10s %.4f s (grid), clearance %.3f m, %s", name, T, br.min_clearance,
         s->feasible ? "feasible" : "touches a wall");
     return RBL_OK;
 }

@@ -490,7 +490,7 @@ static int stalled(const rbl_optimize_result *res) { return strstr(res->stop_rea
  * governing curve changing) where the exact gradient stalls, and see the jerk Levels. At a jerk Level phase 2
  * runs to the stopping rule. At Level 0 it runs for at most 10 iterations after a stall on a kink, 5 after
  * phase 1 met its tolerance (one costs about 2K local re-evaluations: 3 s on Bathurst's table vehicle), and
- * phase 1 resumes after it while it gains, up to 5 times. Without the adjoint, phase 2 alone. */
+ * phase 1 resumes after it while it gains, up to 20 times. Without the adjoint, phase 2 alone. */
 rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_result *res, rbl_error *err) {
     const rbl_optimize_options *o = &w->o;
     descent ds;
@@ -504,7 +504,7 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
     rbl_status stt = RBL_OK;
     double Ts = *T;
     if (o->jerk != RBL_JERK_NONE) stt = opt_lap_time(w, RBL_JERK_NONE, &Ts, err);
-    for (int round = 0; round < 5 && !stt; ++round) {
+    for (int round = 0; round < 20 && !stt; ++round) {
         phase_init(&ds, w, RBL_JERK_NONE, 1);
         stt = phase(w, &ds, &Ts, iterations, res, err);
         if (stt) return stt;
@@ -536,7 +536,7 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
             /* (the few iterations of phase 2 ran out, not the optimiser's cap) */
             res->converged = !((T_before - *T) > o->tolerance * T_before);
             snprintf(res->stop_reason, sizeof res->stop_reason, "%s %d local-difference iterations after phase 1",
-                     res->converged ? "less than the tolerance gained in" : "phase 1 resumes after", *iterations - it0);
+                     res->converged ? "less than the tolerance gained in" : "20 rounds of phase 1 and", *iterations - it0);
         }
         if (stt || !((T_before - *T) > o->tolerance * T_before) || *iterations >= cap) break;
     }

@@ -35,7 +35,8 @@ int rbl_cmd_check(int argc, char **argv) {
     rbl_sim_run run;
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
     const rbl_lap *lap = NULL;
-    if (rbl_profile_run(run.profile, &err) == RBL_OK) lap = rbl_profile_lap(run.profile);
+    const char *evaluator;
+    if (rbl_sim_run_lap(&run, "check", stderr, &evaluator, &err) == RBL_OK) lap = rbl_profile_lap(run.profile);
     rbl_boundary_report br;
     if (rbl_boundary_check(run.road, run.path, lap, run.vehicle, &br, &err)) {
         rbl_sim_free(&run);

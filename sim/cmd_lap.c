@@ -78,7 +78,8 @@ int rbl_cmd_lap(int argc, char **argv) {
     rbl_sim_run run;
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
     double t0 = rbl_seconds();
-    rbl_status st = rbl_profile_run(run.profile, &err);
+    const char *evaluator;
+    rbl_status st = rbl_sim_run_lap(&run, "lap", stderr, &evaluator, &err);
     double dt = rbl_seconds() - t0;
     if (st) {
         rbl_sim_free(&run);
@@ -96,6 +97,7 @@ int rbl_cmd_lap(int argc, char **argv) {
         rbl_json_begin(&t);
         rbl_sim_summary_json(&t, &run, lap);
         rbl_json_number(&t, "run_seconds", dt);
+        rbl_json_string(&t, "lap_time_evaluator", evaluator);
         rbl_json_end(&t);
         if (rbl_text_write(&t, sum, &err)) code = rbl_cli_fail(&err);
         rbl_text_free(&t);

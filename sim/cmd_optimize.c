@@ -134,31 +134,6 @@ static int check_output_dir(const char *flag, const char *dir) {
     return 0;
 }
 
-/* ---- the final evaluation ---- */
-
-/* The lap at the chosen Level with the default integrator (CVODE), as 'lap' runs it; where CVODE fails (a
- * noisy road), a looser tolerance, then the station grid, with a warning naming the evaluator used. */
-static rbl_status final_lap(rbl_sim_run *run, rbl_jerk_level jerk, const char **evaluator, rbl_error *err) {
-    rbl_profile_options po = rbl_profile_options_default();
-    po.jerk = jerk;
-    rbl_profile_set_options(run->profile, &po);
-    *evaluator = "CVODE";
-    rbl_status stt = rbl_profile_run(run->profile, err);
-    if (!stt) return stt;
-    fprintf(stderr, "ribbonlap optimize: warning: %s; retrying CVODE with rtol 1e-6\n", err->what);
-    po.rtol = 1e-6;
-    rbl_profile_set_options(run->profile, &po);
-    *evaluator = "CVODE (rtol 1e-6)";
-    stt = rbl_profile_run(run->profile, err);
-    if (!stt) return stt;
-    fprintf(stderr, "ribbonlap optimize: warning: %s; the lap time below is the station grid's (lap --integrator grid)\n",
-            err->what);
-    po.integrator = RBL_INTEGRATOR_GRID;
-    rbl_profile_set_options(run->profile, &po);
-    *evaluator = "station grid";
-    return rbl_profile_run(run->profile, err);
-}
-
 /* ---- the summary ---- */
 
 static rbl_status write_summary(const char *file, const rbl_sim_run *run, const rbl_lap *lap,
@@ -321,7 +296,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     if (ps.bar_open) fputc('\n', stderr);
     /* the final evaluation, as 'lap --path' runs it on the written line, and the boundary check on it */
     const char *evaluator = "CVODE";
-    if (!stt) stt = final_lap(&run, oo.jerk, &evaluator, &err);
+    if (!stt) stt = rbl_sim_run_lap(&run, "optimize", stderr, &evaluator, &err);
     const rbl_lap *lap = rbl_profile_lap(run.profile);
     rbl_boundary_report br;
     if (!stt) stt = rbl_boundary_check(run.road, run.path, lap, run.vehicle, &br, &err);

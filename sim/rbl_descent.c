@@ -308,33 +308,113 @@ typedef struct descent {
 
 /* One iteration: the gradient on a Level-0 baseline, the candidates, their line searches. *accepted = 1
  * when the line moved to a lower lap time *T; *stop = 1 when no candidate can improve. */
+/* The baseline lap at Level 0 (the local differences' and the adjoint's), and the footprint bounds at its
+ * lean: a line that no longer fits them (its lean changed with the last step) is moved back inside first,
+ * and *T is then its lap time at the phase's Level. */
+static rbl_status baseline(opt_work *w, const descent *ds, double *T, double *T0, rbl_error *err) {
+    rbl_status stt = opt_lap_time(w, RBL_JERK_NONE, T0, err);
+    if (stt || opt_update_bounds(w) <= 1e-6) return stt;
+    line_project(&w->line, w->cons, w->cons_count);
+    opt_apply_line(w);
+    if (ds->level == RBL_JERK_NONE) {
+        stt = opt_lap_time(w, RBL_JERK_NONE, T0, err);
+        *T = *T0;
+        return stt;
+    }
+    stt = opt_lap_time(w, ds->level, T, err);
+    return stt ? stt : opt_lap_time(w, RBL_JERK_NONE, T0, err);
+}
+
+/* 1 when d is a descent direction for the current gradient */
+static int descends(const opt_work *w, const double *d) {
+    double gd = 0.0;
+    for (size_t j = 0; j < w->line.knot_count; ++j) gd += w->g[j] * d[j];
+    return gd < 0.0;
+}
+
+/* The candidate directions into dirs[0..*ndir): the L-BFGS step (phase 1; the steepest descent, at most
+ * 0.5 m, without a model), or the Newton step on the banded Hessian (when it descends) and the diagonal
+ * step with momentum (phase 2). */
+static rbl_status directions(opt_work *w, descent *ds, int adjoint, double gmax, double T0, double **dirs, int *ndir,
+                             rbl_error *err) {
+    size_t K = w->line.knot_count;
+    const rbl_optimize_options *o = &w->o;
+    *ndir = 0;
+    if (ds->adjoint || (o->lbfgs_memory > 0 && !ds->polish)) {
+        lbfgs_update(w);
+        if (lbfgs_direction(w, dirs[0]) && descends(w, dirs[0])) *ndir = 1;
+    } else if (o->hessian_every > 0 && ds->newton_ok) {
+        if (ds->hess_age >= o->hessian_every) {
+            hessian_band(w, o->fd_step, T0, w->curv, w->tp, w->H);
+            ds->hess_age = 0;
+        }
+        ++ds->hess_age;
+        rbl_status stt =
+            newton_direction(w, w->H, w->freev, w->solver, w->ri, w->ci, w->val, w->rhs, w->x, w->map, dirs[0], err);
+        if (stt) return stt;
+        if (descends(w, dirs[0])) *ndir = 1;
+    }
+    if (adjoint && *ndir == 0) {
+        for (size_t j = 0; j < K; ++j) dirs[0][j] = w->freev[j] ? -0.5 * w->g[j] / gmax : 0.0;
+        *ndir = 1;
+    } else if (!adjoint) {
+        diagonal_direction(w, gmax, ds->have_prev, dirs[*ndir]);
+        ++*ndir;
+    }
+    for (int k = 0; k < *ndir; ++k) limit_direction(w, dirs[k]);
+    return RBL_OK;
+}
+
+/* No candidate improved (the line is back at the iteration's start): what to try next, or *stop. */
+static void on_failure(opt_work *w, descent *ds, int use_newton, int *stop, rbl_optimize_result *res) {
+    const rbl_optimize_options *o = &w->o;
+    int had_momentum = ds->have_prev;
+    ds->have_prev = 0;
+    if (ds->adjoint && w->lb_count > 0) {
+        /* a poor quasi-Newton model: forget it, start again from the steepest descent */
+        w->lb_count = w->lb_head = w->have_last = 0;
+        return;
+    }
+    if (ds->adjoint) {
+        /* the steepest descent fails too: a kink of the lap time, which the local differences (5 cm) step
+         * across; the second phase takes over */
+        *stop = 1;
+        snprintf(res->stop_reason, sizeof res->stop_reason, "no descent step along the adjoint gradient");
+        return;
+    }
+    if (use_newton && o->lbfgs_memory > 0 && !ds->polish) {
+        w->lb_count = w->lb_head = w->have_last = 0;
+        return;
+    }
+    if (use_newton) {
+        /* a stale or poor Hessian: refresh it, and if the fresh one fails too, go diagonal */
+        if (ds->hess_age > 1)
+            ds->hess_age = 1 << 20;
+        else
+            ds->newton_ok = 0;
+        return;
+    }
+    if (had_momentum) return; /* once more, the plain diagonal step */
+    *stop = 1;
+    res->converged = 0;
+    snprintf(res->stop_reason, sizeof res->stop_reason, "no descent step along the projected gradient");
+}
+
+/* One iteration: the baseline, the gradient, the candidates and their line searches. *accepted = 1 when the
+ * line moved to a lower lap time *T (*T_start: the lap time it started from, after the projection); *stop = 1
+ * when no candidate can improve. */
 static rbl_status iterate(opt_work *w, descent *ds, double *T, double *T_start, int *accepted, int *stop,
                           rbl_optimize_result *res, rbl_error *err) {
     size_t K = w->line.knot_count;
-    const rbl_optimize_options *o = &w->o;
     *accepted = *stop = 0;
-    /* baseline at Level 0 for the local differences, and the footprint bounds at its lean: a line that
-     * no longer fits them (its lean changed with the last step) is moved back inside first */
     double T0;
-    rbl_status stt = opt_lap_time(w, RBL_JERK_NONE, &T0, err);
+    rbl_status stt = baseline(w, ds, T, &T0, err);
     if (stt) return stt;
-    if (opt_update_bounds(w) > 1e-6) {
-        line_project(&w->line, w->cons, w->cons_count);
-        opt_apply_line(w);
-        if (ds->level == RBL_JERK_NONE) {
-            stt = opt_lap_time(w, RBL_JERK_NONE, &T0, err);
-            *T = T0;
-        } else {
-            stt = opt_lap_time(w, ds->level, T, err);
-            if (!stt) stt = opt_lap_time(w, RBL_JERK_NONE, &T0, err);
-        }
-        if (stt) return stt;
-    }
     *T_start = *T;
-    /* the gradient: the adjoint with the L-BFGS candidate alone, else local central differences (which also
-     * give the diagonal curvature for the diagonal candidate) */
+    /* the gradient: the adjoint in phase 1, else local central differences (which also give the diagonal
+     * curvature for the diagonal candidate) */
     int adjoint = ds->adjoint && adjoint_gradient(w);
-    if (!adjoint) gradient(w, o->fd_step, T0, w->curv, w->tp);
+    if (!adjoint) gradient(w, w->o.fd_step, T0, w->curv, w->tp);
     double gmax = free_set(w);
     if (gmax == 0.0) {
         *stop = 1;
@@ -342,88 +422,31 @@ static rbl_status iterate(opt_work *w, descent *ds, double *T, double *T_start, 
         snprintf(res->stop_reason, sizeof res->stop_reason, "projected gradient is zero");
         return RBL_OK;
     }
-    /* two candidate directions: the Newton step on the banded Hessian (when it is a descent direction) and
-     * the diagonal step with momentum; each gets its own line search, the lower lap time wins */
+    /* each candidate gets its own line search, the lower lap time wins */
     double *dirs[2] = {w->dir, w->dir2};
-    int ndir = 0;
-    if (ds->adjoint || (o->lbfgs_memory > 0 && !ds->polish)) {
-        lbfgs_update(w);
-        if (lbfgs_direction(w, w->dir)) {
-            double gd = 0.0;
-            for (size_t j = 0; j < K; ++j) gd += w->g[j] * w->dir[j];
-            if (gd < 0.0) ndir = 1;
-        }
-    } else if (o->hessian_every > 0 && ds->newton_ok) {
-        if (ds->hess_age >= o->hessian_every) {
-            hessian_band(w, o->fd_step, T0, w->curv, w->tp, w->H);
-            ds->hess_age = 0;
-        }
-        ++ds->hess_age;
-        stt = newton_direction(w, w->H, w->freev, w->solver, w->ri, w->ci, w->val, w->rhs, w->x, w->map, w->dir, err);
-        if (stt) return stt;
-        double gd = 0.0;
-        for (size_t j = 0; j < K; ++j) gd += w->g[j] * w->dir[j];
-        if (gd < 0.0) ndir = 1;
-    }
-    if (adjoint && ndir == 0) {
-        /* no quasi-Newton model yet: the steepest descent, at most 0.5 m on a control point */
-        for (size_t j = 0; j < K; ++j) dirs[0][j] = w->freev[j] ? -0.5 * w->g[j] / gmax : 0.0;
-        ndir = 1;
-    } else if (!adjoint) {
-        diagonal_direction(w, gmax, ds->have_prev, dirs[ndir]);
-        ++ndir;
-    }
-    for (int k = 0; k < ndir; ++k) limit_direction(w, dirs[k]);
+    int ndir;
+    stt = directions(w, ds, adjoint, gmax, T0, dirs, &ndir, err);
+    if (stt) return stt;
     memcpy(w->c_try, w->line.c, K * sizeof(double));
     double Tk[2], ak[2];
     for (int k = 0; k < ndir; ++k) {
         stt = line_search(w, w->c_try, dirs[k], *T, ds->level, &Tk[k], &ak[k], err);
         if (stt) return stt;
-        if (ndir == 2 && k == 0) memcpy(w->c_prev, w->line.c, K * sizeof(double)); /* park the Newton line */
+        if (ndir == 2 && k == 0) memcpy(w->c_prev, w->line.c, K * sizeof(double)); /* park the first line */
     }
-    int best = ndir - 1, use_newton = 0;
+    int best = ndir - 1, use_newton = ndir == 2;
     if (ndir == 2 && Tk[0] < Tk[1]) {
         best = 0;
-        use_newton = 1;
         memcpy(w->line.c, w->c_prev, K * sizeof(double));
         opt_apply_line(w);
+    } else if (ndir == 2 && ak[best] > 0.0) {
+        use_newton = 0;
     }
     if (!(ak[best] > 0.0)) {
         /* neither improved: back to the start of the iteration */
-        if (ndir == 2) use_newton = 1;
         memcpy(w->line.c, w->c_try, K * sizeof(double));
         opt_apply_line(w);
-        int had_momentum = ds->have_prev;
-        ds->have_prev = 0;
-        if (ds->adjoint && w->lb_count > 0) {
-            /* a poor quasi-Newton model: forget it, start again from the steepest descent */
-            w->lb_count = w->lb_head = w->have_last = 0;
-            return RBL_OK;
-        }
-        if (ds->adjoint) {
-            /* the steepest descent fails too: a kink of the lap time, which the local differences (5 cm)
-             * step across; the second phase takes over */
-            *stop = 1;
-            snprintf(res->stop_reason, sizeof res->stop_reason, "no descent step along the adjoint gradient");
-            return RBL_OK;
-        }
-        if (use_newton && o->lbfgs_memory > 0 && !ds->polish) {
-            /* a poor quasi-Newton model: forget it, start again from the diagonal step */
-            w->lb_count = w->lb_head = w->have_last = 0;
-            return RBL_OK;
-        }
-        if (use_newton) {
-            /* a stale or poor Hessian: refresh it, and if the fresh one fails too, go diagonal */
-            if (ds->hess_age > 1)
-                ds->hess_age = 1 << 20;
-            else
-                ds->newton_ok = 0;
-            return RBL_OK;
-        }
-        if (had_momentum) return RBL_OK; /* once more, the plain diagonal step */
-        *stop = 1;
-        res->converged = 0;
-        snprintf(res->stop_reason, sizeof res->stop_reason, "no descent step along the projected gradient");
+        on_failure(w, ds, use_newton, stop, res);
         return RBL_OK;
     }
     *accepted = 1;

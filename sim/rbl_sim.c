@@ -232,3 +232,25 @@ rbl_status rbl_sim_plot_lap(const rbl_sim_run *run, const rbl_lap *lap, const ch
     free(d);
     return st;
 }
+
+rbl_status rbl_sim_run_lap(rbl_sim_run *run, const char *cmd, FILE *warn, const char **evaluator, rbl_error *err) {
+    rbl_profile_options po = run->inputs.profile;
+    *evaluator = po.integrator == RBL_INTEGRATOR_CVODE ? "CVODE" : (po.integrator == RBL_INTEGRATOR_GRID ? "station grid" : "explicit");
+    rbl_profile_set_options(run->profile, &po);
+    rbl_status stt = rbl_profile_run(run->profile, err);
+    if (!stt || po.integrator != RBL_INTEGRATOR_CVODE || stt == RBL_ERR_INFEASIBLE) return stt;
+    /* degrade: a looser tolerance, then the grid */
+    if (warn) fprintf(warn, "ribbonlap %s: warning: %s; retrying CVODE with rtol 1e-6\n", cmd, err->what);
+    po.rtol = 1e-6;
+    rbl_profile_set_options(run->profile, &po);
+    *evaluator = "CVODE (rtol 1e-6)";
+    stt = rbl_profile_run(run->profile, err);
+    if (!stt) return stt;
+    if (warn)
+        fprintf(warn, "ribbonlap %s: warning: %s; the lap below is the station grid's (--integrator grid)\n", cmd,
+                err->what);
+    po.integrator = RBL_INTEGRATOR_GRID;
+    rbl_profile_set_options(run->profile, &po);
+    *evaluator = "station grid";
+    return rbl_profile_run(run->profile, err);
+}

@@ -34,6 +34,11 @@ const char *rbl_sim_jerk_name(rbl_jerk_level j);
 rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *err);
 void rbl_sim_free(rbl_sim_run *run);
 void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, double seconds);
+/* Run the lap with run's profile options; where CVODE fails (a noisy road: too many steps between
+ * stations), retry it at rtol 1e-6, then run the station grid, each time with a one-line warning on warn
+ * naming cmd. *evaluator names what gave the lap ("CVODE", "CVODE (rtol 1e-6)", "station grid"). The same
+ * fallback in every command, so that 'lap --path' reproduces what 'optimize' reported. */
+rbl_status rbl_sim_run_lap(rbl_sim_run *run, const char *cmd, FILE *warn, const char **evaluator, rbl_error *err);
 void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *lap);
 
 /* Plots of one lap into dir (created if missing): <prefix>_speed, _map, _gg, _loads, _road. */

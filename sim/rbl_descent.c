@@ -525,7 +525,7 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
         return phase(w, &ds, T, iterations, res, err);
     }
     rbl_status stt = RBL_OK;
-    double Ts = *T;
+    double Ts = *T, T_best = INFINITY;
     if (o->jerk != RBL_JERK_NONE) stt = opt_lap_time(w, RBL_JERK_NONE, &Ts, err);
     for (int round = 0; round < 20 && !stt; ++round) {
         phase_init(&ds, w, RBL_JERK_NONE, 1);
@@ -542,8 +542,31 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
             o->message(o->progress_ctx, text);
         }
         if (o->jerk != RBL_JERK_NONE) {
+            /* phase 2 at the jerk Level; where it ends without a descent step, phase 1 and 2 again from its line
+             * (the surrogate's landscape leads elsewhere), keeping the fastest line at the Level */
+            if (round > 0 && *T >= T_best) {
+                memcpy(w->line.c, w->c_round, w->line.knot_count * sizeof(double));
+                opt_apply_line(w);
+                *T = T_best;
+            }
             phase_init(&ds, w, o->jerk, 0);
-            return phase(w, &ds, T, iterations, res, err);
+            stt = phase(w, &ds, T, iterations, res, err);
+            if (stt) return stt;
+            int gained = *T < T_best * (1.0 - o->tolerance);
+            if (*T < T_best) {
+                T_best = *T;
+                memcpy(w->c_round, w->line.c, w->line.knot_count * sizeof(double));
+            }
+            if (!gained || res->converged || round >= 2 || *iterations >= o->max_iterations) {
+                if (*T > T_best) {
+                    memcpy(w->line.c, w->c_round, w->line.knot_count * sizeof(double));
+                    opt_apply_line(w);
+                    *T = T_best;
+                }
+                return opt_lap_time(w, o->jerk, T, err);
+            }
+            stt = opt_lap_time(w, RBL_JERK_NONE, &Ts, err);
+            continue;
         }
         if (*iterations >= o->max_iterations) break;
         /* Level 0: a few iterations of local differences (across the kink where phase 1 stalled, or out of the

@@ -255,10 +255,10 @@ static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehic
     w->line.knot_count = K;
     w->line.degree = o->degree ? o->degree : (o->jerk == RBL_JERK_NONE ? 3 : 4);
     w->line.spacing = st->length / (double)K;
-    /* every array in two blocks: 6 N station arrays, 15 K + 7 K (Hessian) + 7 K (sparse values) + 4 K
+    /* every array in two blocks: 6 N station arrays, 16 K + 7 K (Hessian) + 7 K (sparse values) + 4 K
      * (tightening) + (2 m + 2) K + m (L-BFGS) doubles; 2 x 7 K + 2 K ints */
     size_t m = o->lbfgs_memory > 0 ? (size_t)o->lbfgs_memory : 0;
-    size_t nd = 6 * N + 33 * K + (2 * m + 2) * K + m, ni = 16 * K;
+    size_t nd = 6 * N + 34 * K + (2 * m + 2) * K + m, ni = 16 * K;
     w->block = calloc(nd, sizeof(double));
     w->iblock = calloc(ni, sizeof(int));
     w->cons_count = 2 * K;
@@ -273,10 +273,10 @@ static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehic
     double **station_arrays[6] = {&w->n, &w->dn, &w->ddn, &w->tn, &w->tdn, &w->tddn};
     for (int k = 0; k < 6; ++k) *station_arrays[k] = b + (size_t)k * N;
     b += 6 * N;
-    double **knot_arrays[11] = {&w->line.c, &w->line.lo, &w->line.hi, &w->g,      &w->curv,  &w->tp,
-                                &w->dir,    &w->dir2,    &w->c_try,   &w->c_prev, &w->c_best};
-    for (int k = 0; k < 11; ++k) *knot_arrays[k] = b + (size_t)k * K;
-    b += 11 * K;
+    double **knot_arrays[12] = {&w->line.c, &w->line.lo, &w->line.hi, &w->g,      &w->curv,  &w->tp,
+                                &w->dir,    &w->dir2,    &w->c_try,   &w->c_prev, &w->c_best, &w->c_round};
+    for (int k = 0; k < 12; ++k) *knot_arrays[k] = b + (size_t)k * K;
+    b += 12 * K;
     w->rhs = b;
     w->x = b + K;
     w->H = b + 2 * K;

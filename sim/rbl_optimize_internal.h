@@ -71,7 +71,7 @@ typedef struct opt_work {
     int leans;               /* 1: a motorcycle (the body leans) */
     double *n, *dn, *ddn;    /* station arrays of the line */
     double *tn, *tdn, *tddn; /* scratch for a window */
-    double *g, *curv, *tp, *dir, *dir2, *c_try, *c_prev, *c_best;
+    double *g, *curv, *tp, *dir, *dir2, *c_try, *c_prev, *c_best, *c_round;
     double *H;               /* the band of the Hessian, 7 per control point */
     double *val, *rhs, *x;   /* sparse solve */
     int *ri, *ci, *map, *freev;

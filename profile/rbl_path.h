@@ -99,6 +99,22 @@ void rbl_path_update_range(rbl_path *path, size_t first, size_t count, const dou
 
 /* The station arrays, owned by the path. */
 const rbl_path_stations *rbl_path_get(const rbl_path *path);
+/* The coefficients the speed profile reads at a station (internal signs, as in rbl_path_stations). */
+typedef struct rbl_path_coefs {
+    double kappa_g;  /* 1/m, geodesic curvature of the path (> 0 right-hand) */
+    double kappa_n;  /* 1/m, normal curvature, with the ẇ term's V^2 part */
+    double c_ax;     /* -, the ẇ term's part of g~ per unit A */
+    double g_t;      /* m/s^2, gravity along the path tangent (> 0 downhill) */
+    double g_b;      /* m/s^2, gravity along the path's lateral direction (> 0 to the right) */
+    double g_nu;     /* m/s^2, gravity along the road normal */
+    double lambda;   /* -, dsigma/ds */
+    double zeta;     /* -, 1/lambda (ṡ/V) */
+} rbl_path_coefs;
+/* The coefficients at station i of path (not NULL; i < station count) for given n, n', n'' there (m, -, 1/m,
+ * internal sign), as the path forms them (paper or exact geometry, the ẇ term), without the CoG-height terms;
+ * the path itself is unchanged. Into *out (not NULL). For the derivatives of the lap time with respect to the
+ * line (rbl_profile_gradient). */
+void rbl_path_station_coefs(const rbl_path *path, size_t i, double n, double dn, double ddn, rbl_path_coefs *out);
 /* The road the path lies on (the pointer given to rbl_path_create). */
 const rbl_road *rbl_path_road(const rbl_path *path);
 
@@ -107,6 +123,19 @@ const rbl_road *rbl_path_road(const rbl_path *path);
  * are malloc'd arrays of *count values, which the caller frees with free(); on failure both are NULL. Errors
  * name the file and line (missing columns, bad numbers, unsorted s, fewer than 4 rows, points past one lap). */
 rbl_status rbl_path_read(const char *path, double **s, double **n, size_t *count, rbl_error *err);
+
+/* The same, with the derivatives n' and n'' when the file has them (columns dn_ds and ddn_ds2, + left, as
+ * lap and optimize write them): *dn and *ddn are malloc'd (internal sign), or NULL when the file has
+ * neither column. */
+rbl_status rbl_path_read_derivatives(const char *path, double **s, double **n, double **dn, double **ddn,
+                                     size_t *count, rbl_error *err);
+
+/* Set the path's offsets from values and derivatives at points s[k] (count >= 2, increasing, within one lap
+ * of a closed road): a quintic Hermite interpolant between consecutive points (C2, and exactly the given
+ * n, n', n'' at a station that coincides with a point, to 1e-3 of a station spacing), so that a line
+ * written at the stations is rebuilt exactly. */
+void rbl_path_set_hermite(rbl_path *path, const double *s, const double *n, const double *dn, const double *ddn,
+                          size_t count);
 
 #ifdef __cplusplus
 }

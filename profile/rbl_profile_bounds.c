@@ -232,7 +232,7 @@ static double apex_margin(const rbl_profile *p, const coef *c, double V) {
  * can lower V_lim by several per cent) are closed by regula falsi (Illinois) on the interval's signed width,
  * which is smooth across the root, falling back to bisection where the width says nothing: 5-8 evaluations
  * against the 17-24 of a bisection. */
-static double feasible_below(rbl_profile *p, const coef *c, double V) {
+static double feasible_below(const rbl_profile *p, const coef *c, double V) {
     static const double rel[4] = {1e-9, 1e-7, 1e-4, 1e-2};
     double a = 0.0, b = V;
     int feas = 0, t = 0;
@@ -284,9 +284,13 @@ static double feasible_below(rbl_profile *p, const coef *c, double V) {
  * iterated; Level 1 caps by V_jy; where the interval of A is empty there (tables, ẇ, Level 2's coupling),
  * the largest speed below it where it is not. The bounds at V_lim go to lo_out, hi_out when computed here. */
 double prof_speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out, double *hi_out) {
-    const rbl_path_stations *st = rbl_path_get(p->path);
     coef c;
-    station_coef(st, i, &c);
+    station_coef(rbl_path_get(p->path), i, &c);
+    return prof_speed_limit_coef(p, &c, lim, lo_out, hi_out);
+}
+
+double prof_speed_limit_coef(const rbl_profile *p, const coef *cp, rbl_limit *lim, double *lo_out, double *hi_out) {
+    const coef c = *cp;
     double cap = p->opt.v_cap;
     double A = c.gt;
     double V = cap;

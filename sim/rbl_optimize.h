@@ -1,15 +1,20 @@
 /* sim/: the racing line n(s) over the ribbon (MODEL.md §5.8), the outer stage of the two-stage design.
  *
- * n(s) is a periodic uniform cubic B-spline (C2; quartic, C3, when the objective is Level 2, whose lateral
- * jerk needs kappa_g') with control points every knot_spacing metres. Bounds on the line's value where each
- * control point peaks (inside the edges minus the margin there) keep the line in the allowed band; the FCL boundary check after convergence tightens them where the body touches a wall, so the line
- * reported always passes the check. The warm start is a minimum-curvature line (a sparse quadratic
- * problem in the control points, relinearised a few times, solved with Eigen through road/rbl_sparse.h);
- * then projected descent on the inner stage's lap time: each iteration tries a Newton step on a banded
- * finite-difference Hessian and a diagonal Newton step with momentum, each with a backtracking line search
- * on full laps at the Level the user chose, and keeps the better. Gradients are local finite differences
- * of the Level-0 profile (rbl_profile_local_time: a control point moves the profile only between the
- * active apexes around it). */
+ * n(s) is a periodic uniform B-spline with control points every knot_spacing metres: cubic (C2) at Level 0,
+ * quartic (C3) at the jerk Levels, whose lateral-jerk cap and coupling use kappa_g' (a cubic line makes it
+ * jump at every knot). The line stays in the band at two points per control point (where it peaks and
+ * half-way to the next), inside each edge by the larger of the margin and the reach of the body's leaned
+ * footprint there (the clearance model of the boundary check, at the lean of the current lap), so every
+ * start and every iterate is feasible for the check; the FCL check after convergence confirms it (and
+ * tightens the band where it does not, a fallback). The starts are the centreline, a minimum-curvature line
+ * (a sparse QP in the control points, relinearised, solved with Eigen through road/rbl_sparse.h) and a given
+ * line; each is evaluated and checked. Then projected descent on the inner stage's lap time from the chosen
+ * start: each iteration tries a Newton step on a banded finite-difference Hessian and a diagonal Newton step
+ * with momentum, each with a backtracking line search on full laps at the Level the user chose, and keeps
+ * the better. Gradients are local finite differences of the Level-0 profile (rbl_profile_local_time: a
+ * control point moves the profile only between the active apexes around it). The result is never slower
+ * than the best feasible start: where descent does not beat it, that start is returned and the result says
+ * so. */
 #ifndef RBL_OPTIMIZE_H
 #define RBL_OPTIMIZE_H
 
@@ -32,6 +37,11 @@ typedef enum rbl_init {
     RBL_INIT_GIVEN       /* the offsets passed to rbl_optimize as init_n */
 } rbl_init;
 
+/* How the descent takes dT/dc: the adjoint of the Level-0 grid lap (rbl_profile_gradient; with the L-BFGS
+ * candidate; local differences where the adjoint is not available, i.e. with the CoG-height terms), or local
+ * central differences of it. */
+typedef enum rbl_gradient { RBL_GRADIENT_ADJOINT = 0, RBL_GRADIENT_DIFFERENCES } rbl_gradient;
+
 /* Options of the optimiser; start from rbl_optimize_options_default(). */
 typedef struct rbl_optimize_options {
     double knot_spacing;   /* m (default 12); with adaptive_knots the mean spacing */
@@ -47,29 +57,61 @@ typedef struct rbl_optimize_options {
     int mincurv_passes;    /* relinearisations of the minimum-curvature problem (default 4) */
     double momentum;       /* fraction of the last move added to a diagonal step (default 0.6) */
     int hessian_every;     /* iterations between banded-Hessian estimates (default 5; 0: diagonal steps only) */
-    /* progress: called after every iteration when non-NULL, on the calling thread, with the iteration
-     * number, the lap time (s), the largest control-point move (m) and the seconds so far */
+    int lbfgs_memory;      /* > 0: the first candidate is a projected L-BFGS step with this many pairs instead of
+                            * the banded Newton step; with the adjoint gradient it is the only one */
+    rbl_gradient gradient; /* default RBL_GRADIENT_ADJOINT (used with lbfgs_memory > 0) */
+    int degree;            /* 3 (cubic, C2) or 4 (quartic, C3); 0 (default): 3 at Level 0, 4 at the jerk Levels */
+    double clearance;      /* m kept between the leaned body and each edge on top of its reach (default 0.05) */
+    int coarse_to_fine;    /* 1: first the whole optimisation with control points twice as far apart (half the
+                            * iterations), then from its line at the given spacing (default 0: on Berlin it
+                            * gained 0.6 s, on Mugello at Level 1 it lost 0.57 s). At Level 2 the first stage
+                            * is always the optimisation at Level 1 instead. */
+    /* progress: called with iteration 0 at the start of the descent, then after every accepted iteration, when
+     * non-NULL (lap_time at the objective's Level on
+     * the station grid, step = the largest control-point move in m, seconds since the start) */
     void (*progress)(void *ctx, int iteration, double lap_time, double step, double seconds);
-    void *progress_ctx;    /* passed to progress as ctx (borrowed) */
+    /* stage messages (each start and its lap time, the boundary check, fallbacks) when non-NULL */
+    void (*message)(void *ctx, const char *text);
+    void *progress_ctx;    /* passed to both as ctx (borrowed) */
 } rbl_optimize_options;
 
 /* Knots every 12 m (uniform), the vehicle's own margin, a minimum-curvature start, Level 0, at most 200
  * iterations, tolerance 1e-5. */
 rbl_optimize_options rbl_optimize_options_default(void);
 
+/* One start of the descent, evaluated at the objective's Level on the station grid and checked against the
+ * walls (FCL) at the lean of that lap. */
+typedef struct rbl_optimize_start {
+    char name[16];          /* "centreline", "mincurv", "given" */
+    double lap_time;        /* s */
+    double min_clearance;   /* m */
+    int feasible;           /* 1: the body stays clear of both walls */
+} rbl_optimize_start;
+
 /* What an optimisation did (plain data; rbl_optimize fills it). */
 typedef struct rbl_optimize_result {
-    double lap_time, centreline_lap_time, mincurv_lap_time, init_lap_time; /* s, at the chosen Level */
+    /* s, at the chosen Level on the station grid (the optimiser's objective); lap_time is the returned line's */
+    double lap_time, centreline_lap_time, mincurv_lap_time, init_lap_time;
+    rbl_optimize_start starts[3]; /* the starts tried, in the order tried */
+    int start_count;       /* entries of starts in use (1 to 3) */
+    int start_index;       /* the start the descent began from */
+    int returned_start;    /* -1: the descent's line; else the start returned (descent did not beat it) */
     int iterations;        /* descent iterations */
     long laps_evaluated;   /* full laps */
     long local_evaluations; /* local re-evaluations (finite differences) */
+    long adjoint_gradients; /* gradients by the adjoint */
     int converged;         /* 1: relative improvement below the tolerance; 0: iteration cap or no step */
     char stop_reason[96];  /* why it stopped, in words */
     double seconds;        /* wall-clock time */
     size_t knot_count;     /* control points of the line */
-    int spline_degree;     /* 3 (C2), or 4 (C3) at Level 2 */
+    int spline_degree;     /* 3 (C2), or 4 (C3) at the jerk Levels */
+    /* the first of two stages (coarse_to_fine; Level 2 always optimises at Level 1 first) */
+    int first_stage_iterations;  /* its iterations; 0 without a first stage */
+    double first_stage_lap_time; /* s, its lap time on the grid at its own Level; 0 without one */
     double margin;         /* m, the margin from each edge that was used */
-    int boundary_rounds;   /* times the bounds were tightened where the body touched a wall */
+    int boundary_rounds;   /* times the bounds were tightened where the body touched a wall (a fallback) */
+    double line_spacing;   /* m, the control-point spacing actually used (length / knot_count) */
+    char warning[160];     /* a fallback taken (a lap integrator that failed), or "" */
 } rbl_optimize_result;
 
 /* The B-spline line: control points c[knot_count] (internal sign, > 0 right); evaluates n, n', n'' at the

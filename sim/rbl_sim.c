@@ -107,10 +107,10 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
         rbl_sim_free(run);
         return rbl_error_set(err, RBL_ERR_NOMEM, in->vehicle_path, -1, NULL, "out of memory");
     }
-    double *s = NULL, *n = NULL;
+    double *s = NULL, *n = NULL, *dn = NULL, *ddn = NULL;
     size_t count = 0;
     if (in->path_path) {
-        st = rbl_path_read(in->path_path, &s, &n, &count, err);
+        st = rbl_path_read_derivatives(in->path_path, &s, &n, &dn, &ddn, &count, err);
         if (st) {
             rbl_sim_free(run);
             return st;
@@ -121,9 +121,14 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
     rbl_path_options po = in->path;
     if (in->cog_terms) po.cog_height = cog_h;
     po.gravity = g;
-    if (!st) st = rbl_path_create(run->road, s, n, count, &po, &run->path, err);
+    /* a file with n' and n'' (written by lap and optimize) is rebuilt exactly: quintic Hermite, the given
+     * values at coinciding stations; a file with n alone through a periodic cubic spline */
+    if (!st) st = rbl_path_create(run->road, s, n, dn ? 0 : count, &po, &run->path, err);
+    if (!st && dn) rbl_path_set_hermite(run->path, s, n, dn, ddn, count);
     free(s);
     free(n);
+    free(dn);
+    free(ddn);
     if (st) {
         if (err && !err->file[0] && in->path_path) snprintf(err->file, sizeof err->file, "%s", in->path_path);
         rbl_sim_free(run);
@@ -297,4 +302,26 @@ rbl_status rbl_sim_plot_lap(const rbl_sim_run *run, const rbl_lap *lap, const ch
     free(c);
     free(d);
     return st;
+}
+
+rbl_status rbl_sim_run_lap(rbl_sim_run *run, const char *cmd, FILE *warn, const char **evaluator, rbl_error *err) {
+    rbl_profile_options po = run->inputs.profile;
+    *evaluator = po.integrator == RBL_INTEGRATOR_CVODE ? "CVODE" : (po.integrator == RBL_INTEGRATOR_GRID ? "station grid" : "explicit");
+    rbl_profile_set_options(run->profile, &po);
+    rbl_status stt = rbl_profile_run(run->profile, err);
+    if (!stt || po.integrator != RBL_INTEGRATOR_CVODE || stt == RBL_ERR_INFEASIBLE) return stt;
+    /* degrade: a looser tolerance, then the grid */
+    if (warn) fprintf(warn, "ribbonlap %s: warning: %s; retrying CVODE with rtol 1e-6\n", cmd, err->what);
+    po.rtol = 1e-6;
+    rbl_profile_set_options(run->profile, &po);
+    *evaluator = "CVODE (rtol 1e-6)";
+    stt = rbl_profile_run(run->profile, err);
+    if (!stt) return stt;
+    if (warn)
+        fprintf(warn, "ribbonlap %s: warning: %s; the lap below is the station grid's (--integrator grid)\n", cmd,
+                err->what);
+    po.integrator = RBL_INTEGRATOR_GRID;
+    rbl_profile_set_options(run->profile, &po);
+    *evaluator = "station grid";
+    return rbl_profile_run(run->profile, err);
 }

@@ -62,6 +62,11 @@ void rbl_sim_free(rbl_sim_run *run);
 /* The CLI's human-readable summary of a lap of run (lap time, speeds, accelerations, warnings; seconds is the
  * run time to report) to f. */
 void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, double seconds);
+/* Run the lap with run's profile options; where CVODE fails (a noisy road: too many steps between
+ * stations), retry it at rtol 1e-6, then run the station grid, each time with a one-line warning on warn
+ * naming cmd. *evaluator names what gave the lap ("CVODE", "CVODE (rtol 1e-6)", "station grid"). The same
+ * fallback in every command, so that 'lap --path' reproduces what 'optimize' reported. */
+rbl_status rbl_sim_run_lap(rbl_sim_run *run, const char *cmd, FILE *warn, const char **evaluator, rbl_error *err);
 /* The summary's members (lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings, ...)
  * appended to a JSON object the caller opened with rbl_json_begin. */
 void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *lap);

@@ -30,6 +30,11 @@ static void capture_log(cyaml_log_t level, void *ctx, const char *fmt, va_list a
 }
 
 rbl_status rbl_yaml_load(const char *path, const cyaml_schema_value_t *schema, void **out, rbl_error *err) {
+    return rbl_yaml_load_as(path, schema, "a vehicle file with the documented keys and types", out, err);
+}
+
+rbl_status rbl_yaml_load_as(const char *path, const cyaml_schema_value_t *schema, const char *expected, void **out,
+                            rbl_error *err) {
     *out = NULL;
     FILE *f = fopen(path, "rb");
     if (!f) return rbl_error_set(err, RBL_ERR_IO, path, -1, "a readable YAML file", "cannot open: %s", strerror(errno));
@@ -48,8 +53,7 @@ rbl_status rbl_yaml_load(const char *path, const cyaml_schema_value_t *schema, v
                              "the file is empty");
     if (e != CYAML_OK) {
         *out = NULL;
-        return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a vehicle file with the documented keys and types",
-                             "%s%s%s", cyaml_strerror(e), cap.text[0] ? ": " : "", cap.text);
+        return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, expected, "%s%s%s", cyaml_strerror(e), cap.text[0] ? ": " : "", cap.text);
     }
     return RBL_OK;
 }

@@ -17,6 +17,11 @@ extern "C" {
  * (which names the key) and the file. */
 rbl_status rbl_yaml_load(const char *path, const cyaml_schema_value_t *schema, void **out, rbl_error *err);
 
+/* The same for any document: expected says what the file should have been ("a sweep spec with the keys of
+ * docs/sweep-spec.md"). */
+rbl_status rbl_yaml_load_as(const char *path, const cyaml_schema_value_t *schema, const char *expected, void **out,
+                            rbl_error *err);
+
 /* Free data loaded by rbl_yaml_load; data may be NULL. */
 void rbl_yaml_free(const cyaml_schema_value_t *schema, void *data);
 

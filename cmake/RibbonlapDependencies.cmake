@@ -8,6 +8,18 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CYAML REQUIRED IMPORTED_TARGET libcyaml)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 find_library(RBL_MATH_LIB m)
+set(THREADS_PREFER_PTHREAD_FLAG ON)
+find_package(Threads REQUIRED)
+# OpenMPI (optional): the CLI's MPI mode of 'sweep'; RBL_WITH_MPI=OFF builds without it
+option(RBL_WITH_MPI "Build the MPI mode of 'ribbonlap sweep' when MPI is found" ON)
+set(RBL_HAVE_MPI OFF)
+if(RBL_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    set(RBL_HAVE_MPI ON)
+  endif()
+endif()
+message(STATUS "ribbonlap: MPI mode of 'sweep' ${RBL_HAVE_MPI}")
 
 # SUNDIALS 6.4 exports SUNDIALS::cvode_shared; later versions add SUNDIALS::cvode.
 if(TARGET SUNDIALS::cvode)
@@ -23,4 +35,4 @@ endif()
 
 add_library(rbl_deps_all INTERFACE)
 target_link_libraries(rbl_deps_all INTERFACE ${RBL_CVODE} ${RBL_NVECSERIAL} Eigen3::Eigen fcl GDAL::GDAL PROJ::proj
-                      PkgConfig::CYAML PkgConfig::PLPLOT ${RBL_MATH_LIB})
+                      PkgConfig::CYAML PkgConfig::PLPLOT Threads::Threads ${RBL_MATH_LIB})

@@ -1,13 +1,21 @@
 rbl_module(rbl_sim
-  SOURCES rbl_plot.c rbl_sim.c rbl_optimize.c rbl_boundary.c rbl_fcl.cpp rbl_telemetry.c
-  HEADERS rbl_plot.h rbl_sim.h rbl_optimize.h rbl_fcl.h rbl_telemetry.h
-  DEPS rbl_profile PkgConfig::PLPLOT fcl)
+  SOURCES rbl_plot.c rbl_sim.c rbl_optimize.c rbl_boundary.c rbl_fcl.cpp rbl_telemetry.c rbl_sweep.c rbl_sweep_spec.c
+          rbl_sweep_run.c
+  HEADERS rbl_plot.h rbl_sim.h rbl_optimize.h rbl_fcl.h rbl_telemetry.h rbl_sweep.h
+  DEPS rbl_profile PkgConfig::PLPLOT fcl Threads::Threads)
 
 if(RBL_BUILD_CLI)
-  add_executable(ribbonlap_cli main.c rbl_cli.c cmd_road.c cmd_envelope.c cmd_lap.c cmd_optimize.c cmd_check.c cmd_bench.c cmd_study.c cmd_telemetry.c)
+  add_executable(ribbonlap_cli main.c rbl_cli.c cmd_road.c cmd_envelope.c cmd_lap.c cmd_optimize.c cmd_check.c cmd_bench.c cmd_study.c cmd_telemetry.c
+                 cmd_sweep.c cmd_sensitivity.c)
   set_target_properties(ribbonlap_cli PROPERTIES OUTPUT_NAME ribbonlap)
   target_compile_definitions(ribbonlap_cli PRIVATE RBL_VERSION="${PROJECT_VERSION}" RBL_HAVE_PROFILE RBL_HAVE_OPTIMIZE RBL_HAVE_BENCH
                              RBL_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
   target_link_libraries(ribbonlap_cli PRIVATE rbl_sim rbl_flags)
+  # MPI (optional): 'mpirun -n N ribbonlap sweep ...' distributes the cases over the ranks
+  if(RBL_HAVE_MPI)
+    target_sources(ribbonlap_cli PRIVATE cmd_sweep_mpi.c)
+    target_compile_definitions(ribbonlap_cli PRIVATE RBL_HAVE_MPI)
+    target_link_libraries(ribbonlap_cli PRIVATE MPI::MPI_C)
+  endif()
   install(TARGETS ribbonlap_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -33,11 +33,12 @@ static const char *const help =
     "  -o CHANNELS.csv        every channel at every station (docs/channels.md)\n"
     "  --summary SUMMARY.json lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings\n"
     "  --plot-dir DIR         plots: speed, track map coloured by speed, g-g diagram, vertical loads, road profile\n"
-    "  --plot-format F        png (default), svg or pdf\n";
+    "  --plot-format F        png (default), svg or pdf\n"
+    "  --set KEY=VALUE        change one value of the vehicle file (repeatable), e.g. --set chassis.mass=260\n";
 
 int rbl_cmd_lap(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "path", "jerk", "integrator", "step", "v-start", "o",
-                                       "omega-rate", "geometry", "summary", "plot-dir", "plot-format", NULL};
+                                       "omega-rate", "geometry", "summary", "plot-dir", "plot-format", "set", NULL};
     static const char *const flags[] = {"help", "no-wdot", "cog-terms", NULL};
     rbl_args a;
     rbl_error err;
@@ -49,6 +50,9 @@ int rbl_cmd_lap(int argc, char **argv) {
     rbl_sim_inputs_default(&in);
     in.road_path = rbl_args_get(&a, "road");
     in.vehicle_path = rbl_args_get(&a, "vehicle");
+    const char *set[RBL_CLI_MAX];
+    in.set_count = rbl_args_all(&a, "set", set, RBL_CLI_MAX);
+    in.set = set;
     in.path_path = rbl_args_get(&a, "path");
     if (!in.road_path) return rbl_cli_usage("lap", "missing --road ROAD.csv");
     if (!in.vehicle_path) return rbl_cli_usage("lap", "missing --vehicle V.yaml");

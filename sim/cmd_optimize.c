@@ -28,7 +28,8 @@ static const char *const help =
     "  -o PATH.csv            the line: s_m, n_m (+ left), x/y/z and every profile channel\n"
     "  --summary SUMMARY.json lap_time_s, centreline_lap_time_s, mincurv_lap_time_s, iterations, laps_evaluated,\n"
     "                         min_clearance_m, boundary_violations, converged\n"
-    "  --plot-dir DIR, --plot-format F   plots of the optimised lap\n";
+    "  --plot-dir DIR, --plot-format F   plots of the optimised lap\n"
+    "  --set KEY=VALUE        change one value of the vehicle file (repeatable), e.g. --set tyres.mu_y=1.08\n";
 
 static void progress(void *ctx, int it, double T, double step, double sec) {
     (void)ctx;
@@ -37,7 +38,7 @@ static void progress(void *ctx, int it, double T, double step, double sec) {
 
 int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
-                                       "hessian-every", "o", "summary", "plot-dir", "plot-format", NULL};
+                                       "hessian-every", "o", "summary", "plot-dir", "plot-format", "set", NULL};
     static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", NULL};
     rbl_args a;
     rbl_error err;
@@ -48,6 +49,9 @@ int rbl_cmd_optimize(int argc, char **argv) {
     rbl_sim_inputs_default(&in);
     in.road_path = rbl_args_get(&a, "road");
     in.vehicle_path = rbl_args_get(&a, "vehicle");
+    const char *set[RBL_CLI_MAX];
+    in.set_count = rbl_args_all(&a, "set", set, RBL_CLI_MAX);
+    in.set = set;
     if (!in.road_path) return rbl_cli_usage("optimize", "missing --road ROAD.csv");
     if (!in.vehicle_path) return rbl_cli_usage("optimize", "missing --vehicle V.yaml");
     if (!out) return rbl_cli_usage("optimize", "missing -o PATH.csv");

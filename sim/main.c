@@ -26,6 +26,8 @@ static const command commands[] = {
 #endif
 #ifdef RBL_HAVE_OPTIMIZE
     {"telemetry", rbl_cmd_telemetry, "align logged laps to the track; time differences, segments, sectors"},
+    {"sweep", rbl_cmd_sweep, "many laps from a spec: circuits x vehicles x parameters x Levels, all cores or MPI"},
+    {"sensitivity", rbl_cmd_sensitivity, "lap-time change per step of every vehicle parameter; table and tornado plot"},
     {"study", rbl_cmd_study, "the same vehicle on several road models of one track (2D vs 3D), aligned by distance"},
 #endif
 #ifdef RBL_HAVE_BENCH

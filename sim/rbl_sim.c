@@ -8,6 +8,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rbl_csv.h"
+#include "rbl_vehicle_keys.h"
+
 void rbl_sim_inputs_default(rbl_sim_inputs *in) {
     memset(in, 0, sizeof *in);
     in->path = rbl_path_options_default();
@@ -42,6 +45,10 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
     if (st) return st;
     rbl_vehicle_def def;
     st = rbl_vehicle_def_load(in->vehicle_path, &def, err);
+    if (!st && in->set_count) {
+        st = rbl_sim_apply_set(&def, in->set, in->set_count, in->vehicle_path, err);
+        if (st) rbl_vehicle_def_free(&def);
+    }
     if (st) {
         rbl_sim_free(run);
         return st;
@@ -96,6 +103,21 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
         return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory for the profile workspace");
     }
     return RBL_OK;
+}
+
+rbl_status rbl_sim_apply_set(rbl_vehicle_def *def, const char *const *set, int count, const char *file, rbl_error *err) {
+    for (int k = 0; k < count; ++k) {
+        /* KEY=VALUE, the value a number in the vehicle file's units */
+        const char *eq = strchr(set[k], '=');
+        char key[64];
+        double v;
+        if (!eq || eq == set[k] || (size_t)(eq - set[k]) >= sizeof key || rbl_parse_double(eq + 1, &v) != 0)
+            return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "KEY=NUMBER, e.g. chassis.mass=260", "--set %s", set[k]);
+        snprintf(key, sizeof key, "%.*s", (int)(eq - set[k]), set[k]);
+        rbl_status st = rbl_vehicle_key_set(def, key, v, file, err);
+        if (st) return st;
+    }
+    return rbl_vehicle_def_validate(def, file, err);
 }
 
 void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, double seconds) {

@@ -17,6 +17,8 @@ typedef struct rbl_sim_inputs {
     rbl_path_options path;
     rbl_profile_options profile;
     int cog_terms;            /* 1: path.cog_height from the vehicle (a motorcycle), MODEL §2.3 (iii) */
+    const char *const *set;   /* set_count "key=value" changes of the vehicle file (rbl_vehicle_keys.h), or NULL */
+    int set_count;
 } rbl_sim_inputs;
 
 typedef struct rbl_sim_run {
@@ -32,6 +34,8 @@ void rbl_sim_inputs_default(rbl_sim_inputs *in);
 int rbl_sim_parse_jerk(const char *s, rbl_jerk_level *out);
 const char *rbl_sim_jerk_name(rbl_jerk_level j);
 rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *err);
+/* Apply "key=value" changes to a loaded vehicle definition and validate it again (file names the vehicle). */
+rbl_status rbl_sim_apply_set(rbl_vehicle_def *def, const char *const *set, int count, const char *file, rbl_error *err);
 void rbl_sim_free(rbl_sim_run *run);
 void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, double seconds);
 void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *lap);

@@ -11,6 +11,7 @@
 
 #include "rbl_cli.h"
 #include "rbl_csv.h"
+#include "rbl_sim.h"
 #include "rbl_sweep.h"
 #include "rbl_sweep_mpi.h"
 
@@ -434,6 +435,11 @@ int rbl_cmd_sweep(int argc, char **argv) {
         rbl_mpi_bcast_int(&code);
         if (code < 0 && rbl_mpi_bcast_ids(&ids, &count) != 0) rbl_mpi_abort(1);
     }
+#endif
+    /* the folder of the re-optimised lines */
+    if (code < 0 && o.lines && o.rank == 0 && rbl_sim_mkdir(o.lines, &err)) code = rbl_cli_fail(&err);
+#ifdef RBL_HAVE_MPI
+    if (o.size > 1) rbl_mpi_bcast_int(&code);
 #endif
     /* the base lines the pending cases start from */
     if (code < 0) {

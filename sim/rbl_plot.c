@@ -24,13 +24,15 @@ static const char *device(rbl_plot_format f) {
     return f == RBL_PLOT_SVG ? "svgcairo" : (f == RBL_PLOT_PDF ? "pdfcairo" : "pngcairo");
 }
 
-/* Start a new PLplot stream writing to tmp; white background, 1000 x 650 px. */
-static void begin(const char *tmp, rbl_plot_format f) {
+/* Start a new PLplot stream writing to tmp; white background, width x height px. */
+static void begin_sized(const char *tmp, rbl_plot_format f, int width, int height) {
     PLINT strm;
+    char geometry[32];
+    snprintf(geometry, sizeof geometry, "%dx%d", width, height);
     plmkstrm(&strm);
     plsdev(device(f));
     plsfnam(tmp);
-    plsetopt("geometry", "1000x650");
+    plsetopt("geometry", geometry);
     plscolbg(255, 255, 255);
     plscol0(1, 0, 0, 0);       /* axes: black */
     plscol0(2, 31, 119, 180);  /* series colours */
@@ -45,6 +47,8 @@ static void begin(const char *tmp, rbl_plot_format f) {
     plinit();
     plfontld(1);
 }
+
+static void begin(const char *tmp, rbl_plot_format f) { begin_sized(tmp, f, 1000, 650); }
 
 static rbl_status finish(const char *tmp, const char *path, rbl_error *err) {
     plend1();
@@ -192,5 +196,53 @@ rbl_status rbl_plot_map(const char *path, rbl_plot_format format, const char *ti
     plcolorbar(&cw, &ch, PL_COLORBAR_GRADIENT | PL_COLORBAR_SHADE_LABEL, PL_POSITION_RIGHT | PL_POSITION_INSIDE, 0.02,
                0.1, 0.03, 0.5, 0, 1, 1, 0.0, 0.0, cont_color, cont_width, n_labels, label_opts, labels, n_axes,
                axis_opts, ticks, sub_ticks, n_values, (const PLFLT *const *)values);
+    return finish(tmp, path, err);
+}
+
+rbl_status rbl_plot_tornado(const char *path, rbl_plot_format format, const char *title, const char *xlabel,
+                            const char *const *labels, const double *lo, const double *hi, size_t count,
+                            const char *lo_label, const char *hi_label, rbl_error *err) {
+    char tmp[1100];
+    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
+    /* the x range covers every bar and zero */
+    double x0 = 0.0, x1 = 0.0;
+    range(lo, count, &x0, &x1);
+    range(hi, count, &x0, &x1);
+    pad(&x0, &x1);
+    double n = count > 0 ? (double)count : 1.0;
+    begin_sized(tmp, format, 1000, 160 + 26 * (int)(count > 0 ? count : 1));
+    plcol0(1);
+    plschr(0.0, 0.7);
+    pladv(0);
+    plvpor(0.36, 0.97, 80.0 / (160.0 + 26.0 * n), 1.0 - 60.0 / (160.0 + 26.0 * n));
+    plwind(x0, x1, 0.0, n);
+    plbox("bcgnst", 0.0, 0, "bc", 0.0, 0);
+    pllab(xlabel, "", title);
+    /* one row per parameter, the first at the top: the change at value - step and at value + step */
+    for (size_t k = 0; k < count; ++k) {
+        double yc = n - (double)k - 0.5;
+        double v[2] = {lo[k], hi[k]};
+        for (int side = 0; side < 2; ++side) {
+            if (!isfinite(v[side])) continue;
+            double y0 = side == 0 ? yc : yc - 0.38, y1 = side == 0 ? yc + 0.38 : yc;
+            PLFLT xs[4] = {0.0, v[side], v[side], 0.0}, ys[4] = {y0, y0, y1, y1};
+            plcol0(side == 0 ? 2 : 3);
+            plfill(4, xs, ys);
+        }
+        plcol0(1);
+        plmtex("lv", 1.0, yc / n, 1.0, labels[k]);
+    }
+    /* the zero line */
+    PLFLT zx[2] = {0.0, 0.0}, zy[2] = {0.0, n};
+    plcol0(1);
+    plwidth(1.5);
+    plline(2, zx, zy);
+    /* the legend */
+    PLINT opt[2] = {PL_LEGEND_COLOR_BOX, PL_LEGEND_COLOR_BOX}, tcol[2] = {1, 1}, bcol[2] = {2, 3}, bpat[2] = {0, 0};
+    PLFLT bscale[2] = {0.8, 0.8}, bwid[2] = {1.0, 1.0}, lw, lh;
+    const char *text[2] = {lo_label, hi_label};
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_BOTTOM | PL_POSITION_LEFT |
+             PL_POSITION_INSIDE, 0.01, 0.01, 0.1, 0, 1, 1, 0, 0, 2, opt, 1.0, 0.8, 2.0, 0.0, tcol, text, bcol, bpat,
+             bscale, bwid, NULL, NULL, NULL, NULL, NULL, NULL, NULL);
     return finish(tmp, path, err);
 }

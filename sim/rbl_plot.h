@@ -1,6 +1,9 @@
 /* Plots through PLplot's Cairo drivers (pngcairo, svgcairo, pdfcairo): line charts of channels against
  * distance, g-g scatter/outline charts, and a track map coloured by a channel. Each plot is written to a
- * temporary file and renamed, so a failed run leaves no partial picture. */
+ * temporary file and renamed, so a failed run leaves no partial picture.
+ *
+ * PLplot keeps its streams in global state and is not thread-safe: call these from one thread at a time
+ * (the CLI plots from its main thread only, after any worker threads have finished). */
 #ifndef RBL_PLOT_H
 #define RBL_PLOT_H
 
@@ -28,5 +31,11 @@ rbl_status rbl_plot_lines(const char *path, rbl_plot_format format, const char *
 /* Map of x, y coloured by c (a colour bar labelled clabel), equal axis scales. */
 rbl_status rbl_plot_map(const char *path, rbl_plot_format format, const char *title, const double *x, const double *y,
                         const double *c, size_t count, const char *clabel, rbl_error *err);
+
+/* A tornado chart: one row per entry (the first at the top) with a bar from 0 to lo[k] and one from 0 to hi[k]
+ * (NaN: no bar), labelled labels[k]; lo_label / hi_label name the two bars in the legend. */
+rbl_status rbl_plot_tornado(const char *path, rbl_plot_format format, const char *title, const char *xlabel,
+                            const char *const *labels, const double *lo, const double *hi, size_t count,
+                            const char *lo_label, const char *hi_label, rbl_error *err);
 
 #endif

@@ -81,7 +81,7 @@ static double uniform(uint64_t *state) { return (double)(splitmix(state) >> 11) 
 /* The points of the axes: the full grid (first axis slowest), a Latin hypercube (each axis's interval cut
  * into n strata, each stratum used once, in a random order per axis, at a uniform place inside it), uniform
  * random samples, or the given points. */
-static rbl_status make_points(rbl_sweep *sw, rbl_error *err) {
+static rbl_status make_points(rbl_sweep *sw, const double *given, rbl_error *err) {
     const rbl_sweep_def *d = &sw->def;
     size_t na = d->axis_count, n = 1;
     if (d->sampling == RBL_SAMPLING_GRID) {
@@ -110,7 +110,7 @@ static rbl_status make_points(rbl_sweep *sw, rbl_error *err) {
             }
         }
     } else if (d->sampling == RBL_SAMPLING_POINTS) {
-        memcpy(sw->points, d->points, n * na * sizeof(double));
+        if (n > 0 && na > 0) memcpy(sw->points, given, n * na * sizeof(double));
     } else if (d->sampling == RBL_SAMPLING_RANDOM) {
         for (size_t p = 0; p < n; ++p)
             for (size_t a = 0; a < na; ++a)
@@ -391,7 +391,7 @@ rbl_status rbl_sweep_create(const rbl_sweep_def *def, const char *label, rbl_swe
     sw->def = *def;
     sw->def.points = NULL;
     snprintf(sw->label, sizeof sw->label, "%s", label ? label : "sweep");
-    st = make_points(sw, err);
+    st = make_points(sw, def->points, err);
     /* the vehicles, then every case's vehicle, before the roads (cheap checks first) */
     for (size_t v = 0; v < def->vehicle_count && !st; ++v) {
         st = rbl_vehicle_def_load(def->vehicles[v].file, &sw->vehicles[v], err);

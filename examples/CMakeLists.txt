@@ -19,3 +19,8 @@ if(RBL_BUILD_CLI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/telemetry_job.sh $<TARGET_FILE:ribbonlap_cli> ${CMAKE_CURRENT_BINARY_DIR}/telemetry)
   set_tests_properties(example_telemetry PROPERTIES PASS_REGULAR_EXPRESSION "biggest losses")
 endif()
+if(RBL_BUILD_CLI)
+  add_test(NAME example_sweep
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_job.sh $<TARGET_FILE:ribbonlap_cli> ${CMAKE_CURRENT_BINARY_DIR}/sweep)
+  set_tests_properties(example_sweep PROPERTIES PASS_REGULAR_EXPRESSION "1    tyres.mu_y")
+endif()

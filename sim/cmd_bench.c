@@ -18,15 +18,17 @@
 #endif
 
 static const char *const help =
-    "usage: ribbonlap bench [--examples DIR] [--optimize] [--repeat N]\n\n"
+    "usage: ribbonlap bench [--examples DIR] [--optimize] [--sweep] [--repeat N]\n\n"
     "Times, on the bundled Mugello KML edges and the Supersport bike: the road build (2 m grid), one envelope\n"
     "bounds evaluation, the default polar table, one lap per Level at 1 m stations with each integrator (the\n"
     "station grid, and CVODE with its step and event counts), the FCL boundary check,\n"
-    "and with --optimize the racing-line optimisation at Level 1 to convergence.\n";
+    "and with --optimize the racing-line optimisation at Level 1 to convergence. --sweep instead times a sweep of\n"
+    "400 Level-1 cases (a vehicle each) on 1 and on 2 workers, interleaved: laps per second per core on a 4 km\n"
+    "lap and the speed-up, with the load average around the runs.\n";
 
 int rbl_cmd_bench(int argc, char **argv) {
     static const char *const vals[] = {"examples", "repeat", NULL};
-    static const char *const flags[] = {"help", "optimize", NULL};
+    static const char *const flags[] = {"help", "optimize", "sweep", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
@@ -36,6 +38,7 @@ int rbl_cmd_bench(int argc, char **argv) {
     double rep_d;
     if (rbl_args_double(&a, "repeat", 5, 1, 1000, &rep_d, &err)) return rbl_cli_fail(&err);
     int rep = (int)rep_d;
+    if (rbl_args_flag(&a, "sweep")) return rbl_bench_sweep(ex, rep < 3 ? rep : 3);
     char left[1024], right[1024], veh_path[1024];
     snprintf(left, sizeof left, "%s/data/mugello/mugello_left_3d.kml", ex);
     snprintf(right, sizeof right, "%s/data/mugello/mugello_right_3d.kml", ex);

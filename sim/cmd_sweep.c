@@ -3,14 +3,17 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <inttypes.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "rbl_cli.h"
 #include "rbl_csv.h"
+#include "rbl_road_input.h"
 #include "rbl_sim.h"
 #include "rbl_sweep.h"
 #include "rbl_sweep_mpi.h"
@@ -529,4 +532,132 @@ static int sweep_merge(int argc, char **argv) {
     if (!code) printf("sweep merge: %zu cases from %d part(s) -> %s\n", cases, np, out);
     table_free(&t);
     return code;
+}
+
+/* ---- ribbonlap bench --sweep ---- */
+
+typedef struct bench_sink {
+    size_t rows;
+} bench_sink;
+
+static void bench_row(void *ctx, size_t id, const char *line) {
+    (void)id;
+    (void)line;
+    ((bench_sink *)ctx)->rows++;
+}
+
+static double load_average(void) {
+    double l = -1.0;
+    FILE *f = fopen("/proc/loadavg", "r");
+    if (f) {
+        if (fscanf(f, "%lf", &l) != 1) l = -1.0;
+        fclose(f);
+    }
+    return l;
+}
+
+static double cpu_seconds(clockid_t clock) {
+    struct timespec ts;
+    clock_gettime(clock, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Wall time of the whole sweep on jobs workers, and the CPU time of the process during it (*cpu). */
+static double bench_run(const rbl_sweep *sw, const size_t *ids, size_t n, int jobs, double *cpu, rbl_error *err) {
+    bench_sink sink = {0};
+    rbl_sweep_hooks h = {bench_row, NULL, &sink, 0.01};
+    double c0 = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID), t0 = rbl_seconds();
+    if (rbl_sweep_run(sw, ids, n, jobs, NULL, &h, err) || sink.rows != n) return -1.0;
+    *cpu = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID) - c0;
+    return rbl_seconds() - t0;
+}
+
+int rbl_bench_sweep(const char *examples, int repeat) {
+    rbl_error err;
+    rbl_sweep_def d;
+    rbl_sweep_def_init(&d);
+    rbl_sweep_circuit *c = &d.circuits[0];
+    snprintf(c->name, sizeof c->name, "mugello");
+    snprintf(c->edges[0], sizeof c->edges[0], "%s/data/mugello/mugello_left_3d.kml", examples);
+    snprintf(c->edges[1], sizeof c->edges[1], "%s/data/mugello/mugello_right_3d.kml", examples);
+    c->edge_count = 2;
+    c->build = rbl_road_build_options_default();
+    d.circuit_count = 1;
+    snprintf(d.vehicles[0].name, sizeof d.vehicles[0].name, "supersport");
+    snprintf(d.vehicles[0].file, sizeof d.vehicles[0].file, "%s/vehicles/supersport.yaml", examples);
+    d.vehicle_count = 1;
+    /* 400 distinct vehicles at Level 1 on the fixed centreline: every case builds its own vehicle and profile */
+    d.axis_count = 1;
+    snprintf(d.axes[0].key, sizeof d.axes[0].key, "chassis.mass");
+    d.axes[0].value_count = 400;
+    for (size_t k = 0; k < 400; ++k) d.axes[0].values[k] = 230.0 + 0.1 * (double)k;
+    d.levels[0] = RBL_JERK_LONG;
+    rbl_sweep *sw = NULL;
+    if (rbl_sweep_create(&d, "bench", &sw, &err)) return rbl_cli_fail(&err);
+    size_t n = rbl_sweep_case_count(sw);
+    size_t *ids = malloc(n * sizeof *ids);
+    if (!ids) return 1;
+    for (size_t k = 0; k < n; ++k) ids[k] = k;
+    /* the bare lap: one profile run on the same path, best of a few */
+    rbl_sweep_worker *w = rbl_sweep_worker_create(sw, NULL);
+    rbl_sweep_result res;
+    double bare = INFINITY, length = 0.0;
+    {
+        rbl_vehicle_def vd;
+        rbl_path *path = NULL;
+        rbl_path_options po = rbl_path_options_default();
+        if (rbl_vehicle_def_load(d.vehicles[0].file, &vd, &err)) return rbl_cli_fail(&err);
+        rbl_vehicle *veh = rbl_vehicle_create(&vd);
+        rbl_road *road = NULL;
+        const char *paths[2] = {c->edges[0], c->edges[1]};
+        rbl_edges edges;
+        rbl_road_build_report br;
+        if (rbl_edges_read(paths, 2, NULL, &edges, &err) || rbl_road_build(&edges, &c->build, &road, &br, &err) ||
+            rbl_path_create(road, NULL, NULL, 0, &po, &path, &err))
+            return rbl_cli_fail(&err);
+        rbl_edges_free(&edges);
+        rbl_profile_options o = rbl_profile_options_default();
+        o.jerk = RBL_JERK_LONG;
+        o.integrator = RBL_INTEGRATOR_GRID;
+        rbl_profile *prof = rbl_profile_create(path, veh, &o);
+        for (int r = 0; r < 20; ++r) {
+            double t0 = cpu_seconds(CLOCK_THREAD_CPUTIME_ID);
+            rbl_profile_run(prof, &err);
+            bare = fmin(bare, cpu_seconds(CLOCK_THREAD_CPUTIME_ID) - t0);
+        }
+        length = rbl_path_get(path)->length;
+        rbl_profile_destroy(prof);
+        rbl_path_destroy(path);
+        rbl_road_destroy(road);
+        rbl_vehicle_destroy(veh);
+        rbl_vehicle_def_free(&vd);
+    }
+    rbl_sweep_case_run(w, 0, &res, &err);
+    rbl_sweep_worker_destroy(w);
+    /* 1 and 2 workers, interleaved, best of repeat each */
+    /* CPU time per case is the per-core cost whatever else runs on the machine; wall time gives the speed-up */
+    double load0 = load_average(), best1 = INFINITY, best2 = INFINITY, cpu1 = INFINITY, cpu2 = INFINITY;
+    for (int r = 0; r < repeat; ++r) {
+        double c1, c2, t1 = bench_run(sw, ids, n, 1, &c1, &err), t2 = bench_run(sw, ids, n, 2, &c2, &err);
+        if (t1 < 0 || t2 < 0) return rbl_cli_fail(&err);
+        best1 = fmin(best1, t1);
+        best2 = fmin(best2, t2);
+        cpu1 = fmin(cpu1, c1);
+        cpu2 = fmin(cpu2, c2);
+    }
+    double load1 = load_average();
+    double per4 = length / 4000.0; /* a 4 km lap takes 4000 / length of this one's time */
+    printf("%-44s %10.2f ms  CPU, Level 1, station grid, %.0f m (%.2f ms per 4 km)\n", "sweep: bare lap (profile run only)",
+           1e3 * bare, length, 1e3 * bare / per4);
+    printf("%-44s %10.2f ms  CPU per case over %zu cases, a vehicle and profile each (%.2f ms per 4 km; overhead %.2f ms)\n",
+           "sweep: one case, 1 worker", 1e3 * cpu1 / (double)n, n, 1e3 * cpu1 / (double)n / per4,
+           1e3 * (cpu1 / (double)n - bare));
+    printf("%-44s %10.0f /s  per CPU second on a 4 km lap, 1 worker (target >= 400); 2 workers %.0f /s per core\n",
+           "sweep: laps per second per core", (double)n / cpu1 * per4, (double)n / cpu2 * per4);
+    printf("%-44s %10.2f x  wall %.2f s on 1 worker, %.2f s on 2 (target >= 1.8); load average %.2f -> %.2f on %d "
+           "core(s)\n",
+           "sweep: speed-up 1 -> 2 workers", best1 / best2, best1, best2, load0, load1, rbl_sweep_cores());
+    free(ids);
+    rbl_sweep_destroy(sw);
+    return 0;
 }

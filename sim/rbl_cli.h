@@ -64,5 +64,7 @@ int rbl_cmd_study(int argc, char **argv);
 int rbl_cmd_telemetry(int argc, char **argv);
 int rbl_cmd_sweep(int argc, char **argv);
 int rbl_cmd_sensitivity(int argc, char **argv);
+/* bench --sweep: per-case cost and the speed-up from 1 to 2 workers (sim/cmd_sweep.c) */
+int rbl_bench_sweep(const char *examples_dir, int repeat);
 
 #endif

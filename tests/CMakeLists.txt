@@ -41,3 +41,14 @@ if(NOT RBL_SANITIZE)
   add_test(NAME install_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${PROJECT_BINARY_DIR}
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_check)
 endif()
+# the sweep and sensitivity commands end to end; MPI with 2 ranks when built with it (not under the
+# sanitizers: OpenMPI's own allocations would be reported as leaks)
+if(RBL_BUILD_CLI)
+  set(RBL_TEST_MPIEXEC none)
+  if(RBL_HAVE_MPI AND MPIEXEC_EXECUTABLE AND NOT RBL_SANITIZE)
+    set(RBL_TEST_MPIEXEC ${MPIEXEC_EXECUTABLE})
+  endif()
+  add_test(NAME sweep_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_check.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sweep_check ${RBL_TEST_MPIEXEC})
+  set_tests_properties(sweep_check PROPERTIES TIMEOUT 900)
+endif()

@@ -139,45 +139,46 @@ static rbl_status make_points(rbl_sweep *sw, const double *given, rbl_error *err
 
 /* ---- roads ---- */
 
-/* The edges of a ribbon at its nodes (spine +- half-widths along the right normal), for the 2D road of a
- * ribbon: the flat fit to their horizontal projection, as 'road build --2d' makes from measured edges. */
-static rbl_status edges_of_ribbon(const rbl_road *road, const char *file, rbl_edges *e, rbl_error *err) {
-    memset(e, 0, sizeof *e);
+/* The 2D road of a ribbon (MODEL.md §1.6): the same spine seen from above. Nodes keep their plan position and
+ * heading, pitch and roll become zero, arc length is the plan length (ds cos mu) and each half-width its
+ * horizontal projection (|n^ horizontal| = sqrt(1 - (cos mu sin phi)^2)), as the 2D fit of the same edges
+ * would give, without refitting the spine. */
+static rbl_status flatten_ribbon(const rbl_road *road, const char *file, rbl_road **out, rbl_error *err) {
     size_t n = rbl_road_node_count(road);
     const rbl_ribbon_node *nd = rbl_road_nodes(road);
-    e->right = malloc(3 * n * sizeof(double));
-    e->left = malloc(3 * n * sizeof(double));
-    if (!e->right || !e->left) {
-        rbl_edges_free(e);
-        return rbl_error_set(err, RBL_ERR_NOMEM, file, -1, NULL, "out of memory");
-    }
-    size_t hint = 0;
+    rbl_ribbon_node *flat = malloc(n * sizeof *flat);
+    if (!flat) return rbl_error_set(err, RBL_ERR_NOMEM, file, -1, NULL, "out of memory");
+    double s = 0.0;
     for (size_t i = 0; i < n; ++i) {
-        rbl_road_point p;
-        rbl_road_eval(road, nd[i].s, &p, &hint);
-        for (int c = 0; c < 3; ++c) {
-            e->right[3 * i + c] = p.pos[c] + p.w_right * p.n[c];
-            e->left[3 * i + c] = p.pos[c] - p.w_left * p.n[c];
-        }
+        if (i > 0) s += 0.5 * (cos(nd[i - 1].mu) + cos(nd[i].mu)) * (nd[i].s - nd[i - 1].s);
+        double lateral = sqrt(1.0 - pow(cos(nd[i].mu) * sin(nd[i].phi), 2));
+        flat[i] = nd[i];
+        flat[i].s = s;
+        flat[i].pos[2] = 0.0;
+        flat[i].mu = flat[i].phi = 0.0;
+        flat[i].w_right = nd[i].w_right * lateral;
+        flat[i].w_left = nd[i].w_left * lateral;
     }
-    e->right_count = e->left_count = n;
-    e->has_z = 1;
-    e->geo = *rbl_road_georef(road);
-    snprintf(e->source, sizeof e->source, "%.500s", file);
-    return RBL_OK;
+    double length = s + 0.5 * (cos(nd[n - 1].mu) + cos(nd[0].mu)) * (rbl_road_length(road) - nd[n - 1].s);
+    rbl_status st = rbl_road_create(flat, n, rbl_road_closed(road), length, out, err);
+    free(flat);
+    if (!st) rbl_road_set_georef(*out, rbl_road_georef(road));
+    return st;
 }
 
 static rbl_status build_road(const rbl_sweep_circuit *c, rbl_road_model model, rbl_road **out, rbl_error *err) {
     rbl_edges edges;
     rbl_status st;
     if (c->ribbon[0]) {
-        st = rbl_road_read(c->ribbon, -1, out, err);
-        if (st || model == RBL_ROAD_3D) return st;
-        /* the 2D road of a ribbon */
-        st = edges_of_ribbon(*out, c->ribbon, &edges, err);
-        rbl_road_destroy(*out);
-        *out = NULL;
-        if (st) return st;
+        rbl_road *road3d = NULL;
+        st = rbl_road_read(c->ribbon, -1, &road3d, err);
+        if (st || model == RBL_ROAD_3D) {
+            *out = road3d;
+            return st;
+        }
+        st = flatten_ribbon(road3d, c->ribbon, out, err);
+        rbl_road_destroy(road3d);
+        return st;
     } else {
         rbl_input_options io = rbl_input_options_default();
         io.width = c->width;

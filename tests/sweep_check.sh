@@ -77,6 +77,25 @@ if [ "$mpiexec" != none ]; then
   if diff <(body t1.csv) <(body mpi.csv) > /dev/null; then ok; else bad "MPI table differs from the threaded one"; fi
 fi
 
+# the 2D road of a ribbon (flattened) against 'road build --2d' of the KML edges, both fitted on the 2 m grid,
+# Level 1: within 0.05 s (137.292 s and 137.275 s)
+"$rbl" road build "$src/examples/data/mugello/mugello_left_3d.kml" "$src/examples/data/mugello/mugello_right_3d.kml" \
+  -o road2.csv > /dev/null 2>&1 || bad "road build, 2 m"
+cat > flat.yaml <<EOF
+circuits:
+  - name: ribbon
+    ribbon: road2.csv
+  - name: kml
+    edges: [$src/examples/data/mugello/mugello_left_3d.kml, $src/examples/data/mugello/mugello_right_3d.kml]
+vehicles:
+  - file: $veh
+levels: [1]
+road_models: [2d]
+EOF
+"$rbl" sweep flat.yaml -o flat.csv --quiet > /dev/null || bad "2D sweep"
+if awk -F, 'NR == 3 { a = $7 } NR == 4 { b = $7 } END { d = a - b; exit !(d < 0.05 && d > -0.05 && a > 130) }' flat.csv; then ok; else
+  bad "2D of the ribbon vs 2D of the edges: $(cut -d, -f2,7 flat.csv | tail -2 | tr '\n' ' ')"; fi
+
 # bad specs: exit 2, one line naming the spec and the value, no table or journal left
 expect_fail() {
   local name=$1 pat=$2 yaml=$3

@@ -210,11 +210,18 @@ rbl_status rbl_plot_tornado(const char *path, rbl_plot_format format, const char
     range(hi, count, &x0, &x1);
     pad(&x0, &x1);
     double n = count > 0 ? (double)count : 1.0;
-    begin_sized(tmp, format, 1000, 160 + 26 * (int)(count > 0 ? count : 1));
+    /* 28 px per row, at least 420 px; 120 px below the bars for the axis, its label and the legend */
+    int height = 180 + 28 * (int)n;
+    if (height < 420) height = 420;
+    double bottom = 120.0 / height, top = 60.0 / height;
+    begin_sized(tmp, format, 1000, height);
     plcol0(1);
-    plschr(0.0, 0.7);
+    /* PLplot scales text with the page height: keep the 650 px plots' text size on a taller page */
+    double chr = 0.7 * 650.0 / height;
+    if (chr > 0.8) chr = 0.8;
+    plschr(0.0, chr);
     pladv(0);
-    plvpor(0.36, 0.97, 80.0 / (160.0 + 26.0 * n), 1.0 - 60.0 / (160.0 + 26.0 * n));
+    plvpor(0.36, 0.97, bottom, 1.0 - top);
     plwind(x0, x1, 0.0, n);
     plbox("bcgnst", 0.0, 0, "bc", 0.0, 0);
     pllab(xlabel, "", title);
@@ -241,8 +248,10 @@ rbl_status rbl_plot_tornado(const char *path, rbl_plot_format format, const char
     PLINT opt[2] = {PL_LEGEND_COLOR_BOX, PL_LEGEND_COLOR_BOX}, tcol[2] = {1, 1}, bcol[2] = {2, 3}, bpat[2] = {0, 0};
     PLFLT bscale[2] = {0.8, 0.8}, bwid[2] = {1.0, 1.0}, lw, lh;
     const char *text[2] = {lo_label, hi_label};
-    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_BOTTOM | PL_POSITION_LEFT |
-             PL_POSITION_INSIDE, 0.01, 0.01, 0.1, 0, 1, 1, 0, 0, 2, opt, 1.0, 0.8, 2.0, 0.0, tcol, text, bcol, bpat,
-             bscale, bwid, NULL, NULL, NULL, NULL, NULL, NULL, NULL);
+    /* the legend in one row under the axis label, outside the bars */
+    double below = 78.0 / (height * (1.0 - bottom - top));
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_BOTTOM | PL_POSITION_OUTSIDE, 0.0,
+             below, 0.06, 0, 1, 1, 1, 2, 2, opt, 1.0, chr, 2.0, 0.0, tcol, text, bcol, bpat, bscale, bwid, NULL, NULL,
+             NULL, NULL, NULL, NULL, NULL);
     return finish(tmp, path, err);
 }

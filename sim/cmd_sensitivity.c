@@ -28,6 +28,7 @@ static const char *const help =
     "  --keys K1,K2,...       the parameters (default: every parameter of the vehicle's kind)\n"
     "  --delta KEY=STEP       another step for one parameter (repeatable)\n"
     "  --step M               station spacing (default 1 m)\n"
+    "  --tol T, --max-iter N  the re-optimisations' tolerance and iteration cap (as 'optimize'; 1e-5, 200)\n"
     "  --jobs N               worker threads (default: every core)\n"
     "  -o TABLE.csv           the sorted table\n"
     "  --plot TORNADO.png     the tornado plot; --plot-format png|svg|pdf\n"
@@ -259,7 +260,7 @@ static int tornado(const rbl_args *a, const param *ps, size_t n, double t0, cons
 
 int rbl_cmd_sensitivity(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "line", "path", "jerk", "integrator", "keys", "delta",
-                                       "step", "jobs", "o", "plot", "plot-format", NULL};
+                                       "step", "jobs", "o", "plot", "plot-format", "tol", "max-iter", NULL};
     static const char *const flags[] = {"help", "quiet", NULL};
     rbl_args a;
     rbl_error err;
@@ -280,8 +281,10 @@ int rbl_cmd_sensitivity(int argc, char **argv) {
     const char *integ = rbl_args_get(&a, "integrator");
     if (integ && strcmp(integ, "grid") != 0 && strcmp(integ, "cvode") != 0)
         return rbl_cli_usage("sensitivity", "--integrator %s: expected grid or cvode", integ);
-    double step, jobs;
-    if (rbl_args_double(&a, "step", 1.0, 0.05, 20.0, &step, &err) || rbl_args_double(&a, "jobs", 0, 1, 4096, &jobs, &err))
+    double step, jobs, tol, maxit;
+    if (rbl_args_double(&a, "step", 1.0, 0.05, 20.0, &step, &err) || rbl_args_double(&a, "jobs", 0, 1, 4096, &jobs, &err) ||
+        rbl_args_double(&a, "tol", 1e-5, 0.0, 0.5, &tol, &err) ||
+        rbl_args_double(&a, "max-iter", 200, 0, 100000, &maxit, &err))
         return rbl_cli_fail(&err);
     rbl_plot_format pf;
     if (rbl_cli_plot_format(&a, "sensitivity", &pf)) return 2;
@@ -300,6 +303,8 @@ int rbl_cmd_sensitivity(int argc, char **argv) {
     d.lines[0] = optimised ? RBL_LINE_OPTIMISED : RBL_LINE_FIXED;
     d.integrator = integ && strcmp(integ, "cvode") == 0 ? RBL_INTEGRATOR_CVODE : RBL_INTEGRATOR_GRID;
     d.step = step;
+    d.tolerance = tol;
+    d.max_iterations = (int)maxit;
     rbl_sweep *sw = NULL;
     rbl_status st = rbl_sweep_create(&d, vfile, &sw, &err);
     rbl_sweep_def_free(&d);

@@ -644,7 +644,39 @@ static rbl_status optimise_case(rbl_sweep_worker *w, const rbl_sweep_case *c, si
     rbl_optimize_result r;
     st = rbl_optimize(sw->circuits[c->circuit].road[c->model], veh, *path, init, &oo, NULL, &r, err);
     res->iterations = r.iterations;
+    if (st) return st;
+    /* the lap is run on the line as its file gives it to 'lap --path': the offsets at the stations through the
+     * path's spline, so that the row and the written line tell the same lap time */
+    const rbl_path_stations *ps = rbl_path_get(*path);
+    rbl_path *resampled = NULL;
+    rbl_path_options po = rbl_path_options_default();
+    po.step = sw->def.step;
+    po.gravity = sw->vehicles[c->vehicle].gravity;
+    st = rbl_path_create(sw->circuits[c->circuit].road[c->model], ps->s, ps->n, ps->count, &po, &resampled, err);
+    rbl_path_destroy(*path);
+    *path = resampled;
     return st;
+}
+
+/* DIR/case_<id>.csv: s_m, n_m (+ left) with 17 digits, the line exactly as the case ran it (a Level-1 lap moves
+ * by milliseconds when n is rounded to 9 digits: its lateral-jerk cap differentiates n three times); and
+ * DIR/case_<id>_channels.csv: every channel of the lap. */
+static rbl_status write_line(const char *dir, size_t id, const rbl_path *path, const rbl_lap *lap, rbl_error *err) {
+    char file[RBL_SWEEP_PATH + 40];
+    snprintf(file, sizeof file, "%s/case_%zu.csv", dir, id);
+    static const char *const names[2] = {"s_m", "n_m"};
+    rbl_csv_writer wr;
+    rbl_status st = rbl_csv_writer_open(&wr, file, names, 2, err);
+    if (st) return st;
+    const rbl_path_stations *ps = rbl_path_get(path);
+    for (size_t i = 0; i < ps->count; ++i) {
+        double row[2] = {ps->s[i], -ps->n[i]};
+        rbl_csv_writer_row(&wr, row, 1);
+    }
+    st = rbl_csv_writer_commit(&wr, err);
+    if (st) return st;
+    snprintf(file, sizeof file, "%s/case_%zu_channels.csv", dir, id);
+    return rbl_lap_write_channels(lap, path, file, err);
 }
 
 rbl_status rbl_sweep_case_run(rbl_sweep_worker *w, size_t id, rbl_sweep_result *res, rbl_error *err) {
@@ -691,12 +723,8 @@ rbl_status rbl_sweep_case_run(rbl_sweep_worker *w, size_t id, rbl_sweep_result *
     }
     if (!st && !cst) fill_result(sw, c.circuit, rbl_profile_lap(prof), path, res);
     if (!st && cst) case_failed(res, &e);
-    /* the optimised line with all its channels */
-    if (!st && !cst && own && w->lines_dir[0]) {
-        char file[RBL_SWEEP_PATH + 32];
-        snprintf(file, sizeof file, "%s/case_%zu.csv", w->lines_dir, id);
-        st = rbl_lap_write_channels(rbl_profile_lap(prof), path, file, err);
-    }
+    /* the optimised line (full precision, for 'lap --path') and its lap's channels */
+    if (!st && !cst && own && w->lines_dir[0]) st = write_line(w->lines_dir, id, path, rbl_profile_lap(prof), err);
     rbl_profile_destroy(prof);
     rbl_path_destroy(own);
     rbl_vehicle_destroy(veh);

@@ -154,8 +154,9 @@ typedef struct rbl_sweep_result {
 
 typedef struct rbl_sweep_worker rbl_sweep_worker;
 
-/* A workspace for one thread; lines_dir (may be NULL) receives the channels of every optimised line as
- * case_<id>.csv. NULL when out of memory. */
+/* A workspace for one thread; lines_dir (may be NULL) receives every optimised line as case_<id>.csv (s_m,
+ * n_m with 17 digits: 'lap --path' on it gives the row's lap time) and its lap as case_<id>_channels.csv.
+ * NULL when out of memory. */
 rbl_sweep_worker *rbl_sweep_worker_create(const rbl_sweep *sw, const char *lines_dir);
 void rbl_sweep_worker_destroy(rbl_sweep_worker *w);
 

@@ -96,6 +96,29 @@ EOF
 if awk -F, 'NR == 3 { a = $7 } NR == 4 { b = $7 } END { d = a - b; exit !(d < 0.05 && d > -0.05 && a > 130) }' flat.csv; then ok; else
   bad "2D of the ribbon vs 2D of the edges: $(cut -d, -f2,7 flat.csv | tail -2 | tr '\n' ' ')"; fi
 
+# a re-optimised case (2 iterations from the minimum-curvature line): 'lap --path' on the line written by
+# --lines gives the row's lap time
+cat > opt.yaml <<EOF
+circuits:
+  - name: mugello
+    ribbon: road.csv
+vehicles:
+  - file: $veh
+axes:
+  - key: chassis.mass
+    values: [262]
+levels: [1]
+lines: [optimised]
+step: 2
+optimise: {warm_start: mincurv, max_iterations: 2}
+EOF
+"$rbl" sweep opt.yaml -o opt.csv --lines lines --quiet > /dev/null || bad "optimised sweep"
+"$rbl" lap --road road.csv --vehicle "$veh" --path lines/case_0.csv --jerk long --integrator grid --step 2 \
+  --set chassis.mass=262 --summary opt.json > /dev/null || bad "lap on the written line"
+T_row=$(awk -F, 'NR == 3 { print $8 }' opt.csv); T_lap=$(sed -n 's/.*"lap_time_s": \([0-9.]*\).*/\1/p' opt.json)
+if [ -s lines/case_0_channels.csv ] && awk -v a="$T_row" -v b="$T_lap" 'BEGIN { d = a - b; exit !(d < 1e-6 && d > -1e-6 && a > 100) }'; then
+  ok; else bad "optimised case: row $T_row s, lap --path $T_lap s"; fi
+
 # bad specs: exit 2, one line naming the spec and the value, no table or journal left
 expect_fail() {
   local name=$1 pat=$2 yaml=$3

@@ -44,7 +44,8 @@ static const char *const help =
     "                         boundary_violations, converged, stop_reason\n"
     "  --plot-dir DIR, --plot-format F   plots of the optimised lap\n"
     "  --quiet                no progress on stderr (default: a bar on a terminal, one line per iteration\n"
-    "                         otherwise)\n";
+    "                         otherwise)\n"
+    "  --set KEY=VALUE        change one value of the vehicle file (repeatable), e.g. --set tyres.mu_y=1.08\n";
 
 /* ---- progress on stderr ---- */
 
@@ -251,7 +252,8 @@ static rbl_status load_init(const rbl_sim_inputs *in, const char *init_path, con
 
 int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
-                                       "hessian-every", "lbfgs", "o", "summary", "plot-dir", "plot-format", NULL};
+                                       "hessian-every", "lbfgs", "o", "summary", "plot-dir", "plot-format", "set",
+                                       NULL};
     static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", NULL};
     rbl_args a;
     rbl_error err;
@@ -262,6 +264,9 @@ int rbl_cmd_optimize(int argc, char **argv) {
     rbl_sim_inputs_default(&in);
     in.road_path = rbl_args_get(&a, "road");
     in.vehicle_path = rbl_args_get(&a, "vehicle");
+    const char *set[RBL_CLI_MAX];
+    in.set_count = rbl_args_all(&a, "set", set, RBL_CLI_MAX);
+    in.set = set;
     if (!in.road_path) return rbl_cli_usage("optimize", "missing --road ROAD.csv");
     if (!in.vehicle_path) return rbl_cli_usage("optimize", "missing --vehicle V.yaml");
     if (!out) return rbl_cli_usage("optimize", "missing -o PATH.csv");

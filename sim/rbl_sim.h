@@ -26,6 +26,8 @@ typedef struct rbl_sim_inputs {
     int cog_terms;            /* 1: path.cog_height from the vehicle (a motorcycle), MODEL §2.3 (iii) */
     int off_road;             /* a path that leaves the road at a station: RBL_SIM_OFF_ROAD_ERROR (default),
                                * _WARN (the lap, with run.off_road filled) or _ALLOW (the check command) */
+    const char *const *set;   /* set_count "key=value" changes of the vehicle file (rbl_vehicle_keys.h), or NULL */
+    int set_count;            /* entries of set */
 } rbl_sim_inputs;
 
 enum { RBL_SIM_OFF_ROAD_ERROR = 0, RBL_SIM_OFF_ROAD_WARN = 1, RBL_SIM_OFF_ROAD_ALLOW = 2 };
@@ -57,6 +59,8 @@ const char *rbl_sim_jerk_name(rbl_jerk_level j);
 /* Load the road, the vehicle and the path (checked to lie inside the edges) and create the workspace, into
  * *run (overwritten). On failure run holds nothing (rbl_sim_free is harmless); errors name the file. */
 rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *err);
+/* Apply "key=value" changes to a loaded vehicle definition and validate it again (file names the vehicle). */
+rbl_status rbl_sim_apply_set(rbl_vehicle_def *def, const char *const *set, int count, const char *file, rbl_error *err);
 /* Destroy what run owns and zero it; safe on a zeroed run. run must not be NULL. */
 void rbl_sim_free(rbl_sim_run *run);
 /* The CLI's human-readable summary of a lap of run (lap time, speeds, accelerations, warnings; seconds is the

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "rbl_math.h"
+#include "rbl_road_internal.h"
 #include "rbl_spline.h"
 
 enum { SP_X, SP_Y, SP_Z, SP_THETA, SP_MU, SP_PHI, SP_WR, SP_WL, SP_COUNT };
@@ -23,6 +24,8 @@ struct rbl_road {
     rbl_ribbon_node *nodes;
     rbl_spline sp[SP_COUNT];
     rbl_georef geo;
+    rbl_road_seam seam;
+    int crossing_allowed;
 };
 
 void rbl_enu_to_ned(const double enu[3], double ned[3]) {
@@ -126,6 +129,73 @@ const rbl_ribbon_node *rbl_road_nodes(const rbl_road *road) { return road->nodes
 int rbl_road_turns(const rbl_road *road) { return road->turns; }
 const rbl_georef *rbl_road_georef(const rbl_road *road) { return &road->geo; }
 void rbl_road_set_georef(rbl_road *road, const rbl_georef *geo) { road->geo = *geo; }
+const rbl_road_seam *rbl_road_seam_report(const rbl_road *road) { return &road->seam; }
+void rbl_road_set_seam_report(rbl_road *road, const rbl_road_seam *seam) { road->seam = *seam; }
+int rbl_road_crossing_allowed(const rbl_road *road) { return road->crossing_allowed; }
+void rbl_road_set_crossing_allowed(rbl_road *road, int allowed) { road->crossing_allowed = allowed != 0; }
+
+/* Plan intersection of the open segments a-b and c-d: 1 and the parameters along each, else 0. */
+static int plan_cross(const double *a, const double *b, const double *c, const double *d, double *ta, double *tc) {
+    double r0 = b[0] - a[0], r1 = b[1] - a[1], s0 = d[0] - c[0], s1 = d[1] - c[1];
+    double den = r0 * s1 - r1 * s0;
+    if (fabs(den) < 1e-12) return 0;
+    double q0 = c[0] - a[0], q1 = c[1] - a[1];
+    double t = (q0 * s1 - q1 * s0) / den, u = (q0 * r1 - q1 * r0) / den;
+    if (!(t >= 0.0 && t < 1.0 && u >= 0.0 && u < 1.0)) return 0;
+    *ta = t;
+    *tc = u;
+    return 1;
+}
+
+/* Design: the spine's node polyline in chunks of 16 segments with plan bounding boxes, so that only chunk
+ * pairs whose boxes overlap are tested segment by segment (a few ms on a 6 km ribbon at 2 m). Segments
+ * less than 20 m of s apart never count: a spine cannot cross itself that soon. */
+int rbl_road_find_crossing(const rbl_road *road, double clearance, double *s_a, double *s_b, double *sep) {
+    const rbl_ribbon_node *nd = road->nodes;
+    size_t n = road->count, nseg = road->closed ? n : n - 1;
+    enum { CHUNK = 16 };
+    size_t nchunk = (nseg + CHUNK - 1) / CHUNK;
+    double *box = malloc(4 * nchunk * sizeof *box);
+    if (!box) return 0;
+    for (size_t c = 0; c < nchunk; ++c) {
+        double *b = &box[4 * c];
+        b[0] = b[2] = INFINITY;
+        b[1] = b[3] = -INFINITY;
+        for (size_t i = c * CHUNK; i < nseg && i < (c + 1) * CHUNK; ++i)
+            for (size_t e = 0; e < 2; ++e) {
+                const double *p = nd[(i + e) % n].pos;
+                b[0] = rbl_min(b[0], p[0]);
+                b[1] = rbl_max(b[1], p[0]);
+                b[2] = rbl_min(b[2], p[1]);
+                b[3] = rbl_max(b[3], p[1]);
+            }
+    }
+    int found = 0;
+    for (size_t ca = 0; ca < nchunk && !found; ++ca)
+        for (size_t cb = ca; cb < nchunk && !found; ++cb) {
+            const double *A = &box[4 * ca], *B = &box[4 * cb];
+            if (A[1] < B[0] || B[1] < A[0] || A[3] < B[2] || B[3] < A[2]) continue;
+            for (size_t i = ca * CHUNK; i < nseg && i < (ca + 1) * CHUNK && !found; ++i)
+                for (size_t j = cb * CHUNK; j < nseg && j < (cb + 1) * CHUNK && !found; ++j) {
+                    if (j <= i) continue;
+                    double ds = nd[j].s - nd[i].s;
+                    if (road->closed) ds = rbl_min(ds, road->length - ds);
+                    if (ds < 20.0) continue;
+                    const double *a = nd[i].pos, *b = nd[(i + 1) % n].pos, *c = nd[j].pos, *d = nd[(j + 1) % n].pos;
+                    double ta, tc;
+                    if (!plan_cross(a, b, c, d, &ta, &tc)) continue;
+                    double za = a[2] + ta * (b[2] - a[2]), zc = c[2] + tc * (d[2] - c[2]);
+                    if (fabs(za - zc) >= clearance) continue;
+                    double sb_end = (i + 1 < n) ? nd[i + 1].s : road->length, sd_end = (j + 1 < n) ? nd[j + 1].s : road->length;
+                    *s_a = nd[i].s + ta * (sb_end - nd[i].s);
+                    *s_b = nd[j].s + tc * (sd_end - nd[j].s);
+                    *sep = fabs(za - zc);
+                    found = 1;
+                }
+        }
+    free(box);
+    return found;
+}
 
 /* Frame columns of R = Rz(theta) Ry(mu) Rx(phi) (§1.1); curvatures (§1.2):
  *   Omega_x = phi' - theta' s_mu,  Omega_y = mu' c_phi + theta' c_mu s_phi,  Omega_z = theta' c_mu c_phi - mu' s_phi

@@ -53,6 +53,24 @@ typedef struct rbl_road_point {
 
 typedef struct rbl_road rbl_road;
 
+/* What reading a closed ribbon did at its seam (the closing interval from the last station to the first):
+ * the jumps found there and blended away (0 when none); see road/rbl_road_seam.c. */
+typedef struct rbl_road_seam {
+    int blended;             /* 1 if any jump was blended */
+    double heading_jump;     /* rad, theta at the end of the lap minus (theta at the start + 2 pi turns) */
+    double pitch_jump, camber_jump; /* rad */
+    double position_jump;    /* m, when the last row repeats the first one */
+    double width_jump;       /* m */
+    double curvature_jump;   /* rad/m, of theta' across the seam */
+    double pitch_rate_jump, camber_rate_jump; /* rad/m */
+    double blend_length;     /* m, half-length of the blend of rate jumps */
+} rbl_road_seam;
+
+/* The vertical separation (m) at which a plan crossing of a ribbon with itself is a bridge (MODEL.md has no
+ * number; a road over a road needs about 5 m of headroom plus the deck, so 3 m between the two spines is a
+ * conservative floor that no DEM or survey error of a level crossing reaches). */
+#define RBL_ROAD_BRIDGE_CLEARANCE 3.0
+
 /* Create a road from nodes (copied). closed: a circuit whose last node connects back to the first
  * (the first node is not repeated; length = the closing s). turns: for a closed road, the number of
  * full turns of theta per lap (+1 clockwise, -1 counter-clockwise); theta must be unwrapped.
@@ -68,6 +86,12 @@ const rbl_ribbon_node *rbl_road_nodes(const rbl_road *road);
 int rbl_road_turns(const rbl_road *road);
 const rbl_georef *rbl_road_georef(const rbl_road *road);
 void rbl_road_set_georef(rbl_road *road, const rbl_georef *geo);
+/* The seam report of a ribbon read from a file (all zero otherwise). */
+const rbl_road_seam *rbl_road_seam_report(const rbl_road *road);
+/* 1 when the ribbon may cross itself in plan without a bridge (a figure-8 built as a flat road, declared
+ * with road build --allow-crossing and recorded in the file's header as crossing=allowed). */
+int rbl_road_crossing_allowed(const rbl_road *road);
+void rbl_road_set_crossing_allowed(rbl_road *road, int allowed);
 
 /* Evaluate at s (wrapped on a closed road, clamped on an open one). hint may be NULL. */
 void rbl_road_eval(const rbl_road *road, double s, rbl_road_point *out, size_t *hint);
@@ -90,7 +114,10 @@ void rbl_ned_to_enu(const double ned[3], double enu[3]);
 /* Read a ribbon in TUM's 3D track columns (s_m, x_m, y_m, z_m, theta_rad, mu_rad, phi_rad, ...,
  * w_tr_right_m, w_tr_left_m, ...), ribbonlap's own or TUM's. A file whose last point does not come back
  * to its first is an open road unless closed = 1 is forced (then it is an error when the gap exceeds
- * 5 % of the length); closed = -1 decides from the data. */
+ * 5 % of the length); closed = -1 decides from the data. A last row less than half a spacing from the
+ * first repeats it. On a closed ribbon, jumps at the seam are blended (rbl_road_seam_report tells which)
+ * or, above 0.1 rad, refused. A ribbon whose spine crosses itself in plan is refused unless the two levels
+ * are RBL_ROAD_BRIDGE_CLEARANCE apart or the header says crossing=allowed. */
 rbl_status rbl_road_read(const char *path, int closed, rbl_road **out, rbl_error *err);
 
 /* Write the ribbon at the given step (m, <= 0: at the nodes) in TUM's columns (ENU, TUM signs), with

@@ -9,6 +9,7 @@
 #include <stdio.h>
 
 #include "rbl_math.h"
+#include "rbl_road_internal.h"
 #include "rbl_sparse.h"
 #include "rbl_time.h"
 
@@ -33,6 +34,7 @@ rbl_road_build_options rbl_road_build_options_default(void) {
     o.auto_weights = 1;
     o.corner_tol = 0.5;
     o.max_iterations = 40;
+    o.allow_crossing = 0;
     return o;
 }
 
@@ -158,15 +160,17 @@ static int plan_cross(const double *a, const double *b, const double *c, const d
     return 0;
 }
 
-/* Self-intersection of a polyline in plan, ignoring crossings more than 3 m apart in height when z is
- * known (bridges). Returns the first crossing's index or -1. */
-static long self_intersection(const double *p, size_t n, int closed, int has_z) {
+/* The next self-intersection of a polyline in plan after segment pair (*i, *j). Returns 1 with the pair,
+ * the plan point of the crossing and the height between its two levels, or 0. Start with *i = *j = 0. */
+static int next_self_intersection(const double *p, size_t n, int closed, size_t *ii, size_t *jj, double at[2],
+                                  double *separation) {
     size_t nseg = closed ? n : n - 1;
-    for (size_t i = 0; i < nseg; ++i) {
+    for (size_t i = *ii; i < nseg; ++i) {
         const double *a = &p[3 * i], *b = &p[3 * ((i + 1) % n)];
         double minx = rbl_min(a[0], b[0]), maxx = rbl_max(a[0], b[0]);
         double miny = rbl_min(a[1], b[1]), maxy = rbl_max(a[1], b[1]);
-        for (size_t j = i + 2; j < nseg; ++j) {
+        size_t j0 = i == *ii && *jj > i + 1 ? *jj + 1 : i + 2;
+        for (size_t j = j0; j < nseg; ++j) {
             if (closed && i == 0 && j == nseg - 1) continue;
             const double *c = &p[3 * j], *d = &p[3 * ((j + 1) % n)];
             if (rbl_max(c[0], d[0]) < minx || rbl_min(c[0], d[0]) > maxx || rbl_max(c[1], d[1]) < miny ||
@@ -174,15 +178,37 @@ static long self_intersection(const double *p, size_t n, int closed, int has_z) 
                 continue;
             double ta, tc;
             if (plan_cross(a, b, c, d, &ta, &tc)) {
-                if (has_z) {
-                    double za = a[2] + ta * (b[2] - a[2]), zc = c[2] + tc * (d[2] - c[2]);
-                    if (fabs(za - zc) > 3.0) continue;
-                }
-                return (long)i;
+                double za = a[2] + ta * (b[2] - a[2]), zc = c[2] + tc * (d[2] - c[2]);
+                *separation = fabs(za - zc);
+                *ii = i;
+                *jj = j;
+                at[0] = a[0] + ta * (b[0] - a[0]);
+                at[1] = a[1] + ta * (b[1] - a[1]);
+                return 1;
             }
         }
     }
-    return -1;
+    return 0;
+}
+
+/* 1 if the 3D edge data passes over the plan point q on two levels at least RBL_ROAD_BRIDGE_CLEARANCE
+ * apart (a bridge the flat road has lost): the heights of the edge segments within radius of q. */
+static int bridge_in_data(const rbl_edges *e, const double q[2], double radius) {
+    double zmin = INFINITY, zmax = -INFINITY;
+    for (int side = 0; side < 2; ++side) {
+        const double *p = side ? e->left : e->right;
+        size_t n = side ? e->left_count : e->right_count;
+        for (size_t i = 0; i + 1 < n; ++i) {
+            const double *a = &p[3 * i], *b = &p[3 * (i + 1)];
+            double ab0 = b[0] - a[0], ab1 = b[1] - a[1], l2 = ab0 * ab0 + ab1 * ab1;
+            double f = l2 > 0.0 ? rbl_clamp(((q[0] - a[0]) * ab0 + (q[1] - a[1]) * ab1) / l2, 0.0, 1.0) : 0.0;
+            if (hypot(a[0] + f * ab0 - q[0], a[1] + f * ab1 - q[1]) > radius) continue;
+            double z = a[2] + f * (b[2] - a[2]);
+            zmin = rbl_min(zmin, z);
+            zmax = rbl_max(zmax, z);
+        }
+    }
+    return zmax - zmin >= RBL_ROAD_BRIDGE_CLEARANCE;
 }
 
 /* The crossing of the plane through c with normal t and polyline p, searched near segment *cur (globally
@@ -219,8 +245,8 @@ static int plane_crossing(const double *p, size_t n, int closed, const double *c
 /* Pair the edges: resample the right edge finely, match each point to the nearest point of the left edge
  * (a local, monotone search), and take midpoints as the centreline. Detects swapped, reversed and crossed
  * edges. */
-static rbl_status preprocess(const rbl_edges *e, const rbl_road_build_options *o, pairs *out,
-                             rbl_road_build_report *rep, rbl_error *err) {
+static rbl_status preprocess(const rbl_edges *e, const rbl_edges *data, const rbl_road_build_options *o,
+                             pairs *out, rbl_road_build_report *rep, rbl_error *err) {
     int closed = !o->open;
     const char *src = e->source;
     memset(out, 0, sizeof *out);
@@ -426,7 +452,7 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_road_build_options *o
                                out->s[first_negative], negative);
             goto done;
         }
-        /* the centreline must not cross itself */
+        /* the centreline must not cross itself, unless at a bridge or where the user allows it */
         {
             size_t mc = (size_t)ceil(out->length / 5.0);
             if (mc < 8) mc = 8;
@@ -439,14 +465,25 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_road_build_options *o
             }
             for (size_t k = 0; k < 3 * m; ++k) cl[k] = 0.5 * (out->right[k] + out->left[k]);
             resample(cl, m, closed, mc, cs);
-            long at = self_intersection(cs, mc, closed, e->has_z);
+            size_t ci = 0, cj = 0;
+            double at[2], sep;
+            while (!st && next_self_intersection(cs, mc, closed, &ci, &cj, at, &sep)) {
+                double width = dist3(&out->right[0], &out->left[0]);
+                if (sep >= RBL_ROAD_BRIDGE_CLEARANCE || o->allow_crossing ||
+                    (data->has_z && bridge_in_data(data, at, rbl_max(10.0, width)))) {
+                    ++rep->crossings;
+                    continue;
+                }
+                double s1 = (double)ci * out->length / (double)mc, s2 = (double)cj * out->length / (double)mc;
+                st = rbl_error_set(err, RBL_ERR_GEOMETRY, src, -1,
+                                   "a track that does not cross itself (a figure-8 with a bridge in 3D data, or "
+                                   "--allow-crossing)",
+                                   "the centreline crosses itself near s = %.0f m and s = %.0f m%s", s1, s2,
+                                   e->has_z ? " on one level" : "");
+            }
             free(cl);
             free(cs);
-            if (at >= 0) {
-                st = rbl_error_set(err, RBL_ERR_GEOMETRY, src, -1, "a track that does not cross itself",
-                                   "the centreline crosses itself near s = %.0f m", (double)at * out->length / (double)mc);
-                goto done;
-            }
+            if (st) goto done;
         }
     }
 done:
@@ -804,7 +841,7 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
         e.has_z = 0;
     }
     pairs p;
-    rbl_status st = preprocess(&e, &o, &p, rep, err);
+    rbl_status st = preprocess(&e, edges, &o, &p, rep, err);
     free(rz);
     free(lz);
     if (st) return st;
@@ -950,6 +987,10 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
         }
         st = rbl_road_create(nodes, f.nodes, f.closed, rep->length, out, err);
         if (!st) rbl_road_set_georef(*out, &edges->geo);
+        /* a crossing the data or the user accepted is recorded, so that the written ribbon reads back */
+        double sa, sb, sep;
+        if (!st && rep->crossings && rbl_road_find_crossing(*out, RBL_ROAD_BRIDGE_CLEARANCE, &sa, &sb, &sep))
+            rbl_road_set_crossing_allowed(*out, 1);
     }
 cleanup:
     rep->seconds = rbl_seconds() - t0;

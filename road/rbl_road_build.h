@@ -39,6 +39,8 @@ typedef struct rbl_road_build_options {
     int auto_weights;     /* 1: lower w_theta where the smooth fit misses the edges (default 1) */
     double corner_tol;    /* m, edge error above which w_theta is lowered (default 0.5) */
     int max_iterations;   /* Gauss-Newton iterations per pass (default 40) */
+    int allow_crossing;   /* 1: accept a centreline that crosses itself in plan (a figure-8 without 3D data
+                           * of its bridge); the ribbon then carries crossing=allowed (default 0) */
 } rbl_road_build_options;
 
 rbl_road_build_options rbl_road_build_options_default(void);
@@ -66,6 +68,7 @@ typedef struct rbl_road_build_report {
     int swapped;               /* 1 if left/right were swapped and fixed */
     int reversed_left;         /* 1 if the left edge ran the other way and was reversed */
     size_t lowered_nodes;      /* nodes where w_theta was lowered */
+    size_t crossings;          /* plan crossings of the centreline accepted (bridges in the data, or allowed) */
     size_t corner_count;
     rbl_corner_report corners[RBL_MAX_CORNERS];
     rbl_road_build_options options;

@@ -12,6 +12,7 @@
 #include <proj.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <ctype.h>
 #include <string.h>
 
 #include "rbl_csv.h"
@@ -202,10 +203,12 @@ static void poly_free(poly *p) {
     memset(p, 0, sizeof *p);
 }
 
+/* n points (storage for at least one, so that an empty line is a count, not a NULL) */
 static int poly_alloc(poly *p, size_t n) {
-    p->x = malloc(n * sizeof(double));
-    p->y = malloc(n * sizeof(double));
-    p->z = calloc(n, sizeof(double));
+    size_t cap = n ? n : 1;
+    p->x = malloc(cap * sizeof(double));
+    p->y = malloc(cap * sizeof(double));
+    p->z = calloc(cap, sizeof(double));
     p->count = n;
     return p->x && p->y && p->z ? 0 : -1;
 }
@@ -221,84 +224,369 @@ static int ends_with(const char *s, const char *suffix) {
     return 1;
 }
 
-/* The longest LineString (or part of a MultiLineString) over all layers of an OGR dataset. */
-static rbl_status read_ogr(const char *path, poly *out, rbl_error *err) {
-    memset(out, 0, sizeof *out);
+/* ---- vector files (KML, GPX, GeoJSON) ---- */
+
+/* Design: every line feature of the file is gathered first (layer, name, its LineString parts), then one
+ * is picked by name or because it is the only one, so that an ambiguous file is an error that lists what
+ * it holds instead of a silent choice. GDAL reads the file; for a KML whose <coordinates> GDAL cannot
+ * parse (fastest-lap's separate lon, lat and alt by whitespace, which LIBKML reads as an empty line) the
+ * placemarks are read from the text by kml_text_candidates. */
+typedef struct line_feature {
+    char layer[96], name[96];
+    size_t part_count;
+    poly *parts;
+} line_feature;
+
+typedef struct line_features {
+    size_t count;
+    line_feature *items;
+    int empty_lines; /* line geometries GDAL returned without points */
+} line_features;
+
+static void features_free(line_features *lf) {
+    for (size_t i = 0; i < lf->count; ++i) {
+        for (size_t k = 0; k < lf->items[i].part_count; ++k) poly_free(&lf->items[i].parts[k]);
+        free(lf->items[i].parts);
+    }
+    free(lf->items);
+    memset(lf, 0, sizeof *lf);
+}
+
+static line_feature *features_add(line_features *lf, const char *layer, const char *name) {
+    line_feature *grown = realloc(lf->items, (lf->count + 1) * sizeof *grown);
+    if (!grown) return NULL;
+    lf->items = grown;
+    line_feature *it = &lf->items[lf->count++];
+    memset(it, 0, sizeof *it);
+    snprintf(it->layer, sizeof it->layer, "%s", layer ? layer : "");
+    snprintf(it->name, sizeof it->name, "%s", name ? name : "");
+    return it;
+}
+
+static poly *feature_add_part(line_feature *it, size_t points) {
+    poly *grown = realloc(it->parts, (it->part_count + 1) * sizeof *grown);
+    if (!grown) return NULL;
+    it->parts = grown;
+    poly *p = &it->parts[it->part_count++];
+    memset(p, 0, sizeof *p);
+    if (poly_alloc(p, points) != 0) return NULL;
+    p->geographic = 1;
+    return p;
+}
+
+/* Copy an OGR LineString into a new part (z kept when the geometry is 3D). */
+static int add_ogr_line(line_feature *it, OGRGeometryH g) {
+    int n = OGR_G_GetPointCount(g);
+    poly *p = feature_add_part(it, n > 0 ? (size_t)n : 1);
+    if (!p) return -1;
+    p->count = n > 0 ? (size_t)n : 0;
+    p->has_z = OGR_G_Is3D(g);
+    for (int i = 0; i < n; ++i) OGR_G_GetPoint(g, i, &p->x[i], &p->y[i], &p->z[i]);
+    return 0;
+}
+
+static const char *feature_name(OGRFeatureH f) {
+    int fi = OGR_F_GetFieldIndex(f, "Name");
+    if (fi < 0) fi = OGR_F_GetFieldIndex(f, "name");
+    return fi >= 0 && OGR_F_IsFieldSetAndNotNull(f, fi) ? OGR_F_GetFieldAsString(f, fi) : "";
+}
+
+/* Every line feature of an OGR dataset (layer: only that layer, else all). */
+static rbl_status ogr_candidates(const char *path, const char *layer, line_features *lf, rbl_error *err) {
     GDALAllRegister();
     CPLSetConfigOption("GPX_ELE_AS_25D", "YES");
-    FILE *probe = fopen(path, "rb");
-    if (!probe) return rbl_error_set(err, RBL_ERR_IO, path, -1, "a readable file", "cannot open");
-    fclose(probe);
     CPLPushErrorHandler(CPLQuietErrorHandler);
     GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_VECTOR | GDAL_OF_READONLY, NULL, NULL, NULL);
     CPLPopErrorHandler();
     if (!ds) return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "KML, GPX or GeoJSON with a LineString",
                                   "GDAL cannot read it as vector data");
-    OGRGeometryH best = NULL;
-    OGRFeatureH best_feature = NULL;
-    int best_n = 0;
-    OGRSpatialReferenceH best_srs = NULL;
-    int layers = GDALDatasetGetLayerCount(ds);
-    for (int li = 0; li < layers; ++li) {
-        OGRLayerH layer = GDALDatasetGetLayer(ds, li);
-        OGR_L_ResetReading(layer);
+    rbl_status st = RBL_OK;
+    int layers = GDALDatasetGetLayerCount(ds), layer_found = 0;
+    char names[256] = "";
+    for (int li = 0; li < layers && !st; ++li) {
+        OGRLayerH L = GDALDatasetGetLayer(ds, li);
+        const char *lname = OGR_L_GetName(L);
+        size_t k = strlen(names);
+        if (k + strlen(lname) + 4 < sizeof names) snprintf(names + k, sizeof names - k, "%s'%s'", k ? ", " : "", lname);
+        if (layer && strcmp(layer, lname) != 0) continue;
+        layer_found = 1;
+        OGRSpatialReferenceH srs = OGR_L_GetSpatialRef(L);
+        OGR_L_ResetReading(L);
         OGRFeatureH f;
-        while ((f = OGR_L_GetNextFeature(layer)) != NULL) {
+        while (!st && (f = OGR_L_GetNextFeature(L)) != NULL) {
             OGRGeometryH g = OGR_F_GetGeometryRef(f);
-            int keep = 0;
-            if (g) {
-                OGRwkbGeometryType t = wkbFlatten(OGR_G_GetGeometryType(g));
-                if (t == wkbLineString) {
-                    if (OGR_G_GetPointCount(g) > best_n) {
-                        if (best_feature) OGR_F_Destroy(best_feature);
-                        best_feature = f;
-                        best = g;
-                        best_n = OGR_G_GetPointCount(g);
-                        best_srs = OGR_L_GetSpatialRef(layer);
-                        keep = 1;
-                    }
-                } else if (t == wkbMultiLineString || t == wkbGeometryCollection) {
-                    for (int k = 0; k < OGR_G_GetGeometryCount(g); ++k) {
-                        OGRGeometryH part = OGR_G_GetGeometryRef(g, k);
-                        if (wkbFlatten(OGR_G_GetGeometryType(part)) == wkbLineString && OGR_G_GetPointCount(part) > best_n) {
-                            if (best_feature && best_feature != f) OGR_F_Destroy(best_feature);
-                            best_feature = f;
-                            best = part;
-                            best_n = OGR_G_GetPointCount(part);
-                            best_srs = OGR_L_GetSpatialRef(layer);
-                            keep = 1;
-                        }
+            OGRwkbGeometryType type = g ? wkbFlatten(OGR_G_GetGeometryType(g)) : wkbUnknown;
+            if (type == wkbLineString || type == wkbMultiLineString || type == wkbGeometryCollection) {
+                if (srs && !OSRIsGeographic(srs))
+                    st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "WGS84 coordinates",
+                                       "layer '%s' is in a projected CRS", lname);
+                line_feature *it = st ? NULL : features_add(lf, lname, feature_name(f));
+                if (!st && !it) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
+                if (!st && type == wkbLineString) {
+                    if (add_ogr_line(it, g)) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
+                    lf->empty_lines += OGR_G_GetPointCount(g) == 0;
+                } else {
+                    for (int k2 = 0; k2 < OGR_G_GetGeometryCount(g) && !st; ++k2) {
+                        OGRGeometryH part = OGR_G_GetGeometryRef(g, k2);
+                        if (wkbFlatten(OGR_G_GetGeometryType(part)) != wkbLineString) continue;
+                        if (add_ogr_line(it, part)) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
+                        lf->empty_lines += OGR_G_GetPointCount(part) == 0;
                     }
                 }
             }
-            if (!keep) OGR_F_Destroy(f);
+            OGR_F_Destroy(f);
         }
     }
-    rbl_status st = RBL_OK;
-    if (!best || best_n < 2) {
-        st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a LineString with the track edge", "no LineString found");
-    } else if (poly_alloc(out, (size_t)best_n) != 0) {
-        st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
-    } else {
-        out->has_z = OGR_G_Is3D(best);
-        out->geographic = !best_srs || OSRIsGeographic(best_srs);
-        if (!out->geographic) {
-            st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "WGS84 coordinates", "the layer is in a projected CRS");
-        }
-        for (int i = 0; i < best_n && !st; ++i) {
-            double x, y, z;
-            OGR_G_GetPoint(best, i, &x, &y, &z);
-            out->x[i] = x;
-            out->y[i] = y;
-            out->z[i] = z;
-            if (!isfinite(x) || !isfinite(y) || fabs(y) > 90.0 || fabs(x) > 180.0)
-                st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "lon in [-180, 180] and lat in [-90, 90]",
-                                   "point %d = (%g, %g)", i, x, y);
-        }
-    }
-    if (best_feature) OGR_F_Destroy(best_feature);
     GDALClose(ds);
-    if (st) poly_free(out);
+    if (!st && layer && !layer_found)
+        st = rbl_error_set(err, RBL_ERR_USAGE, path, -1, "a layer that exists", "no layer '%s' (layers: %s)", layer, names);
+    return st;
+}
+
+/* Numbers of a KML <coordinates> text into a part. Tuples are "lon,lat[,alt]" separated by whitespace (the
+ * standard), or, in files without commas, the numbers alone separated by whitespace: then the tuple size
+ * (3 or 2) is the one whose consecutive points lie closest together. */
+static int parse_kml_coordinates(const char *s, const char *end, line_feature *it) {
+    size_t cap = 64, n = 0;
+    double *v = malloc(cap * sizeof *v);
+    int commas = 0;
+    for (const char *q = s; q < end; ++q) commas += *q == ',';
+    const char *q = s;
+    while (v && q < end) {
+        while (q < end && (*q == ',' || isspace((unsigned char)*q))) ++q;
+        if (q >= end) break;
+        char *stop;
+        double x = strtod(q, &stop);
+        if (stop == q || stop > end) break;
+        if (n == cap) {
+            double *grown = realloc(v, 2 * cap * sizeof *v);
+            if (!grown) break;
+            v = grown;
+            cap *= 2;
+        }
+        v[n++] = x;
+        q = stop;
+    }
+    if (!v) return -1;
+    size_t tuple = 3;
+    if (commas) {
+        /* the fields of the first tuple: up to whitespace that no comma touches */
+        const char *c = s;
+        while (c < end && isspace((unsigned char)*c)) ++c;
+        size_t fields = 1;
+        for (; c < end; ++c) {
+            if (*c == ',') {
+                ++fields;
+            } else if (isspace((unsigned char)*c)) {
+                const char *d = c;
+                while (d < end && isspace((unsigned char)*d)) ++d;
+                if (c[-1] != ',' && (d >= end || *d != ',')) break;
+                c = d - 1;
+            }
+        }
+        tuple = fields >= 3 ? 3 : 2;
+    } else if (n % 3 != 0 || (n % 2 == 0 && n >= 8)) {
+        /* numbers alone: the tuple size under which consecutive points lie closest */
+        double jump[2] = {0.0, 0.0};
+        for (int t2 = 0; t2 < 2; ++t2) {
+            size_t k = t2 ? 2 : 3;
+            for (size_t i = k; i + 1 < n; i += k)
+                jump[t2] = rbl_max(jump[t2], fabs(v[i] - v[i - k]) + fabs(v[i + 1] - v[i + 1 - k]));
+        }
+        tuple = n % 3 != 0 || jump[1] < jump[0] ? 2 : 3;
+    }
+    size_t count = n / tuple;
+    poly *p = feature_add_part(it, count ? count : 1);
+    if (!p) {
+        free(v);
+        return -1;
+    }
+    p->count = count;
+    p->has_z = tuple == 3;
+    for (size_t i = 0; i < count; ++i) {
+        p->x[i] = v[tuple * i];
+        p->y[i] = v[tuple * i + 1];
+        p->z[i] = tuple == 3 ? v[tuple * i + 2] : 0.0;
+    }
+    free(v);
+    return 0;
+}
+
+/* The placemarks of a plain KML file read from its text: <name> and every <coordinates> block of each
+ * <Placemark> (a MultiGeometry gives several parts). Layers are not resolved: layer stays empty. */
+static rbl_status kml_text_candidates(const char *path, line_features *lf, rbl_error *err) {
+    FILE *fp = fopen(path, "rb");
+    if (!fp) return rbl_error_set(err, RBL_ERR_IO, path, -1, "a readable file", "cannot open");
+    char *text = NULL;
+    size_t len = 0, cap = 0;
+    for (;;) {
+        if (len + 65536 + 1 > cap) {
+            cap = 2 * cap + 65536 + 1;
+            char *grown = realloc(text, cap);
+            if (!grown) break;
+            text = grown;
+        }
+        size_t got = fread(text + len, 1, cap - len - 1, fp);
+        len += got;
+        if (got == 0) break;
+    }
+    fclose(fp);
+    if (!text) return rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
+    text[len] = '\0';
+    rbl_status st = RBL_OK;
+    const char *pm = text;
+    while (!st && (pm = strstr(pm, "<Placemark")) != NULL) {
+        const char *pm_end = strstr(pm, "</Placemark>");
+        if (!pm_end) pm_end = text + len;
+        char name[96] = "";
+        const char *nm = strstr(pm, "<name>");
+        if (nm && nm < pm_end) {
+            nm += 6;
+            if (strncmp(nm, "<![CDATA[", 9) == 0) nm += 9;
+            size_t k = 0;
+            while (nm[k] && nm[k] != '<' && nm[k] != ']' && k + 1 < sizeof name) ++k;
+            memcpy(name, nm, k);
+            name[k] = '\0';
+        }
+        line_feature *it = NULL;
+        for (const char *c = strstr(pm, "<coordinates>"); c && c < pm_end; c = strstr(c + 1, "<coordinates>")) {
+            const char *ce = strstr(c, "</coordinates>");
+            if (!ce || ce > pm_end) break;
+            if (!it) it = features_add(lf, "", name);
+            if (!it || parse_kml_coordinates(c + 13, ce, it)) {
+                st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
+                break;
+            }
+        }
+        pm = pm_end;
+    }
+    free(text);
+    return st;
+}
+
+/* The line features of a vector file, through GDAL, and from the KML text when GDAL returned lines
+ * without points. */
+static rbl_status gather_lines(const char *path, const rbl_input_options *o, line_features *lf, rbl_error *err) {
+    memset(lf, 0, sizeof *lf);
+    FILE *probe = fopen(path, "rb");
+    if (!probe) return rbl_error_set(err, RBL_ERR_IO, path, -1, "a readable file", "cannot open");
+    fclose(probe);
+    rbl_status st = ogr_candidates(path, o->layer, lf, err);
+    if (!st && lf->empty_lines && ends_with(path, ".kml") && !o->layer) {
+        features_free(lf);
+        st = kml_text_candidates(path, lf, err);
+    }
+    if (st) features_free(lf);
+    return st;
+}
+
+/* "'A' (412 points), 'B' (2 parts: 30, 12 points)" for messages. */
+static void describe_features(const line_features *lf, char *buf, size_t size) {
+    size_t k = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < lf->count && k + 40 < size; ++i) {
+        const line_feature *it = &lf->items[i];
+        size_t pts = 0;
+        for (size_t j = 0; j < it->part_count; ++j) pts += it->parts[j].count;
+        k += (size_t)snprintf(buf + k, size - k, "%s'%s' (%zu point%s%s)", i ? ", " : "", it->name[0] ? it->name : "unnamed",
+                              pts, pts == 1 ? "" : "s", it->part_count > 1 ? " in parts" : "");
+    }
+}
+
+/* One polyline from a feature: its single part, part k (1-based), or all parts joined end to end (each
+ * turned to start at the end nearest the line so far; a repeated junction point is dropped). */
+static rbl_status feature_line(const char *path, const line_feature *it, int part, poly *out, rbl_error *err) {
+    const char *nm = it->name[0] ? it->name : "unnamed";
+    memset(out, 0, sizeof *out);
+    if (it->part_count == 0)
+        return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a LineString with points", "feature '%s' has no line", nm);
+    if (part > 0) {
+        if ((size_t)part > it->part_count)
+            return rbl_error_set(err, RBL_ERR_USAGE, path, -1, "--part between 1 and the number of parts",
+                                 "--part %d, feature '%s' has %zu", part, nm, it->part_count);
+    } else if (part == 0 && it->part_count > 1) {
+        char sizes[160] = "";
+        size_t k = 0;
+        for (size_t j = 0; j < it->part_count && k + 16 < sizeof sizes; ++j)
+            k += (size_t)snprintf(sizes + k, sizeof sizes - k, "%s%zu", j ? ", " : "", it->parts[j].count);
+        return rbl_error_set(err, RBL_ERR_USAGE, path, -1, "--part K to choose one, or --part join",
+                             "feature '%s' is a MultiGeometry of %zu lines (%s points)", nm, it->part_count, sizes);
+    }
+    size_t first = part > 0 ? (size_t)part - 1 : 0, last = part > 0 ? first + 1 : it->part_count, total = 0;
+    for (size_t j = first; j < last; ++j) total += it->parts[j].count;
+    if (poly_alloc(out, total ? total : 1) != 0) return rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
+    out->geographic = 1;
+    out->has_z = 1;
+    size_t n = 0;
+    for (size_t j = first; j < last; ++j) {
+        const poly *p = &it->parts[j];
+        out->has_z = out->has_z && p->has_z;
+        if (p->count == 0) continue;
+        int flip = 0;
+        if (n > 0) {
+            double ex = out->x[n - 1], ey = out->y[n - 1];
+            double d0 = hypot(p->x[0] - ex, p->y[0] - ey), d1 = hypot(p->x[p->count - 1] - ex, p->y[p->count - 1] - ey);
+            flip = d1 < d0;
+        }
+        for (size_t i = 0; i < p->count; ++i) {
+            size_t src = flip ? p->count - 1 - i : i;
+            if (n > 0 && p->x[src] == out->x[n - 1] && p->y[src] == out->y[n - 1]) continue;
+            out->x[n] = p->x[src];
+            out->y[n] = p->y[src];
+            out->z[n] = p->z[src];
+            ++n;
+        }
+    }
+    out->count = n;
+    for (size_t i = 0; i < n; ++i)
+        if (!isfinite(out->x[i]) || !isfinite(out->y[i]) || fabs(out->y[i]) > 90.0 || fabs(out->x[i]) > 180.0) {
+            rbl_status st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "lon in [-180, 180] and lat in [-90, 90]",
+                                          "feature '%s' point %zu = (%g, %g)", nm, i, out->x[i], out->y[i]);
+            poly_free(out);
+            return st;
+        }
+    return RBL_OK;
+}
+
+/* want lines from a vector file: the features named in names[0..want-1] (NULL: not named), or, without
+ * names, the file's only line feature (want 1) or its only two (want 2, in file order). */
+static rbl_status read_vector(const char *path, const rbl_input_options *o, const char *const *names, int want,
+                              poly *out, rbl_error *err) {
+    line_features lf;
+    rbl_status st = gather_lines(path, o, &lf, err);
+    if (st) return st;
+    char list[400];
+    describe_features(&lf, list, sizeof list);
+    size_t pick[2] = {0, 0};
+    for (int k = 0; k < want && !st; ++k) {
+        if (names[k]) {
+            size_t hits = 0;
+            for (size_t i = 0; i < lf.count; ++i)
+                if (strcmp(lf.items[i].name, names[k]) == 0) {
+                    if (!hits) pick[k] = i;
+                    ++hits;
+                }
+            if (hits == 0)
+                st = rbl_error_set(err, RBL_ERR_USAGE, path, -1, "--feature naming one of its lines",
+                                   "no line feature named '%s' (it has %s)", names[k], lf.count ? list : "none");
+            else if (hits > 1)
+                st = rbl_error_set(err, RBL_ERR_USAGE, path, -1, "feature names that are unique (or --layer)",
+                                   "%zu line features are named '%s'", hits, names[k]);
+        } else if (lf.count == 0) {
+            st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a LineString with the track edge", "no line feature found");
+        } else if (lf.count != (size_t)want) {
+            st = rbl_error_set(err, RBL_ERR_USAGE, path, -1,
+                               want == 1 ? "--feature NAME to choose the edge" : "--feature LEFT --feature RIGHT",
+                               "%zu line features: %s", lf.count, list);
+        } else {
+            pick[k] = (size_t)k;
+        }
+    }
+    int n_ok = 0;
+    for (int k = 0; k < want && !st; ++k, ++n_ok) st = feature_line(path, &lf.items[pick[k]], o->part, &out[k], err);
+    if (st)
+        for (int k = 0; k < n_ok; ++k) poly_free(&out[k]);
+    features_free(&lf);
     return st;
 }
 
@@ -310,6 +598,11 @@ static rbl_status read_latlon_csv(const rbl_csv *csv, poly *out, rbl_error *err)
     int clat = rbl_csv_column_any(csv, lat_names), clon = rbl_csv_column_any(csv, lon_names);
     int cz = rbl_csv_column_any(csv, z_names);
     memset(out, 0, sizeof *out);
+    if (clat < 0 || clon < 0)
+        return rbl_error_set(err, RBL_ERR_FORMAT, csv->path, -1, "columns lat,lon[,elev]", "no %s column",
+                             clat < 0 ? "lat" : "lon");
+    if (csv->row_count < 4)
+        return rbl_error_set(err, RBL_ERR_GEOMETRY, csv->path, -1, "at least 4 points", "%zu data rows", csv->row_count);
     if (poly_alloc(out, csv->row_count) != 0) return rbl_error_set(err, RBL_ERR_NOMEM, csv->path, -1, NULL, "out of memory");
     out->geographic = 1;
     out->has_z = cz >= 0;
@@ -511,45 +804,29 @@ static rbl_status bounds_csv(const rbl_csv *csv, poly *left, poly *right, rbl_er
     return RBL_OK;
 }
 
-/* Centreline with widths (TUM 2D, optional banking_rad and z_m). With the horizontal right direction r_h
- * and the camber phi (> 0: right edge lower, §0.3), the edges lie along the road-plane normal:
- *   right = c + w_r (r_h cos phi - up sin phi),   left = c - w_l (r_h cos phi - up sin phi)   (ENU). */
-static rbl_status centreline_csv(const rbl_csv *csv, double width, poly *left, poly *right, rbl_error *err) {
-    size_t n = csv->row_count;
-    int cx = rbl_csv_column(csv, "x_m"), cy = rbl_csv_column(csv, "y_m");
-    int cwr = rbl_csv_column(csv, "w_tr_right_m"), cwl = rbl_csv_column(csv, "w_tr_left_m");
-    int cb = rbl_csv_column(csv, "banking_rad"), cz = rbl_csv_column(csv, "z_m");
-    if ((cwr < 0 || cwl < 0) && !(width > 0.0))
-        return rbl_error_set(err, RBL_ERR_USAGE, csv->path, -1, "w_tr_right_m and w_tr_left_m columns, or --width",
-                             "a centreline without widths");
-    if (n < 4) return rbl_error_set(err, RBL_ERR_GEOMETRY, csv->path, -1, "at least 4 points", "%zu rows", n);
-    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *wr = malloc(n * sizeof *wr),
-           *wl = malloc(n * sizeof *wl), *b = calloc(n, sizeof *b), *z = calloc(n, sizeof *z);
-    rbl_status st = RBL_OK;
+/* Edges of a centreline (local metres, ENU) with half-widths and camber. With the horizontal right
+ * direction r_h and the camber phi (> 0: right edge lower, §0.3), the edges lie along the road-plane normal:
+ *   right = c + w_r (r_h cos phi - up sin phi),   left = c - w_l (r_h cos phi - up sin phi)   (ENU).
+ * lines[i] is the file row of point i, for messages. */
+static rbl_status offset_centreline(const char *path, const long *lines, const double *x, const double *y,
+                                    const double *z, const double *b, const double *wr, const double *wl, size_t n,
+                                    poly *left, poly *right, rbl_error *err) {
     memset(left, 0, sizeof *left);
     memset(right, 0, sizeof *right);
-    if (!x || !y || !wr || !wl || !b || !z || poly_alloc(left, n) || poly_alloc(right, n))
-        st = rbl_error_set(err, RBL_ERR_NOMEM, csv->path, -1, NULL, "out of memory");
-    for (size_t r = 0; r < n && !st; ++r) {
-        st = rbl_csv_number(csv, r, (size_t)cx, &x[r], err);
-        if (!st) st = rbl_csv_number(csv, r, (size_t)cy, &y[r], err);
-        if (!st && cwr >= 0) st = rbl_csv_number(csv, r, (size_t)cwr, &wr[r], err);
-        if (!st && cwl >= 0) st = rbl_csv_number(csv, r, (size_t)cwl, &wl[r], err);
-        if (!st && cb >= 0) st = rbl_csv_number(csv, r, (size_t)cb, &b[r], err);
-        if (!st && cz >= 0) st = rbl_csv_number(csv, r, (size_t)cz, &z[r], err);
-        if (!st && (cwr < 0 || width > 0.0)) wr[r] = wl[r] = 0.5 * width;
-        if (!st && (wr[r] <= 0.0 || wl[r] <= 0.0))
-            st = rbl_error_set(err, RBL_ERR_VALUE, csv->path, csv->lines[r], "positive widths",
-                               "w_tr_right_m = %g, w_tr_left_m = %g", wr[r], wl[r]);
+    if (poly_alloc(left, n) || poly_alloc(right, n)) {
+        poly_free(left);
+        poly_free(right);
+        return rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
     }
+    rbl_status st = RBL_OK;
     /* closed if the ends are close */
-    int closed = !st && hypot(x[n - 1] - x[0], y[n - 1] - y[0]) < 20.0;
+    int closed = hypot(x[n - 1] - x[0], y[n - 1] - y[0]) < 20.0;
     for (size_t i = 0; i < n && !st; ++i) {
         size_t ip = i + 1 < n ? i + 1 : (closed ? 0 : i), im = i > 0 ? i - 1 : (closed ? n - 1 : i);
         if (closed && i + 1 == n && hypot(x[n - 1] - x[0], y[n - 1] - y[0]) < 1e-6) ip = 1;
         double tx = x[ip] - x[im], ty = y[ip] - y[im], tn = hypot(tx, ty);
         if (tn <= 0.0) {
-            st = rbl_error_set(err, RBL_ERR_GEOMETRY, csv->path, csv->lines[i], "distinct consecutive points",
+            st = rbl_error_set(err, RBL_ERR_GEOMETRY, path, lines[i], "distinct consecutive points",
                                "duplicate point (%g, %g)", x[i], y[i]);
             break;
         }
@@ -564,17 +841,85 @@ static rbl_status centreline_csv(const rbl_csv *csv, double width, poly *left, p
         left->y[i] = y[i] - wl[i] * ry * cp;
         left->z[i] = z[i] + wl[i] * sp;
     }
-    left->has_z = right->has_z = cb >= 0 || cz >= 0;
+    if (st) {
+        poly_free(left);
+        poly_free(right);
+    }
+    return st;
+}
+
+static const char *const lat_names[] = {"lat", "latitude", "lat_deg", "Latitude", NULL};
+static const char *const width_names[] = {"width", "width_m", "w_m", NULL};
+
+/* Centreline CSV: local x_m,y_m[,z_m][,banking_rad] (TUM 2D) or geographic lat,lon[,elev], with widths
+ * w_tr_right_m,w_tr_left_m, a full width column, or --width (which overrides the file's). A geographic
+ * centreline is projected to the UTM zone of its first point; *origin then holds that point (lat, lon) and
+ * the points are UTM metres relative to it. */
+static rbl_status centreline_csv(const rbl_csv *csv, double width, poly *left, poly *right, int *geographic,
+                                 double origin[2], rbl_error *err) {
+    size_t n = csv->row_count;
+    *geographic = rbl_csv_column_any(csv, lat_names) >= 0;
+    int cx = rbl_csv_column(csv, "x_m"), cy = rbl_csv_column(csv, "y_m");
+    int cwr = rbl_csv_column(csv, "w_tr_right_m"), cwl = rbl_csv_column(csv, "w_tr_left_m");
+    int cw = rbl_csv_column_any(csv, width_names);
+    int cb = rbl_csv_column(csv, "banking_rad"), cz = rbl_csv_column(csv, "z_m");
+    if ((cwr < 0 || cwl < 0) && cw < 0 && !(width > 0.0))
+        return rbl_error_set(err, RBL_ERR_USAGE, csv->path, -1,
+                             "w_tr_right_m and w_tr_left_m columns, a width_m column, or --width",
+                             "a centreline without widths");
+    if (n < 4) return rbl_error_set(err, RBL_ERR_GEOMETRY, csv->path, -1, "at least 4 points", "%zu rows", n);
+    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *wr = malloc(n * sizeof *wr),
+           *wl = malloc(n * sizeof *wl), *b = calloc(n, sizeof *b), *z = calloc(n, sizeof *z);
+    poly geo;
+    memset(&geo, 0, sizeof geo);
+    rbl_status st = RBL_OK;
+    if (!x || !y || !wr || !wl || !b || !z) st = rbl_error_set(err, RBL_ERR_NOMEM, csv->path, -1, NULL, "out of memory");
+    /* positions: local metres, or lat/lon projected to UTM about the first point */
+    if (!st && *geographic) {
+        st = read_latlon_csv(csv, &geo, err);
+        int epsg = st ? 0 : rbl_utm_epsg(geo.y[0], geo.x[0]);
+        if (!st) st = rbl_utm_forward(epsg, geo.y, geo.x, n, x, y, err);
+        for (size_t i = n; i-- > 0 && !st;) {
+            x[i] -= x[0];
+            y[i] -= y[0];
+            z[i] = geo.z[i];
+        }
+        if (!st) {
+            origin[0] = geo.y[0];
+            origin[1] = geo.x[0];
+        }
+    } else if (!st && (cx < 0 || cy < 0)) {
+        st = rbl_error_set(err, RBL_ERR_FORMAT, csv->path, -1, "x_m,y_m or lat,lon columns", "no position columns");
+    }
+    for (size_t r = 0; r < n && !st; ++r) {
+        if (!*geographic) {
+            st = rbl_csv_number(csv, r, (size_t)cx, &x[r], err);
+            if (!st) st = rbl_csv_number(csv, r, (size_t)cy, &y[r], err);
+            if (!st && cz >= 0) st = rbl_csv_number(csv, r, (size_t)cz, &z[r], err);
+        }
+        if (!st && cwr >= 0 && cwl >= 0) {
+            st = rbl_csv_number(csv, r, (size_t)cwr, &wr[r], err);
+            if (!st) st = rbl_csv_number(csv, r, (size_t)cwl, &wl[r], err);
+        } else if (!st && cw >= 0) {
+            double w = 0.0;
+            st = rbl_csv_number(csv, r, (size_t)cw, &w, err);
+            wr[r] = wl[r] = 0.5 * w;
+        }
+        if (!st && cb >= 0) st = rbl_csv_number(csv, r, (size_t)cb, &b[r], err);
+        if (!st && width > 0.0) wr[r] = wl[r] = 0.5 * width;
+        if (!st && (wr[r] <= 0.0 || wl[r] <= 0.0))
+            st = rbl_error_set(err, RBL_ERR_VALUE, csv->path, csv->lines[r], "positive widths",
+                               "right half-width %g m, left %g m", wr[r], wl[r]);
+    }
+    if (!st) st = offset_centreline(csv->path, csv->lines, x, y, z, b, wr, wl, n, left, right, err);
+    if (!st) left->has_z = right->has_z = cb >= 0 || cz >= 0 || (*geographic && geo.has_z);
+    poly_free(&geo);
     free(x);
     free(y);
     free(wr);
     free(wl);
     free(b);
     free(z);
-    if (st) {
-        poly_free(left);
-        poly_free(right);
-    }
     return st;
 }
 
@@ -588,77 +933,131 @@ static int contains_ci(const char *s, const char *w) {
     return 0;
 }
 
+/* A polyline's elevation is unknown when it has none or when every value is exactly 0 (KML's
+ * clampToGround, traced tracks with alt = 0). */
+static void drop_zero_z(poly *p) {
+    int any = 0;
+    for (size_t i = 0; i < p->count && !any; ++i) any = p->z[i] != 0.0;
+    if (!any) p->has_z = 0;
+}
+
+static int is_vector(const char *p) {
+    return ends_with(p, ".kml") || ends_with(p, ".gpx") || ends_with(p, ".geojson") || ends_with(p, ".json") ||
+           ends_with(p, ".kmz");
+}
+
+/* One CSV input: TUM bounds, or a centreline (local or lat/lon) with widths. */
+static rbl_status read_one_csv(const char *p, rbl_input_options *o, poly *left, poly *right, rbl_error *err) {
+    rbl_csv csv;
+    rbl_status st = rbl_csv_read(p, &csv, err);
+    if (st) return st;
+    int geographic = 0;
+    double origin[2] = {0.0, 0.0};
+    if (rbl_csv_column(&csv, "right_bound_x") >= 0 && rbl_csv_column(&csv, "left_bound_x") >= 0) {
+        st = bounds_csv(&csv, left, right, err);
+    } else if ((rbl_csv_column(&csv, "x_m") >= 0 && rbl_csv_column(&csv, "y_m") >= 0) ||
+               rbl_csv_column_any(&csv, lat_names) >= 0) {
+        st = centreline_csv(&csv, o->width, left, right, &geographic, origin, err);
+    } else {
+        st = rbl_error_set(err, RBL_ERR_FORMAT, p, -1,
+                           "TUM bounds (right_bound_x,...,left_bound_z), or a centreline (x_m,y_m or lat,lon, with "
+                           "w_tr_right_m,w_tr_left_m, width_m or --width)",
+                           "unknown CSV columns");
+    }
+    rbl_csv_free(&csv);
+    /* a lat/lon centreline arrives in UTM metres about its first point: georeference that frame */
+    if (!st && geographic) {
+        o->has_origin = 1;
+        o->origin_lat = origin[0];
+        o->origin_lon = origin[1];
+    }
+    return st;
+}
+
+/* One edge file of a pair: lat,lon[,elev] CSV or a vector file (feature name, or NULL). */
+static rbl_status read_edge_file(const char *p, const rbl_input_options *o, const char *feature, poly *out,
+                                 rbl_error *err) {
+    if (ends_with(p, ".csv")) {
+        rbl_csv csv;
+        rbl_status st = rbl_csv_read(p, &csv, err);
+        if (!st) {
+            st = read_latlon_csv(&csv, out, err);
+            rbl_csv_free(&csv);
+        }
+        return st;
+    }
+    if (is_vector(p)) return read_vector(p, o, &feature, 1, out, err);
+    return rbl_error_set(err, RBL_ERR_FORMAT, p, -1, "a .kml, .gpx, .geojson or .csv edge file", "unknown format");
+}
+
+/* The elevation of the two edges must come from one source: both from the input, both from a DEM, or
+ * none (a flat road). An edge pair with elevation on one side only would give a flat road silently. */
+static rbl_status check_elevation(const poly *left, const poly *right, const char *lpath, const char *rpath,
+                                  const rbl_input_options *o, rbl_error *err) {
+    if (o->dem || o->flat || left->has_z == right->has_z) return RBL_OK;
+    const char *with = left->has_z ? "left" : "right", *without = left->has_z ? "right" : "left";
+    return rbl_error_set(err, RBL_ERR_FORMAT, left->has_z ? rpath : lpath, -1,
+                         "elevation on both edges, --dem to take both from a raster, or --2d",
+                         "the %s edge has no elevation while the %s edge has", without, with);
+}
+
 rbl_status rbl_edges_read(const char *const *paths, size_t count, const rbl_input_options *o_in, rbl_edges *edges,
                           rbl_error *err) {
     rbl_input_options o = o_in ? *o_in : rbl_input_options_default();
     memset(edges, 0, sizeof *edges);
-    poly left, right;
-    memset(&left, 0, sizeof left);
-    memset(&right, 0, sizeof right);
+    poly lr[2]; /* left, right */
+    memset(lr, 0, sizeof lr);
     rbl_status st = RBL_OK;
-    if (count == 1) {
-        const char *p = paths[0];
-        if (!ends_with(p, ".csv"))
-            return rbl_error_set(err, RBL_ERR_USAGE, p, -1,
-                                 "one CSV (TUM bounds or centreline), or a left and a right edge file",
-                                 "a single non-CSV input");
-        rbl_csv csv;
-        st = rbl_csv_read(p, &csv, err);
-        if (st) return st;
-        if (rbl_csv_column(&csv, "right_bound_x") >= 0 && rbl_csv_column(&csv, "left_bound_x") >= 0)
-            st = bounds_csv(&csv, &left, &right, err);
-        else if (rbl_csv_column(&csv, "x_m") >= 0 && rbl_csv_column(&csv, "y_m") >= 0)
-            st = centreline_csv(&csv, o.width, &left, &right, err);
-        else
-            st = rbl_error_set(err, RBL_ERR_FORMAT, p, -1,
-                               "TUM bounds (right_bound_x,...,left_bound_z) or a centreline (x_m,y_m,w_tr_right_m,"
-                               "w_tr_left_m)",
-                               "unknown CSV columns");
-        rbl_csv_free(&csv);
-        if (st) return st;
+    const char *lpath = count ? paths[0] : NULL, *rpath = lpath;
+    if (count == 1 && ends_with(paths[0], ".csv")) {
+        st = read_one_csv(paths[0], &o, &lr[0], &lr[1], err);
+    } else if (count == 1 && is_vector(paths[0])) {
+        /* both edges from one file: two named features, or its only two lines */
+        st = read_vector(paths[0], &o, o.features, 2, lr, err);
+    } else if (count == 1) {
+        return rbl_error_set(err, RBL_ERR_USAGE, paths[0], -1,
+                             "one CSV (TUM bounds or centreline), one vector file with both edges, or a left and a "
+                             "right edge file",
+                             "a single input of unknown kind");
     } else if (count == 2) {
         int li = 0, ri = 1;
         if (contains_ci(paths[0], "right") || contains_ci(paths[1], "left")) {
             li = 1;
             ri = 0;
         }
-        const int idx[2] = {li, ri};
-        poly *dst[2] = {&left, &right};
-        for (int k = 0; k < 2 && !st; ++k) {
-            const char *p = paths[idx[k]];
-            if (ends_with(p, ".csv")) {
-                rbl_csv csv;
-                st = rbl_csv_read(p, &csv, err);
-                if (!st) {
-                    static const char *const lat_names[] = {"lat", "latitude", "lat_deg", "Latitude", NULL};
-                    if (rbl_csv_column_any(&csv, lat_names) < 0)
-                        st = rbl_error_set(err, RBL_ERR_FORMAT, p, -1, "columns lat,lon[,elev]", "no lat column");
-                    else
-                        st = read_latlon_csv(&csv, dst[k], err);
-                    rbl_csv_free(&csv);
-                }
-            } else if (ends_with(p, ".kml") || ends_with(p, ".gpx") || ends_with(p, ".geojson") || ends_with(p, ".json") ||
-                       ends_with(p, ".kmz")) {
-                st = read_ogr(p, dst[k], err);
-            } else {
-                st = rbl_error_set(err, RBL_ERR_FORMAT, p, -1, "a .kml, .gpx, .geojson or .csv edge file",
-                                   "unknown format");
-            }
+        lpath = paths[li];
+        rpath = paths[ri];
+        /* --feature names the line in each file (one name serves both) */
+        const char *fl = o.features[0], *fr = o.features[1] ? o.features[1] : o.features[0];
+        if (li == 1) {
+            const char *tmp = fl;
+            fl = fr;
+            fr = tmp;
         }
+        st = read_edge_file(lpath, &o, fl, &lr[0], err);
+        if (!st) st = read_edge_file(rpath, &o, fr, &lr[1], err);
     } else {
         return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "one or two input files", "%zu inputs", count);
     }
-    if (!st && left.geographic != right.geographic)
+    for (int k = 0; k < 2 && !st; ++k) {
+        const char *pk = k == 0 ? lpath : rpath;
+        if (lr[k].count < 4)
+            st = rbl_error_set(err, RBL_ERR_GEOMETRY, pk, -1, "at least 4 points per edge", "the %s edge has %zu points",
+                               k == 0 ? "left" : "right", lr[k].count);
+        drop_zero_z(&lr[k]);
+    }
+    if (!st && lr[0].geographic != lr[1].geographic)
         st = rbl_error_set(err, RBL_ERR_FORMAT, paths[0], -1, "both edges in the same kind of coordinates",
                            "one edge is geographic, the other local");
-    if (!st) st = polys_to_edges(&left, &right, &o, edges, err);
+    if (!st) st = check_elevation(&lr[0], &lr[1], lpath, rpath, &o, err);
+    if (!st) st = polys_to_edges(&lr[0], &lr[1], &o, edges, err);
     if (!st) {
         size_t k = 0;
         for (size_t i = 0; i < count && k < sizeof edges->source - 2; ++i)
             k += (size_t)snprintf(edges->source + k, sizeof edges->source - k, "%s%s", i ? "," : "", paths[i]);
     }
-    poly_free(&left);
-    poly_free(&right);
+    poly_free(&lr[0]);
+    poly_free(&lr[1]);
     return st;
 }
 

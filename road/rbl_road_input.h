@@ -16,13 +16,23 @@ typedef struct rbl_input_options {
     int has_origin;        /* 1: origin_lat/lon georeference a local ENU input */
     double origin_lat, origin_lon; /* deg */
     const char *dem;       /* DEM raster path, or NULL; overrides the input's own z */
+    int flat;              /* 1: the elevation will be dropped (a 2D road): edges may differ in having it */
+    const char *layer;     /* vector files: only this layer (KML folder, GPX "tracks", ...), or NULL */
+    const char *features[2]; /* vector files: the line features by name (KML <name>, the Name/name field):
+                              * with one file, the left and the right edge; with two, one per file (one name
+                              * serves both); NULL: the file's only line (two lines for one file) */
+    int part;              /* a MultiGeometry: 0 refuses one of several lines, k >= 1 takes line k, -1 joins
+                            * them end to end */
 } rbl_input_options;
 
 rbl_input_options rbl_input_options_default(void);
 
-/* Read one or two input files into edges: one CSV (TUM bounds, or a centreline with widths), or a left
- * and a right edge file in WGS84 (KML/GPX/GeoJSON/CSV). Which is which is told by the file names when
- * they contain "left"/"right", else the first is the left edge. */
+/* Read one or two input files into edges: one CSV (TUM bounds, or a centreline x_m,y_m or lat,lon with
+ * widths), one vector file holding both edges, or a left and a right edge file in WGS84
+ * (KML/GPX/GeoJSON/CSV). Which is which is told by the file names when they contain "left"/"right", else the
+ * first is the left edge (the builder fixes a swap). KML coordinates separated by any whitespace are read.
+ * Errors: fewer than 4 points, an ambiguous or missing feature, elevation on one edge only (without --dem
+ * or flat), mixed geographic and local edges. */
 rbl_status rbl_edges_read(const char *const *paths, size_t path_count, const rbl_input_options *options,
                           rbl_edges *edges, rbl_error *err);
 

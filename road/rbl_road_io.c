@@ -11,6 +11,7 @@
 #include "rbl_json.h"
 #include "rbl_math.h"
 #include "rbl_road.h"
+#include "rbl_road_internal.h"
 
 static const char *const ribbon_columns[] = {
     "s_m",           "x_m",           "y_m",           "z_m",           "theta_rad",
@@ -19,9 +20,11 @@ static const char *const ribbon_columns[] = {
 };
 #define RIBBON_COLUMNS 15
 
-static void parse_georef(const char *path, rbl_georef *geo, int *closed_tag) {
+/* The header comments ribbonlap writes: the georeference, closed=0|1, crossing=allowed. */
+static void parse_header(const char *path, rbl_georef *geo, int *closed_tag, int *allow_crossing) {
     memset(geo, 0, sizeof *geo);
     *closed_tag = -1;
+    *allow_crossing = 0;
     FILE *f = fopen(path, "r");
     if (!f) return;
     char line[1024];
@@ -36,6 +39,7 @@ static void parse_georef(const char *path, rbl_georef *geo, int *closed_tag) {
         if ((p = strstr(line, "origin_e="))) geo->easting = atof(p + 9);
         if ((p = strstr(line, "origin_n="))) geo->northing = atof(p + 9);
         if ((p = strstr(line, "closed="))) *closed_tag = atoi(p + 7);
+        if (strstr(line, "crossing=allowed")) *allow_crossing = 1;
     }
     fclose(f);
 }
@@ -109,8 +113,8 @@ rbl_status rbl_road_read(const char *path, int closed, rbl_road **out, rbl_error
         return st;
     }
     rbl_georef geo;
-    int tag;
-    parse_georef(path, &geo, &tag);
+    int tag, allow_crossing;
+    parse_header(path, &geo, &tag, &allow_crossing);
     /* closed or open: the gap between the last and the first station */
     double gap = sqrt(rbl_sq(nodes[n - 1].pos[0] - nodes[0].pos[0]) + rbl_sq(nodes[n - 1].pos[1] - nodes[0].pos[1]) +
                       rbl_sq(nodes[n - 1].pos[2] - nodes[0].pos[2]));
@@ -119,18 +123,24 @@ rbl_status rbl_road_read(const char *path, int closed, rbl_road **out, rbl_error
     if (closed < 0) closed = tag >= 0 ? tag : (gap <= 2.5 * spacing + 0.5 && gap < 0.05 * span);
     size_t count = n;
     double length;
+    rbl_road_seam seam;
+    memset(&seam, 0, sizeof seam);
     if (closed) {
         if (gap > 0.05 * span) {
             free(nodes);
             return rbl_error_set(err, RBL_ERR_GEOMETRY, path, last_line, "a closed track (last point near the first)",
                                  "gap of %.1f m between the last and the first station", gap);
         }
-        if (gap < 1e-6 * span + 1e-9) {
-            count = n - 1; /* the first station is repeated at the end */
-            length = nodes[n - 1].s - nodes[0].s;
-        } else {
-            length = span + gap;
+        /* a last row within half a spacing of the first repeats it, one lap on */
+        int repeated = gap < 0.5 * spacing;
+        length = repeated ? span : span + gap;
+        int turns = (int)lround((nodes[n - 1].theta - nodes[0].theta) / RBL_TWO_PI);
+        st = rbl_road_seam_blend(nodes, n, repeated, length, turns, &seam, path, err);
+        if (st) {
+            free(nodes);
+            return st;
         }
+        if (repeated) count = n - 1;
     } else {
         length = span;
     }
@@ -142,6 +152,17 @@ rbl_status rbl_road_read(const char *path, int closed, rbl_road **out, rbl_error
         return st;
     }
     rbl_road_set_georef(road, &geo);
+    rbl_road_set_seam_report(road, &seam);
+    rbl_road_set_crossing_allowed(road, allow_crossing);
+    /* a spine that crosses itself in plan: a bridge, a declared figure-8, or an error */
+    double sa, sb, sep;
+    if (!allow_crossing && rbl_road_find_crossing(road, RBL_ROAD_BRIDGE_CLEARANCE, &sa, &sb, &sep)) {
+        rbl_road_destroy(road);
+        return rbl_error_set(err, RBL_ERR_GEOMETRY, path, -1,
+                             "a ribbon that does not cross itself, a bridge (levels 3 m apart) or a header with "
+                             "crossing=allowed (road build --allow-crossing)",
+                             "the spine crosses itself at s = %.1f m and s = %.1f m, %.2f m apart in height", sa, sb, sep);
+    }
     *out = road;
     return RBL_OK;
 }
@@ -153,8 +174,8 @@ rbl_status rbl_road_write(const rbl_road *road, const char *path, double step, r
     const rbl_georef *g = rbl_road_georef(road);
     char line[512];
     snprintf(line, sizeof line,
-             "# ribbonlap ribbon: ENU metres (x east, y north, z up), TUM 3D track columns and signs; closed=%d",
-             rbl_road_closed(road));
+             "# ribbonlap ribbon: ENU metres (x east, y north, z up), TUM 3D track columns and signs; closed=%d%s",
+             rbl_road_closed(road), rbl_road_crossing_allowed(road) ? "; crossing=allowed" : "");
     rbl_csv_writer_line(&w, line);
     if (g->valid) {
         snprintf(line, sizeof line,

@@ -18,14 +18,23 @@ static const char *const build_help =
     "INPUT is one of:\n"
     "  BOUNDS.csv               TUM 3D bounds: right_bound_x,right_bound_y,right_bound_z,left_bound_x,... (ENU m)\n"
     "  CENTRE.csv               centreline x_m,y_m,w_tr_right_m,w_tr_left_m[,banking_rad][,z_m] (ENU m)\n"
+    "  LATLON.csv               centreline lat,lon[,elev] (WGS84) with w_tr_right_m,w_tr_left_m, width_m or --width\n"
     "  LEFT.kml RIGHT.kml       WGS84 edges (KML, GPX, GeoJSON, or CSV lat,lon[,elev]); names with\n"
-    "                           'left'/'right' decide the side, otherwise the first file is the left edge\n\n"
+    "                           'left'/'right' decide the side, otherwise the first file is the left edge\n"
+    "  EDGES.kml                both edges in one file: its only two lines, or --feature LEFT --feature RIGHT\n\n"
     "options:\n"
     "  -o ROAD.csv              output ribbon (required)\n"
     "  --dem DEM                elevation raster (GeoTIFF, SRTM .hgt); overrides the input's z\n"
     "  --origin LAT,LON         georeference a local ENU input (needed with --dem)\n"
     "  --2d                     the flat road of MODEL.md §1.6\n"
     "  --open                   an open road (hill climb): free ends instead of cyclic closure\n"
+    "  --layer NAME             vector files: read only this layer (a KML folder, GPX 'tracks', ...)\n"
+    "  --feature NAME           vector files: the line (placemark) by name; twice for both edges of one file;\n"
+    "                           without it a file must hold exactly one line (two for one file)\n"
+    "  --part K|join            a MultiGeometry of several lines: take line K (1-based), or join them end to end\n"
+    "  --allow-crossing         accept a centreline that crosses itself in plan on one level (a figure-8 without\n"
+    "                           3D data of its bridge); recorded in the ribbon's header (crossing=allowed), so\n"
+    "                           that road info, lap and optimize accept the file\n"
     "  --step M                 grid step in m (default 2)\n"
     "  --width M                constant full width for a centreline without widths\n"
     "  --w-theta W              weight on theta'' (default 4e6); --w-theta-low W in tight corners (4e4)\n"
@@ -91,6 +100,27 @@ static void print_stats(const rbl_road *road, const rbl_road_stats *st) {
            st->omega_z_max_abs > 0 ? 1.0 / st->omega_z_max_abs : INFINITY, st->omega_y_min, st->omega_y_max);
     if (g->valid)
         printf("  origin      lat %.7f, lon %.7f, elevation %.2f m, EPSG:%d\n", g->lat, g->lon, g->height, g->epsg);
+    if (rbl_road_crossing_allowed(road)) printf("  crossing    allowed (declared: the plan may cross itself without a bridge)\n");
+}
+
+/* A note on stderr for each jump blended at the seam of a closed ribbon read from a file. */
+static void print_seam(const char *path, const rbl_road *road) {
+    const rbl_road_seam *sm = rbl_road_seam_report(road);
+    if (!sm->blended) return;
+    const double deg = 180.0 / RBL_PI;
+    if (sm->heading_jump != 0.0)
+        fprintf(stderr, "ribbonlap: note: %s: heading jump of %.4f rad (%.3f deg) at the seam, spread along the lap\n",
+                path, sm->heading_jump, sm->heading_jump * deg);
+    if (sm->pitch_jump != 0.0 || sm->camber_jump != 0.0)
+        fprintf(stderr, "ribbonlap: note: %s: pitch jump %.4f rad, camber jump %.4f rad at the seam, spread along the lap\n",
+                path, sm->pitch_jump, sm->camber_jump);
+    if (sm->position_jump != 0.0 || sm->width_jump != 0.0)
+        fprintf(stderr, "ribbonlap: note: %s: the last row misses the first by %.3f m (widths by %.3f m), spread along the lap\n",
+                path, sm->position_jump, sm->width_jump);
+    if (sm->curvature_jump != 0.0 || sm->pitch_rate_jump != 0.0 || sm->camber_rate_jump != 0.0)
+        fprintf(stderr,
+                "ribbonlap: note: %s: rate jumps at the seam (theta' %.2e, mu' %.2e, phi' %.2e rad/m) blended over %.0f m\n",
+                path, sm->curvature_jump, sm->pitch_rate_jump, sm->camber_rate_jump, 2.0 * sm->blend_length);
 }
 
 static int road_info(int argc, char **argv) {
@@ -108,6 +138,7 @@ static int road_info(int argc, char **argv) {
     if (rbl_args_positional(&a, pos, 4) != 1) return rbl_cli_usage("road info", "expected one ribbon file");
     rbl_road *road = NULL;
     if (rbl_road_read(pos[0], -1, &road, &err)) return rbl_cli_fail(&err);
+    print_seam(pos[0], road);
     rbl_road_stats st;
     rbl_road_statistics(road, 1.0, &st);
     if (rbl_args_flag(&a, "json")) {
@@ -137,8 +168,9 @@ static int parse_latlon(const char *s, double *lat, double *lon) {
 
 static int road_build(int argc, char **argv) {
     static const char *const vals[] = {"o", "dem", "origin", "step", "width", "w-theta", "w-theta-low", "w-mu",
-                                       "w-phi", "w-width", "corner-tol", "report", "output-step", NULL};
-    static const char *const flags[] = {"2d", "open", "no-auto-weights", "no-fit", "help", NULL};
+                                       "w-phi", "w-width", "corner-tol", "report", "output-step", "layer",
+                                       "feature", "part", NULL};
+    static const char *const flags[] = {"2d", "open", "no-auto-weights", "no-fit", "allow-crossing", "help", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, build_help, &a, &err);
@@ -163,6 +195,19 @@ static int road_build(int argc, char **argv) {
         return rbl_cli_fail(&err);
     o.flat = rbl_args_flag(&a, "2d");
     o.open = rbl_args_flag(&a, "open");
+    o.allow_crossing = rbl_args_flag(&a, "allow-crossing");
+    in.flat = o.flat;
+    in.layer = rbl_args_get(&a, "layer");
+    if (rbl_args_all(&a, "feature", in.features, 3) > 2)
+        return rbl_cli_usage("road build", "--feature given more than twice (one name per edge)");
+    const char *part = rbl_args_get(&a, "part");
+    if (part) {
+        char *end;
+        long k = strtol(part, &end, 10);
+        if (strcmp(part, "join") == 0) in.part = -1;
+        else if (end != part && !*end && k >= 1 && k <= 100000) in.part = (int)k;
+        else return rbl_cli_usage("road build", "--part %s: expected a line number (1, 2, ...) or join", part);
+    }
     o.auto_weights = !rbl_args_flag(&a, "no-auto-weights");
     in.dem = rbl_args_get(&a, "dem");
     const char *origin = rbl_args_get(&a, "origin");

@@ -242,6 +242,25 @@ static int plane_crossing(const double *p, size_t n, int closed, const double *c
     return 1;
 }
 
+/* An elevation glitch in an edge: a step steeper than a 50 % grade and taller than 3 m between two
+ * consecutive points (a missing altitude read as 0, a DEM void). Paved roads stay below about 25 %. */
+static rbl_status elevation_glitch(const double *p, size_t n, int closed, const char *side, const char *src,
+                                   rbl_error *err) {
+    size_t nseg = closed ? n : n - 1;
+    for (size_t i = 0; i < nseg; ++i) {
+        const double *a = &p[3 * i], *b = &p[3 * ((i + 1) % n)];
+        double d = hypot(b[0] - a[0], b[1] - a[1]), dz = fabs(b[2] - a[2]);
+        if (closed && i + 1 == n && d > 50.0) continue; /* an open end; the closure check tells that */
+        if (dz > 3.0 && dz > 0.5 * rbl_max(d, 1.0))
+            return rbl_error_set(err, RBL_ERR_VALUE, src, -1,
+                                 "an elevation that changes by less than a 50 % grade (or --dem, or --2d)",
+                                 "elevation glitch: the %s edge's height jumps by %.1f m over %.1f m between its points %zu "
+                                 "and %zu",
+                                 side, b[2] - a[2] > 0 ? -dz : dz, d, i, (i + 1) % n);
+    }
+    return RBL_OK;
+}
+
 /* Pair the edges: resample the right edge finely, match each point to the nearest point of the left edge
  * (a local, monotone search), and take midpoints as the centreline. Detects swapped, reversed and crossed
  * edges. */
@@ -259,6 +278,11 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_edges *data, const rb
     for (size_t i = 0; i < 3 * e->left_count; ++i)
         if (!isfinite(e->left[i]))
             return rbl_error_set(err, RBL_ERR_VALUE, src, -1, "finite coordinates", "left edge point %zu is NaN", i / 3);
+    if (e->has_z) {
+        rbl_status gst = elevation_glitch(e->right, e->right_count, closed, "right", src, err);
+        if (!gst) gst = elevation_glitch(e->left, e->left_count, closed, "left", src, err);
+        if (gst) return gst;
+    }
     double *R = malloc(3 * e->right_count * sizeof *R), *Lf = malloc(3 * e->left_count * sizeof *Lf);
     if (!R || !Lf) {
         free(R);
@@ -285,7 +309,7 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_edges *data, const rb
             goto done;
         }
         double width0 = dist3(&R[0], &Lf[0]);
-        double gap_r = dist3(&R[0], &R[3 * (nr - 1)]);
+        double gap_r = hypot(R[0] - R[3 * (nr - 1)], R[1] - R[3 * (nr - 1) + 1]); /* in plan: z may glitch */
         if (closed && gap_r > rbl_max(30.0, 3.0 * width0) && gap_r > 0.02 * lr) {
             st = rbl_error_set(err, RBL_ERR_GEOMETRY, src, -1, "a closed circuit (or pass --open)",
                                "right edge ends %.0f m from its start", gap_r);
@@ -484,6 +508,15 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_edges *data, const rb
             free(cl);
             free(cs);
             if (st) goto done;
+        }
+        /* the paired edges must be a road apart (the same line given twice, or one edge following the other) */
+        for (size_t k = 0; k < m; ++k) {
+            double w = dist3(&out->right[3 * k], &out->left[3 * k]);
+            if (w < 1.0) {
+                st = rbl_error_set(err, RBL_ERR_GEOMETRY, src, -1, "two edges at least 1 m apart",
+                                   "the edges are %.2f m apart near s = %.0f m (the same line twice?)", w, out->s[k]);
+                goto done;
+            }
         }
     }
 done:

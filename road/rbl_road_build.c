@@ -35,6 +35,8 @@ rbl_road_build_options rbl_road_build_options_default(void) {
     o.corner_tol = 0.5;
     o.max_iterations = 40;
     o.allow_crossing = 0;
+    o.camber_flat = 0;
+    o.min_vertical_radius = 0.0;
     return o;
 }
 
@@ -242,21 +244,27 @@ static int plane_crossing(const double *p, size_t n, int closed, const double *c
     return 1;
 }
 
-/* An elevation glitch in an edge: a step steeper than a 50 % grade and taller than 3 m between two
- * consecutive points (a missing altitude read as 0, a DEM void). Paved roads stay below about 25 %. */
+/* An elevation glitch in an edge: one point off both its neighbours by more than 3 m at more than a 50 %
+ * grade, in the same direction (a missing altitude read as 0, a DEM void), or a single step of more than
+ * 30 m at more than a 100 % grade. A monotone step between held values is a staircase, which the
+ * plausibility report warns about (rbl_road_judge.h), not a glitch. */
 static rbl_status elevation_glitch(const double *p, size_t n, int closed, const char *side, const char *src,
                                    rbl_error *err) {
-    size_t nseg = closed ? n : n - 1;
-    for (size_t i = 0; i < nseg; ++i) {
-        const double *a = &p[3 * i], *b = &p[3 * ((i + 1) % n)];
-        double d = hypot(b[0] - a[0], b[1] - a[1]), dz = fabs(b[2] - a[2]);
-        if (closed && i + 1 == n && d > 50.0) continue; /* an open end; the closure check tells that */
-        if (dz > 3.0 && dz > 0.5 * rbl_max(d, 1.0))
+    for (size_t i = 0; i < n; ++i) {
+        int has_prev = closed || i > 0, has_next = closed || i + 1 < n;
+        const double *c = &p[3 * i], *a = &p[3 * ((i + n - 1) % n)], *b = &p[3 * ((i + 1) % n)];
+        double da = hypot(c[0] - a[0], c[1] - a[1]), db = hypot(b[0] - c[0], b[1] - c[1]);
+        double za = c[2] - a[2], zb = c[2] - b[2]; /* the point against each neighbour (NED: > 0 lower) */
+        int steep_a = has_prev && fabs(za) > 3.0 && fabs(za) > 0.5 * rbl_max(da, 1.0) && da < 200.0;
+        int steep_b = has_next && fabs(zb) > 3.0 && fabs(zb) > 0.5 * rbl_max(db, 1.0) && db < 200.0;
+        int spike = steep_a && steep_b && za * zb > 0.0;
+        int cliff = (steep_a && fabs(za) > 30.0 && fabs(za) > rbl_max(da, 1.0)) ||
+                    (steep_b && fabs(zb) > 30.0 && fabs(zb) > rbl_max(db, 1.0));
+        if (spike || cliff)
             return rbl_error_set(err, RBL_ERR_VALUE, src, -1,
-                                 "an elevation that changes by less than a 50 % grade (or --dem, or --2d)",
-                                 "elevation glitch: the %s edge's height jumps by %.1f m over %.1f m between its points %zu "
-                                 "and %zu",
-                                 side, b[2] - a[2] > 0 ? -dz : dz, d, i, (i + 1) % n);
+                                 "an elevation without spikes or cliffs (fix or drop the point, or use --dem or --2d)",
+                                 "elevation glitch: the %s edge's point %zu is %.1f m %s its neighbour %.1f m away", side, i,
+                                 fabs(steep_a ? za : zb), (steep_a ? za : zb) > 0 ? "below" : "above", steep_a ? da : db);
     }
     return RBL_OK;
 }
@@ -537,13 +545,16 @@ typedef struct fit {
     double *dr, *dl;   /* data at the nodes, nodes x 3 */
     double *w_theta;   /* per node */
     double w_mu, w_phi, w_width;
+    int camber_flat;     /* phi and phi' pinned to 0: the spine takes the elevation, the road no camber */
+    double mu_rate_max;  /* rad/m, bound on |mu'| (a minimum vertical radius), 0: none */
+    size_t node_rows;    /* rows of the node terms (the defect rows follow) */
     /* work */
     size_t rows, nnz, cap_rows, cap_nnz;
     int *ri, *ci;
     double *val, *res;
 } fit;
 
-static const double W_POS = 1e7, W_ANG = 1e9, W_PIN = 1e6;
+static const double W_POS = 1e7, W_ANG = 1e9, W_PIN = 1e6, W_BEND = 1e10;
 
 static void put(fit *f, int row, size_t col, double v) {
     f->ri[f->nnz] = row;
@@ -582,16 +593,20 @@ static double assemble(fit *f, const double *x, int jac) {
                 }
             }
         }
-        if (f->flat) {
-            static const int pinned[5] = {IZ, IMU, IPH, IDMU, IDPH};
+        if (f->flat || f->camber_flat) {
+            /* the flat road pins its elevation and angles; --camber flat only the roll */
+            static const int flat_pins[5] = {IZ, IMU, IPH, IDMU, IDPH}, roll_pins[2] = {IPH, IDPH};
+            const int *pinned = f->flat ? flat_pins : roll_pins;
+            int count = f->flat ? 5 : 2;
             double sw = sqrt(W_PIN);
-            for (int k = 0; k < 5; ++k) {
+            for (int k = 0; k < count; ++k) {
                 int row = (int)f->rows++;
                 f->res[row] = sw * q[pinned[k]];
                 if (jac) put(f, row, NS * i + (size_t)pinned[k], sw);
             }
         }
     }
+    f->node_rows = f->rows;
     double swp = sqrt(W_POS), swa = sqrt(W_ANG);
     for (size_t i = 0; i < f->intervals; ++i) {
         size_t j = (i + 1) % f->nodes;
@@ -640,6 +655,22 @@ static double assemble(fit *f, const double *x, int jac) {
             if (jac) {
                 put(f, row, NS * j + idx, sw);
                 put(f, row, NS * i + idx, -sw);
+            }
+        }
+        if (f->mu_rate_max > 0.0 && !f->flat) {
+            /* the vertical radius bound on the chord of mu: a one-sided penalty on |mu_j - mu_i| / h0 beyond
+             * 1/R_min (zero inside), so that the spline through the nodes keeps it too */
+            double rate = (b[IMU] - a[IMU]) / f->h0, excess = fabs(rate) - f->mu_rate_max;
+            double sw = sqrt(W_BEND * f->h0), sg = rate > 0.0 ? 1.0 : -1.0;
+            /* a C1 hinge (quadratic over the first delta of excess) keeps Gauss-Newton converging */
+            double delta = 0.2 * f->mu_rate_max, r = 0.0, dr = 0.0;
+            if (excess > delta) r = excess - 0.5 * delta, dr = 1.0;
+            else if (excess > 0.0) r = 0.5 * excess * excess / delta, dr = excess / delta;
+            int row = (int)f->rows++;
+            f->res[row] = sw * r * sg;
+            if (jac && excess > 0.0) {
+                put(f, row, NS * j + IMU, sw * dr / f->h0);
+                put(f, row, NS * i + IMU, -sw * dr / f->h0);
             }
         }
     }
@@ -706,6 +737,24 @@ static void edge_errors(const fit *f, const double *x, double *e) {
             el += rbl_sq(q[c] - 0.5 * q[IW] * nh[c] - f->dl[3 * i + c]);
         }
         e[i] = sqrt(rbl_max(er, el));
+    }
+}
+
+/* Node edge errors across the road in plan: the edge misfit along the horizontal normal (-sin theta,
+ * cos theta), what a too-stiff heading misses in a tight corner. Neither elevation misfit (a noisy DEM)
+ * nor the along-track shift of a re-parameterised point may lower w_theta, or they feed noise into the
+ * horizontal curvature. */
+static void plan_errors(const fit *f, const double *x, double *e) {
+    for (size_t i = 0; i < f->nodes; ++i) {
+        const double *q = &x[NS * i];
+        double ct = cos(q[ITH]), st = sin(q[ITH]), sm = sin(q[IMU]), cp = cos(q[IPH]), sp = sin(q[IPH]);
+        double nh[2] = {ct * sm * sp - st * cp, st * sm * sp + ct * cp}, nn[2] = {-st, ct};
+        double er = 0.0, el = 0.0;
+        for (int c = 0; c < 2; ++c) {
+            er += (q[c] + 0.5 * q[IW] * nh[c] - f->dr[3 * i + c]) * nn[c];
+            el += (q[c] - 0.5 * q[IW] * nh[c] - f->dl[3 * i + c]) * nn[c];
+        }
+        e[i] = rbl_max(fabs(er), fabs(el));
     }
 }
 
@@ -893,7 +942,9 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
     f.w_mu = o.w_mu;
     f.w_phi = o.w_phi;
     f.w_width = o.w_width;
-    f.cap_rows = f.nodes * 11 + f.intervals * 10 + 8;
+    f.camber_flat = o.camber_flat;
+    f.mu_rate_max = o.min_vertical_radius > 0.0 ? 1.0 / o.min_vertical_radius : 0.0;
+    f.cap_rows = f.nodes * 11 + f.intervals * 11 + 8;
     f.cap_nnz = f.nodes * 40 + f.intervals * 48 + 8;
     f.dr = malloc(3 * f.nodes * sizeof(double));
     f.dl = malloc(3 * f.nodes * sizeof(double));
@@ -922,12 +973,13 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
     reproject(&f, x, &p);
     sample_data(&f, &p, x[f.unknowns - 1]);
     if (o.auto_weights) {
-        edge_errors(&f, x, e_node);
+        plan_errors(&f, x, e_node);
         size_t n = f.nodes;
         long reach = (long)ceil(25.0 / f.h0);
         for (size_t i = 0; i < n; ++i) f.w_theta[i] = o.w_theta;
         for (size_t i = 0; i < n; ++i) {
-            if (e_node[i] <= o.corner_tol) continue;
+            /* only in corners of the plan (|theta'| > 1/250 m, as the corner report counts them) */
+            if (e_node[i] <= o.corner_tol || fabs(x[NS * i + IDTH]) <= 1.0 / 250.0) continue;
             for (long d = -reach; d <= reach; ++d) {
                 long j = (long)i + d;
                 if (f.closed) j = ((j % (long)n) + (long)n) % (long)n;
@@ -943,7 +995,7 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
     }
     st = solve_fit(&f, x, o.max_iterations, &rep->iterations, err);
     if (st) goto cleanup;
-    rep->passes = 2;
+    ++rep->passes;
 
     /* results */
     {
@@ -964,9 +1016,9 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
         assemble(&f, x, 0);
         /* largest defect: scan the defect rows (after the node rows) */
         double md = 0.0;
-        size_t node_rows = f.nodes * (6 + (f.flat ? 5 : 0));
+        size_t stride = 10 + (f.mu_rate_max > 0.0 && !f.flat);
         for (size_t i = 0; i < f.intervals; ++i) {
-            size_t base = node_rows + i * 10;
+            size_t base = f.node_rows + i * stride;
             for (int k = 0; k < 3; ++k) md = rbl_max(md, fabs(f.res[base + (size_t)k]) / sqrt(W_POS));
             for (int k = 3; k < 6; ++k) md = rbl_max(md, fabs(f.res[base + (size_t)k]) / sqrt(W_ANG));
         }

@@ -22,6 +22,7 @@ typedef struct rbl_edges {
     double *right; /* right_count x 3, internal frame (NED), owned */
     double *left;  /* left_count x 3 */
     int has_z;     /* 0: elevation unknown (z = 0) */
+    double dem_cell[2]; /* m, the cell of the DEM the elevation came from (east, north); 0: no DEM */
     rbl_georef geo;
     char source[512]; /* for messages: the input file(s) */
 } rbl_edges;
@@ -36,8 +37,12 @@ typedef struct rbl_road_build_options {
     double w_theta_low;   /* weight in tight corners when auto_weights (default 4e4) */
     double w_mu, w_phi;   /* weights on mu'', phi'' (4e6) */
     double w_width;       /* weight on t_w' (default 1e2; [BP24] used 1e4, docs/model-notes.md) */
-    int auto_weights;     /* 1: lower w_theta where the smooth fit misses the edges (default 1) */
-    double corner_tol;    /* m, edge error above which w_theta is lowered (default 0.5) */
+    int auto_weights;     /* 1: lower w_theta where the smooth fit misses the edges in plan (default 1) */
+    double corner_tol;    /* m, plan-view edge error above which w_theta is lowered (default 0.5) */
+    int camber_flat;      /* 1: no camber (phi = 0): the elevation source sets only the spine's height and
+                           * pitch, e.g. a DEM coarser than the road (default 0) */
+    double min_vertical_radius; /* m, bound on the radius of crests and sags, |mu'| <= 1/R, as a one-sided
+                                 * penalty (0: none, the default) */
     int max_iterations;   /* Gauss-Newton iterations per pass (default 40) */
     int allow_crossing;   /* 1: accept a centreline that crosses itself in plan (a figure-8 without 3D data
                            * of its bridge); the ribbon then carries crossing=allowed (default 0) */

@@ -93,9 +93,22 @@ struct rbl_dem {
     double *data;      /* band 1, height x width */
     int has_nodata;
     double nodata;
+    int geographic;    /* the raster's cells are in degrees */
     PJ_CONTEXT *ctx;
     PJ *to_raster;     /* WGS84 (lon, lat) -> raster CRS */
 };
+
+/* The DEM's cell in metres (east, north) at latitude lat (deg): degrees scaled on the WGS84 sphere for a
+ * geographic raster (SRTM), the geotransform's units otherwise (metres in a projected CRS). */
+static void dem_cell_m(const rbl_dem *d, double lat, double cell[2]) {
+    double kx = 1.0, ky = 1.0;
+    if (d->geographic) {
+        ky = RBL_PI / 180.0 * 6378137.0;
+        kx = ky * cos(lat * RBL_PI / 180.0);
+    }
+    cell[0] = fabs(d->gt[1]) * kx;
+    cell[1] = fabs(d->gt[5]) * ky;
+}
 
 rbl_status rbl_dem_open(const char *path, rbl_dem **out, rbl_error *err) {
     *out = NULL;
@@ -126,6 +139,9 @@ rbl_status rbl_dem_open(const char *path, rbl_dem **out, rbl_error *err) {
         st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "a raster of at most 2e8 pixels", "%d x %d pixels", d->width,
                            d->height);
     if (!st) {
+        OGRSpatialReferenceH srs = OSRNewSpatialReference(wkt);
+        d->geographic = srs && OSRIsGeographic(srs);
+        if (srs) OSRDestroySpatialReference(srs);
         d->ctx = proj_context_create();
         d->to_raster = make_transform(d->ctx, "EPSG:4326", wkt);
         if (!d->to_raster)
@@ -749,6 +765,7 @@ static rbl_status polys_to_edges(poly *left, poly *right, const rbl_input_option
                 rbl_enu_to_ned(enu, &dst[3 * i]);
             }
         }
+        if (!st && dem) dem_cell_m(dem, fr.lat0, edges->dem_cell);
         if (!st && (fr.geographic || o->has_origin)) {
             edges->geo.valid = 1;
             edges->geo.lat = fr.lat0;

@@ -11,6 +11,7 @@
 #include "rbl_road.h"
 #include "rbl_road_build.h"
 #include "rbl_road_input.h"
+#include "rbl_road_judge.h"
 
 static const char *const build_help =
     "usage: ribbonlap road build INPUT... -o ROAD.csv [options]\n\n"
@@ -39,17 +40,77 @@ static const char *const build_help =
     "  --width M                constant full width for a centreline without widths\n"
     "  --w-theta W              weight on theta'' (default 4e6); --w-theta-low W in tight corners (4e4)\n"
     "  --w-mu W, --w-phi W      weights on mu'', phi'' (4e6); --w-width W on the width rate (1e2)\n"
-    "  --no-auto-weights        keep w_theta uniform\n"
+    "  --no-auto-weights        keep w_theta uniform (by default it is lowered where the fit misses the edges\n"
+    "                           in plan by more than --corner-tol: tight corners; elevation misfit never lowers it)\n"
+    "  --camber flat|dem|edges  where the camber comes from: flat = none (the DEM or the edges' z set only the\n"
+    "                           spine's height and pitch: for a DEM coarser than the road); dem = from the DEM's\n"
+    "                           heights at the two edges (the default with --dem); edges = from the edges' own\n"
+    "                           z (the default without --dem)\n"
+    "  --min-vertical-radius R  bound the radius of crests and sags to at least R m (smooths staircase or noisy\n"
+    "                           elevation by a physical criterion)\n"
+    "  --g-floor G [--ref-speed V]  the same bound from a g~ floor: crests and sags no tighter than R, so\n"
+    "                           that a vehicle at V m/s keeps G g of vertical load (default V 69.4 m/s, 250 km/h;\n"
+    "                           the radius is 1.05 V^2 / (g (cos 12 deg - G)): 745 m for G = 0.3)\n"
     "  --no-fit                 a centreline CSV taken as it is (splines through the points, heading from\n"
     "                           psi_rad when present): to use a racing line as a flat road\n"
     "  --corner-tol M           edge error that lowers w_theta (default 0.5 m)\n"
-    "  --report REPORT.json     length, elevation, camber, pitch, width, edge errors per corner, weights\n"
+    "  --report REPORT.json     length, elevation, camber, pitch, width, edge errors per corner, weights, and\n"
+    "                           the plausibility findings with the limits (docs/road-data.md)\n"
+    "  --strict                 a plausibility warning is exit 2 (nothing written)\n"
     "  --output-step M          spacing of the written ribbon (default: the fit grid)\n";
 
 static const char *const info_help =
-    "usage: ribbonlap road info ROAD.csv [--json]\n\n"
+    "usage: ribbonlap road info ROAD.csv [--json] [--strict] [--g-floor G] [--ref-speed V]\n\n"
     "Summary of a ribbon in TUM's 3D columns (ribbonlap's own or TUM's): length, elevation range, camber and\n"
-    "pitch extremes with their positions, width range, curvature extremes.\n";
+    "pitch extremes with their positions, width range, curvature extremes; and its plausibility: a warning on\n"
+    "stderr for each pitch, camber, Omega_x, Omega_y beyond the limits of paved circuits and for each crest or\n"
+    "sag where g~ at V m/s (default 69.4, 250 km/h) leaves [G, 2.5] g (G default 0.3); the limits are listed in\n"
+    "docs/road-data.md. --strict: any warning is exit 2. A jump at the seam of a closed ribbon is blended\n"
+    "(a note says how much); a ribbon crossing itself in plan without a bridge is refused.\n";
+
+/* The plausibility limits, with --g-floor and --ref-speed when given. */
+static rbl_status judge_limits(const rbl_args *a, rbl_judge_limits *l, rbl_error *err) {
+    *l = rbl_judge_limits_default();
+    rbl_status st = rbl_args_double(a, "g-floor", l->g_floor, 0.0, 0.95, &l->g_floor, err);
+    if (!st) st = rbl_args_double(a, "ref-speed", l->ref_speed, 1.0, 150.0, &l->ref_speed, err);
+    return st;
+}
+
+/* Warnings on stderr, one line each; with strict, one error line for the first and exit 2 instead. Returns
+ * the exit code (0 or 2). */
+static int report_findings(const char *file, const rbl_judgement *j, int strict) {
+    if (strict && j->count > 0) {
+        fprintf(stderr, "ribbonlap: %s: %s (%zu warning%s, --strict), expected a plausible road\n", file,
+                j->items[0].message, j->count + j->dropped, j->count + j->dropped == 1 ? "" : "s");
+        return 2;
+    }
+    for (size_t i = 0; i < j->count; ++i) fprintf(stderr, "ribbonlap: warning: %s: %s\n", file, j->items[i].message);
+    if (j->dropped) fprintf(stderr, "ribbonlap: warning: %s: %zu more findings not listed\n", file, j->dropped);
+    return 0;
+}
+
+/* The judgement in a report: limits, data profile and every finding. */
+static void judgement_json(rbl_text *t, const rbl_judgement *j, const rbl_judge_limits *l) {
+    rbl_text_printf(t,
+                    ",\n  \"limits\": {\"pitch_max_deg\": %g, \"camber_max_deg\": %g, \"omega_x_max_radpm\": %g, "
+                    "\"omega_y_max_radpm\": %g, \"g_floor\": %g, \"g_ceiling\": %g, \"ref_speed_mps\": %g, "
+                    "\"hold_length_m\": %g}",
+                    l->pitch_max * 180 / RBL_PI, l->camber_max * 180 / RBL_PI, l->omega_x_max, l->omega_y_max, l->g_floor,
+                    l->g_ceiling, l->ref_speed, l->hold_length);
+    rbl_text_printf(t,
+                    ",\n  \"input_elevation\": {\"quantum_m\": %g, \"hold_max_m\": %.1f, \"step_max_m\": %.3f, "
+                    "\"step_grade\": %.4f, \"dem_cell_m\": [%.1f, %.1f]}",
+                    j->z_quantum, j->hold_max, j->step_max, j->step_grade, j->dem_cell[0], j->dem_cell[1]);
+    rbl_text_printf(t, ",\n  \"warning_count\": %zu,\n  \"warnings\": [", j->count + j->dropped);
+    for (size_t i = 0; i < j->count; ++i) {
+        const rbl_finding *f = &j->items[i];
+        rbl_text_printf(t, "%s\n    {\"kind\": \"%s\", \"s_m\": %.1f, \"value\": %.6g, \"limit\": %.6g, \"message\": \"",
+                        i ? "," : "", rbl_finding_name(f->kind), f->s, f->value, f->limit);
+        for (const char *c = f->message; *c; ++c) rbl_text_printf(t, "%s%c", (*c == '"' || *c == '\\') ? "\\" : "", *c);
+        rbl_text_printf(t, "\"}");
+    }
+    rbl_text_printf(t, "\n  ]");
+}
 
 static void stats_json(rbl_text *t, const rbl_road *road, const rbl_road_stats *st) {
     const rbl_georef *g = rbl_road_georef(road);
@@ -124,8 +185,9 @@ static void print_seam(const char *path, const rbl_road *road) {
 }
 
 static int road_info(int argc, char **argv) {
-    static const char *const flags[] = {"json", "help", NULL};
-    rbl_optspec spec = {NULL, flags};
+    static const char *const flags[] = {"json", "strict", "help", NULL};
+    static const char *const vals[] = {"g-floor", "ref-speed", NULL};
+    rbl_optspec spec = {vals, flags};
     rbl_args a;
     rbl_error err;
     rbl_error_clear(&err);
@@ -139,6 +201,17 @@ static int road_info(int argc, char **argv) {
     rbl_road *road = NULL;
     if (rbl_road_read(pos[0], -1, &road, &err)) return rbl_cli_fail(&err);
     print_seam(pos[0], road);
+    rbl_judge_limits lim;
+    if (judge_limits(&a, &lim, &err)) {
+        rbl_road_destroy(road);
+        return rbl_cli_fail(&err);
+    }
+    rbl_judgement jd;
+    rbl_road_judge(road, &lim, &jd);
+    if (report_findings(pos[0], &jd, rbl_args_flag(&a, "strict"))) {
+        rbl_road_destroy(road);
+        return 2;
+    }
     rbl_road_stats st;
     rbl_road_statistics(road, 1.0, &st);
     if (rbl_args_flag(&a, "json")) {
@@ -146,6 +219,7 @@ static int road_info(int argc, char **argv) {
         rbl_text_init(&t);
         rbl_json_begin(&t);
         stats_json(&t, road, &st);
+        judgement_json(&t, &jd, &lim);
         rbl_json_end(&t);
         fputs(t.data, stdout);
         rbl_text_free(&t);
@@ -169,8 +243,9 @@ static int parse_latlon(const char *s, double *lat, double *lon) {
 static int road_build(int argc, char **argv) {
     static const char *const vals[] = {"o", "dem", "origin", "step", "width", "w-theta", "w-theta-low", "w-mu",
                                        "w-phi", "w-width", "corner-tol", "report", "output-step", "layer",
-                                       "feature", "part", NULL};
-    static const char *const flags[] = {"2d", "open", "no-auto-weights", "no-fit", "allow-crossing", "help", NULL};
+                                       "feature", "part", "camber", "min-vertical-radius", "g-floor",
+                                       "ref-speed", NULL};
+    static const char *const flags[] = {"2d", "open", "no-auto-weights", "no-fit", "allow-crossing", "strict", "help", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, build_help, &a, &err);
@@ -196,6 +271,26 @@ static int road_build(int argc, char **argv) {
     o.flat = rbl_args_flag(&a, "2d");
     o.open = rbl_args_flag(&a, "open");
     o.allow_crossing = rbl_args_flag(&a, "allow-crossing");
+    const char *camber = rbl_args_get(&a, "camber");
+    if (camber && strcmp(camber, "flat") == 0) o.camber_flat = 1;
+    else if (camber && strcmp(camber, "dem") == 0 && !rbl_args_get(&a, "dem"))
+        return rbl_cli_usage("road build", "--camber dem needs --dem DEM");
+    else if (camber && strcmp(camber, "edges") == 0 && rbl_args_get(&a, "dem"))
+        return rbl_cli_usage("road build", "--camber edges takes the edges' own elevation: drop --dem");
+    else if (camber && strcmp(camber, "dem") != 0 && strcmp(camber, "edges") != 0)
+        return rbl_cli_usage("road build", "--camber %s: expected flat, dem or edges", camber);
+    /* the physical bound on vertical curvature: a radius, or the g~ floor at a reference speed */
+    double g_floor = 0.0, v_ref = 0.0;
+    if (rbl_args_double(&a, "min-vertical-radius", 0.0, 0.0, 1e6, &o.min_vertical_radius, &err) ||
+        rbl_args_double(&a, "g-floor", 0.0, 0.0, 0.95, &g_floor, &err) ||
+        rbl_args_double(&a, "ref-speed", RBL_JUDGE_REF_SPEED, 1.0, 150.0, &v_ref, &err))
+        return rbl_cli_fail(&err);
+    if (g_floor > 0.0) {
+        if (o.min_vertical_radius > 0.0)
+            return rbl_cli_usage("road build", "--min-vertical-radius and --g-floor exclude each other");
+        /* g cos(mu) + V^2 Omega_y >= G g at the steepest plausible pitch, with 5 % for the soft bound */
+        o.min_vertical_radius = 1.05 * v_ref * v_ref / (9.81 * (cos(12.0 * RBL_PI / 180.0) - g_floor));
+    }
     in.flat = o.flat;
     in.layer = rbl_args_get(&a, "layer");
     if (rbl_args_all(&a, "feature", in.features, 3) > 2)
@@ -232,15 +327,28 @@ static int road_build(int argc, char **argv) {
         rbl_road_destroy(line);
         return rc;
     }
+    rbl_judge_limits lim;
+    if (judge_limits(&a, &lim, &err)) return rbl_cli_fail(&err);
     rbl_edges edges;
     if (rbl_edges_read(inputs, (size_t)n_in, &in, &edges, &err)) return rbl_cli_fail(&err);
     rbl_road *road = NULL;
     rbl_road_build_report rep;
     rbl_status st = rbl_road_build(&edges, &o, &road, &rep, &err);
-    rbl_edges_free(&edges);
-    if (st) return rbl_cli_fail(&err);
+    if (st) {
+        rbl_edges_free(&edges);
+        return rbl_cli_fail(&err);
+    }
     rbl_road_stats rs;
     rbl_road_statistics(road, 1.0, &rs);
+    /* the plausibility of the result and of the data, before anything is written */
+    rbl_judgement jd;
+    rbl_road_judge(road, &lim, &jd);
+    rbl_edges_judge(&edges, 0.5 * (rs.width_min + rs.width_max), o.camber_flat || o.flat, &lim, &jd);
+    rbl_edges_free(&edges);
+    if (report_findings(out, &jd, rbl_args_flag(&a, "strict"))) {
+        rbl_road_destroy(road);
+        return 2;
+    }
     if (rbl_road_write(road, out, out_step, &err)) {
         rbl_road_destroy(road);
         return rbl_cli_fail(&err);
@@ -251,8 +359,11 @@ static int road_build(int argc, char **argv) {
         fprintf(stderr, "ribbonlap: note: %zu duplicate edge points removed\n", rep.duplicates_removed);
     printf("built %s: %zu nodes, step %.4f m, %d Gauss-Newton iterations in %d passes, %.3f s\n", out, rep.node_count,
            rep.step, rep.iterations, rep.passes, rep.seconds);
-    printf("  edge error  rms %.3f m, max %.3f m at s = %.0f m; w_theta lowered on %zu nodes\n", rep.rms_error,
-           rep.max_error, rep.s_max_error, rep.lowered_nodes);
+    printf("  edge error  rms %.3f m, max %.3f m at s = %.0f m; w_theta lowered on %zu of %zu nodes (plan-view misfit)\n",
+           rep.rms_error, rep.max_error, rep.s_max_error, rep.lowered_nodes, rep.node_count);
+    if (o.camber_flat || o.min_vertical_radius > 0.0)
+        printf("  elevation   %s%s; vertical radius >= %.0f m\n", o.camber_flat ? "camber flat" : "camber from the data",
+               o.min_vertical_radius > 0.0 ? "" : " (no bound)", o.min_vertical_radius);
     print_stats(road, &rs);
     const char *report = rbl_args_get(&a, "report");
     int code = 0;
@@ -278,6 +389,10 @@ static int road_build(int argc, char **argv) {
                             "\"w_width\": %g, \"auto\": %s, \"lowered_nodes\": %zu}",
                         o.w_theta, o.w_theta_low, o.w_mu, o.w_phi, o.w_width, o.auto_weights ? "true" : "false",
                         rep.lowered_nodes);
+        rbl_text_printf(&t, ",\n  \"elevation_control\": {\"camber\": \"%s\", \"min_vertical_radius_m\": %g}",
+                        o.flat ? "none (2d)" : o.camber_flat ? "flat" : in.dem ? "dem" : "edges", o.min_vertical_radius);
+        rbl_json_int(&t, "crossings_accepted", (long)rep.crossings);
+        judgement_json(&t, &jd, &lim);
         rbl_text_printf(&t, ",\n  \"corners\": [");
         for (size_t i = 0; i < rep.corner_count; ++i) {
             const rbl_corner_report *c = &rep.corners[i];

@@ -4,7 +4,7 @@ rbl_module(rbl_sim
   DEPS rbl_profile PkgConfig::PLPLOT fcl)
 
 if(RBL_BUILD_CLI)
-  add_executable(ribbonlap_cli main.c rbl_cli.c cmd_road.c cmd_envelope.c cmd_lap.c cmd_optimize.c cmd_check.c cmd_bench.c cmd_study.c cmd_telemetry.c)
+  add_executable(ribbonlap_cli main.c rbl_cli.c cmd_road.c cmd_road_compare.c cmd_envelope.c cmd_lap.c cmd_optimize.c cmd_check.c cmd_bench.c cmd_study.c cmd_telemetry.c)
   set_target_properties(ribbonlap_cli PROPERTIES OUTPUT_NAME ribbonlap)
   target_compile_definitions(ribbonlap_cli PRIVATE RBL_VERSION="${PROJECT_VERSION}" RBL_HAVE_PROFILE RBL_HAVE_OPTIMIZE RBL_HAVE_BENCH
                              RBL_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")

@@ -361,9 +361,11 @@ static int road_build(int argc, char **argv) {
            rep.step, rep.iterations, rep.passes, rep.seconds);
     printf("  edge error  rms %.3f m, max %.3f m at s = %.0f m; w_theta lowered on %zu of %zu nodes (plan-view misfit)\n",
            rep.rms_error, rep.max_error, rep.s_max_error, rep.lowered_nodes, rep.node_count);
-    if (o.camber_flat || o.min_vertical_radius > 0.0)
-        printf("  elevation   %s%s; vertical radius >= %.0f m\n", o.camber_flat ? "camber flat" : "camber from the data",
-               o.min_vertical_radius > 0.0 ? "" : " (no bound)", o.min_vertical_radius);
+    if (o.camber_flat || o.min_vertical_radius > 0.0) {
+        printf("  elevation   %s", o.camber_flat ? "camber flat (the source sets only the spine)" : "camber from the data");
+        if (o.min_vertical_radius > 0.0) printf("; crests and sags bounded to a %.0f m radius", o.min_vertical_radius);
+        printf("\n");
+    }
     print_stats(road, &rs);
     const char *report = rbl_args_get(&a, "report");
     int code = 0;
@@ -413,13 +415,16 @@ static int road_build(int argc, char **argv) {
 
 int rbl_cmd_road(int argc, char **argv) {
     if (argc < 1 || strcmp(argv[0], "--help") == 0) {
-        fputs("usage: ribbonlap road build|info ...\n\n", argc < 1 ? stderr : stdout);
+        fputs("usage: ribbonlap road build|info|compare ...\n\n", argc < 1 ? stderr : stdout);
         fputs(build_help, argc < 1 ? stderr : stdout);
         fputs("\n", argc < 1 ? stderr : stdout);
         fputs(info_help, argc < 1 ? stderr : stdout);
+        fputs("\nribbonlap road compare A.csv B.csv -o DIR: two ribbons of one track side by side (road compare --help)\n",
+              argc < 1 ? stderr : stdout);
         return argc < 1 ? 2 : 0;
     }
     if (strcmp(argv[0], "build") == 0) return road_build(argc - 1, argv + 1);
     if (strcmp(argv[0], "info") == 0) return road_info(argc - 1, argv + 1);
-    return rbl_cli_usage("road", "unknown subcommand '%s', expected build or info", argv[0]);
+    if (strcmp(argv[0], "compare") == 0) return rbl_cmd_road_compare(argc - 1, argv + 1);
+    return rbl_cli_usage("road", "unknown subcommand '%s', expected build, info or compare", argv[0]);
 }

@@ -55,6 +55,7 @@ int rbl_cli_tty(void);
 
 /* The subcommands. */
 int rbl_cmd_road(int argc, char **argv);
+int rbl_cmd_road_compare(int argc, char **argv); /* road compare (sim/cmd_road_compare.c) */
 int rbl_cmd_envelope(int argc, char **argv);
 int rbl_cmd_lap(int argc, char **argv);
 int rbl_cmd_optimize(int argc, char **argv);

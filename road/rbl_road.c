@@ -141,7 +141,8 @@ static int plan_cross(const double *a, const double *b, const double *c, const d
     if (fabs(den) < 1e-12) return 0;
     double q0 = c[0] - a[0], q1 = c[1] - a[1];
     double t = (q0 * s1 - q1 * s0) / den, u = (q0 * r1 - q1 * r0) / den;
-    if (!(t >= 0.0 && t < 1.0 && u >= 0.0 && u < 1.0)) return 0;
+    /* half-open [0, 1) with a round-off margin: a crossing exactly at a node is found once */
+    if (!(t >= -1e-9 && t < 1.0 - 1e-9 && u >= -1e-9 && u < 1.0 - 1e-9)) return 0;
     *ta = t;
     *tc = u;
     return 1;

@@ -250,22 +250,25 @@ static int plane_crossing(const double *p, size_t n, int closed, const double *c
  * plausibility report warns about (rbl_road_judge.h), not a glitch. */
 static rbl_status elevation_glitch(const double *p, size_t n, int closed, const char *side, const char *src,
                                    rbl_error *err) {
-    for (size_t i = 0; i < n; ++i) {
-        int has_prev = closed || i > 0, has_next = closed || i + 1 < n;
-        const double *c = &p[3 * i], *a = &p[3 * ((i + n - 1) % n)], *b = &p[3 * ((i + 1) % n)];
-        double da = hypot(c[0] - a[0], c[1] - a[1]), db = hypot(b[0] - c[0], b[1] - c[1]);
-        double za = c[2] - a[2], zb = c[2] - b[2]; /* the point against each neighbour (NED: > 0 lower) */
-        int steep_a = has_prev && fabs(za) > 3.0 && fabs(za) > 0.5 * rbl_max(da, 1.0) && da < 200.0;
-        int steep_b = has_next && fabs(zb) > 3.0 && fabs(zb) > 0.5 * rbl_max(db, 1.0) && db < 200.0;
-        int spike = steep_a && steep_b && za * zb > 0.0;
-        int cliff = (steep_a && fabs(za) > 30.0 && fabs(za) > rbl_max(da, 1.0)) ||
-                    (steep_b && fabs(zb) > 30.0 && fabs(zb) > rbl_max(db, 1.0));
-        if (spike || cliff)
-            return rbl_error_set(err, RBL_ERR_VALUE, src, -1,
-                                 "an elevation without spikes or cliffs (fix or drop the point, or use --dem or --2d)",
-                                 "elevation glitch: the %s edge's point %zu is %.1f m %s its neighbour %.1f m away", side, i,
-                                 fabs(steep_a ? za : zb), (steep_a ? za : zb) > 0 ? "below" : "above", steep_a ? da : db);
-    }
+    /* spikes first (a cliff test would name the spike's neighbour), then cliffs */
+    for (int rule = 0; rule < 2; ++rule)
+        for (size_t i = 0; i < n; ++i) {
+            int has_prev = closed || i > 0, has_next = closed || i + 1 < n;
+            const double *c = &p[3 * i], *a = &p[3 * ((i + n - 1) % n)], *b = &p[3 * ((i + 1) % n)];
+            double da = hypot(c[0] - a[0], c[1] - a[1]), db = hypot(b[0] - c[0], b[1] - c[1]);
+            double za = c[2] - a[2], zb = c[2] - b[2]; /* the point against each neighbour (NED: > 0 lower) */
+            int steep_a = has_prev && fabs(za) > 3.0 && fabs(za) > 0.5 * rbl_max(da, 1.0) && da < 200.0;
+            int steep_b = has_next && fabs(zb) > 3.0 && fabs(zb) > 0.5 * rbl_max(db, 1.0) && db < 200.0;
+            int hit = rule == 0 ? steep_a && steep_b && za * zb > 0.0
+                                : (steep_a && fabs(za) > 30.0 && fabs(za) > rbl_max(da, 1.0)) ||
+                                      (steep_b && fabs(zb) > 30.0 && fabs(zb) > rbl_max(db, 1.0));
+            if (hit)
+                return rbl_error_set(err, RBL_ERR_VALUE, src, -1,
+                                     "an elevation without spikes or cliffs (fix or drop the point, or use --dem or --2d)",
+                                     "elevation glitch: the %s edge's point %zu is %.1f m %s its neighbour %.1f m away", side,
+                                     i, fabs(steep_a ? za : zb), (steep_a ? za : zb) > 0 ? "below" : "above",
+                                     steep_a ? da : db);
+        }
     return RBL_OK;
 }
 
@@ -366,13 +369,21 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_edges *data, const rb
         size_t nseg = closed ? nl : nl - 1;
         size_t cur = 0;
         double best = INFINITY, q[3];
-        for (size_t i = 0; i < nseg; ++i) {
-            double d = closest_on_segment(Lf, nl, i, &Rs[0], q);
-            if (d < best) {
-                best = d;
-                cur = i;
+        /* the first match runs the same way as the right edge (within 18 deg), so that a start at a
+         * figure-8's crossing does not pair with the other pass */
+        double tr[2] = {Rs[3] - Rs[0], Rs[4] - Rs[1]};
+        for (int pass = 0; pass < 2 && !isfinite(best); ++pass)
+            for (size_t i = 0; i < nseg; ++i) {
+                const double *la = &Lf[3 * i], *lb = &Lf[3 * ((i + 1) % nl)];
+                double tl[2] = {lb[0] - la[0], lb[1] - la[1]};
+                double cosang = (tr[0] * tl[0] + tr[1] * tl[1]) / (hypot(tr[0], tr[1]) * hypot(tl[0], tl[1]) + 1e-300);
+                if (pass == 0 && cosang < 0.95) continue;
+                double d = closest_on_segment(Lf, nl, i, &Rs[0], q);
+                if (d < best) {
+                    best = d;
+                    cur = i;
+                }
             }
-        }
         size_t cur_first = cur;
         size_t window = nl / 10 + 5;
         long negative = 0, first_negative = -1;

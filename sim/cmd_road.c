@@ -50,7 +50,7 @@ static const char *const build_help =
     "                           elevation by a physical criterion)\n"
     "  --g-floor G [--ref-speed V]  the same bound from a g~ floor: crests and sags no tighter than R, so\n"
     "                           that a vehicle at V m/s keeps G g of vertical load (default V 69.4 m/s, 250 km/h;\n"
-    "                           the radius is 1.05 V^2 / (g (cos 12 deg - G)): 745 m for G = 0.3)\n"
+    "                           the radius is 1.05 V^2 / (g (cos 12 deg - G)): 761 m for G = 0.3)\n"
     "  --no-fit                 a centreline CSV taken as it is (splines through the points, heading from\n"
     "                           psi_rad when present): to use a racing line as a flat road\n"
     "  --corner-tol M           edge error that lowers w_theta (default 0.5 m)\n"

@@ -60,6 +60,38 @@ expect_fail "road build wrong kind" built.csv "notaroad.csv" -- "$rbl" road buil
 expect_fail "road build nan" built.csv "nan" -- "$rbl" road build nan_road.csv -o built.csv
 expect_fail "road build step range" built.csv "step" -- "$rbl" road build "$src/examples/data/mugello/mugello_left_3d.kml" "$src/examples/data/mugello/mugello_right_3d.kml" -o built.csv --step 0
 expect_fail "road build dem not raster" built.csv "empty.csv" -- "$rbl" road build "$src/examples/data/mugello/mugello_left_3d.kml" "$src/examples/data/mugello/mugello_right_3d.kml" -o built.csv --dem empty.csv
+# road inputs of issue 14/20: plausibility with --strict, bad selections, mixed elevation, header-only files,
+# ribbons that cross themselves (refused at read by every command), the comparison of two ribbons
+awk 'BEGIN{print "x_m,y_m,z_m"; R=400; L=2*3.14159265*R; for(i=0;i<125;i++){s=L*i/125; a=s/R; h=int(s/120)*120;
+  z=20*sin(2*3.14159265*h/L); printf "%.3f,%.3f,%d\n", R*cos(a), R*sin(a), (z<0?-int(-z+0.5):int(z+0.5))}}' > stairs.csv
+expect_fail "road build strict staircase" built.csv "staircase\|crest\|pitch" -- "$rbl" road build stairs.csv --width 12 -o built.csv --strict
+"$rbl" road build stairs.csv --width 12 -o stairs_road.csv > /dev/null 2>&1
+expect_fail "road info strict" none "stairs_road.csv" -- "$rbl" road info stairs_road.csv --strict
+expect_fail "road build camber value" built.csv "camber" -- "$rbl" road build stairs.csv --width 12 -o built.csv --camber tilted
+expect_fail "road build part value" built.csv "part" -- "$rbl" road build stairs.csv --width 12 -o built.csv --part first
+expect_fail "road build g-floor and radius" built.csv "exclude" -- "$rbl" road build stairs.csv --width 12 -o built.csv --g-floor 0.3 --min-vertical-radius 500
+printf 'lat,lon,elev\n' > header_only.csv
+expect_fail "road build header-only edge" built.csv "header_only.csv" -- "$rbl" road build header_only.csv "$src/examples/data/mugello/mugello_right_3d.kml" -o built.csv
+expect_fail "road build feature missing" built.csv "no line feature named" -- "$rbl" road build "$src/examples/data/mugello/mugello_left_3d.kml" "$src/examples/data/mugello/mugello_right_3d.kml" -o built.csv --feature pitlane
+awk 'BEGIN{print "x_m,y_m"; for(i=0;i<400;i++){a=2*3.14159265*i/400; printf "%.3f,%.3f\n", 300*sin(2*a), 200*sin(a)}}' > eight.csv
+expect_fail "road build figure-8 undeclared" built.csv "crosses itself" -- "$rbl" road build eight.csv --width 10 --2d -o built.csv
+"$rbl" road build eight.csv --width 10 --2d --allow-crossing -o eight_road.csv > /dev/null 2>&1 || { echo "FAIL figure-8 with --allow-crossing"; fail=$((fail + 1)); }
+sed 's/; crossing=allowed//' eight_road.csv > eight_bare.csv
+expect_fail "road info crossing ribbon" none "crosses itself" -- "$rbl" road info eight_bare.csv
+expect_fail "lap crossing ribbon" ch.csv "crosses itself" -- "$rbl" lap --road eight_bare.csv --vehicle "$veh" -o ch.csv
+expect_fail "optimize crossing ribbon" out.csv "crosses itself" -- "$rbl" optimize --road eight_bare.csv --vehicle "$veh" -o out.csv
+if "$rbl" road info eight_road.csv > /dev/null 2>&1; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL declared figure-8 refused"; fi
+expect_fail "road compare one file" none "two ribbon files" -- "$rbl" road compare road.csv -o cmp
+expect_fail "road compare other track" none "same track" -- "$rbl" road compare road.csv eight_road.csv -o cmp
+# TUM's Las Vegas ribbon closes without a phantom corner: Level 0 on their line within 0.02 s of their 27.12 s
+lv=$src/../shared/data/tumrt-sampling-3d
+if [ -f "$lv/track_data_smoothed/lvms_3d_smoothed.csv" ]; then
+  t=$("$rbl" lap --road "$lv/track_data_smoothed/lvms_3d_smoothed.csv" --path "$lv/global_racing_lines/lvms_3d_dallaraAV21_gg_0.1.csv" \
+      --vehicle "$src/examples/vehicles/av21_ggg.yaml" 2> /dev/null | awk '/^lap time/{print $3}')
+  if awk -v t="$t" 'BEGIN{exit !(t > 27.10 && t < 27.14)}'; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL LVMS lap $t s, expected 27.12 +- 0.02 s"; fi
+else
+  echo "skipped: the LVMS lap ($lv absent)"
+fi
 # envelope
 expect_fail "envelope missing" table.csv "missing.yaml" -- "$rbl" envelope --vehicle missing.yaml -o table.csv
 expect_fail "envelope empty" table.csv "empty.yaml" -- "$rbl" envelope --vehicle empty.yaml -o table.csv
@@ -86,7 +118,7 @@ expect_fail "unknown command" none "unknown command" -- "$rbl" fly
 expect_fail "unknown option" none "unknown option" -- "$rbl" lap --road road.csv --vehicle "$veh" --speed 3
 
 # help and version succeed
-for c in "--help" "--version" "road --help" "envelope --help" "lap --help" "optimize --help" "check --help"; do
+for c in "--help" "--version" "road --help" "road compare --help" "envelope --help" "lap --help" "optimize --help" "check --help"; do
   # shellcheck disable=SC2086
   if "$rbl" $c > /dev/null 2>&1; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL $c"; fi
 done

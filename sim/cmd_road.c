@@ -343,7 +343,8 @@ static int road_build(int argc, char **argv) {
     /* the plausibility of the result and of the data, before anything is written */
     rbl_judgement jd;
     rbl_road_judge(road, &lim, &jd);
-    rbl_edges_judge(&edges, 0.5 * (rs.width_min + rs.width_max), o.camber_flat || o.flat, &lim, &jd);
+    /* (a flat road takes nothing from the input elevation: nothing to judge there) */
+    if (!o.flat) rbl_edges_judge(&edges, 0.5 * (rs.width_min + rs.width_max), o.camber_flat, &lim, &jd);
     rbl_edges_free(&edges);
     if (report_findings(out, &jd, rbl_args_flag(&a, "strict"))) {
         rbl_road_destroy(road);

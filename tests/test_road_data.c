@@ -466,6 +466,48 @@ static void vector_formats(void **state) {
     unlink(c);
 }
 
+/* An open road (a 600 m S-bend) given with its edges the wrong way round, in each order and direction: the
+ * swap is detected as on a closed circuit, and the widths come out positive. */
+static void open_road_swapped(void **state) {
+    (void)state;
+    char a[512], b[512];
+    rbl_tmp("rbl_open_a.csv", a, sizeof a);
+    rbl_tmp("rbl_open_b.csv", b, sizeof b);
+    /* a = the true right edge, b = the true left edge, both in the travel direction */
+    FILE *fa = fopen(a, "w"), *fb = fopen(b, "w");
+    fprintf(fa, "lat,lon,elev\n");
+    fprintf(fb, "lat,lon,elev\n");
+    for (int i = 0; i <= 300; ++i) {
+        double s = 2.0 * i, x = s, y = 60.0 * sin(s / 100.0), tx = 1.0, ty = 0.6 * cos(s / 100.0), tn = hypot(tx, ty);
+        double rx = ty / tn, ry = -tx / tn, lat, lon; /* ENU: right of travel */
+        to_latlon(x + 5.0 * rx, y + 5.0 * ry, &lat, &lon);
+        fprintf(fa, "%.9f,%.9f,100\n", lat, lon);
+        to_latlon(x - 5.0 * rx, y - 5.0 * ry, &lat, &lon);
+        fprintf(fb, "%.9f,%.9f,100\n", lat, lon);
+    }
+    fclose(fa);
+    fclose(fb);
+    rbl_input_options in = rbl_input_options_default();
+    rbl_road_build_options o = rbl_road_build_options_default();
+    o.open = 1;
+    for (int order = 0; order < 2; ++order) {
+        rbl_edges ed;
+        rbl_error e;
+        assert_int_equal(read_edges(order ? b : a, order ? a : b, &in, &ed, &e), RBL_OK);
+        rbl_road *road = NULL;
+        rbl_road_build_report rep;
+        assert_int_equal(rbl_road_build(&ed, &o, &road, &rep, &e), RBL_OK);
+        assert_int_equal(rep.swapped, order == 0); /* the first file is taken as the left edge */
+        rbl_road_stats st;
+        rbl_road_statistics(road, 1.0, &st);
+        assert_near(st.width_min, 10.0, 0.1);
+        rbl_road_destroy(road);
+        rbl_edges_free(&ed);
+    }
+    unlink(a);
+    unlink(b);
+}
+
 /* ---- the plausibility report ---- */
 
 /* A 2.5 km ring whose smooth 20 m hill (pitch within +-2.9 deg) comes as a lap-timer database gives it:
@@ -692,7 +734,7 @@ static void compare_identity(void **state) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(seam_synthetic),  cmocka_unit_test(seam_tum),          cmocka_unit_test(crossings),
-        cmocka_unit_test(vector_formats),  cmocka_unit_test(staircase_elevation), cmocka_unit_test(dem_resolution),
+        cmocka_unit_test(vector_formats),  cmocka_unit_test(open_road_swapped), cmocka_unit_test(staircase_elevation), cmocka_unit_test(dem_resolution),
         cmocka_unit_test(compare_identity),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

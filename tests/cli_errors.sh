@@ -62,10 +62,10 @@ expect_fail "road build step range" built.csv "step" -- "$rbl" road build "$src/
 expect_fail "road build dem not raster" built.csv "empty.csv" -- "$rbl" road build "$src/examples/data/mugello/mugello_left_3d.kml" "$src/examples/data/mugello/mugello_right_3d.kml" -o built.csv --dem empty.csv
 # road inputs of issue 14/20: plausibility with --strict, bad selections, mixed elevation, header-only files,
 # ribbons that cross themselves (refused at read by every command), the comparison of two ribbons
-awk 'BEGIN{print "x_m,y_m,z_m"; R=400; L=2*3.14159265*R; for(i=0;i<125;i++){s=L*i/125; a=s/R; h=int(s/120)*120;
+awk 'BEGIN{print "x_m,y_m,z_m"; R=200; L=2*3.14159265*R; for(i=0;i<63;i++){s=L*i/63; a=s/R; h=int(s/120)*120;
   z=20*sin(2*3.14159265*h/L); printf "%.3f,%.3f,%d\n", R*cos(a), R*sin(a), (z<0?-int(-z+0.5):int(z+0.5))}}' > stairs.csv
-expect_fail "road build strict staircase" built.csv "staircase\|crest\|pitch" -- "$rbl" road build stairs.csv --width 12 -o built.csv --strict
-"$rbl" road build stairs.csv --width 12 -o stairs_road.csv > /dev/null 2>&1
+expect_fail "road build strict staircase" built.csv "staircase\|crest\|pitch" -- "$rbl" road build stairs.csv --width 12 --step 4 -o built.csv --strict
+"$rbl" road build stairs.csv --width 12 --step 4 -o stairs_road.csv > /dev/null 2>&1
 expect_fail "road info strict" none "stairs_road.csv" -- "$rbl" road info stairs_road.csv --strict
 expect_fail "road build camber value" built.csv "camber" -- "$rbl" road build stairs.csv --width 12 -o built.csv --camber tilted
 expect_fail "road build part value" built.csv "part" -- "$rbl" road build stairs.csv --width 12 -o built.csv --part first
@@ -74,8 +74,8 @@ printf 'lat,lon,elev\n' > header_only.csv
 expect_fail "road build header-only edge" built.csv "header_only.csv" -- "$rbl" road build header_only.csv "$src/examples/data/mugello/mugello_right_3d.kml" -o built.csv
 expect_fail "road build feature missing" built.csv "no line feature named" -- "$rbl" road build "$src/examples/data/mugello/mugello_left_3d.kml" "$src/examples/data/mugello/mugello_right_3d.kml" -o built.csv --feature pitlane
 awk 'BEGIN{print "x_m,y_m"; for(i=0;i<400;i++){a=2*3.14159265*i/400; printf "%.3f,%.3f\n", 300*sin(2*a), 200*sin(a)}}' > eight.csv
-expect_fail "road build figure-8 undeclared" built.csv "crosses itself" -- "$rbl" road build eight.csv --width 10 --2d -o built.csv
-"$rbl" road build eight.csv --width 10 --2d --allow-crossing -o eight_road.csv > /dev/null 2>&1 || { echo "FAIL figure-8 with --allow-crossing"; fail=$((fail + 1)); }
+expect_fail "road build figure-8 undeclared" built.csv "crosses itself" -- "$rbl" road build eight.csv --width 10 --2d --step 4 -o built.csv
+"$rbl" road build eight.csv --width 10 --2d --step 4 --allow-crossing -o eight_road.csv > /dev/null 2>&1 || { echo "FAIL figure-8 with --allow-crossing"; fail=$((fail + 1)); }
 sed 's/; crossing=allowed//' eight_road.csv > eight_bare.csv
 expect_fail "road info crossing ribbon" none "crosses itself" -- "$rbl" road info eight_bare.csv
 expect_fail "lap crossing ribbon" ch.csv "crosses itself" -- "$rbl" lap --road eight_bare.csv --vehicle "$veh" -o ch.csv

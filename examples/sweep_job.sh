@@ -7,6 +7,8 @@ rbl=${1:?path to the ribbonlap program}
 out=${2:?output folder}
 here=$(cd "$(dirname "$0")" && pwd)
 mkdir -p "$out"
+# a fresh table: sweep refuses to extend a table written from other inputs (the example may have changed)
+rm -f "$out/sweep.csv" "$out/sweep.csv.partial"
 "$rbl" sweep "$here/sweep/mugello_level1.yaml" -o "$out/sweep.csv" --quiet
 # the fastest and the slowest case: case, mass, torque_scale, mu_y, lap time
 awk 'NR > 2' "$out/sweep.csv" | sort -t, -k10,10g | sed -n '1p;$p' | cut -d, -f1,7-10

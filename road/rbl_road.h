@@ -56,6 +56,24 @@ typedef struct rbl_road_point {
  * rbl_road_set_georef), so one road may be read by many threads and paths at once. */
 typedef struct rbl_road rbl_road;
 
+/* What reading a closed ribbon did at its seam (the closing interval from the last station to the first):
+ * the jumps found there and blended away (0 when none); see road/rbl_road_seam.c. */
+typedef struct rbl_road_seam {
+    int blended;             /* 1 if any jump was blended */
+    double heading_jump;     /* rad, theta at the end of the lap minus (theta at the start + 2 pi turns) */
+    double pitch_jump, camber_jump; /* rad */
+    double position_jump;    /* m, when the last row repeats the first one */
+    double width_jump;       /* m */
+    double curvature_jump;   /* rad/m, of theta' across the seam */
+    double pitch_rate_jump, camber_rate_jump; /* rad/m */
+    double blend_length;     /* m, half-length of the blend of rate jumps */
+} rbl_road_seam;
+
+/* The vertical separation (m) at which a plan crossing of a ribbon with itself is a bridge (MODEL.md has no
+ * number; a road over a road needs about 5 m of headroom plus the deck, so 3 m between the two spines is a
+ * conservative floor that no DEM or survey error of a level crossing reaches). */
+#define RBL_ROAD_BRIDGE_CLEARANCE 3.0
+
 /* Create a road from count nodes (copied; s is shifted so that the first node is at 0). closed != 0: a
  * circuit whose last node connects back to the first (the first node is not repeated) and whose lap length
  * is length (m, > the last node's s - the first's); theta must be unwrapped, and the whole turns it makes
@@ -82,6 +100,14 @@ int rbl_road_turns(const rbl_road *road);
 const rbl_georef *rbl_road_georef(const rbl_road *road);
 /* Replace the georeference (copied). The one mutation of a road: do it before the road is shared. */
 void rbl_road_set_georef(rbl_road *road, const rbl_georef *geo);
+/* The seam report of a ribbon read from a file (all zero otherwise). */
+const rbl_road_seam *rbl_road_seam_report(const rbl_road *road);
+/* 1 when the ribbon may cross itself in plan without a bridge (a figure-8 built as a flat road, declared
+ * with road build --allow-crossing and recorded in the file's header as crossing=allowed). */
+int rbl_road_crossing_allowed(const rbl_road *road);
+/* Declare (allowed = 1) or withdraw (0) that road may cross itself in plan; like rbl_road_set_georef, before
+ * the road is shared. */
+void rbl_road_set_crossing_allowed(rbl_road *road, int allowed);
 
 /* Evaluate at s (m; wrapped on a closed road, clamped on an open one) into *out. hint (may be NULL) caches
  * the spline segment between calls: one variable per caller and thread, starting at 0. */
@@ -108,8 +134,11 @@ void rbl_ned_to_enu(const double ned[3], double enu[3]);
  * w_tr_right_m, w_tr_left_m, ...), ribbonlap's own or TUM's, converting ENU and file signs to the internal
  * frame. closed = -1 decides from the file (ribbonlap's "closed=" header tag, else whether the last point
  * comes back to the first); 1 forces a circuit (an RBL_ERR_GEOMETRY when the gap exceeds 5 % of the
- * length); 0 forces an open road. Errors name the file and line. On success *out is a new road that the
- * caller destroys (with the file's georeference); on failure NULL. */
+ * length); 0 forces an open road. A last row less than half a spacing from the first repeats it. On a
+ * closed ribbon, jumps at the seam are blended (rbl_road_seam_report tells which) or, above 0.1 rad,
+ * refused. A ribbon whose spine crosses itself in plan is refused unless the two levels are
+ * RBL_ROAD_BRIDGE_CLEARANCE apart or the header says crossing=allowed. Errors name the file and line. On
+ * success *out is a new road that the caller destroys (with the file's georeference); on failure NULL. */
 rbl_status rbl_road_read(const char *path, int closed, rbl_road **out, rbl_error *err);
 
 /* Write the ribbon at the given step (m, <= 0: at the nodes) in TUM's columns (ENU, TUM signs), with

@@ -9,6 +9,7 @@
 #include <stdio.h>
 
 #include "rbl_math.h"
+#include "rbl_road_internal.h"
 #include "rbl_sparse.h"
 #include "rbl_time.h"
 
@@ -33,6 +34,9 @@ rbl_road_build_options rbl_road_build_options_default(void) {
     o.auto_weights = 1;
     o.corner_tol = 0.5;
     o.max_iterations = 40;
+    o.allow_crossing = 0;
+    o.camber_flat = 0;
+    o.min_vertical_radius = 0.0;
     return o;
 }
 
@@ -158,15 +162,17 @@ static int plan_cross(const double *a, const double *b, const double *c, const d
     return 0;
 }
 
-/* Self-intersection of a polyline in plan, ignoring crossings more than 3 m apart in height when z is
- * known (bridges). Returns the first crossing's index or -1. */
-static long self_intersection(const double *p, size_t n, int closed, int has_z) {
+/* The next self-intersection of a polyline in plan after segment pair (*i, *j). Returns 1 with the pair,
+ * the plan point of the crossing and the height between its two levels, or 0. Start with *i = *j = 0. */
+static int next_self_intersection(const double *p, size_t n, int closed, size_t *ii, size_t *jj, double at[2],
+                                  double *separation) {
     size_t nseg = closed ? n : n - 1;
-    for (size_t i = 0; i < nseg; ++i) {
+    for (size_t i = *ii; i < nseg; ++i) {
         const double *a = &p[3 * i], *b = &p[3 * ((i + 1) % n)];
         double minx = rbl_min(a[0], b[0]), maxx = rbl_max(a[0], b[0]);
         double miny = rbl_min(a[1], b[1]), maxy = rbl_max(a[1], b[1]);
-        for (size_t j = i + 2; j < nseg; ++j) {
+        size_t j0 = i == *ii && *jj > i + 1 ? *jj + 1 : i + 2;
+        for (size_t j = j0; j < nseg; ++j) {
             if (closed && i == 0 && j == nseg - 1) continue;
             const double *c = &p[3 * j], *d = &p[3 * ((j + 1) % n)];
             if (rbl_max(c[0], d[0]) < minx || rbl_min(c[0], d[0]) > maxx || rbl_max(c[1], d[1]) < miny ||
@@ -174,15 +180,37 @@ static long self_intersection(const double *p, size_t n, int closed, int has_z) 
                 continue;
             double ta, tc;
             if (plan_cross(a, b, c, d, &ta, &tc)) {
-                if (has_z) {
-                    double za = a[2] + ta * (b[2] - a[2]), zc = c[2] + tc * (d[2] - c[2]);
-                    if (fabs(za - zc) > 3.0) continue;
-                }
-                return (long)i;
+                double za = a[2] + ta * (b[2] - a[2]), zc = c[2] + tc * (d[2] - c[2]);
+                *separation = fabs(za - zc);
+                *ii = i;
+                *jj = j;
+                at[0] = a[0] + ta * (b[0] - a[0]);
+                at[1] = a[1] + ta * (b[1] - a[1]);
+                return 1;
             }
         }
     }
-    return -1;
+    return 0;
+}
+
+/* 1 if the 3D edge data passes over the plan point q on two levels at least RBL_ROAD_BRIDGE_CLEARANCE
+ * apart (a bridge the flat road has lost): the heights of the edge segments within radius of q. */
+static int bridge_in_data(const rbl_edges *e, const double q[2], double radius) {
+    double zmin = INFINITY, zmax = -INFINITY;
+    for (int side = 0; side < 2; ++side) {
+        const double *p = side ? e->left : e->right;
+        size_t n = side ? e->left_count : e->right_count;
+        for (size_t i = 0; i + 1 < n; ++i) {
+            const double *a = &p[3 * i], *b = &p[3 * (i + 1)];
+            double ab0 = b[0] - a[0], ab1 = b[1] - a[1], l2 = ab0 * ab0 + ab1 * ab1;
+            double f = l2 > 0.0 ? rbl_clamp(((q[0] - a[0]) * ab0 + (q[1] - a[1]) * ab1) / l2, 0.0, 1.0) : 0.0;
+            if (hypot(a[0] + f * ab0 - q[0], a[1] + f * ab1 - q[1]) > radius) continue;
+            double z = a[2] + f * (b[2] - a[2]);
+            zmin = rbl_min(zmin, z);
+            zmax = rbl_max(zmax, z);
+        }
+    }
+    return zmax - zmin >= RBL_ROAD_BRIDGE_CLEARANCE;
 }
 
 /* The crossing of the plane through c with normal t and polyline p, searched near segment *cur (globally
@@ -216,11 +244,39 @@ static int plane_crossing(const double *p, size_t n, int closed, const double *c
     return 1;
 }
 
+/* An elevation glitch in an edge: one point off both its neighbours by more than 3 m at more than a 50 %
+ * grade, in the same direction (a missing altitude read as 0, a DEM void), or a single step of more than
+ * 30 m at more than a 100 % grade. A monotone step between held values is a staircase, which the
+ * plausibility report warns about (rbl_road_judge.h), not a glitch. */
+static rbl_status elevation_glitch(const double *p, size_t n, int closed, const char *side, const char *src,
+                                   rbl_error *err) {
+    /* spikes first (a cliff test would name the spike's neighbour), then cliffs */
+    for (int rule = 0; rule < 2; ++rule)
+        for (size_t i = 0; i < n; ++i) {
+            int has_prev = closed || i > 0, has_next = closed || i + 1 < n;
+            const double *c = &p[3 * i], *a = &p[3 * ((i + n - 1) % n)], *b = &p[3 * ((i + 1) % n)];
+            double da = hypot(c[0] - a[0], c[1] - a[1]), db = hypot(b[0] - c[0], b[1] - c[1]);
+            double za = c[2] - a[2], zb = c[2] - b[2]; /* the point against each neighbour (NED: > 0 lower) */
+            int steep_a = has_prev && fabs(za) > 3.0 && fabs(za) > 0.5 * rbl_max(da, 1.0) && da < 200.0;
+            int steep_b = has_next && fabs(zb) > 3.0 && fabs(zb) > 0.5 * rbl_max(db, 1.0) && db < 200.0;
+            int hit = rule == 0 ? steep_a && steep_b && za * zb > 0.0
+                                : (steep_a && fabs(za) > 30.0 && fabs(za) > rbl_max(da, 1.0)) ||
+                                      (steep_b && fabs(zb) > 30.0 && fabs(zb) > rbl_max(db, 1.0));
+            if (hit)
+                return rbl_error_set(err, RBL_ERR_VALUE, src, -1,
+                                     "an elevation without spikes or cliffs (fix or drop the point, or use --dem or --2d)",
+                                     "elevation glitch: the %s edge's point %zu is %.1f m %s its neighbour %.1f m away", side,
+                                     i, fabs(steep_a ? za : zb), (steep_a ? za : zb) > 0 ? "below" : "above",
+                                     steep_a ? da : db);
+        }
+    return RBL_OK;
+}
+
 /* Pair the edges: resample the right edge finely, match each point to the nearest point of the left edge
  * (a local, monotone search), and take midpoints as the centreline. Detects swapped, reversed and crossed
  * edges. */
-static rbl_status preprocess(const rbl_edges *e, const rbl_road_build_options *o, pairs *out,
-                             rbl_road_build_report *rep, rbl_error *err) {
+static rbl_status preprocess(const rbl_edges *e, const rbl_edges *data, const rbl_road_build_options *o,
+                             pairs *out, rbl_road_build_report *rep, rbl_error *err) {
     int closed = !o->open;
     const char *src = e->source;
     memset(out, 0, sizeof *out);
@@ -233,6 +289,11 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_road_build_options *o
     for (size_t i = 0; i < 3 * e->left_count; ++i)
         if (!isfinite(e->left[i]))
             return rbl_error_set(err, RBL_ERR_VALUE, src, -1, "finite coordinates", "left edge point %zu is NaN", i / 3);
+    if (e->has_z) {
+        rbl_status gst = elevation_glitch(e->right, e->right_count, closed, "right", src, err);
+        if (!gst) gst = elevation_glitch(e->left, e->left_count, closed, "left", src, err);
+        if (gst) return gst;
+    }
     double *R = malloc(3 * e->right_count * sizeof *R), *Lf = malloc(3 * e->left_count * sizeof *Lf);
     if (!R || !Lf) {
         free(R);
@@ -259,7 +320,7 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_road_build_options *o
             goto done;
         }
         double width0 = dist3(&R[0], &Lf[0]);
-        double gap_r = dist3(&R[0], &R[3 * (nr - 1)]);
+        double gap_r = hypot(R[0] - R[3 * (nr - 1)], R[1] - R[3 * (nr - 1) + 1]); /* in plan: z may glitch */
         if (closed && gap_r > rbl_max(30.0, 3.0 * width0) && gap_r > 0.02 * lr) {
             st = rbl_error_set(err, RBL_ERR_GEOMETRY, src, -1, "a closed circuit (or pass --open)",
                                "right edge ends %.0f m from its start", gap_r);
@@ -308,13 +369,21 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_road_build_options *o
         size_t nseg = closed ? nl : nl - 1;
         size_t cur = 0;
         double best = INFINITY, q[3];
-        for (size_t i = 0; i < nseg; ++i) {
-            double d = closest_on_segment(Lf, nl, i, &Rs[0], q);
-            if (d < best) {
-                best = d;
-                cur = i;
+        /* the first match runs the same way as the right edge (within 18 deg), so that a start at a
+         * figure-8's crossing does not pair with the other pass */
+        double tr[2] = {Rs[3] - Rs[0], Rs[4] - Rs[1]};
+        for (int pass = 0; pass < 2 && !isfinite(best); ++pass)
+            for (size_t i = 0; i < nseg; ++i) {
+                const double *la = &Lf[3 * i], *lb = &Lf[3 * ((i + 1) % nl)];
+                double tl[2] = {lb[0] - la[0], lb[1] - la[1]};
+                double cosang = (tr[0] * tl[0] + tr[1] * tl[1]) / (hypot(tr[0], tr[1]) * hypot(tl[0], tl[1]) + 1e-300);
+                if (pass == 0 && cosang < 0.95) continue;
+                double d = closest_on_segment(Lf, nl, i, &Rs[0], q);
+                if (d < best) {
+                    best = d;
+                    cur = i;
+                }
             }
-        }
         size_t cur_first = cur;
         size_t window = nl / 10 + 5;
         long negative = 0, first_negative = -1;
@@ -426,7 +495,7 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_road_build_options *o
                                out->s[first_negative], negative);
             goto done;
         }
-        /* the centreline must not cross itself */
+        /* the centreline must not cross itself, unless at a bridge or where the user allows it */
         {
             size_t mc = (size_t)ceil(out->length / 5.0);
             if (mc < 8) mc = 8;
@@ -439,12 +508,32 @@ static rbl_status preprocess(const rbl_edges *e, const rbl_road_build_options *o
             }
             for (size_t k = 0; k < 3 * m; ++k) cl[k] = 0.5 * (out->right[k] + out->left[k]);
             resample(cl, m, closed, mc, cs);
-            long at = self_intersection(cs, mc, closed, e->has_z);
+            size_t ci = 0, cj = 0;
+            double at[2], sep;
+            while (!st && next_self_intersection(cs, mc, closed, &ci, &cj, at, &sep)) {
+                double width = dist3(&out->right[0], &out->left[0]);
+                if (sep >= RBL_ROAD_BRIDGE_CLEARANCE || o->allow_crossing ||
+                    (data->has_z && bridge_in_data(data, at, rbl_max(10.0, width)))) {
+                    ++rep->crossings;
+                    continue;
+                }
+                double s1 = (double)ci * out->length / (double)mc, s2 = (double)cj * out->length / (double)mc;
+                st = rbl_error_set(err, RBL_ERR_GEOMETRY, src, -1,
+                                   "a track that does not cross itself (a figure-8 with a bridge in 3D data, or "
+                                   "--allow-crossing)",
+                                   "the centreline crosses itself near s = %.0f m and s = %.0f m%s", s1, s2,
+                                   e->has_z ? " on one level" : "");
+            }
             free(cl);
             free(cs);
-            if (at >= 0) {
-                st = rbl_error_set(err, RBL_ERR_GEOMETRY, src, -1, "a track that does not cross itself",
-                                   "the centreline crosses itself near s = %.0f m", (double)at * out->length / (double)mc);
+            if (st) goto done;
+        }
+        /* the paired edges must be a road apart (the same line given twice, or one edge following the other) */
+        for (size_t k = 0; k < m; ++k) {
+            double w = dist3(&out->right[3 * k], &out->left[3 * k]);
+            if (w < 1.0) {
+                st = rbl_error_set(err, RBL_ERR_GEOMETRY, src, -1, "two edges at least 1 m apart",
+                                   "the edges are %.2f m apart near s = %.0f m (the same line twice?)", w, out->s[k]);
                 goto done;
             }
         }
@@ -467,13 +556,16 @@ typedef struct fit {
     double *dr, *dl;   /* data at the nodes, nodes x 3 */
     double *w_theta;   /* per node */
     double w_mu, w_phi, w_width;
+    int camber_flat;     /* phi and phi' pinned to 0: the spine takes the elevation, the road no camber */
+    double mu_rate_max;  /* rad/m, bound on |mu'| (a minimum vertical radius), 0: none */
+    size_t node_rows;    /* rows of the node terms (the defect rows follow) */
     /* work */
     size_t rows, nnz, cap_rows, cap_nnz;
     int *ri, *ci;
     double *val, *res;
 } fit;
 
-static const double W_POS = 1e7, W_ANG = 1e9, W_PIN = 1e6;
+static const double W_POS = 1e7, W_ANG = 1e9, W_PIN = 1e6, W_BEND = 1e10;
 
 static void put(fit *f, int row, size_t col, double v) {
     f->ri[f->nnz] = row;
@@ -512,16 +604,20 @@ static double assemble(fit *f, const double *x, int jac) {
                 }
             }
         }
-        if (f->flat) {
-            static const int pinned[5] = {IZ, IMU, IPH, IDMU, IDPH};
+        if (f->flat || f->camber_flat) {
+            /* the flat road pins its elevation and angles; --camber flat only the roll */
+            static const int flat_pins[5] = {IZ, IMU, IPH, IDMU, IDPH}, roll_pins[2] = {IPH, IDPH};
+            const int *pinned = f->flat ? flat_pins : roll_pins;
+            int count = f->flat ? 5 : 2;
             double sw = sqrt(W_PIN);
-            for (int k = 0; k < 5; ++k) {
+            for (int k = 0; k < count; ++k) {
                 int row = (int)f->rows++;
                 f->res[row] = sw * q[pinned[k]];
                 if (jac) put(f, row, NS * i + (size_t)pinned[k], sw);
             }
         }
     }
+    f->node_rows = f->rows;
     double swp = sqrt(W_POS), swa = sqrt(W_ANG);
     for (size_t i = 0; i < f->intervals; ++i) {
         size_t j = (i + 1) % f->nodes;
@@ -570,6 +666,22 @@ static double assemble(fit *f, const double *x, int jac) {
             if (jac) {
                 put(f, row, NS * j + idx, sw);
                 put(f, row, NS * i + idx, -sw);
+            }
+        }
+        if (f->mu_rate_max > 0.0 && !f->flat) {
+            /* the vertical radius bound on the chord of mu: a one-sided penalty on |mu_j - mu_i| / h0 beyond
+             * 1/R_min (zero inside), so that the spline through the nodes keeps it too */
+            double rate = (b[IMU] - a[IMU]) / f->h0, excess = fabs(rate) - f->mu_rate_max;
+            double sw = sqrt(W_BEND * f->h0), sg = rate > 0.0 ? 1.0 : -1.0;
+            /* a C1 hinge (quadratic over the first delta of excess) keeps Gauss-Newton converging */
+            double delta = 0.2 * f->mu_rate_max, r = 0.0, dr = 0.0;
+            if (excess > delta) r = excess - 0.5 * delta, dr = 1.0;
+            else if (excess > 0.0) r = 0.5 * excess * excess / delta, dr = excess / delta;
+            int row = (int)f->rows++;
+            f->res[row] = sw * r * sg;
+            if (jac && excess > 0.0) {
+                put(f, row, NS * j + IMU, sw * dr / f->h0);
+                put(f, row, NS * i + IMU, -sw * dr / f->h0);
             }
         }
     }
@@ -636,6 +748,24 @@ static void edge_errors(const fit *f, const double *x, double *e) {
             el += rbl_sq(q[c] - 0.5 * q[IW] * nh[c] - f->dl[3 * i + c]);
         }
         e[i] = sqrt(rbl_max(er, el));
+    }
+}
+
+/* Node edge errors across the road in plan: the edge misfit along the horizontal normal (-sin theta,
+ * cos theta), what a too-stiff heading misses in a tight corner. Neither elevation misfit (a noisy DEM)
+ * nor the along-track shift of a re-parameterised point may lower w_theta, or they feed noise into the
+ * horizontal curvature. */
+static void plan_errors(const fit *f, const double *x, double *e) {
+    for (size_t i = 0; i < f->nodes; ++i) {
+        const double *q = &x[NS * i];
+        double ct = cos(q[ITH]), st = sin(q[ITH]), sm = sin(q[IMU]), cp = cos(q[IPH]), sp = sin(q[IPH]);
+        double nh[2] = {ct * sm * sp - st * cp, st * sm * sp + ct * cp}, nn[2] = {-st, ct};
+        double er = 0.0, el = 0.0;
+        for (int c = 0; c < 2; ++c) {
+            er += (q[c] + 0.5 * q[IW] * nh[c] - f->dr[3 * i + c]) * nn[c];
+            el += (q[c] - 0.5 * q[IW] * nh[c] - f->dl[3 * i + c]) * nn[c];
+        }
+        e[i] = rbl_max(fabs(er), fabs(el));
     }
 }
 
@@ -804,7 +934,7 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
         e.has_z = 0;
     }
     pairs p;
-    rbl_status st = preprocess(&e, &o, &p, rep, err);
+    rbl_status st = preprocess(&e, edges, &o, &p, rep, err);
     free(rz);
     free(lz);
     if (st) return st;
@@ -823,7 +953,9 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
     f.w_mu = o.w_mu;
     f.w_phi = o.w_phi;
     f.w_width = o.w_width;
-    f.cap_rows = f.nodes * 11 + f.intervals * 10 + 8;
+    f.camber_flat = o.camber_flat;
+    f.mu_rate_max = o.min_vertical_radius > 0.0 ? 1.0 / o.min_vertical_radius : 0.0;
+    f.cap_rows = f.nodes * 11 + f.intervals * 11 + 8;
     f.cap_nnz = f.nodes * 40 + f.intervals * 48 + 8;
     f.dr = malloc(3 * f.nodes * sizeof(double));
     f.dl = malloc(3 * f.nodes * sizeof(double));
@@ -852,12 +984,13 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
     reproject(&f, x, &p);
     sample_data(&f, &p, x[f.unknowns - 1]);
     if (o.auto_weights) {
-        edge_errors(&f, x, e_node);
+        plan_errors(&f, x, e_node);
         size_t n = f.nodes;
         long reach = (long)ceil(25.0 / f.h0);
         for (size_t i = 0; i < n; ++i) f.w_theta[i] = o.w_theta;
         for (size_t i = 0; i < n; ++i) {
-            if (e_node[i] <= o.corner_tol) continue;
+            /* only in corners of the plan (|theta'| > 1/250 m, as the corner report counts them) */
+            if (e_node[i] <= o.corner_tol || fabs(x[NS * i + IDTH]) <= 1.0 / 250.0) continue;
             for (long d = -reach; d <= reach; ++d) {
                 long j = (long)i + d;
                 if (f.closed) j = ((j % (long)n) + (long)n) % (long)n;
@@ -873,7 +1006,7 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
     }
     st = solve_fit(&f, x, o.max_iterations, &rep->iterations, err);
     if (st) goto cleanup;
-    rep->passes = 2;
+    ++rep->passes;
 
     /* results */
     {
@@ -894,9 +1027,9 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
         assemble(&f, x, 0);
         /* largest defect: scan the defect rows (after the node rows) */
         double md = 0.0;
-        size_t node_rows = f.nodes * (6 + (f.flat ? 5 : 0));
+        size_t stride = 10 + (f.mu_rate_max > 0.0 && !f.flat);
         for (size_t i = 0; i < f.intervals; ++i) {
-            size_t base = node_rows + i * 10;
+            size_t base = f.node_rows + i * stride;
             for (int k = 0; k < 3; ++k) md = rbl_max(md, fabs(f.res[base + (size_t)k]) / sqrt(W_POS));
             for (int k = 3; k < 6; ++k) md = rbl_max(md, fabs(f.res[base + (size_t)k]) / sqrt(W_ANG));
         }
@@ -950,6 +1083,10 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
         }
         st = rbl_road_create(nodes, f.nodes, f.closed, rep->length, out, err);
         if (!st) rbl_road_set_georef(*out, &edges->geo);
+        /* a crossing the data or the user accepted is recorded, so that the written ribbon reads back */
+        double sa, sb, sep;
+        if (!st && rep->crossings && rbl_road_find_crossing(*out, RBL_ROAD_BRIDGE_CLEARANCE, &sa, &sb, &sep))
+            rbl_road_set_crossing_allowed(*out, 1);
     }
 cleanup:
     rep->seconds = rbl_seconds() - t0;

@@ -17,6 +17,13 @@ typedef struct rbl_input_options {
     int has_origin;        /* 1: origin_lat/lon georeference a local ENU input */
     double origin_lat, origin_lon; /* deg */
     const char *dem;       /* DEM raster path, or NULL; overrides the input's own z (borrowed: read during the call) */
+    int flat;              /* 1: the elevation will be dropped (a 2D road): edges may differ in having it */
+    const char *layer;     /* vector files: only this layer (KML folder, GPX "tracks", ...), or NULL */
+    const char *features[2]; /* vector files: the line features by name (KML <name>, the Name/name field):
+                              * with one file, the left and the right edge; with two, one per file (one name
+                              * serves both); NULL: the file's only line (two lines for one file) */
+    int part;              /* a MultiGeometry: 0 refuses one of several lines, k >= 1 takes line k, -1 joins
+                            * them end to end */
 } rbl_input_options;
 
 /* No width, no origin, no DEM. */
@@ -27,7 +34,10 @@ rbl_input_options rbl_input_options_default(void);
  * told by the file names when they contain "left"/"right", else the first is the left edge. Geographic
  * input is projected to its UTM zone and put in the internal frame about the left edge's first point,
  * which becomes edges->geo. options may be NULL (the defaults). edges is overwritten; on success the
- * caller releases it with rbl_edges_free, on failure it holds nothing. Errors name the file and row. */
+ * caller releases it with rbl_edges_free, on failure it holds nothing. One CSV may also be a centreline
+ * x_m,y_m or lat,lon with widths, and one vector file may hold both edges (features). KML coordinates separated by any whitespace are read; the builder fixes a swap of
+ * the edges. Errors name the file and row: fewer than 4 points, an ambiguous or missing feature, elevation
+ * on one edge only (without a DEM or flat), mixed geographic and local edges. */
 rbl_status rbl_edges_read(const char *const *paths, size_t path_count, const rbl_input_options *options,
                           rbl_edges *edges, rbl_error *err);
 

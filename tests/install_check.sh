@@ -96,8 +96,8 @@ echo "--- installed CLI: lap_time_s $cli_time"
 if [ ${#laps[@]} -eq 4 ] && [ "$(printf '%s\n' "${laps[@]}" | sort -u | wc -l)" -eq 1 ]; then
   ok "the four consumers print the same lap: ${laps[0]}"
   t=$(echo "${laps[0]}" | sed -n 's/.*m, \([0-9.]*\) s,.*/\1/p')
-  if awk -v a="$t" -v b="$cli_time" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(b > 100 && d <= 2e-6) }'; then
-    ok "their lap time $t s equals the CLI's $cli_time s (within 2e-6 s: the CLI reads its ribbon back from CSV, and CVODE runs at rtol 1e-8)"
+  if awk -v a="$t" -v b="$cli_time" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(b > 100 && d <= 3e-5) }'; then
+    ok "their lap time $t s equals the CLI's $cli_time s (within 3e-5 s, 2e-7 relative: the CLI reads its ribbon back from CSV, whose last digits move CVODE's steps, and CVODE runs at rtol 1e-7)"
   else
     bad "lap time $t s against the CLI's $cli_time s"
   fi

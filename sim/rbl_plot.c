@@ -1,12 +1,16 @@
+/* Plots: the shared conventions, pages, line charts, stacks, bands and tables (maps in rbl_plot_map.c). */
 #define _POSIX_C_SOURCE 200809L
 #include "rbl_plot.h"
 
 #include <math.h>
 #include <plplot/plplot.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+
+#include "rbl_plot_internal.h"
 
 int rbl_plot_format_parse(const char *s, rbl_plot_format *out) {
     if (strcmp(s, "png") == 0) *out = RBL_PLOT_PNG;
@@ -20,35 +24,118 @@ const char *rbl_plot_extension(rbl_plot_format f) {
     return f == RBL_PLOT_SVG ? "svg" : (f == RBL_PLOT_PDF ? "pdf" : "png");
 }
 
+/* ---- conventions ---- */
+
+int rbl_units_parse(const char *s, rbl_units *out) {
+    if (strcmp(s, "kmh") == 0) *out = RBL_UNITS_KMH;
+    else if (strcmp(s, "si") == 0) *out = RBL_UNITS_SI;
+    else return -1;
+    return 0;
+}
+
+const char *rbl_units_name(rbl_units u) { return u == RBL_UNITS_SI ? "si" : "kmh"; }
+double rbl_units_speed(rbl_units u, double v) { return u == RBL_UNITS_SI ? v : 3.6 * v; }
+const char *rbl_units_speed_label(rbl_units u) { return u == RBL_UNITS_SI ? "m/s" : "km/h"; }
+double rbl_units_accel(rbl_units u, double a) { return u == RBL_UNITS_SI ? a : a / 9.80665; }
+const char *rbl_units_accel_label(rbl_units u) { return u == RBL_UNITS_SI ? "m/s^2" : "g"; }
+
+/* Tableau's ten colours: distinguishable, and printable in grey. */
+static const int palette[10][3] = {{31, 119, 180}, {214, 39, 40},  {44, 160, 44},  {255, 127, 14}, {148, 103, 189},
+                                   {140, 86, 75},  {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
+
+void rbl_plot_colour(int k, int rgb[3]) {
+    int i = ((k % 10) + 10) % 10;
+    for (int c = 0; c < 3; ++c) rgb[c] = palette[i][c];
+}
+
+/* none, grip, engine, wheelie, stoppie, jerk, top speed, contact */
+static const int limit_palette[8][3] = {{200, 200, 200}, {44, 160, 44},  {214, 39, 40},  {255, 127, 14},
+                                        {148, 103, 189}, {23, 190, 207}, {140, 86, 75},  {0, 0, 0}};
+
+void rbl_plot_limit_colour(int limit, int rgb[3]) {
+    int i = limit >= 0 && limit < 8 ? limit : 0;
+    for (int c = 0; c < 3; ++c) rgb[c] = limit_palette[i][c];
+}
+
+rbl_plot_options rbl_plot_options_default(void) {
+    rbl_plot_options o;
+    memset(&o, 0, sizeof o);
+    o.format = RBL_PLOT_PNG;
+    o.units = RBL_UNITS_KMH;
+    return o;
+}
+
+/* ---- tables ---- */
+
+void rbl_table_init(rbl_table *t, const char *title, const char *const *header) {
+    memset(t, 0, sizeof *t);
+    snprintf(t->title, sizeof t->title, "%s", title ? title : "");
+    for (int c = 0; header && header[c] && c < RBL_TABLE_COLS; ++c) {
+        snprintf(t->cell[0][c], RBL_TABLE_CELL, "%s", header[c]);
+        t->cols = c + 1;
+    }
+    t->rows = 1;
+}
+
+int rbl_table_add(rbl_table *t, const char *const *cells) {
+    if (t->rows >= RBL_TABLE_ROWS) return -1;
+    for (int c = 0; cells[c] && c < RBL_TABLE_COLS; ++c) {
+        snprintf(t->cell[t->rows][c], RBL_TABLE_CELL, "%s", cells[c]);
+        if (c + 1 > t->cols) t->cols = c + 1;
+    }
+    ++t->rows;
+    return 0;
+}
+
+void rbl_table_set(rbl_table *t, int row, int col, const char *fmt, ...) {
+    if (row < 0 || row >= RBL_TABLE_ROWS || col < 0 || col >= RBL_TABLE_COLS) return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(t->cell[row][col], RBL_TABLE_CELL, fmt, ap);
+    va_end(ap);
+    if (row + 1 > t->rows) t->rows = row + 1;
+    if (col + 1 > t->cols) t->cols = col + 1;
+}
+
+/* ---- pages ---- */
+
 static const char *device(rbl_plot_format f) {
     return f == RBL_PLOT_SVG ? "svgcairo" : (f == RBL_PLOT_PDF ? "pdfcairo" : "pngcairo");
 }
 
-/* Start a new PLplot stream writing to tmp; white background, 1000 x 650 px. */
-static void begin(const char *tmp, rbl_plot_format f) {
+void rbl_plot_set_rgb(int index, const int rgb[3]) { plscol0(index, rgb[0], rgb[1], rgb[2]); }
+
+rbl_status rbl_page_begin(rbl_page *p, const char *path, const rbl_plot_options *o, rbl_error *err) {
+    memset(p, 0, sizeof *p);
+    p->options = o ? *o : rbl_plot_options_default();
+    if (strlen(path) >= sizeof p->path)
+        return rbl_error_set(err, RBL_ERR_USAGE, path, -1, "a shorter file name", "plot path too long");
+    snprintf(p->path, sizeof p->path, "%s", path);
+    snprintf(p->tmp, sizeof p->tmp, "%s.tmp.%ld", path, (long)getpid());
+    int w = p->options.width > 0 ? p->options.width : 1000, h = p->options.height > 0 ? p->options.height : 650;
+    p->scale = fmin((double)w / 1000.0, (double)h / 650.0); /* a taller or wider page keeps the text size */
+    char geometry[64];
+    snprintf(geometry, sizeof geometry, "%dx%d", w, h);
     PLINT strm;
     plmkstrm(&strm);
-    plsdev(device(f));
-    plsfnam(tmp);
-    plsetopt("geometry", "1000x650");
+    plsdev(device(p->options.format));
+    plsfnam(p->tmp);
+    plsetopt("geometry", geometry);
+    plscmap0n(RBL_COL_COUNT);
     plscolbg(255, 255, 255);
-    plscol0(1, 0, 0, 0);       /* axes: black */
-    plscol0(2, 31, 119, 180);  /* series colours */
-    plscol0(3, 214, 39, 40);
-    plscol0(4, 44, 160, 44);
-    plscol0(5, 255, 127, 14);
-    plscol0(6, 148, 103, 189);
-    plscol0(7, 140, 86, 75);
-    plscol0(8, 227, 119, 194);
-    plscol0(9, 127, 127, 127);
-    plscol0(15, 200, 200, 200);
+    plscol0(RBL_COL_AXES, 0, 0, 0);
+    for (int k = 0; k < 10; ++k) rbl_plot_set_rgb(RBL_COL_SERIES + k, palette[k]);
+    plscol0(RBL_COL_GRID, 225, 225, 225);
+    plscol0(RBL_COL_MUTED, 140, 140, 140);
     plinit();
     plfontld(1);
+    pladv(0);
+    return RBL_OK;
 }
 
-static rbl_status finish(const char *tmp, const char *path, rbl_error *err) {
+rbl_status rbl_page_end(rbl_page *p, rbl_error *err) {
     plend1();
-    FILE *f = fopen(tmp, "rb");
+    FILE *f = fopen(p->tmp, "rb");
     long size = 0;
     if (f) {
         fseek(f, 0, SEEK_END);
@@ -56,141 +143,117 @@ static rbl_status finish(const char *tmp, const char *path, rbl_error *err) {
         fclose(f);
     }
     if (size <= 0) {
-        unlink(tmp);
-        return rbl_error_set(err, RBL_ERR_IO, path, -1, "a writable location", "the plot could not be written");
+        unlink(p->tmp);
+        return rbl_error_set(err, RBL_ERR_IO, p->path, -1, "a writable location", "the plot could not be written");
     }
-    if (rename(tmp, path) != 0) {
-        unlink(tmp);
-        return rbl_error_set(err, RBL_ERR_IO, path, -1, "a writable location", "cannot rename the plot");
+    if (rename(p->tmp, p->path) != 0) {
+        unlink(p->tmp);
+        return rbl_error_set(err, RBL_ERR_IO, p->path, -1, "a writable location", "cannot rename the plot");
     }
     return RBL_OK;
 }
 
-static void range(const double *v, size_t n, double *lo, double *hi) {
-    for (size_t i = 0; i < n; ++i) {
-        if (!isfinite(v[i])) continue;
-        if (v[i] < *lo) *lo = v[i];
-        if (v[i] > *hi) *hi = v[i];
+void rbl_plot_text_escape(const char *in, char *out, size_t size) {
+    size_t k = 0;
+    for (const char *c = in ? in : ""; *c && k + 2 < size; ++c) {
+        if (*c == '#') out[k++] = '#'; /* PLplot's escape character, doubled */
+        out[k++] = *c;
+    }
+    out[k] = '\0';
+}
+
+void rbl_page_text(rbl_page *p, double x, double y, double size, const char *text) {
+    char buf[512];
+    rbl_plot_text_escape(text, buf, sizeof buf);
+    plvpor(0.0, 1.0, 0.0, 1.0);
+    plwind(0.0, 1.0, 0.0, 1.0);
+    plschr(0.0, 0.8 * p->scale * size);
+    plcol0(RBL_COL_AXES);
+    plptex(x, y, 1.0, 0.0, 0.0, buf);
+}
+
+void rbl_plot_char_size(const rbl_page *p, double rel, double *cw, double *ch) {
+    plschr(0.0, 0.8 * p->scale * rel);
+    PLFLT def, ht, x0, x1, y0, y1;
+    plgchr(&def, &ht);
+    plgspa(&x0, &x1, &y0, &y1);
+    *cw = ht / (x1 - x0);
+    *ch = ht / (y1 - y0);
+}
+
+rbl_plot_record *rbl_plot_new_record(rbl_page *p, const char *kind, const char *title, const char *xlabel,
+                                     const char *ylabel) {
+    rbl_plot_log *log = p->options.log;
+    if (!log || log->count >= RBL_PLOT_LOG_MAX) return NULL;
+    rbl_plot_record *r = &log->record[log->count++];
+    memset(r, 0, sizeof *r);
+    snprintf(r->file, sizeof r->file, "%.255s", p->path);
+    snprintf(r->kind, sizeof r->kind, "%s", kind);
+    snprintf(r->title, sizeof r->title, "%s", title ? title : "");
+    snprintf(r->xlabel, sizeof r->xlabel, "%s", xlabel ? xlabel : "");
+    snprintf(r->ylabel, sizeof r->ylabel, "%s", ylabel ? ylabel : "");
+    return r;
+}
+
+void rbl_page_panel(rbl_page *p, const rbl_panel *panel, rbl_rect r) {
+    switch (panel->kind) {
+    case RBL_PANEL_CHART:
+        if (panel->chart_count) rbl_plot_draw_chart(p, &panel->charts[0], r, NULL, 1, 1);
+        break;
+    case RBL_PANEL_STACK: rbl_plot_draw_stack(p, panel, r); break;
+    case RBL_PANEL_MAP:
+        if (panel->map) rbl_plot_draw_map(p, panel->map, r);
+        break;
+    case RBL_PANEL_TABLE:
+        if (panel->table) rbl_plot_draw_table(p, panel->table, r, 1.0);
+        break;
     }
 }
 
-static void pad(double *lo, double *hi) {
-    if (!isfinite(*lo) || !isfinite(*hi)) {
-        *lo = 0.0;
-        *hi = 1.0;
-    }
-    double d = *hi - *lo;
-    if (d <= 0.0) d = fabs(*hi) > 0 ? fabs(*hi) * 0.1 : 1.0;
-    *lo -= 0.05 * d;
-    *hi += 0.05 * d;
+rbl_status rbl_plot_panel(const char *path, const rbl_plot_options *o, const rbl_panel *panel, rbl_error *err) {
+    rbl_page p;
+    rbl_status st = rbl_page_begin(&p, path, o, err);
+    if (st) return st;
+    if (panel->kind == RBL_PANEL_TABLE && panel->table) /* a table alone: larger, with a margin */
+        rbl_plot_draw_table(&p, panel->table, (rbl_rect){0.05, 0.95, 0.05, 0.95}, 1.4);
+    else
+        rbl_page_panel(&p, panel, (rbl_rect){0.0, 1.0, 0.0, 1.0});
+    return rbl_page_end(&p, err);
 }
+
+rbl_status rbl_plot_chart(const char *path, const rbl_plot_options *o, const rbl_chart *c, rbl_error *err) {
+    rbl_panel panel = {RBL_PANEL_CHART, c, 1, NULL, NULL, NULL};
+    return rbl_plot_panel(path, o, &panel, err);
+}
+
+/* ---- the first API ---- */
 
 rbl_status rbl_plot_lines(const char *path, rbl_plot_format format, const char *title, const char *xlabel,
                           const char *ylabel, const rbl_series *series, size_t count, rbl_error *err) {
-    char tmp[1100];
-    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
-    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
-    for (size_t k = 0; k < count; ++k) {
-        range(series[k].x, series[k].count, &x0, &x1);
-        range(series[k].y, series[k].count, &y0, &y1);
-    }
-    pad(&x0, &x1);
-    pad(&y0, &y1);
-    begin(tmp, format);
-    plcol0(1);
-    plschr(0.0, 0.8);
-    plenv(x0, x1, y0, y1, 0, 2);
-    pllab(xlabel, ylabel, title);
-    PLINT opt[8], lcol[8], lsty[8];
-    PLFLT lwid[8];
-    const char *text[8];
-    size_t nl = count < 8 ? count : 8;
-    for (size_t k = 0; k < nl; ++k) {
-        const rbl_series *s = &series[k];
-        PLFLT *xs = malloc(s->count * sizeof *xs), *ys = malloc(s->count * sizeof *ys);
-        if (xs && ys) {
-            for (size_t i = 0; i < s->count; ++i) {
-                xs[i] = s->x[i];
-                ys[i] = s->y[i];
-            }
-            plcol0((PLINT)(2 + k));
-            plwidth(1.6);
-            if (s->points)
-                plstring((PLINT)s->count, xs, ys, ".");
-            else
-                plline((PLINT)s->count, xs, ys);
-        }
-        free(xs);
-        free(ys);
-        opt[k] = s->points ? PL_LEGEND_SYMBOL : PL_LEGEND_LINE;
-        lcol[k] = (PLINT)(2 + k);
-        lsty[k] = 1;
-        lwid[k] = 1.6;
-        text[k] = s->label ? s->label : "";
-    }
-    PLFLT lw, lh;
-    PLINT tcol[8];
-    PLFLT tscale = 0.7;
-    for (size_t k = 0; k < nl; ++k) tcol[k] = 1;
-    const char *sym[8];
-    PLINT scol[8], snum[8];
-    PLFLT sscale[8];
-    for (size_t k = 0; k < nl; ++k) {
-        sym[k] = ".";
-        scol[k] = (PLINT)(2 + k);
-        snum[k] = 3;
-        sscale[k] = 2.0;
-    }
-    if (nl > 0)
-        pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE,
-                 0.01, 0.01, 0.1, 0, 1, 1, 0, 0, (PLINT)nl, opt, 1.0, tscale, 2.0, 0.0, tcol, text, NULL, NULL, NULL,
-                 NULL, lcol, lsty, lwid, scol, sscale, snum, sym);
-    return finish(tmp, path, err);
+    rbl_plot_options o = rbl_plot_options_default();
+    o.format = format;
+    rbl_chart c;
+    memset(&c, 0, sizeof c);
+    c.title = title;
+    c.xlabel = xlabel;
+    c.ylabel = ylabel;
+    c.series = series;
+    c.series_count = count;
+    return rbl_plot_chart(path, &o, &c, err);
 }
 
 rbl_status rbl_plot_map(const char *path, rbl_plot_format format, const char *title, const double *x, const double *y,
                         const double *c, size_t n, const char *clabel, rbl_error *err) {
-    char tmp[1100];
-    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
-    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY, c0 = INFINITY, c1 = -INFINITY;
-    range(x, n, &x0, &x1);
-    range(y, n, &y0, &y1);
-    range(c, n, &c0, &c1);
-    pad(&x0, &x1);
-    pad(&y0, &y1);
-    if (!(c1 > c0)) c1 = c0 + 1.0;
-    begin(tmp, format);
-    plcol0(1);
-    plschr(0.0, 0.8);
-    plenv(x0, x1, y0, y1, 1, 0);
-    char lab[256];
-    snprintf(lab, sizeof lab, "%s (colour: %s, blue low, red high)", title, clabel);
-    pllab("x east [m]", "y north [m]", lab);
-    /* colour map 1: blue -> red */
-    PLFLT pos[2] = {0.0, 1.0}, r[2] = {0.1, 0.9}, g[2] = {0.2, 0.1}, b[2] = {0.9, 0.1};
-    plscmap1l(1, 2, pos, r, g, b, NULL);
-    plwidth(3.0);
-    for (size_t i = 0; i + 1 < n; ++i) {
-        PLFLT xs[2] = {x[i], x[i + 1]}, ys[2] = {y[i], y[i + 1]};
-        plcol1((0.5 * (c[i] + c[i + 1]) - c0) / (c1 - c0));
-        plline(2, xs, ys);
-    }
-    /* colour bar */
-    PLFLT cw, ch;
-    PLINT cont_color = 0;
-    PLFLT cont_width = 0;
-    PLINT n_labels = 1, label_opts[1] = {PL_COLORBAR_LABEL_BOTTOM};
-    const char *labels[1] = {clabel};
-    PLINT n_axes = 1;
-    const char *axis_opts[1] = {"bcvtm"};
-    PLFLT ticks[1] = {0.0};
-    PLINT sub_ticks[1] = {0};
-    PLINT n_values[1] = {2};
-    PLFLT vals[2] = {c0, c1};
-    PLFLT *values[1] = {vals};
-    plcol0(1);
-    plcolorbar(&cw, &ch, PL_COLORBAR_GRADIENT | PL_COLORBAR_SHADE_LABEL, PL_POSITION_RIGHT | PL_POSITION_INSIDE, 0.02,
-               0.1, 0.03, 0.5, 0, 1, 1, 0.0, 0.0, cont_color, cont_width, n_labels, label_opts, labels, n_axes,
-               axis_opts, ticks, sub_ticks, n_values, (const PLFLT *const *)values);
-    return finish(tmp, path, err);
+    rbl_plot_options o = rbl_plot_options_default();
+    o.format = format;
+    rbl_map m;
+    memset(&m, 0, sizeof m);
+    m.title = title;
+    m.x = x;
+    m.y = y;
+    m.count = n;
+    m.value = c;
+    m.value_label = clabel;
+    rbl_panel panel = {RBL_PANEL_MAP, NULL, 0, NULL, &m, NULL};
+    return rbl_plot_panel(path, &o, &panel, err);
 }

@@ -1,6 +1,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "rbl_sim.h"
 
+#include "rbl_lap_figures.h"
+
 #include <errno.h>
 #include <sys/stat.h>
 
@@ -165,65 +167,18 @@ rbl_status rbl_sim_mkdir(const char *dir, rbl_error *err) {
 
 rbl_status rbl_sim_plot_lap(const rbl_sim_run *run, const rbl_lap *lap, const char *dir, rbl_plot_format f,
                             const char *prefix, rbl_error *err) {
-    rbl_status st = rbl_sim_mkdir(dir, err);
-    if (st) return st;
-    const rbl_path_stations *ps = rbl_path_get(run->path);
-    size_t n = lap->count;
-    double *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *c = malloc(n * sizeof *c), *d = malloc(n * sizeof *d);
-    if (!a || !b || !c || !d) {
-        free(a);
-        free(b);
-        free(c);
-        free(d);
-        return rbl_error_set(err, RBL_ERR_NOMEM, dir, -1, NULL, "out of memory");
-    }
-    char path[1200];
-    const char *ext = rbl_plot_extension(f);
-    /* speed and speed limit against distance (km/h) */
-    for (size_t i = 0; i < n; ++i) {
-        a[i] = lap->v[i] * 3.6;
-        b[i] = fmin(lap->v_lim[i], 100.0) * 3.6;
-    }
-    rbl_series s1[2] = {{ps->sigma, a, n, "speed", 0}, {ps->sigma, b, n, "speed limit V_lim", 0}};
-    snprintf(path, sizeof path, "%s/%s_speed.%s", dir, prefix, ext);
-    st = rbl_plot_lines(path, f, "Speed along the lap", "distance [m]", "speed [km/h]", s1, 2, err);
-    /* track map coloured by speed */
-    if (!st) {
-        snprintf(path, sizeof path, "%s/%s_map.%s", dir, prefix, ext);
-        st = rbl_plot_map(path, f, "Track map", ps->x, ps->y, a, n, "speed [km/h]", err);
-    }
-    /* g-g diagram of the lap: ay (left +) against ax, in g */
-    if (!st) {
-        for (size_t i = 0; i < n; ++i) {
-            c[i] = -lap->ay_tilde[i] / 9.81;
-            d[i] = lap->ax_tilde[i] / 9.81;
-        }
-        rbl_series s2[1] = {{c, d, n, "apparent accelerations along the lap", 1}};
-        snprintf(path, sizeof path, "%s/%s_gg.%s", dir, prefix, ext);
-        st = rbl_plot_lines(path, f, "g-g diagram of the lap", "ay~ / g (left +)", "ax~ / g", s2, 1, err);
-    }
-    /* vertical loads */
-    if (!st) {
-        rbl_series s3[2] = {{ps->sigma, lap->n_front, n, "front N_f", 0}, {ps->sigma, lap->n_rear, n, "rear N_r", 0}};
-        snprintf(path, sizeof path, "%s/%s_loads.%s", dir, prefix, ext);
-        st = rbl_plot_lines(path, f, "Vertical tyre loads", "distance [m]", "load [N]", s3, 2, err);
-    }
-    /* road profile: elevation and camber, pitch in degrees */
-    if (!st) {
-        for (size_t i = 0; i < n; ++i) {
-            a[i] = ps->z[i] - ps->z[0];
-            b[i] = ps->phi[i] * 180.0 / 3.14159265358979;
-            c[i] = ps->mu[i] * 180.0 / 3.14159265358979;
-        }
-        rbl_series s4[3] = {{ps->sigma, a, n, "elevation - start [m]", 0},
-                            {ps->sigma, b, n, "camber [deg] (> 0 right edge lower)", 0},
-                            {ps->sigma, c, n, "pitch [deg] (> 0 uphill)", 0}};
-        snprintf(path, sizeof path, "%s/%s_road.%s", dir, prefix, ext);
-        st = rbl_plot_lines(path, f, "Road profile", "distance [m]", "m / deg", s4, 3, err);
-    }
-    free(a);
-    free(b);
-    free(c);
-    free(d);
+    rbl_plot_options o = rbl_plot_options_default();
+    o.format = f;
+    return rbl_sim_plots(run, lap, dir, prefix, &o, NULL, 0, err);
+}
+
+rbl_status rbl_sim_plots(const rbl_sim_run *run, const rbl_lap *lap, const char *dir, const char *prefix,
+                         const rbl_plot_options *options, const double *sector_at, size_t sector_count, rbl_error *err) {
+    rbl_lap_figures *fig = malloc(sizeof *fig);
+    if (!fig) return rbl_error_set(err, RBL_ERR_NOMEM, dir, -1, NULL, "out of memory");
+    rbl_status st = rbl_lap_figures_build(run, lap, options, sector_at, sector_count, fig, err);
+    if (!st) st = rbl_lap_figures_write(fig, dir, prefix, options, err);
+    rbl_lap_figures_free(fig);
+    free(fig);
     return st;
 }

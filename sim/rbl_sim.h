@@ -36,8 +36,13 @@ void rbl_sim_free(rbl_sim_run *run);
 void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, double seconds);
 void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *lap);
 
-/* Plots of one lap into dir (created if missing): <prefix>_speed, _map, _gg, _loads, _road. */
+/* Plots of one lap into dir (created if missing), in the options' format and units: <prefix>_speed (with
+ * lean, gear, engine speed and active limit), _map, _map_gear, _map_limit, _gg (with the envelope), _loads,
+ * _road, _sectors, and the tables <prefix>_sectors.csv, <prefix>_corners.csv (rbl_lap_figures.h). sector_at:
+ * sector boundaries along the spine (NULL: thirds). rbl_sim_plot_lap: the same with the default options. */
 #include "rbl_plot.h"
+rbl_status rbl_sim_plots(const rbl_sim_run *run, const rbl_lap *lap, const char *dir, const char *prefix,
+                         const rbl_plot_options *options, const double *sector_at, size_t sector_count, rbl_error *err);
 rbl_status rbl_sim_plot_lap(const rbl_sim_run *run, const rbl_lap *lap, const char *dir, rbl_plot_format format,
                             const char *prefix, rbl_error *err);
 /* mkdir -p */

@@ -1,0 +1,41 @@
+/* sim/: corners of a track found from its curvature, numbered along the lap from the line.
+ *
+ * A corner is a stretch where the smoothed plan curvature |kappa| exceeds kappa_min, its same-sign parts
+ * closer than merge_gap joined (a double apex is one corner, a chicane two), kept when it turns by at least
+ * angle_min. Its apex is the point of largest |kappa|; its zone, for gains and losses, runs from the middle of
+ * the straight before it to the middle of the straight after it, so the zones of a closed lap tile it. */
+#ifndef RBL_CORNERS_H
+#define RBL_CORNERS_H
+
+#include <stddef.h>
+
+typedef struct rbl_corner {
+    int number;        /* 1, 2, ... along the lap */
+    int direction;     /* +1 a left-hander, -1 a right-hander */
+    double start, apex, end; /* positions along the lap, in the caller's coordinate (m) */
+    double min_radius; /* m, 1 / the largest smoothed |kappa| */
+    double angle;      /* rad, turning angle |integral of kappa| */
+} rbl_corner;
+
+typedef struct rbl_corner_options {
+    double smooth;    /* m, width of the moving average of the curvature (default 20 m) */
+    double kappa_min; /* 1/m, threshold of a corner (default 1/300 m) */
+    double merge_gap; /* m, same-sign parts closer than this are one corner (default 40 m) */
+    double angle_min; /* rad, the smallest turning angle of a corner (default 15 degrees) */
+} rbl_corner_options;
+
+rbl_corner_options rbl_corner_options_default(void);
+
+/* Corners from kappa[i] (1/m, left +) at positions x[i] (n >= 4 samples, increasing). length > 0: a closed lap
+ * with x in [0, length); 0: an open road over [x[0], x[n-1]]. Writes up to max corners, sorted by apex, and
+ * returns how many there are (possibly more than max). */
+size_t rbl_corners_detect(const double *x, const double *kappa, size_t n, double length, const rbl_corner_options *options,
+                          rbl_corner *out, size_t max);
+
+/* The zone of corner k of count: [*from, *to). On a closed lap (length > 0) the first zone may start below 0
+ * and the last end beyond length (they wrap); on an open road the first starts at 0 and the last ends at
+ * length_open. */
+void rbl_corner_zone(const rbl_corner *corners, size_t count, size_t k, double length, double length_open, double *from,
+                     double *to);
+
+#endif

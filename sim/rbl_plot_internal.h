@@ -1,0 +1,47 @@
+/* Private to the rbl_plot*.c files: colour indices of PLplot's map 0 and the panel drawers. */
+#ifndef RBL_PLOT_INTERNAL_H
+#define RBL_PLOT_INTERNAL_H
+
+#include <plplot/plplot.h>
+
+#include "rbl_plot.h"
+
+enum {
+    RBL_COL_BG = 0,
+    RBL_COL_AXES = 1,
+    RBL_COL_SERIES = 2, /* 2 .. 11: the palette */
+    RBL_COL_GRID = 12,
+    RBL_COL_MUTED = 13,
+    RBL_COL_DYN = 14, /* set just before use: categories, bar signs */
+    RBL_COL_DYN2 = 15,
+    RBL_COL_LEGEND = 16, /* 16 .. 31: colours of a categorical legend */
+    RBL_COL_COUNT = 32
+};
+
+/* The margins of a chart inside its rectangle (normalised page units) and what it draws of its frame. */
+typedef struct rbl_chart_layout {
+    double left, right, bottom, top;
+    int xlabels;          /* 1: x tick numbers and the x label */
+    int title;            /* 1: the title above the box */
+    const double *xrange; /* shared x range [2], or NULL: from the data */
+} rbl_chart_layout;
+
+void rbl_plot_set_rgb(int index, const int rgb[3]);
+void rbl_plot_text_escape(const char *in, char *out, size_t size);
+/* Character height at relative size rel, as fractions of the page width (cw) and height (ch). */
+void rbl_plot_char_size(const rbl_page *p, double rel, double *cw, double *ch);
+rbl_plot_record *rbl_plot_new_record(rbl_page *p, const char *kind, const char *title, const char *xlabel,
+                                     const char *ylabel);
+/* The default layout of a chart alone in r. */
+rbl_chart_layout rbl_plot_chart_layout(const rbl_page *p, const rbl_chart *c, rbl_rect r);
+void rbl_plot_draw_chart(rbl_page *p, const rbl_chart *c, rbl_rect r, const rbl_chart_layout *layout, int xlabels,
+                         int title);
+void rbl_plot_draw_stack(rbl_page *p, const rbl_panel *panel, rbl_rect r);
+void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r);
+void rbl_plot_draw_table(rbl_page *p, const rbl_table *t, rbl_rect r, double size);
+/* A legend outside the right edge of the current viewport: n entries with PL_LEGEND_* options, colours, line
+ * styles (NULL: solid) and texts. */
+void rbl_plot_legend(const rbl_page *p, int n, const PLINT *opt, const PLINT *colour, const PLINT *style,
+                     const char *const *text, int columns);
+
+#endif

@@ -16,8 +16,9 @@ static const char *const help =
     "  --query V,GTILDE,AY   speed (m/s), apparent vertical and lateral acceleration (m/s^2); prints one JSON\n"
     "                        object per query: ax_max/ax_min, active limits, gear, rpm, loads at ax_max\n"
     "  -o TABLE.csv          the polar table rho~_max(alpha~, V, g~) of §3.6 (rho in g; alpha~ = atan2(ay, ax))\n"
-    "  --plot GG.png         g-g diagrams for a few speeds and g~ values\n"
+    "  --plot GG.png         g-g diagrams for a few speeds and g~ values (ay~ left +)\n"
     "  --plot-format F       png (default), svg or pdf\n"
+    "  --units kmh|si        plot units: km/h and g (default) or m/s and m/s^2\n"
     "  --v-step, --g-step    table steps (default 2.5 m/s and 0.05 g); --alpha-count N (default 361)\n"
     "Without --query, -o or --plot, the table goes to envelope.csv.\n";
 
@@ -39,7 +40,7 @@ static int parse3(const char *s, double v[3]) {
 
 int rbl_cmd_envelope(int argc, char **argv) {
     static const char *const vals[] = {"vehicle", "query", "o", "plot", "plot-format", "v-step", "g-step",
-                                       "alpha-count", NULL};
+                                       "alpha-count", "units", NULL};
     static const char *const flags[] = {"help", NULL};
     rbl_args a;
     rbl_error err;
@@ -53,8 +54,8 @@ int rbl_cmd_envelope(int argc, char **argv) {
     for (int i = 0; i < nq; ++i)
         if (parse3(queries[i], qv[i]) != 0 || qv[i][0] < 0.0)
             return rbl_cli_usage("envelope", "--query %s: expected V,GTILDE,AY with V >= 0", queries[i]);
-    rbl_plot_format pf = RBL_PLOT_PNG;
-    if (rbl_cli_plot_format(&a, "envelope", &pf)) return 2;
+    rbl_plot_options po = rbl_plot_options_default();
+    if (rbl_cli_plot_format(&a, "envelope", &po.format) || rbl_cli_units(&a, "envelope", &po.units)) return 2;
     double v_step, g_step, na;
     if (rbl_args_double(&a, "v-step", 2.5, 0.1, 50, &v_step, &err) ||
         rbl_args_double(&a, "g-step", 0.05, 0.005, 1.0, &g_step, &err) ||
@@ -115,27 +116,29 @@ int rbl_cmd_envelope(int argc, char **argv) {
     if (plot && code == 0) {
         enum { NA = 181 };
         static const double cases[5][2] = {{20, 1.0}, {40, 1.0}, {60, 1.0}, {40, 0.6}, {40, 1.4}};
-        static const char *const labels[5] = {"20 m/s, g~ = 1 g", "40 m/s, g~ = 1 g", "60 m/s, g~ = 1 g",
-                                              "40 m/s, g~ = 0.6 g", "40 m/s, g~ = 1.4 g"};
+        rbl_units u = po.units;
         double alpha[NA], rho[NA], xs[5][NA], ys[5][NA];
+        char labels[5][64], xl[64], yl[64];
         rbl_series s[5];
         for (int k = 0; k < NA; ++k) alpha[k] = -RBL_PI + 2.0 * RBL_PI * k / (NA - 1);
         for (int c = 0; c < 5; ++c) {
             rbl_vehicle_polar(veh, cases[c][0], cases[c][1] * g, alpha, NA, rho);
+            /* rho (in g) at alpha~ = atan2(ay~, ax~) with ay~ to the right inside: plotted left + */
             for (int k = 0; k < NA; ++k) {
-                xs[c][k] = rho[k] * sin(alpha[k]); /* ay~ / g */
-                ys[c][k] = rho[k] * cos(alpha[k]); /* ax~ / g */
+                xs[c][k] = rbl_units_accel(u, -rho[k] * sin(alpha[k]) * g);
+                ys[c][k] = rbl_units_accel(u, rho[k] * cos(alpha[k]) * g);
             }
-            s[c].x = xs[c];
-            s[c].y = ys[c];
-            s[c].count = NA;
-            s[c].label = labels[c];
-            s[c].points = 0;
+            snprintf(labels[c], sizeof labels[c], "%.0f %s, g~ = %.1f g", rbl_units_speed(u, cases[c][0]),
+                     rbl_units_speed_label(u), cases[c][1]);
+            s[c] = (rbl_series){xs[c], ys[c], NA, labels[c], 0};
         }
         char title[128];
         snprintf(title, sizeof title, "g-g diagram: %s", d->name);
-        if (rbl_plot_lines(plot, pf, title, "ay~ / g (right +)", "ax~ / g (traction +)", s, 5, &err))
-            code = rbl_cli_fail(&err);
+        snprintf(xl, sizeof xl, "ay~ [%s]" RBL_PLOT_LEFT, rbl_units_accel_label(u));
+        snprintf(yl, sizeof yl, "ax~ [%s] (+ traction)", rbl_units_accel_label(u));
+        rbl_chart chart = {.title = title, .xlabel = xl, .ylabel = yl, .series = s, .series_count = 5, .equal_axes = 1};
+        po.height = 800;
+        if (rbl_plot_chart(plot, &po, &chart, &err)) code = rbl_cli_fail(&err);
     }
     rbl_vehicle_destroy(veh);
     return code;

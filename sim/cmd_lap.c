@@ -11,6 +11,7 @@
 #include "rbl_road.h"
 #include "rbl_vehicle.h"
 #include "rbl_plot.h"
+#include "rbl_lap_figures.h"
 #include "rbl_sim.h"
 
 static const char *const help =
@@ -32,19 +33,28 @@ static const char *const help =
     "  --v-start V            standing start or open road: initial speed (m/s); default a flying lap\n"
     "  -o CHANNELS.csv        every channel at every station (docs/channels.md)\n"
     "  --summary SUMMARY.json lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings\n"
-    "  --plot-dir DIR         plots: speed, track map coloured by speed, g-g diagram, vertical loads, road profile\n"
-    "  --plot-format F        png (default), svg or pdf\n";
+    "  --plot-dir DIR         plots (docs/plots.md): speed over lean, gear, rpm and active limit; track maps by\n"
+    "                         speed, gear and limit; g-g-g with the envelope; loads; road profile; sector table;\n"
+    "                         and the sector and corner tables as CSV\n"
+    "  --plot-format F        png (default), svg or pdf\n"
+    "  --units kmh|si         plot and report units: km/h and g (default) or m/s and m/s^2\n"
+    "  --sectors D1,D2,...    sector boundaries along the spine from the line (m); default: thirds of the lap\n"
+    "  --report FILE          a one-page report (.pdf or .html): summary, sectors, corners, warnings, key plots\n";
 
 int rbl_cmd_lap(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "path", "jerk", "integrator", "step", "v-start", "o",
-                                       "omega-rate", "geometry", "summary", "plot-dir", "plot-format", NULL};
+                                       "omega-rate", "geometry", "summary", "plot-dir", "plot-format", "units",
+                                       "sectors", "report", NULL};
     static const char *const flags[] = {"help", "no-wdot", "cog-terms", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
-    rbl_plot_format pf = RBL_PLOT_PNG;
-    if (rbl_cli_plot_format(&a, "lap", &pf)) return 2;
+    rbl_plot_options po = rbl_plot_options_default();
+    const char *report = NULL;
+    if (rbl_cli_plot_format(&a, "lap", &po.format) || rbl_cli_units(&a, "lap", &po.units) ||
+        rbl_cli_report(&a, "lap", &report))
+        return 2;
     rbl_sim_inputs in;
     rbl_sim_inputs_default(&in);
     in.road_path = rbl_args_get(&a, "road");
@@ -77,6 +87,14 @@ int rbl_cmd_lap(int argc, char **argv) {
         return rbl_cli_usage("lap", "--omega-rate %s: expected spline or nodes", rate);
     rbl_sim_run run;
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
+    double sectors[RBL_LAP_MAX_SECTORS];
+    size_t nsec = 0;
+    const char *sec = rbl_args_get(&a, "sectors");
+    if (sec && rbl_sim_parse_sectors(sec, rbl_road_length(run.road), sectors, RBL_LAP_MAX_SECTORS - 1, &nsec) != 0) {
+        rbl_sim_free(&run);
+        return rbl_cli_usage("lap", "--sectors %s: expected up to %d increasing distances D1,D2,... inside (0, %.0f m)",
+                             sec, RBL_LAP_MAX_SECTORS - 1, rbl_road_length(run.road));
+    }
     double t0 = rbl_seconds();
     rbl_status st = rbl_profile_run(run.profile, &err);
     double dt = rbl_seconds() - t0;
@@ -101,7 +119,12 @@ int rbl_cmd_lap(int argc, char **argv) {
         rbl_text_free(&t);
     }
     const char *pdir = rbl_args_get(&a, "plot-dir");
-    if (!code && pdir && rbl_sim_plot_lap(&run, lap, pdir, pf, "lap", &err)) code = rbl_cli_fail(&err);
+    if (!code && pdir && rbl_sim_plots(&run, lap, pdir, "lap", &po, sectors, nsec, &err)) code = rbl_cli_fail(&err);
+    if (!code && report) {
+        rbl_table t;
+        rbl_sim_summary_table(&run, lap, po.units, &t);
+        if (rbl_sim_report(report, "ribbonlap lap", &run, lap, &t, NULL, &po, sectors, nsec, &err)) code = rbl_cli_fail(&err);
+    }
     rbl_sim_free(&run);
     return code;
 }

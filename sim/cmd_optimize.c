@@ -9,6 +9,7 @@
 #include "rbl_json.h"
 #include "rbl_optimize.h"
 #include "rbl_plot.h"
+#include "rbl_lap_figures.h"
 #include "rbl_sim.h"
 
 static const char *const help =
@@ -28,7 +29,10 @@ static const char *const help =
     "  -o PATH.csv            the line: s_m, n_m (+ left), x/y/z and every profile channel\n"
     "  --summary SUMMARY.json lap_time_s, centreline_lap_time_s, mincurv_lap_time_s, iterations, laps_evaluated,\n"
     "                         min_clearance_m, boundary_violations, converged\n"
-    "  --plot-dir DIR, --plot-format F   plots of the optimised lap\n";
+    "  --plot-dir DIR, --plot-format F   plots of the optimised lap (as lap --plot-dir)\n"
+    "  --units kmh|si         plot and report units: km/h and g (default) or m/s and m/s^2\n"
+    "  --sectors D1,D2,...    sector boundaries along the spine from the line (m); default: thirds of the lap\n"
+    "  --report FILE          a one-page report (.pdf or .html) of the optimised lap\n";
 
 static void progress(void *ctx, int it, double T, double step, double sec) {
     (void)ctx;
@@ -37,7 +41,8 @@ static void progress(void *ctx, int it, double T, double step, double sec) {
 
 int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
-                                       "hessian-every", "o", "summary", "plot-dir", "plot-format", NULL};
+                                       "hessian-every", "o", "summary", "plot-dir", "plot-format", "units", "sectors",
+                                       "report", NULL};
     static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", NULL};
     rbl_args a;
     rbl_error err;
@@ -66,8 +71,11 @@ int rbl_cmd_optimize(int argc, char **argv) {
     oo.max_iterations = (int)maxit;
     oo.hessian_every = (int)hev;
     oo.adaptive_knots = rbl_args_flag(&a, "adaptive-knots");
-    rbl_plot_format pf = RBL_PLOT_PNG;
-    if (rbl_cli_plot_format(&a, "optimize", &pf)) return 2;
+    rbl_plot_options plot = rbl_plot_options_default();
+    const char *report = NULL;
+    if (rbl_cli_plot_format(&a, "optimize", &plot.format) || rbl_cli_units(&a, "optimize", &plot.units) ||
+        rbl_cli_report(&a, "optimize", &report))
+        return 2;
     const char *init = rbl_args_get(&a, "init");
     const char *init_path = NULL;
     if (!init || strcmp(init, "mincurv") == 0) oo.init = RBL_INIT_MINCURV;
@@ -80,6 +88,14 @@ int rbl_cmd_optimize(int argc, char **argv) {
     in.profile.jerk = oo.jerk;
     rbl_sim_run run;
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
+    double sectors[RBL_LAP_MAX_SECTORS];
+    size_t nsec = 0;
+    const char *sec = rbl_args_get(&a, "sectors");
+    if (sec && rbl_sim_parse_sectors(sec, rbl_road_length(run.road), sectors, RBL_LAP_MAX_SECTORS - 1, &nsec) != 0) {
+        rbl_sim_free(&run);
+        return rbl_cli_usage("optimize", "--sectors %s: expected up to %d increasing distances D1,D2,... inside (0, %.0f m)",
+                             sec, RBL_LAP_MAX_SECTORS - 1, rbl_road_length(run.road));
+    }
     const rbl_path_stations *st = rbl_path_get(run.path);
     double *init_n = NULL;
     if (init_path) {
@@ -165,7 +181,26 @@ int rbl_cmd_optimize(int argc, char **argv) {
         rbl_text_free(&t);
     }
     const char *pdir = rbl_args_get(&a, "plot-dir");
-    if (!code && pdir && rbl_sim_plot_lap(&run, lap, pdir, pf, "optimized", &err)) code = rbl_cli_fail(&err);
+    if (!code && pdir && rbl_sim_plots(&run, lap, pdir, "optimized", &plot, sectors, nsec, &err)) code = rbl_cli_fail(&err);
+    if (!code && report) {
+        rbl_table t;
+        rbl_sim_summary_table(&run, lap, plot.units, &t);
+        char cell[2][RBL_TABLE_CELL];
+        snprintf(cell[0], sizeof cell[0], "%.3f / %.3f s", res.centreline_lap_time, res.mincurv_lap_time);
+        snprintf(cell[1], sizeof cell[1], "%d, %s", res.iterations, res.converged ? "converged" : "not converged");
+        const char *r1[] = {"centreline / min. curv.", cell[0], NULL}, *r2[] = {"iterations", cell[1], NULL};
+        rbl_table_add(&t, r1);
+        rbl_table_add(&t, r2);
+        char clear[RBL_TABLE_CELL];
+        snprintf(clear, sizeof clear, "%.3f m", br.min_clearance);
+        const char *r3[] = {"min. edge clearance", clear, NULL};
+        rbl_table_add(&t, r3);
+        char warn[240];
+        snprintf(warn, sizeof warn, "optimiser stopped: %s after %d iterations", res.stop_reason, res.iterations);
+        const char *extra[] = {res.converged ? NULL : warn, NULL};
+        if (rbl_sim_report(report, "ribbonlap optimize", &run, lap, &t, extra, &plot, sectors, nsec, &err))
+            code = rbl_cli_fail(&err);
+    }
     free(n);
     rbl_sim_free(&run);
     return code;

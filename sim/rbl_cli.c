@@ -10,6 +10,7 @@
 
 #include "rbl_csv.h"
 #include "rbl_plot.h"
+#include "rbl_report.h"
 
 static int in_list(const char *const *list, const char *name) {
     if (!list) return 0;
@@ -130,5 +131,20 @@ int rbl_cli_plot_format(const rbl_args *args, const char *cmd, rbl_plot_format *
     if (s && rbl_plot_format_parse(s, &f) != 0)
         return rbl_cli_usage(cmd, "--plot-format %s: expected png, svg or pdf", s);
     *format = f;
+    return 0;
+}
+
+int rbl_cli_units(const rbl_args *args, const char *cmd, rbl_units *units) {
+    rbl_units u = RBL_UNITS_KMH;
+    const char *s = rbl_args_get(args, "units");
+    if (s && rbl_units_parse(s, &u) != 0) return rbl_cli_usage(cmd, "--units %s: expected kmh or si", s);
+    *units = u;
+    return 0;
+}
+
+int rbl_cli_report(const rbl_args *args, const char *cmd, const char **path) {
+    const char *s = rbl_args_get(args, "report");
+    if (s && !rbl_report_path_ok(s)) return rbl_cli_usage(cmd, "--report %s: expected a file name ending in .pdf or .html", s);
+    *path = s;
     return 0;
 }

@@ -41,6 +41,13 @@ int rbl_cli_begin(int argc, char **argv, const char *const *with_value, const ch
  * returns 2. */
 int rbl_cli_plot_format(const rbl_args *args, const char *cmd, rbl_plot_format *format);
 
+/* --units kmh|si (default kmh: km/h and g; si: m/s and m/s^2) into *units; returns 0, or prints the usage error
+ * for cmd and returns 2. */
+int rbl_cli_units(const rbl_args *args, const char *cmd, rbl_units *units);
+
+/* --report FILE (.pdf or .html) into *path (NULL when absent); returns 0, or prints the usage error and returns 2. */
+int rbl_cli_report(const rbl_args *args, const char *cmd, const char **path);
+
 /* Print "ribbonlap: <one line>" for err to stderr and return its exit code. */
 int rbl_cli_fail(const rbl_error *err);
 /* A usage error for command cmd. */

@@ -158,3 +158,33 @@ void rbl_corner_zone(const rbl_corner *c, size_t count, size_t k, double length,
     if (k + 1 == count) *to = closed ? 0.5 * (c[count - 1].end + c[0].start + length) : length_open;
     else *to = 0.5 * (c[k].end + c[k + 1].start);
 }
+
+double rbl_grid_at(const double *v, size_t n, double step, double x) {
+    double q = x / step;
+    if (q <= 0.0) return v[0];
+    size_t i = (size_t)floor(q);
+    if (i + 1 >= n) return v[n - 1];
+    double f = q - (double)i;
+    return v[i] + f * (v[i + 1] - v[i]);
+}
+
+void rbl_corner_gains(const rbl_corner *c, size_t count, double length, const double *dt, size_t n, double step,
+                      double *gain) {
+    double end = step * (double)(n - 1);
+    for (size_t k = 0; k < count; ++k) {
+        double a, b;
+        rbl_corner_zone(c, count, k, length, end, &a, &b);
+        double g = 0.0;
+        /* the parts of [a, b) inside [0, end], and the wrapped ones */
+        if (a < 0.0) {
+            g += dt[n - 1] - rbl_grid_at(dt, n, step, end + a);
+            a = 0.0;
+        }
+        if (b > end) {
+            g += rbl_grid_at(dt, n, step, b - end) - dt[0];
+            b = end;
+        }
+        g += rbl_grid_at(dt, n, step, b) - rbl_grid_at(dt, n, step, a);
+        gain[k] = g;
+    }
+}

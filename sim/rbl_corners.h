@@ -38,4 +38,14 @@ size_t rbl_corners_detect(const double *x, const double *kappa, size_t n, double
 void rbl_corner_zone(const rbl_corner *corners, size_t count, size_t k, double length, double length_open, double *from,
                      double *to);
 
+/* The time gained or lost in each corner's zone: dt[i] is a time difference at position i * step from the
+ * line (i < count_dt, dt[0] at the line, the last at the lap's end); gain[k] = dt(zone end) - dt(zone start),
+ * the wrapped part of the first and last zones taken from the lap's end. The gains sum to dt at the end minus
+ * dt at the line. */
+void rbl_corner_gains(const rbl_corner *corners, size_t count, double length, const double *dt, size_t count_dt,
+                      double step, double *gain);
+
+/* dt interpolated at position x (clamped to the grid). */
+double rbl_grid_at(const double *dt, size_t count_dt, double step, double x);
+
 #endif

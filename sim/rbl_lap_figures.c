@@ -125,12 +125,11 @@ static void build_speed(rbl_lap_figures *f, const rbl_lap *lap, const rbl_plot_o
 
 /* ---- maps ---- */
 
-static void build_maps(rbl_lap_figures *f, const rbl_sim_run *run) {
+void rbl_sim_edges(const rbl_sim_run *run, double *left_x, double *left_y, double *right_x, double *right_y) {
     const rbl_path_stations *ps = rbl_path_get(run->path);
     size_t hint = 0;
-    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
-    /* the edges: the spine point plus or minus the half-widths along the right normal (ENU) */
-    for (size_t i = 0; i < f->n; ++i) {
+    /* the spine point plus or minus the half-widths along the right normal (ENU) */
+    for (size_t i = 0; i < ps->count; ++i) {
         rbl_road_point p;
         rbl_road_eval(run->road, ps->s[i], &p, &hint);
         double l[3], r[3], le[3], re[3];
@@ -140,34 +139,47 @@ static void build_maps(rbl_lap_figures *f, const rbl_sim_run *run) {
         }
         rbl_ned_to_enu(l, le);
         rbl_ned_to_enu(r, re);
-        f->left_x[i] = le[0];
-        f->left_y[i] = le[1];
-        f->right_x[i] = re[0];
-        f->right_y[i] = re[1];
-        x0 = fmin(x0, fmin(le[0], re[0]));
-        x1 = fmax(x1, fmax(le[0], re[0]));
-        y0 = fmin(y0, fmin(le[1], re[1]));
-        y1 = fmax(y1, fmax(le[1], re[1]));
+        left_x[i] = le[0];
+        left_y[i] = le[1];
+        right_x[i] = re[0];
+        right_y[i] = re[1];
     }
-    /* corner numbers outside each corner, 3.5 % of the map's size beyond the outer edge */
-    double off = 0.035 * fmax(x1 - x0, y1 - y0);
-    for (size_t k = 0; k < f->corner_count; ++k) {
-        /* the apex's spine s: the first station at or past its distance */
-        size_t lo = 0, hi = f->n - 1;
+}
+
+void rbl_sim_corner_labels(const rbl_sim_run *run, const rbl_corner *corners, size_t count, double offset, double *x,
+                           double *y) {
+    const rbl_path_stations *ps = rbl_path_get(run->path);
+    for (size_t k = 0; k < count; ++k) {
+        /* the apex's spine s: the last station at or before its distance */
+        size_t lo = 0, hi = ps->count - 1;
         while (hi - lo > 1) {
             size_t mid = (lo + hi) / 2;
-            if (ps->sigma[mid] <= f->corners[k].apex) lo = mid;
+            if (ps->sigma[mid] <= corners[k].apex) lo = mid;
             else hi = mid;
         }
-        double s = ps->s[lo];
         rbl_road_point p;
-        rbl_road_eval(run->road, s, &p, NULL);
-        double w = f->corners[k].direction > 0 ? p.w_right + off : -(p.w_left + off), q[3], e[3];
+        rbl_road_eval(run->road, ps->s[lo], &p, NULL);
+        /* outside the corner: to the right of a left-hander */
+        double w = corners[k].direction > 0 ? p.w_right + offset : -(p.w_left + offset), q[3], e[3];
         for (int c = 0; c < 3; ++c) q[c] = p.pos[c] + w * p.n[c];
         rbl_ned_to_enu(q, e);
-        f->label_x[k] = e[0];
-        f->label_y[k] = e[1];
+        x[k] = e[0];
+        y[k] = e[1];
     }
+}
+
+static void build_maps(rbl_lap_figures *f, const rbl_sim_run *run) {
+    const rbl_path_stations *ps = rbl_path_get(run->path);
+    rbl_sim_edges(run, f->left_x, f->left_y, f->right_x, f->right_y);
+    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    for (size_t i = 0; i < f->n; ++i) {
+        x0 = fmin(x0, fmin(f->left_x[i], f->right_x[i]));
+        x1 = fmax(x1, fmax(f->left_x[i], f->right_x[i]));
+        y0 = fmin(y0, fmin(f->left_y[i], f->right_y[i]));
+        y1 = fmax(y1, fmax(f->left_y[i], f->right_y[i]));
+    }
+    /* corner numbers 3.5 % of the map's size beyond the outer edge */
+    rbl_sim_corner_labels(run, f->corners, f->corner_count, 0.035 * fmax(x1 - x0, y1 - y0), f->label_x, f->label_y);
     rbl_map base;
     memset(&base, 0, sizeof base);
     base.x = ps->x;
@@ -437,21 +449,6 @@ rbl_panel rbl_lap_panel_sectors(const rbl_lap_figures *f) {
     return (rbl_panel){RBL_PANEL_TABLE, NULL, 0, NULL, NULL, &f->sectors};
 }
 
-/* A table as CSV: the header row, then the cells (quoted when they hold a comma). */
-static rbl_status write_table_csv(const rbl_table *t, const char *path, rbl_error *err) {
-    rbl_csv_writer w;
-    rbl_status st = rbl_csv_writer_open(&w, path, NULL, 0, err);
-    if (st) return st;
-    for (int r = 0; r < t->rows; ++r) {
-        char line[RBL_TABLE_COLS * (RBL_TABLE_CELL + 3)];
-        size_t k = 0;
-        for (int c = 0; c < t->cols; ++c)
-            k += (size_t)snprintf(line + k, sizeof line - k, "%s%s", c ? "," : "", t->cell[r][c]);
-        rbl_csv_writer_line(&w, line);
-    }
-    return rbl_csv_writer_commit(&w, err);
-}
-
 rbl_status rbl_lap_figures_write(const rbl_lap_figures *f, const char *dir, const char *prefix, const rbl_plot_options *o,
                                  rbl_error *err) {
     rbl_status st = rbl_sim_mkdir(dir, err);
@@ -477,11 +474,11 @@ rbl_status rbl_lap_figures_write(const rbl_lap_figures *f, const char *dir, cons
     }
     if (!st) {
         snprintf(path, sizeof path, "%s/%s_sectors.csv", dir, prefix);
-        st = write_table_csv(&f->sectors, path, err);
+        st = rbl_table_write_csv(&f->sectors, path, err);
     }
     if (!st) {
         snprintf(path, sizeof path, "%s/%s_corners.csv", dir, prefix);
-        st = write_table_csv(&f->corner_table, path, err);
+        st = rbl_table_write_csv(&f->corner_table, path, err);
     }
     return st;
 }

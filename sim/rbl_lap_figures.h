@@ -69,6 +69,23 @@ rbl_status rbl_lap_figures_write(const rbl_lap_figures *figures, const char *dir
  * along the path (sigma). Returns the count (at most max). */
 size_t rbl_sim_corners(const rbl_sim_run *run, rbl_corner *out, size_t max);
 
+/* The summary table of a lap: inputs, lap time, speeds, lean, accelerations, stations. The caller may add rows
+ * (rbl_table_add) before the report. */
+void rbl_sim_summary_table(const rbl_sim_run *run, const rbl_lap *lap, rbl_units units, rbl_table *table);
+
+/* The one-page report of a lap (rbl_report.h): title, the summary, sector and corner tables, the lap's
+ * warnings and extra (NULL-terminated, may be NULL) ones, the speed stack, the speed map and the g-g-g diagram. */
+rbl_status rbl_sim_report(const char *path, const char *title, const rbl_sim_run *run, const rbl_lap *lap,
+                          const rbl_table *summary, const char *const *extra_warnings, const rbl_plot_options *options,
+                          const double *sector_at, size_t sector_count, rbl_error *err);
+
+/* The track edges at the path's stations (ENU m; arrays of the station count). */
+void rbl_sim_edges(const rbl_sim_run *run, double *left_x, double *left_y, double *right_x, double *right_y);
+
+/* Positions for corner numbers on a map: offset metres beyond the edge on the outside of each corner. */
+void rbl_sim_corner_labels(const rbl_sim_run *run, const rbl_corner *corners, size_t count, double offset, double *x,
+                           double *y);
+
 /* Parse "D1,D2,..." (m, increasing, inside (0, length)) into at[] (at most max); 0 on success. */
 int rbl_sim_parse_sectors(const char *text, double length, double *at, size_t max, size_t *count);
 

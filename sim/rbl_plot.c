@@ -10,6 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "rbl_csv.h"
 #include "rbl_plot_internal.h"
 
 int rbl_plot_format_parse(const char *s, rbl_plot_format *out) {
@@ -97,6 +98,23 @@ void rbl_table_set(rbl_table *t, int row, int col, const char *fmt, ...) {
     if (col + 1 > t->cols) t->cols = col + 1;
 }
 
+rbl_status rbl_table_write_csv(const rbl_table *t, const char *path, rbl_error *err) {
+    rbl_csv_writer w;
+    rbl_status st = rbl_csv_writer_open(&w, path, NULL, 0, err);
+    if (st) return st;
+    for (int r = 0; r < t->rows; ++r) {
+        char line[RBL_TABLE_COLS * (RBL_TABLE_CELL + 3)];
+        size_t k = 0;
+        for (int c = 0; c < t->cols; ++c) {
+            int quote = strchr(t->cell[r][c], ',') != NULL;
+            k += (size_t)snprintf(line + k, sizeof line - k, "%s%s%s%s", c ? "," : "", quote ? "\"" : "", t->cell[r][c],
+                                  quote ? "\"" : "");
+        }
+        rbl_csv_writer_line(&w, line);
+    }
+    return rbl_csv_writer_commit(&w, err);
+}
+
 /* ---- pages ---- */
 
 static const char *device(rbl_plot_format f) {
@@ -114,6 +132,7 @@ rbl_status rbl_page_begin(rbl_page *p, const char *path, const rbl_plot_options 
     snprintf(p->tmp, sizeof p->tmp, "%s.tmp.%ld", path, (long)getpid());
     int w = p->options.width > 0 ? p->options.width : 1000, h = p->options.height > 0 ? p->options.height : 650;
     p->scale = fmin((double)w / 1000.0, (double)h / 650.0); /* a taller or wider page keeps the text size */
+    if (p->options.text_scale > 0.0) p->scale = p->options.text_scale;
     char geometry[64];
     snprintf(geometry, sizeof geometry, "%dx%d", w, h);
     PLINT strm;

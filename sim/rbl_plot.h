@@ -73,6 +73,7 @@ typedef struct rbl_plot_options {
     rbl_plot_format format;
     rbl_units units;
     int width, height;   /* page size in pixels (points for PDF); 0: 1000 x 650 */
+    double text_scale;   /* character size relative to the default; 0: from the page size */
     rbl_plot_log *log;   /* NULL, or a caller-owned record of every panel drawn */
 } rbl_plot_options;
 
@@ -136,6 +137,8 @@ typedef struct rbl_map {
     size_t count;
     const double *value;        /* colour by value (NULL: by category, or one colour) */
     const char *value_label;
+    double value_lo, value_hi;  /* the colour range when value_hi > value_lo, else the data's */
+    int diverging;              /* 1: blue - white - red about the middle of the range (differences) */
     const int *category;        /* colour by category code (gear, active limit) */
     const char *const *category_names;
     size_t category_count;
@@ -170,9 +173,12 @@ void rbl_table_set(rbl_table *t, int row, int col, const char *fmt, ...)
 #endif
     ;
 
+/* The table as CSV (atomic): the header row, then the cells, quoted when they hold a comma. */
+rbl_status rbl_table_write_csv(const rbl_table *t, const char *path, rbl_error *err);
+
 typedef enum rbl_panel_kind { RBL_PANEL_CHART = 0, RBL_PANEL_STACK, RBL_PANEL_MAP, RBL_PANEL_TABLE } rbl_panel_kind;
 
-/* One panel: a chart; a stack of charts[0..chart_count) (the first twice as tall) over an optional band, all
+/* One panel: a chart; a stack of charts[0..chart_count) (the first taller) over an optional band, all
  * on the x range of the first chart; a map; or a table. */
 typedef struct rbl_panel {
     rbl_panel_kind kind;

@@ -81,7 +81,7 @@ static size_t chart_legend_texts(const rbl_chart *c, const char **text, size_t m
 }
 
 void rbl_plot_legend(const rbl_page *p, int n, const PLINT *opt, const PLINT *colour, const PLINT *style,
-                     const char *const *text, int columns) {
+                     const char *const *text, int columns, double size) {
     if (n <= 0) return;
     enum { M = RBL_PLOT_MAX_SERIES };
     char buf[M][80];
@@ -97,7 +97,7 @@ void rbl_plot_legend(const rbl_page *p, int n, const PLINT *opt, const PLINT *co
         lsty[i] = style ? style[i] : 1;
         lwid[i] = 2.0;
         snum[i] = 3;
-        sscale[i] = 1.5;
+        sscale[i] = 0.9;
         sym[i] = "\u2022"; /* a filled dot */
         bpat[i] = 0;
         bscale[i] = 0.8;
@@ -108,12 +108,12 @@ void rbl_plot_legend(const rbl_page *p, int n, const PLINT *opt, const PLINT *co
     int nrow = (k + columns - 1) / columns;
     pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
              PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, 0.01, 0.0, 0.045,
-             RBL_COL_BG, RBL_COL_MUTED, 1, nrow, columns, k, opt, 0.8, 0.8 * p->scale * LEGEND_TEXT, 1.6, 0.0, tcol,
+             RBL_COL_BG, RBL_COL_MUTED, 1, nrow, columns, k, opt, 0.8, 0.8 * p->scale * LEGEND_TEXT * size, 1.6, 0.0, tcol,
              tx, cols, bpat, bscale, bwid, cols, lsty, lwid, cols, sscale, snum, sym);
     plschr(0.0, 0.8 * p->scale);
 }
 
-static void draw_chart_legend(const rbl_page *p, const rbl_chart *c) {
+static void draw_chart_legend(const rbl_page *p, const rbl_chart *c, double size) {
     PLINT opt[RBL_PLOT_MAX_SERIES], col[RBL_PLOT_MAX_SERIES], sty[RBL_PLOT_MAX_SERIES];
     const char *text[RBL_PLOT_MAX_SERIES];
     int k = 0;
@@ -140,7 +140,7 @@ static void draw_chart_legend(const rbl_page *p, const rbl_chart *c) {
             ++k;
         }
     }
-    rbl_plot_legend(p, k, opt, col, sty, text, 1);
+    rbl_plot_legend(p, k, opt, col, sty, text, 1, size);
 }
 
 /* ---- layout ---- */
@@ -156,9 +156,13 @@ rbl_chart_layout rbl_plot_chart_layout(const rbl_page *p, const rbl_chart *c, rb
     const char *text[RBL_PLOT_MAX_SERIES];
     size_t n = chart_legend_texts(c, text, RBL_PLOT_MAX_SERIES);
     l.right = n ? legend_width(p, text, n, 1) : 2.0 * cw;
-    /* never more than 40 % of the rectangle's width for the legend */
-    double wmax = 0.4 * (r.x1 - r.x0);
-    if (l.right > wmax) l.right = wmax;
+    l.legend_size = 1.0;
+    /* never more than 35 % of the rectangle's width for the legend: smaller text instead */
+    double wmax = 0.35 * (r.x1 - r.x0);
+    if (l.right > wmax) {
+        l.legend_size = fmax(0.5, wmax / l.right);
+        l.right = wmax;
+    }
     l.xlabels = 1;
     l.title = 1;
     return l;
@@ -353,7 +357,7 @@ static void draw_markers(const rbl_chart *c, double x0, double x1, double y0, do
         if (x < x0 || x > x1) continue;
         double pos = (x - x0) / (x1 - x0);
         size_t len = strlen(c->markers[i].label);
-        row = pos - last < (0.5 * (double)(len + last_len) + 0.6) * char_w ? !row : 0;
+        row = pos - last < (0.5 * (double)(len + last_len) + 1.0) * char_w ? !row : 0;
         mtex("t", row ? 1.5 : 0.4, pos, 0.5, c->markers[i].label);
         last = pos;
         last_len = len;
@@ -420,9 +424,20 @@ void rbl_plot_draw_chart(rbl_page *p, const rbl_chart *c, rbl_rect r, const rbl_
     plcol0(RBL_COL_AXES);
     plschr(0.0, 0.8 * p->scale);
     if (xlabels && c->xlabel) mtex("b", 2.8, 0.5, 0.5, c->xlabel);
-    if (c->ylabel) mtex("l", 4.6, 0.5, 0.5, c->ylabel);
+    if (c->ylabel) {
+        /* a label longer than its box gets smaller text */
+        PLFLT vx0, vx1, vy0, vy1, sx0, sx1, sy0, sy1, def, ht;
+        plgvpd(&vx0, &vx1, &vy0, &vy1);
+        plgspa(&sx0, &sx1, &sy0, &sy1);
+        plgchr(&def, &ht);
+        double need = 0.6 * ht * (double)strlen(c->ylabel), have = (vy1 - vy0) * (sy1 - sy0);
+        double f = need > have ? fmax(0.55, have / need) : 1.0;
+        plschr(0.0, 0.8 * p->scale * f);
+        mtex("l", 4.6 / f, 0.5, 0.5, c->ylabel); /* the offset counts character heights */
+        plschr(0.0, 0.8 * p->scale);
+    }
     if (title && c->title && c->title[0]) mtex("t", c->marker_count ? 2.7 : 1.0, 0.5, 0.5, c->title);
-    draw_chart_legend(p, c);
+    draw_chart_legend(p, c, l.legend_size > 0 ? l.legend_size : 1.0);
     record_chart(p, c, x0, x1, y0, y1);
 }
 
@@ -467,7 +482,7 @@ static void draw_band(rbl_page *p, const rbl_band *b, rbl_rect r, const rbl_char
         for (size_t j = 0; j < b->count; ++j) seen[k] += b->code[j] == code;
         ++k;
     }
-    rbl_plot_legend(p, k, opt, col, NULL, text, 1);
+    rbl_plot_legend(p, k, opt, col, NULL, text, 1, l->legend_size > 0 ? l->legend_size : 1.0);
     rbl_plot_record *rec = rbl_plot_new_record(p, "band", b->title, "", b->title);
     if (rec) {
         rec->x0 = x0;
@@ -499,19 +514,20 @@ void rbl_plot_draw_stack(rbl_page *p, const rbl_panel *panel, rbl_rect r) {
     if (panel->band) {
         const char *wide[1] = {"top speed "};
         double wb = legend_width(p, wide, 1, 1);
-        if (wb > l.right) l.right = fmin(wb, 0.4 * (r.x1 - r.x0));
+        if (wb > l.right) l.right = fmin(wb, 0.35 * (r.x1 - r.x0));
     }
     double x0, x1, y0, y1;
     data_range(&panel->charts[0], &x0, &x1, &y0, &y1);
     double xr[2] = {x0, x1};
     l.xrange = xr;
-    /* heights: the first chart twice the others, the band a third */
-    double total = 2.0 + (double)(n - 1) + (panel->band ? 0.35 : 0.0);
+    /* heights: the first chart 1.6 times the others, the band a third */
+    const double first = n > 2 ? 1.6 : 2.0;
+    double total = first + (double)(n - 1) + (panel->band ? 0.35 : 0.0);
     double top_margin = l.top, bottom_margin = 3.6 * ch;
     double usable = (r.y1 - r.y0) - top_margin - bottom_margin;
     double gap = 0.6 * ch, y = r.y1 - top_margin;
     for (size_t k = 0; k < n; ++k) {
-        double h = usable * (k == 0 ? 2.0 : 1.0) / total;
+        double h = usable * (k == 0 ? first : 1.0) / total;
         int last = k + 1 == n && !panel->band;
         /* the rectangle of chart k: its box from y - h + gap to y, the title margin above the first */
         rbl_chart_layout lk = l;
@@ -536,6 +552,12 @@ void rbl_plot_draw_stack(rbl_page *p, const rbl_panel *panel, rbl_rect r) {
 
 /* ---- tables ---- */
 
+double rbl_plot_table_height(const rbl_page *p, const rbl_table *t, double size) {
+    double cw, ch;
+    rbl_plot_char_size(p, size, &cw, &ch);
+    return ((double)(t->rows + (t->title[0] ? 1 : 0)) * 1.55 + 0.5) * ch;
+}
+
 void rbl_plot_draw_table(rbl_page *p, const rbl_table *t, rbl_rect r, double size) {
     double cw, ch;
     rbl_plot_char_size(p, size, &cw, &ch);
@@ -546,7 +568,7 @@ void rbl_plot_draw_table(rbl_page *p, const rbl_table *t, rbl_rect r, double siz
         total += width[c];
     }
     double rows_h = (double)(t->rows + (t->title[0] ? 1 : 0)) * 1.55;
-    double fit = fmin((r.x1 - r.x0) / ((total * 0.62 + 1.6 * (double)t->cols) * cw), (r.y1 - r.y0) / (rows_h * ch));
+    double fit = fmin((r.x1 - r.x0) / ((total * 0.62 + 2.2 * (double)t->cols) * cw), (r.y1 - r.y0) / (rows_h * ch));
     if (fit < 1.0) {
         size *= fit;
         rbl_plot_char_size(p, size, &cw, &ch);
@@ -566,7 +588,7 @@ void rbl_plot_draw_table(rbl_page *p, const rbl_table *t, rbl_rect r, double siz
     for (int row = 0; row < t->rows; ++row) {
         double x = r.x0;
         for (int c = 0; c < t->cols; ++c) {
-            double w = (width[c] * 0.62 + 1.6) * cw;
+            double w = (width[c] * 0.62 + 2.2) * cw;
             rbl_plot_text_escape(t->cell[row][c], buf, sizeof buf);
             plcol0(row == 0 ? RBL_COL_MUTED : RBL_COL_AXES);
             if (c == 0) plptex(x, y, 1.0, 0.0, 0.0, buf);

@@ -24,6 +24,7 @@ typedef struct rbl_chart_layout {
     int xlabels;          /* 1: x tick numbers and the x label */
     int title;            /* 1: the title above the box */
     const double *xrange; /* shared x range [2], or NULL: from the data */
+    double legend_size;   /* legend text relative to its default (1: as designed) */
 } rbl_chart_layout;
 
 void rbl_plot_set_rgb(int index, const int rgb[3]);
@@ -39,9 +40,11 @@ void rbl_plot_draw_chart(rbl_page *p, const rbl_chart *c, rbl_rect r, const rbl_
 void rbl_plot_draw_stack(rbl_page *p, const rbl_panel *panel, rbl_rect r);
 void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r);
 void rbl_plot_draw_table(rbl_page *p, const rbl_table *t, rbl_rect r, double size);
+/* The height (normalised page units) a table takes at text size size. */
+double rbl_plot_table_height(const rbl_page *p, const rbl_table *t, double size);
 /* A legend outside the right edge of the current viewport: n entries with PL_LEGEND_* options, colours, line
- * styles (NULL: solid) and texts. */
+ * styles (NULL: solid) and texts, at size times the legend's default text. */
 void rbl_plot_legend(const rbl_page *p, int n, const PLINT *opt, const PLINT *colour, const PLINT *style,
-                     const char *const *text, int columns);
+                     const char *const *text, int columns, double size);
 
 #endif

@@ -17,10 +17,14 @@ static void extent(const double *v, size_t n, double *lo, double *hi) {
 }
 
 /* Colour map 1 for values: dark blue, cyan, yellow, red (slow to fast). */
-static void value_colours(void) {
+static void value_colours(int diverging) {
     PLFLT pos[5] = {0.0, 0.3, 0.55, 0.8, 1.0};
     PLFLT r[5] = {0.10, 0.10, 0.95, 0.95, 0.65}, g[5] = {0.15, 0.70, 0.85, 0.35, 0.05}, b[5] = {0.60, 0.85, 0.20, 0.10, 0.10};
-    plscmap1l(1, 5, pos, r, g, b, NULL);
+    /* differences: dark blue, white at zero, dark red */
+    PLFLT dp[5] = {0.0, 0.25, 0.5, 0.75, 1.0};
+    PLFLT dr[5] = {0.02, 0.40, 0.90, 0.85, 0.55}, dg[5] = {0.19, 0.60, 0.90, 0.35, 0.0}, db[5] = {0.38, 0.85, 0.90, 0.25, 0.05};
+    if (diverging) plscmap1l(1, 5, dp, dr, dg, db, NULL);
+    else plscmap1l(1, 5, pos, r, g, b, NULL);
 }
 
 static void draw_edges(const rbl_map *m) {
@@ -47,7 +51,7 @@ static void draw_line(const rbl_map *m, double c0, double c1) {
     for (size_t i = 0; i + 1 < m->count; ++i) {
         if (m->value) {
             double v = 0.5 * (m->value[i] + m->value[i + 1]);
-            plcol1(isfinite(v) ? (v - c0) / (c1 - c0) : 0.0);
+            plcol1(isfinite(v) ? fmin(1.0, fmax(0.0, (v - c0) / (c1 - c0))) : 0.0);
         } else if (m->category && m->category_colour) {
             int rgb[3];
             m->category_colour(m->category[i], rgb);
@@ -137,7 +141,7 @@ static int category_legend(const rbl_page *p, const rbl_map *m, char names[][64]
         snprintf(names[k], 64, "%s", text[k]);
         ++k;
     }
-    rbl_plot_legend(p, k, opt, col, NULL, text, 1);
+    rbl_plot_legend(p, k, opt, col, NULL, text, 1, 1.0);
     return k;
 }
 
@@ -158,6 +162,10 @@ void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r) {
     y0 -= margin;
     y1 += margin;
     extent(m->value, m->value ? m->count : 0, &c0, &c1);
+    if (m->value_hi > m->value_lo) {
+        c0 = m->value_lo;
+        c1 = m->value_hi;
+    }
     if (!(c1 > c0)) c1 = c0 + 1.0;
     /* the layout: a colour bar or legend outside the box, to its right */
     double cw, ch;
@@ -167,7 +175,8 @@ void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r) {
     layout_chart.title = m->title;
     layout_chart.xlabel = "x east [m]";
     rbl_chart_layout l = rbl_plot_chart_layout(p, &layout_chart, r);
-    l.right = (m->value ? 9.0 : 13.0) * cw;
+    size_t vl = m->value_label ? strlen(m->value_label) : 0;
+    l.right = (m->value ? fmax(9.0, 4.0 + 0.6 * (double)vl) : 13.0) * cw; /* the colour bar's label is centred on it */
     rbl_rect box = {r.x0 + l.left, r.x1 - l.right, r.y0 + l.bottom, r.y1 - l.top};
     plvpor(box.x0, box.x1, box.y0, box.y1);
     /* equal scales: widen the smaller range */
@@ -195,7 +204,7 @@ void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r) {
     plmtex("l", 4.6, 0.5, 0.5, "y north [m]");
     rbl_plot_text_escape(m->title, buf, sizeof buf);
     plmtex("t", 1.0, 0.5, 0.5, buf);
-    value_colours();
+    value_colours(m->diverging);
     draw_edges(m);
     draw_line(m, c0, c1);
     draw_start(m, 0.025 * fmax(x1 - x0, y1 - y0), 0.8 * p->scale * 0.75);

@@ -17,5 +17,5 @@ endif()
 if(RBL_BUILD_CLI)
   add_test(NAME example_telemetry
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/telemetry_job.sh $<TARGET_FILE:ribbonlap_cli> ${CMAKE_CURRENT_BINARY_DIR}/telemetry)
-  set_tests_properties(example_telemetry PROPERTIES PASS_REGULAR_EXPRESSION "biggest losses")
+  set_tests_properties(example_telemetry PROPERTIES PASS_REGULAR_EXPRESSION "gains and losses by corner")
 endif()

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the bundled example: fastest-lap's Mugello 3D KML edges -> ribbon -> the Supersport bike's
-# lap (and, when the optimiser is built, its optimised racing line), with the report and plots in OUT.
+# lap (and, when the optimiser is built, its optimised racing line), with the plots and the one-page report
+# (mugello_report.pdf) in OUT.
 # usage: examples/main_job.sh RIBBONLAP OUT
 set -euo pipefail
 rbl=${1:?path to the ribbonlap program}
@@ -19,9 +20,9 @@ if "$rbl" --help | grep -q '^  optimize'; then
     -o "$out/mugello_line.csv" --summary "$out/mugello_optimize.json" --plot-dir "$out" $iters
   "$rbl" lap --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
     --path "$out/mugello_line.csv" --jerk long -o "$out/mugello_channels.csv" --summary "$out/mugello_lap.json" \
-    --plot-dir "$out"
+    --plot-dir "$out" --report "$out/mugello_report.pdf"
 else
   "$rbl" lap --road "$out/mugello_ribbon.csv" --vehicle "$here/vehicles/supersport.yaml" \
-    -o "$out/mugello_channels.csv" --summary "$out/mugello_lap.json" --plot-dir "$out"
+    -o "$out/mugello_channels.csv" --summary "$out/mugello_lap.json" --plot-dir "$out" --report "$out/mugello_report.pdf"
 fi
 echo "main job done: results in $out"

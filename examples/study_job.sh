@@ -10,4 +10,4 @@ mkdir -p "$out"
 "$rbl" road build "$here/data/mugello/mugello_left_3d.kml" "$here/data/mugello/mugello_right_3d.kml" -o "$out/mugello_3d.csv" > /dev/null
 "$rbl" road build "$here/data/mugello/mugello_left_3d.kml" "$here/data/mugello/mugello_right_3d.kml" --2d -o "$out/mugello_2d.csv" > /dev/null
 "$rbl" study --vehicle "$here/vehicles/supersport.yaml" --road "$out/mugello_2d.csv" --label 2D \
-  --road "$out/mugello_3d.csv" --label 3D -o "$out/study"
+  --road "$out/mugello_3d.csv" --label 3D -o "$out/study" --report "$out/study/study_report.pdf"

@@ -1,6 +1,6 @@
 rbl_module(rbl_sim
-  SOURCES rbl_plot.c rbl_plot_chart.c rbl_plot_map.c rbl_plot_internal.h rbl_corners.c rbl_lap_figures.c rbl_lap_report.c rbl_report.c rbl_sim.c rbl_optimize.c rbl_boundary.c rbl_fcl.cpp rbl_telemetry.c
-  HEADERS rbl_plot.h rbl_corners.h rbl_lap_figures.h rbl_report.h rbl_sim.h rbl_optimize.h rbl_fcl.h rbl_telemetry.h
+  SOURCES rbl_plot.c rbl_plot_chart.c rbl_plot_map.c rbl_plot_internal.h rbl_corners.c rbl_lap_figures.c rbl_lap_report.c rbl_report.c rbl_sim.c rbl_optimize.c rbl_boundary.c rbl_fcl.cpp rbl_telemetry.c rbl_telemetry_gps.c rbl_telemetry_check.c rbl_telemetry_compare.c
+  HEADERS rbl_plot.h rbl_corners.h rbl_lap_figures.h rbl_report.h rbl_sim.h rbl_optimize.h rbl_fcl.h rbl_telemetry.h rbl_telemetry_gps.h rbl_telemetry_check.h rbl_telemetry_compare.h
   DEPS rbl_profile PkgConfig::PLPLOT fcl)
 
 if(RBL_BUILD_CLI)

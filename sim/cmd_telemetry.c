@@ -1,215 +1,367 @@
-/* ribbonlap telemetry: logged laps aligned to the track and compared with each other or a simulated lap. */
+/* ribbonlap telemetry: logged laps aligned to the track and compared with each other or a simulated lap, only
+ * when they lie on the same track in the same frame. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "rbl_cli.h"
 #include "rbl_csv.h"
+#include "rbl_json.h"
+#include "rbl_lap_figures.h"
 #include "rbl_plot.h"
+#include "rbl_report.h"
 #include "rbl_sim.h"
+#include "rbl_spline.h"
 #include "rbl_telemetry.h"
+#include "rbl_telemetry_check.h"
+#include "rbl_telemetry_compare.h"
+#include "rbl_telemetry_gps.h"
 
 static const char *const help =
     "usage: ribbonlap telemetry --log LOG [--log LOG2]... [--road ROAD.csv] [--against CHANNELS.csv] -o DIR\n\n"
     "Align logged laps to the track and compare them with the first log (or with a simulated lap): the time\n"
-    "difference along the lap, the segments where most time is lost or gained (start, end, seconds, entry /\n"
-    "apex / exit speeds), speed overlays, sector times, and the lap time recovered by closing each lap at the\n"
-    "line. Logs: CSV with time, speed and x/y positions (metres, in the ribbon's ENU frame when --road is\n"
-    "given), or FastF1 JSON exports (telemetry.Time/Speed, position_data.X/Y). Without --road the track\n"
-    "reference is the first log's own position trace.\n\n"
-    "  --columns SPEC     CSV column names: time=COL,speed=COL[:kph],x=COL,y=COL\n"
-    "  --sectors D1,D2    sector boundaries as distances from the line (m); default: from the first log's\n"
-    "                     logged sector times when the file has them\n"
+    "difference along the lap, the time gained and lost in every corner (corners found from the curvature and\n"
+    "numbered from the line) and sector, speed overlays, and the lap time recovered by closing each lap at the\n"
+    "line. A log is compared only when it lies on the track: at least 90 % of its samples within the edges plus\n"
+    "--tolerance, running forward, covering the lap; otherwise the command stops (exit 2) with the distance\n"
+    "found. Logs (docs/telemetry.md): CSV with time, speed and x/y (metres, in the ribbon's ENU frame) or lat/lon\n"
+    "columns (RaceChrono CSV v3 and AiM CSV exports included), GPX tracks, VBOX .vbo files, FastF1 JSON exports.\n"
+    "lat/lon logs are projected with the ribbon's georeference. Without --road the track is the first log's\n"
+    "own trace, and every other log must lie within 12 m of it.\n\n"
+    "  --road ROAD.csv    the ribbon the logs are compared on (needed for a simulated lap)\n"
     "  --against FILE     a simulated lap (ribbonlap lap -o channels: t_s, v_mps, x_m, y_m) as one more log\n"
-    "  --plot-format F    png (default), svg or pdf\n";
+    "  --register         fit logs in their own frame (FastF1, x/y) onto the road by a rotation and a translation\n"
+    "  --tolerance M      how far beyond the edges a sample may lie (default 5 m)\n"
+    "  --lap N|fastest    which complete lap of a session log (default fastest)\n"
+    "  --columns SPEC     CSV column names: time=COL,speed=COL[:kph],x=COL,y=COL or lat=COL,lon=COL\n"
+    "  --sectors D1,D2    sector boundaries as distances from the line (m); default: the first log's logged\n"
+    "                     sector times when it has them, else thirds of the lap\n"
+    "  --plot-format F    png (default), svg or pdf; --units kmh|si (default kmh)\n"
+    "  --report FILE      a one-page report (.pdf or .html)\n";
 
-#define MAX_LOGS 24
+#define MAX_LOGS RBL_CMP_MAX_LOGS
+
+typedef struct session {
+    int n;
+    const char *path[MAX_LOGS];
+    rbl_log log[MAX_LOGS];
+    rbl_aligned al[MAX_LOGS];
+    int simulated; /* 1: the last log is --against */
+    const char *road_path;
+    rbl_road *road;
+    rbl_corridor corridor;
+    rbl_track_ref ref;
+    double s_line, tolerance;
+    char notes[8][240];
+    int note_count;
+} session;
+
+static void note(session *S, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* A remark for the output and the report's warnings. */
+static void note(session *S, const char *fmt, ...) {
+    if (S->note_count >= 8) return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(S->notes[S->note_count++], sizeof S->notes[0], fmt, ap);
+    va_end(ap);
+}
+
+static void free_session(session *S) {
+    for (int k = 0; k < S->n; ++k) {
+        rbl_aligned_free(&S->al[k]);
+        rbl_log_free(&S->log[k]);
+    }
+    rbl_corridor_free(&S->corridor);
+    rbl_track_ref_free(&S->ref);
+    rbl_road_destroy(S->road);
+}
+
+static const char *base_name(const char *path) {
+    const char *s = strrchr(path, '/');
+    return s ? s + 1 : path;
+}
+
+/* The hint at the end of an error for a log that does not lie where it is compared. */
+static const char *hint_for(const session *S, const rbl_log *l, int registered) {
+    if (!S->road) {
+        if (l->frame == RBL_FRAME_RIBBON) return " (a simulated lap is in its ribbon's frame: give that ribbon with --road)";
+        return " (without --road the track is the first log's trace: logs in other frames need --road, and --register)";
+    }
+    switch (l->frame) {
+    case RBL_FRAME_FASTF1:
+        return registered ? "" : " (FastF1 positions are in the F1 live-timing frame: add --register to fit them onto the road)";
+    case RBL_FRAME_WGS84: return " (lat/lon logs are projected with the ribbon's georeference)";
+    case RBL_FRAME_RIBBON: return " (was the simulation run on this ribbon?)";
+    default:
+        return registered ? "" : " (x/y logs must be in the ribbon's ENU frame; add --register for a log in its own frame)";
+    }
+}
+
+/* ---- placing the logs ---- */
+
+static rbl_status project_all(session *S, rbl_error *err) {
+    const rbl_georef *geo = S->road ? rbl_road_georef(S->road) : NULL;
+    rbl_georef shared;
+    memset(&shared, 0, sizeof shared);
+    for (int k = 0; k < S->n; ++k) {
+        rbl_log *l = &S->log[k];
+        if (l->frame != RBL_FRAME_WGS84) continue;
+        if (S->road && !(geo && geo->valid && geo->epsg > 0))
+            return rbl_error_set(err, RBL_ERR_USAGE, S->path[k], -1, "a ribbon with a georeference (# ribbonlap georef: ...)",
+                                 "the log is in lat/lon and %s has no georeference (built from local ENU edges without "
+                                 "--origin), so the log cannot be placed on it", base_name(S->road_path));
+        rbl_status st = rbl_log_project(l, geo, &shared, err);
+        if (st) return st;
+    }
+    return RBL_OK;
+}
+
+/* With a road: register (when asked) and check every log on the ribbon's corridor; cut session logs to a lap. */
+static rbl_status place_on_road(session *S, int do_register, int lap, rbl_error *err) {
+    for (int k = 0; k < S->n; ++k) {
+        rbl_log *l = &S->log[k];
+        int registered = 0;
+        if (do_register && (l->frame == RBL_FRAME_FASTF1 || l->frame == RBL_FRAME_LOCAL)) {
+            rbl_rigid m;
+            rbl_status st = rbl_log_register(l, &S->corridor, &m, err);
+            if (st) return st;
+            rbl_log_move(l, &m);
+            registered = 1;
+            note(S, "%s: registered onto the road: rotation %.2f deg, shift (%.1f, %.1f) m, %.1f m RMS from the spine",
+                 l->name, m.angle * 180.0 / 3.14159265358979, m.tx, m.ty, m.rms);
+        }
+        rbl_fit_report r;
+        rbl_status st = rbl_log_fit(l, &S->corridor, S->tolerance, &r, NULL, err);
+        char what[160];
+        snprintf(what, sizeof what, "%s", base_name(S->road_path));
+        if (!st) st = rbl_fit_accept(&r, S->path[k], what, S->tolerance, hint_for(S, l, registered), err);
+        if (st) return st;
+        if (r.inside < 0.98)
+            note(S, "%s: %.0f %% of the samples on the road (median %.1f m beyond the edges, farthest %.1f m at t = %.1f s)",
+                 l->name, 100.0 * r.inside, r.median_outside, r.max_outside, r.t_max);
+        /* a session: keep one lap between two crossings of the line */
+        double tc[256], lt;
+        size_t nc = rbl_log_crossings(l, &S->corridor, tc, 256);
+        if (nc >= 2) {
+            st = rbl_log_pick_lap(l, tc, nc, lap, &lt, err);
+            if (st) return st;
+            if (lap > 0) note(S, "%s: lap %d of %zu complete laps (%.3f s between its line crossings)", l->name, lap, nc - 1, lt);
+            else note(S, "%s: the fastest of %zu complete laps (%.3f s between its line crossings)", l->name, nc - 1, lt);
+        } else {
+            /* one lap timed from its own zero: the log must start at the line */
+            double s0 = remainder(r.s_first - rbl_interp1(l->tv, l->v, l->v_count, l->t[0]) * l->t[0], S->corridor.length);
+            if (fabs(s0) > 60.0)
+                return rbl_error_set(err, RBL_ERR_GEOMETRY, S->path[k], -1, "a log timed from the line, or a complete lap "
+                                     "between two crossings", "at t = 0 it is %.0f m from the line and it crosses the line "
+                                     "%zu time%s", s0, nc, nc == 1 ? "" : "s");
+        }
+    }
+    return RBL_OK;
+}
+
+/* Without a road: the first log's trace is the track; every other log must lie on it. */
+static rbl_status place_on_trace(session *S, rbl_error *err) {
+    rbl_status st = rbl_track_ref_from_log(&S->log[0], &S->ref, err);
+    if (!st) st = rbl_corridor_from_ref(&S->ref, RBL_TRACE_HALF_WIDTH, &S->corridor, err);
+    if (st) return st;
+    for (int k = 1; k < S->n; ++k) {
+        rbl_fit_report r;
+        char what[160];
+        snprintf(what, sizeof what, "the trace of %s (within %.0f m of it)", S->log[0].name, RBL_TRACE_HALF_WIDTH);
+        st = rbl_log_fit(&S->log[k], &S->corridor, S->tolerance, &r, NULL, err);
+        if (!st) st = rbl_fit_accept(&r, S->path[k], what, S->tolerance, hint_for(S, &S->log[k], 0), err);
+        if (st) return st;
+    }
+    return RBL_OK;
+}
+
+/* ---- outputs ---- */
+
+static rbl_status write_channels(const session *S, const rbl_compare *cmp, const char *dir, rbl_error *err) {
+    char path[1200], header[8192];
+    snprintf(path, sizeof path, "%s/telemetry.csv", dir);
+    size_t hl = (size_t)snprintf(header, sizeof header, "distance_m");
+    for (int k = 0; k < S->n; ++k)
+        hl += (size_t)snprintf(header + hl, sizeof header - hl, ",t_s_%s,v_mps_%s,dt_s_%s", S->log[k].name, S->log[k].name,
+                               S->log[k].name);
+    rbl_csv_writer w;
+    rbl_status st = rbl_csv_writer_open(&w, path, NULL, 0, err);
+    if (st) return st;
+    rbl_csv_writer_line(&w, header);
+    w.column_count = 1 + 3 * (size_t)S->n;
+    double *row = malloc(w.column_count * sizeof *row);
+    for (size_t i = 0; i < cmp->m && row; ++i) {
+        size_t c = 0;
+        row[c++] = (double)i;
+        for (int k = 0; k < S->n; ++k) {
+            row[c++] = S->al[k].t_grid[i];
+            row[c++] = S->al[k].v_grid[i];
+            row[c++] = S->al[k].t_grid[i] - S->al[0].t_grid[i];
+        }
+        rbl_csv_writer_row(&w, row, 0);
+    }
+    free(row);
+    return rbl_csv_writer_commit(&w, err);
+}
+
+static rbl_status write_summary(const session *S, const rbl_compare *cmp, const char *dir, rbl_error *err) {
+    rbl_text t;
+    rbl_text_init(&t);
+    rbl_json_begin(&t);
+    rbl_json_number(&t, "reference_length_m", S->corridor.length);
+    rbl_json_string(&t, "reference", S->road ? S->road_path : "the first log's trace");
+    rbl_text_printf(&t, ",\n  \"laps\": [");
+    for (int k = 0; k < S->n; ++k) {
+        rbl_text_printf(&t, "%s{\"log\": \"%s\", \"lap_time_s\": %.6f, \"logged_lap_time_s\": ", k ? ", " : "", S->log[k].name,
+                        S->al[k].lap_time);
+        if (isfinite(S->log[k].logged_lap_time)) rbl_text_printf(&t, "%.6f", S->log[k].logged_lap_time);
+        else rbl_text_printf(&t, "null");
+        rbl_text_printf(&t, ", \"dt_s\": %.6f}", S->al[k].lap_time - S->al[0].lap_time);
+    }
+    rbl_text_printf(&t, "]");
+    rbl_json_int(&t, "corners", (long)cmp->corner_count);
+    rbl_json_end(&t);
+    char path[1200];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    rbl_status st = rbl_text_write(&t, path, err);
+    rbl_text_free(&t);
+    return st;
+}
+
+static void print_laps(const session *S, const rbl_compare *cmp) {
+    printf("track reference %.1f m (%s), line at s = %.1f m of the reference\n", S->corridor.length,
+           S->road ? S->road_path : "from the first log", S->s_line);
+    for (int k = 0; k < S->note_count; ++k) printf("note: %s\n", S->notes[k]);
+    printf("%-16s %10s %10s %9s\n", "log", "lap [s]", "logged", "error");
+    for (int k = 0; k < S->n; ++k) {
+        if (isfinite(S->log[k].logged_lap_time))
+            printf("%-16s %10.3f %10.3f %+9.3f\n", S->log[k].name, S->al[k].lap_time, S->log[k].logged_lap_time,
+                   S->al[k].lap_time - S->log[k].logged_lap_time);
+        else
+            printf("%-16s %10.3f %10s %9s\n", S->log[k].name, S->al[k].lap_time, "-", "-");
+    }
+    printf("\nsectors at");
+    for (size_t j = 0; j + 1 < cmp->sector_count; ++j) printf(" %.1f m", cmp->sector_at[j]);
+    printf(" (%s):\n%-16s", cmp->sectors_logged ? "from the first log's logged sector times" : "given or thirds", "log");
+    for (size_t j = 0; j < cmp->sector_count; ++j) printf(" %8s%zu", "S", j + 1);
+    printf("%s\n", cmp->sectors_logged ? "   against the logged sector times" : "");
+    for (int k = 0; k < S->n; ++k) {
+        printf("%-16s", S->log[k].name);
+        for (size_t j = 0; j < cmp->sector_count; ++j) printf(" %9.3f", cmp->sector[k][j]);
+        /* the logged sector times are comparable only at the boundaries they define */
+        if (cmp->sectors_logged && S->log[k].logged_sectors[0] > 0.0)
+            for (size_t j = 0; j < cmp->sector_count && j < 3; ++j) printf(" %+.3f", cmp->sector[k][j] - S->log[k].logged_sectors[j]);
+        printf("\n");
+    }
+    for (int k = 1; k < S->n; ++k) rbl_compare_print(cmp, k, stdout);
+}
+
+/* ---- the command ---- */
+
+/* The options: -1 to go on, else the exit code of a usage error. */
+static int parse(session *S, const rbl_args *a, int *do_register, int *lap, rbl_error *err) {
+    S->n = rbl_args_all(a, "log", S->path, MAX_LOGS - 1);
+    const char *against = rbl_args_get(a, "against");
+    if (against) S->path[S->n++] = against, S->simulated = 1;
+    if (S->n < 1) return rbl_cli_usage("telemetry", "expected at least one --log");
+    if (!rbl_args_get(a, "o")) return rbl_cli_usage("telemetry", "missing -o DIR");
+    if (rbl_args_double(a, "tolerance", 5.0, 0.0, 100.0, &S->tolerance, err)) return rbl_cli_fail(err);
+    *do_register = rbl_args_flag(a, "register");
+    S->road_path = rbl_args_get(a, "road");
+    if (*do_register && !S->road_path) return rbl_cli_usage("telemetry", "--register needs --road: logs are fitted onto a ribbon");
+    const char *lp = rbl_args_get(a, "lap");
+    *lap = 0;
+    if (lp && strcmp(lp, "fastest") != 0) {
+        char *end;
+        long v = strtol(lp, &end, 10);
+        if (*end || v < 1 || v > 10000) return rbl_cli_usage("telemetry", "--lap %s: expected a lap number from 1, or fastest", lp);
+        *lap = (int)v;
+    }
+    return -1;
+}
 
 int rbl_cmd_telemetry(int argc, char **argv) {
-    static const char *const vals[] = {"log", "road", "against", "columns", "sectors", "o", "plot-format", NULL};
-    static const char *const flags[] = {"help", NULL};
+    static const char *const vals[] = {"log", "road", "against", "columns", "sectors", "o", "plot-format", "units", "report",
+                                       "tolerance", "lap", NULL};
+    static const char *const flags[] = {"help", "register", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
-    const char *paths[MAX_LOGS];
-    int n = rbl_args_all(&a, "log", paths, MAX_LOGS - 1);
-    const char *against = rbl_args_get(&a, "against"), *dir = rbl_args_get(&a, "o");
-    if (against) paths[n++] = against;
-    if (n < 1) return rbl_cli_usage("telemetry", "expected at least one --log");
-    if (!dir) return rbl_cli_usage("telemetry", "missing -o DIR");
-    rbl_plot_format pf = RBL_PLOT_PNG;
-    if (rbl_cli_plot_format(&a, "telemetry", &pf)) return 2;
-    rbl_log logs[MAX_LOGS];
-    memset(logs, 0, sizeof logs);
-    int code = 0;
-    for (int k = 0; k < n && !code; ++k)
-        if (rbl_log_read(paths[k], k == n - 1 && against ? "time=t_s,speed=v_mps,x=x_m,y=y_m" : rbl_args_get(&a, "columns"),
-                         &logs[k], &err))
-            code = rbl_cli_fail(&err);
-    if (against && !code) snprintf(logs[n - 1].name, sizeof logs[n - 1].name, "simulated");
-    rbl_track_ref ref;
-    memset(&ref, 0, sizeof ref);
-    const char *road_path = rbl_args_get(&a, "road");
-    if (!code) {
-        if (road_path) {
-            rbl_road *road;
-            if (rbl_road_read(road_path, -1, &road, &err)) code = rbl_cli_fail(&err);
-            else {
-                if (rbl_track_ref_from_road(road, &ref, &err)) code = rbl_cli_fail(&err);
-                rbl_road_destroy(road);
-            }
-        } else if (rbl_track_ref_from_log(&logs[0], &ref, &err)) {
-            code = rbl_cli_fail(&err);
-        }
-    }
-    if (!code && rbl_sim_mkdir(dir, &err)) code = rbl_cli_fail(&err);
-    if (code) {
-        for (int k = 0; k < n; ++k) rbl_log_free(&logs[k]);
-        rbl_track_ref_free(&ref);
+    rbl_plot_options po = rbl_plot_options_default();
+    const char *report = NULL, *dir = rbl_args_get(&a, "o"), *sectors_text = rbl_args_get(&a, "sectors");
+    if (rbl_cli_plot_format(&a, "telemetry", &po.format) || rbl_cli_units(&a, "telemetry", &po.units) ||
+        rbl_cli_report(&a, "telemetry", &report))
+        return 2;
+    session *S = calloc(1, sizeof *S);
+    if (!S) return 1;
+    int do_register = 0, lap = 0, code;
+    double sectors[RBL_CMP_MAX_SECTORS];
+    size_t ns = 0;
+    code = parse(S, &a, &do_register, &lap, &err);
+    if (code >= 0) {
+        free(S);
         return code;
     }
-    /* the line: where the logged times are zero (a simulated lap starts at the ribbon's line by definition) */
-    double s_line = road_path ? 0.0 : rbl_track_line(logs, (size_t)(against ? n - 1 : n), &ref);
-    rbl_aligned al[MAX_LOGS];
-    memset(al, 0, sizeof al);
-    for (int k = 0; k < n && !code; ++k)
-        if (rbl_align(&logs[k], &ref, s_line, &al[k], &err)) code = rbl_cli_fail(&err);
-    if (code) goto done;
-    printf("track reference %.1f m (%s), line at s = %.1f m of the reference\n", ref.length,
-           road_path ? road_path : "from the first log", s_line);
-    printf("%-16s %10s %10s %9s\n", "log", "lap [s]", "logged", "error");
-    for (int k = 0; k < n; ++k) {
-        if (isfinite(logs[k].logged_lap_time))
-            printf("%-16s %10.3f %10.3f %+9.3f\n", logs[k].name, al[k].lap_time, logs[k].logged_lap_time,
-                   al[k].lap_time - logs[k].logged_lap_time);
-        else
-            printf("%-16s %10.3f %10s %9s\n", logs[k].name, al[k].lap_time, "-", "-");
-    }
-    /* sectors */
-    double sec[2] = {NAN, NAN};
-    const char *ss = rbl_args_get(&a, "sectors");
-    if (ss) {
-        if (sscanf(ss, "%lf,%lf", &sec[0], &sec[1]) != 2 || !(sec[0] > 0 && sec[1] > sec[0] && sec[1] < ref.length)) {
-            code = rbl_cli_usage("telemetry", "--sectors %s: expected D1,D2 with 0 < D1 < D2 < %.0f m", ss, ref.length);
-            goto done;
-        }
-    } else if (logs[0].logged_sectors[0] > 0.0) {
-        double c1 = logs[0].logged_sectors[0], c2 = c1 + logs[0].logged_sectors[1];
-        for (double s = 0.0; s < ref.length && !isfinite(sec[1]); s += 0.05) {
-            double t = rbl_aligned_time_at(&al[0], s);
-            if (!isfinite(sec[0]) && t >= c1) sec[0] = s;
-            if (t >= c2) sec[1] = s;
-        }
-    }
-    if (isfinite(sec[0]) && isfinite(sec[1])) {
-        printf("\nsectors at %.1f m and %.1f m:\n%-16s %9s %9s %9s   %s\n", sec[0], sec[1], "log", "S1", "S2", "S3",
-               "logged errors");
-        for (int k = 0; k < n; ++k) {
-            double t1 = rbl_aligned_time_at(&al[k], sec[0]), t2 = rbl_aligned_time_at(&al[k], sec[1]);
-            double v[3] = {t1, t2 - t1, al[k].lap_time - t2};
-            printf("%-16s %9.3f %9.3f %9.3f", logs[k].name, v[0], v[1], v[2]);
-            if (logs[k].logged_sectors[0] > 0.0)
-                printf("   %+.3f %+.3f %+.3f", v[0] - logs[k].logged_sectors[0], v[1] - logs[k].logged_sectors[1],
-                       v[2] - logs[k].logged_sectors[2]);
-            printf("\n");
-        }
-    }
-    /* comparison with the first log: time difference and segments between the reference's speed maxima */
-    size_t m = al[0].grid;
-    for (int k = 1; k < n; ++k) m = m < al[k].grid ? m : al[k].grid;
-    double *grid = malloc(m * sizeof *grid), *dts[MAX_LOGS];
-    for (size_t i = 0; i < m; ++i) grid[i] = (double)i;
-    for (int k = 0; k < n; ++k) {
-        dts[k] = malloc(m * sizeof(double));
-        for (size_t i = 0; i < m; ++i) dts[k][i] = al[k].t_grid[i] - al[0].t_grid[i];
-    }
-    /* segment anchors: local maxima of the reference speed, smoothed over 50 m, at least 150 m apart */
-    size_t anchors[256], na = 0;
-    anchors[na++] = 0;
-    for (size_t i = 25; i + 25 < m && na < 255; ++i) {
-        int peak = 1;
-        for (size_t j = i - 25; j <= i + 25 && peak; ++j) peak = al[0].v_grid[j] <= al[0].v_grid[i];
-        if (peak && i - anchors[na - 1] >= 150) anchors[na++] = i;
-    }
-    anchors[na++] = m - 1;
-    for (int k = 1; k < n; ++k) {
-        printf("\n%s against %s: %+.3f s at the line; biggest losses (+) and gains (-) by segment:\n", logs[k].name,
-               logs[0].name, dts[k][m - 1]);
-        printf("  %7s %7s %9s   %-22s %-22s\n", "start", "end", "dt [s]", "entry/apex/exit [km/h]", logs[0].name);
-        double d[256];
-        for (size_t q = 0; q + 1 < na; ++q) d[q] = dts[k][anchors[q + 1]] - dts[k][anchors[q]];
-        int order[256];
-        for (size_t q = 0; q + 1 < na; ++q) order[q] = (int)q;
-        for (size_t q = 0; q + 1 < na; ++q) /* by loss, descending */
-            for (size_t r = q + 1; r + 1 < na; ++r)
-                if (d[order[r]] > d[order[q]]) {
-                    int tmp = order[q];
-                    order[q] = order[r];
-                    order[r] = tmp;
-                }
-        for (size_t q = 0; q + 1 < na && q < 5; ++q) {
-            size_t i0 = anchors[order[q]], i1 = anchors[order[q] + 1], ia = i0;
-            for (size_t i = i0; i <= i1; ++i)
-                if (al[k].v_grid[i] < al[k].v_grid[ia]) ia = i;
-            size_t ib = i0;
-            for (size_t i = i0; i <= i1; ++i)
-                if (al[0].v_grid[i] < al[0].v_grid[ib]) ib = i;
-            printf("  %7.0f %7.0f %+9.3f   %5.1f/%5.1f/%5.1f      %5.1f/%5.1f/%5.1f\n", grid[i0], grid[i1], d[order[q]],
-                   3.6 * al[k].v_grid[i0], 3.6 * al[k].v_grid[ia], 3.6 * al[k].v_grid[i1], 3.6 * al[0].v_grid[i0],
-                   3.6 * al[0].v_grid[ib], 3.6 * al[0].v_grid[i1]);
-        }
-    }
-    /* telemetry.csv and plots */
-    {
-        char path[1200];
-        snprintf(path, sizeof path, "%s/telemetry.csv", dir);
-        rbl_csv_writer w;
-        if (rbl_csv_writer_open(&w, path, NULL, 0, &err)) {
+    code = 0;
+    /* read every log; the simulated lap is in its ribbon's frame */
+    for (int k = 0; k < S->n && !code; ++k) {
+        int sim = S->simulated && k == S->n - 1;
+        if (rbl_log_read_any(S->path[k], sim ? "time=t_s,speed=v_mps,x=x_m,y=y_m" : rbl_args_get(&a, "columns"), &S->log[k], &err))
             code = rbl_cli_fail(&err);
-        } else {
-            char header[8192];
-            size_t hl = (size_t)snprintf(header, sizeof header, "distance_m");
-            for (int k = 0; k < n; ++k)
-                hl += (size_t)snprintf(header + hl, sizeof header - hl, ",t_s_%s,v_mps_%s,dt_s_%s", logs[k].name,
-                                       logs[k].name, logs[k].name);
-            rbl_csv_writer_line(&w, header);
-            w.column_count = 1 + 3 * (size_t)n;
-            double *row = malloc(w.column_count * sizeof *row);
-            for (size_t i = 0; i < m; ++i) {
-                size_t c = 0;
-                row[c++] = grid[i];
-                for (int k = 0; k < n; ++k) {
-                    row[c++] = al[k].t_grid[i];
-                    row[c++] = al[k].v_grid[i];
-                    row[c++] = dts[k][i];
-                }
-                rbl_csv_writer_row(&w, row, 0);
-            }
-            free(row);
-            if (rbl_csv_writer_commit(&w, &err)) code = rbl_cli_fail(&err);
+        else if (sim) {
+            snprintf(S->log[k].name, sizeof S->log[k].name, "simulated");
+            S->log[k].frame = RBL_FRAME_RIBBON;
         }
-        int np = n < 8 ? n : 8;
-        rbl_series s[8];
-        for (int k = 0; k < np && !code; ++k) s[k] = (rbl_series){grid, dts[k], m, logs[k].name, 0};
-        snprintf(path, sizeof path, "%s/telemetry_time_difference.%s", dir, rbl_plot_extension(pf));
-        if (!code && rbl_plot_lines(path, pf, "Time difference to the first log", "distance from the line [m]",
-                                    "dt [s]", s, (size_t)np, &err))
-            code = rbl_cli_fail(&err);
-        for (int k = 0; k < np && !code; ++k) s[k] = (rbl_series){grid, al[k].v_grid, m, logs[k].name, 0};
-        snprintf(path, sizeof path, "%s/telemetry_speed.%s", dir, rbl_plot_extension(pf));
-        if (!code && rbl_plot_lines(path, pf, "Speed", "distance from the line [m]", "speed [m/s]", s, (size_t)np, &err))
+    }
+    if (!code && S->road_path) {
+        if (rbl_road_read(S->road_path, -1, &S->road, &err) || rbl_corridor_from_road(S->road, &S->corridor, &err) ||
+            rbl_track_ref_from_road(S->road, &S->ref, &err))
             code = rbl_cli_fail(&err);
     }
-    for (int k = 0; k < n; ++k) free(dts[k]);
-    free(grid);
-done:
-    for (int k = 0; k < n; ++k) {
-        rbl_aligned_free(&al[k]);
-        rbl_log_free(&logs[k]);
+    if (!code && project_all(S, &err)) code = rbl_cli_fail(&err);
+    if (!code && (S->road ? place_on_road(S, do_register, lap, &err) : place_on_trace(S, &err))) code = rbl_cli_fail(&err);
+    if (!code && sectors_text &&
+        rbl_sim_parse_sectors(sectors_text, S->corridor.length, sectors, RBL_CMP_MAX_SECTORS - 1, &ns) != 0)
+        code = rbl_cli_usage("telemetry", "--sectors %s: expected increasing distances D1,D2,... inside (0, %.0f m)", sectors_text,
+                             S->corridor.length);
+    if (!code && rbl_sim_mkdir(dir, &err)) code = rbl_cli_fail(&err);
+    /* the line: the ribbon's start, or where the logged times are zero (a simulated lap starts at the line) */
+    if (!code) S->s_line = S->road ? 0.0 : rbl_track_line(S->log, (size_t)(S->simulated ? S->n - 1 : S->n), &S->ref);
+    for (int k = 0; k < S->n && !code; ++k)
+        if (rbl_align(&S->log[k], &S->ref, S->s_line, &S->al[k], &err)) code = rbl_cli_fail(&err);
+    rbl_compare *cmp = code ? NULL : calloc(1, sizeof *cmp);
+    if (!code && (!cmp || rbl_compare_build(S->log, S->al, S->n, &S->corridor, S->s_line, ns ? sectors : NULL, ns, po.units, cmp,
+                                            &err)))
+        code = cmp ? rbl_cli_fail(&err) : 1;
+    if (!code) {
+        print_laps(S, cmp);
+        if (write_channels(S, cmp, dir, &err) || rbl_compare_write_tables(cmp, dir, &err) ||
+            rbl_compare_write_plots(cmp, dir, &po, &err) || write_summary(S, cmp, dir, &err))
+            code = rbl_cli_fail(&err);
     }
-    rbl_track_ref_free(&ref);
+    if (!code && report) {
+        char sub[400];
+        snprintf(sub, sizeof sub, "%d log%s on %s; distances from the line; %s; dt + behind the first log", S->n,
+                 S->n == 1 ? "" : "s", S->road ? base_name(S->road_path) : "the first log's trace",
+                 po.units == RBL_UNITS_SI ? "SI units" : "km/h");
+        const char *warn[9];
+        int nw = 0;
+        for (int k = 0; k < S->note_count && nw < 8; ++k) warn[nw++] = S->notes[k];
+        warn[nw] = NULL;
+        if (rbl_compare_report(cmp, report, sub, warn, &po, &err)) code = rbl_cli_fail(&err);
+    }
+    if (cmp) rbl_compare_free(cmp);
+    free(cmp);
+    free_session(S);
+    free(S);
     return code;
 }

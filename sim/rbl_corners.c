@@ -11,6 +11,8 @@ rbl_corner_options rbl_corner_options_default(void) {
     o.kappa_min = 1.0 / 300.0;
     o.merge_gap = 40.0;
     o.angle_min = 15.0 * 3.14159265358979323846 / 180.0;
+    o.radius_max = 150.0;
+    o.sweeper_angle = 45.0 * 3.14159265358979323846 / 180.0;
     return o;
 }
 
@@ -123,7 +125,7 @@ size_t rbl_corners_detect(const double *x, const double *kappa, size_t n, double
             angle += v * h;
             if (fabs(v) > best) best = fabs(v), apex = i;
         }
-        if (fabs(angle) < o.angle_min) continue;
+        if (fabs(angle) < o.angle_min || (best < 1.0 / o.radius_max && fabs(angle) < o.sweeper_angle)) continue;
         if (count < max) {
             rbl_corner *c = &out[count];
             c->direction = runs[r].sign;
@@ -168,23 +170,26 @@ double rbl_grid_at(const double *v, size_t n, double step, double x) {
     return v[i] + f * (v[i + 1] - v[i]);
 }
 
+double rbl_grid_span(const double *dt, size_t n, double step, double a, double b) {
+    double end = step * (double)(n - 1), g = 0.0;
+    /* the parts of [a, b) before 0 or after the end wrap to the other end of the lap */
+    if (a < 0.0) {
+        g += dt[n - 1] - rbl_grid_at(dt, n, step, end + a);
+        a = 0.0;
+    }
+    if (b > end) {
+        g += rbl_grid_at(dt, n, step, b - end) - dt[0];
+        b = end;
+    }
+    return g + rbl_grid_at(dt, n, step, b) - rbl_grid_at(dt, n, step, a);
+}
+
 void rbl_corner_gains(const rbl_corner *c, size_t count, double length, const double *dt, size_t n, double step,
                       double *gain) {
     double end = step * (double)(n - 1);
     for (size_t k = 0; k < count; ++k) {
         double a, b;
         rbl_corner_zone(c, count, k, length, end, &a, &b);
-        double g = 0.0;
-        /* the parts of [a, b) inside [0, end], and the wrapped ones */
-        if (a < 0.0) {
-            g += dt[n - 1] - rbl_grid_at(dt, n, step, end + a);
-            a = 0.0;
-        }
-        if (b > end) {
-            g += rbl_grid_at(dt, n, step, b - end) - dt[0];
-            b = end;
-        }
-        g += rbl_grid_at(dt, n, step, b) - rbl_grid_at(dt, n, step, a);
-        gain[k] = g;
+        gain[k] = rbl_grid_span(dt, n, step, a, b);
     }
 }

@@ -2,7 +2,8 @@
  *
  * A corner is a stretch where the smoothed plan curvature |kappa| exceeds kappa_min, its same-sign parts
  * closer than merge_gap joined (a double apex is one corner, a chicane two), kept when it turns by at least
- * angle_min. Its apex is the point of largest |kappa|; its zone, for gains and losses, runs from the middle of
+ * angle_min and is tighter than radius_max at its apex, or turns by sweeper_angle or more whatever its radius (a
+ * fast kink is not a corner, a long sweeper is). Its apex is the point of largest |kappa|; its zone, for gains and losses, runs from the middle of
  * the straight before it to the middle of the straight after it, so the zones of a closed lap tile it. */
 #ifndef RBL_CORNERS_H
 #define RBL_CORNERS_H
@@ -22,6 +23,8 @@ typedef struct rbl_corner_options {
     double kappa_min; /* 1/m, threshold of a corner (default 1/300 m) */
     double merge_gap; /* m, same-sign parts closer than this are one corner (default 40 m) */
     double angle_min; /* rad, the smallest turning angle of a corner (default 15 degrees) */
+    double radius_max; /* m, the largest apex radius of a corner turning less than sweeper_angle (default 150 m) */
+    double sweeper_angle; /* rad (default 45 degrees) */
 } rbl_corner_options;
 
 rbl_corner_options rbl_corner_options_default(void);
@@ -44,6 +47,9 @@ void rbl_corner_zone(const rbl_corner *corners, size_t count, size_t k, double l
  * dt at the line. */
 void rbl_corner_gains(const rbl_corner *corners, size_t count, double length, const double *dt, size_t count_dt,
                       double step, double *gain);
+
+/* The change of dt over [a, b) on its grid (a < 0 or b beyond the grid's end wrap around the lap). */
+double rbl_grid_span(const double *dt, size_t count_dt, double step, double a, double b);
 
 /* dt interpolated at position x (clamped to the grid). */
 double rbl_grid_at(const double *dt, size_t count_dt, double step, double x);

@@ -568,7 +568,7 @@ void rbl_plot_draw_table(rbl_page *p, const rbl_table *t, rbl_rect r, double siz
         total += width[c];
     }
     double rows_h = (double)(t->rows + (t->title[0] ? 1 : 0)) * 1.55;
-    double fit = fmin((r.x1 - r.x0) / ((total * 0.62 + 2.2 * (double)t->cols) * cw), (r.y1 - r.y0) / (rows_h * ch));
+    double fit = fmin((r.x1 - r.x0) / ((total * 0.8 + 2.0 * (double)t->cols) * cw), (r.y1 - r.y0) / (rows_h * ch));
     if (fit < 1.0) {
         size *= fit;
         rbl_plot_char_size(p, size, &cw, &ch);
@@ -588,7 +588,7 @@ void rbl_plot_draw_table(rbl_page *p, const rbl_table *t, rbl_rect r, double siz
     for (int row = 0; row < t->rows; ++row) {
         double x = r.x0;
         for (int c = 0; c < t->cols; ++c) {
-            double w = (width[c] * 0.62 + 2.2) * cw;
+            double w = (width[c] * 0.8 + 2.0) * cw;
             rbl_plot_text_escape(t->cell[row][c], buf, sizeof buf);
             plcol0(row == 0 ? RBL_COL_MUTED : RBL_COL_AXES);
             if (c == 0) plptex(x, y, 1.0, 0.0, 0.0, buf);

@@ -19,6 +19,8 @@ void rbl_log_free(rbl_log *l) {
     free(l->y);
     free(l->tv);
     free(l->v);
+    free(l->lat);
+    free(l->lon);
     memset(l, 0, sizeof *l);
 }
 
@@ -424,6 +426,7 @@ rbl_status rbl_align(const rbl_log *l, const rbl_track_ref *ref, double s_line, 
         if (d < 0) d += L;
         if (i == 0 && d > 0.5 * L) d -= L; /* just before the line */
         while (i > 0 && d < prev - 0.5 * L) d += L;
+        while (i > 0 && d > prev + 0.5 * L) d -= L; /* still before the line, like the first */
         if (i > 0 && d <= prev) d = prev + 1e-6;
         a->t[i] = l->t[i];
         a->s[i] = d;

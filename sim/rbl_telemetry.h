@@ -14,6 +14,15 @@
 #include "rbl_road.h"
 #include "rbl_status.h"
 
+/* The frame a log's positions are in (rbl_telemetry_gps.h reads the lat/lon formats; rbl_telemetry_check.h
+ * checks that logs lie where they are compared). */
+typedef enum rbl_log_frame {
+    RBL_FRAME_LOCAL = 0, /* x/y metres in a frame the file does not name (CSV x/y: taken as the ribbon's ENU) */
+    RBL_FRAME_WGS84,     /* lat/lon degrees in lat, lon; x, y filled by rbl_log_project */
+    RBL_FRAME_FASTF1,    /* the F1 live-timing frame of a FastF1 export (arbitrary rotation and origin) */
+    RBL_FRAME_RIBBON     /* a simulated lap: the ENU frame of the ribbon it ran on */
+} rbl_log_frame;
+
 typedef struct rbl_log {
     char name[64];
     size_t count;         /* position samples */
@@ -23,6 +32,8 @@ typedef struct rbl_log {
     double logged_lap_time; /* s, from the file when known, else NAN */
     double logged_sectors[3];
     int has_positions;
+    rbl_log_frame frame;
+    double *lat, *lon;    /* deg, count entries (RBL_FRAME_WGS84), else NULL */
 } rbl_log;
 
 /* Read a log (CSV or FastF1 JSON). columns (may be NULL) maps names: "time=Col,speed=Col,x=Col,y=Col,

@@ -31,6 +31,7 @@ if(RBL_BUILD_CLI)
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)
 endif()
 rbl_test(test_telemetry test_telemetry.c rbl_sim)
+rbl_test(test_plots test_plots.c rbl_sim)
 if(RBL_BUILD_CLI)
   add_test(NAME plots_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots_check.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plots_check)

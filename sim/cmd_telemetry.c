@@ -138,6 +138,17 @@ static rbl_status place_on_road(session *S, int do_register, int lap, rbl_error 
             note(S, "%s: registered onto the road: rotation %.2f deg, shift (%.1f, %.1f) m, %.1f m RMS from the spine",
                  l->name, m.angle * 180.0 / 3.14159265358979, m.tx, m.ty, m.rms);
         }
+        /* a session: keep one lap between two crossings of the line (out-laps and pit stops drop out) */
+        double tc[256], lt;
+        size_t nc = rbl_log_crossings(l, &S->corridor, S->tolerance, tc, 256);
+        if (nc >= 2) {
+            rbl_status st = rbl_log_pick_lap(l, tc, nc, lap, &lt, err);
+            if (st) return st;
+            if (lap > 0) note(S, "%s: lap %d of %zu complete laps (%.3f s between its line crossings)", l->name, lap, nc - 1, lt);
+            else if (nc == 2) note(S, "%s: its one complete lap (%.3f s between its line crossings)", l->name, lt);
+            else note(S, "%s: the fastest of %zu complete laps (%.3f s between its line crossings)", l->name, nc - 1, lt);
+        }
+        /* the (picked) lap must lie on the road */
         rbl_fit_report r;
         rbl_status st = rbl_log_fit(l, &S->corridor, S->tolerance, &r, NULL, err);
         char what[160];
@@ -147,15 +158,7 @@ static rbl_status place_on_road(session *S, int do_register, int lap, rbl_error 
         if (r.inside < 0.98)
             note(S, "%s: %.0f %% of the samples on the road (median %.1f m beyond the edges, farthest %.1f m at t = %.1f s)",
                  l->name, 100.0 * r.inside, r.median_outside, r.max_outside, r.t_max);
-        /* a session: keep one lap between two crossings of the line */
-        double tc[256], lt;
-        size_t nc = rbl_log_crossings(l, &S->corridor, tc, 256);
-        if (nc >= 2) {
-            st = rbl_log_pick_lap(l, tc, nc, lap, &lt, err);
-            if (st) return st;
-            if (lap > 0) note(S, "%s: lap %d of %zu complete laps (%.3f s between its line crossings)", l->name, lap, nc - 1, lt);
-            else note(S, "%s: the fastest of %zu complete laps (%.3f s between its line crossings)", l->name, nc - 1, lt);
-        } else {
+        if (nc < 2) {
             /* one lap timed from its own zero: the log must start at the line */
             double s0 = remainder(r.s_first - rbl_interp1(l->tv, l->v, l->v_count, l->t[0]) * l->t[0], S->corridor.length);
             if (fabs(s0) > 60.0)

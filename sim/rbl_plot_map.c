@@ -3,6 +3,7 @@
 #include <math.h>
 #include <plplot/plplot.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "rbl_plot.h"
@@ -27,42 +28,67 @@ static void value_colours(int diverging) {
     else plscmap1l(1, 5, pos, r, g, b, NULL);
 }
 
+/* a polyline of points [i0, i1] of x, y (i1 may be count: the first point again) */
+static void run(const double *x, const double *y, size_t count, size_t i0, size_t i1) {
+    size_t n = i1 - i0 + 1;
+    PLFLT *xs = malloc(n * sizeof *xs), *ys = malloc(n * sizeof *ys);
+    if (xs && ys) {
+        for (size_t k = 0; k < n; ++k) {
+            xs[k] = x[(i0 + k) % count];
+            ys[k] = y[(i0 + k) % count];
+        }
+        plline((PLINT)n, xs, ys);
+    }
+    free(xs);
+    free(ys);
+}
+
 static void draw_edges(const rbl_map *m) {
     if (!m->left_x || !m->right_x || m->edge_count < 2) return;
     plcol0(RBL_COL_MUTED);
     plwidth(1.0);
-    PLFLT xs[2], ys[2];
     for (int side = 0; side < 2; ++side) {
         const double *ex = side ? m->right_x : m->left_x, *ey = side ? m->right_y : m->left_y;
-        for (size_t i = 0; i < m->edge_count; ++i) {
-            size_t j = (i + 1) % m->edge_count; /* closed */
-            if (j == 0 && hypot(ex[0] - ex[i], ey[0] - ey[i]) > 50.0) break; /* an open road */
-            xs[0] = ex[i];
-            xs[1] = ex[j];
-            ys[0] = ey[i];
-            ys[1] = ey[j];
-            plline(2, xs, ys);
-        }
+        size_t n = m->edge_count;
+        /* closed unless the ends are far apart (an open road) */
+        int closed = hypot(ex[0] - ex[n - 1], ey[0] - ey[n - 1]) < 50.0;
+        run(ex, ey, n, 0, closed ? n : n - 1);
     }
 }
 
+/* The line in runs of one colour: 64 levels of the value, or the category. */
 static void draw_line(const rbl_map *m, double c0, double c1) {
     plwidth(3.2);
+    size_t start = 0;
+    int level = -1;
     for (size_t i = 0; i + 1 < m->count; ++i) {
+        int l = 0;
         if (m->value) {
             double v = 0.5 * (m->value[i] + m->value[i + 1]);
-            plcol1(isfinite(v) ? fmin(1.0, fmax(0.0, (v - c0) / (c1 - c0))) : 0.0);
-        } else if (m->category && m->category_colour) {
-            int rgb[3];
-            m->category_colour(m->category[i], rgb);
-            rbl_plot_set_rgb(RBL_COL_DYN, rgb);
-            plcol0(RBL_COL_DYN);
-        } else {
-            plcol0(RBL_COL_SERIES);
+            l = isfinite(v) ? (int)lround(63.0 * fmin(1.0, fmax(0.0, (v - c0) / (c1 - c0)))) : 0;
+        } else if (m->category) {
+            l = m->category[i];
         }
-        PLFLT xs[2] = {m->x[i], m->x[i + 1]}, ys[2] = {m->y[i], m->y[i + 1]};
-        plline(2, xs, ys);
+        if (i == 0) level = l;
+        if (l != level) {
+            run(m->x, m->y, m->count, start, i);
+            start = i;
+        }
+        if (l != level || i == 0) {
+            level = l;
+            if (m->value) {
+                plcol1((double)l / 63.0);
+            } else if (m->category && m->category_colour) {
+                int rgb[3];
+                m->category_colour(l, rgb);
+                rbl_plot_set_rgb(RBL_COL_DYN, rgb);
+                plcol0(RBL_COL_DYN);
+            } else {
+                plcol0(RBL_COL_SERIES);
+            }
+        }
     }
+    if (m->count > 1) run(m->x, m->y, m->count, start, m->count - 1);
     plwidth(1.0);
 }
 
@@ -71,7 +97,9 @@ static void draw_start(const rbl_map *m, double size, double text_size) {
     if (!m->has_start) return;
     plcol0(RBL_COL_AXES);
     plwidth(4.0);
-    PLFLT sx[2] = {m->start_x[0], m->start_x[1]}, sy[2] = {m->start_y[0], m->start_y[1]};
+    /* across the track and as far again beyond each edge, so it shows at the map's scale */
+    double wx = m->start_x[1] - m->start_x[0], wy = m->start_y[1] - m->start_y[0];
+    PLFLT sx[2] = {m->start_x[0] - wx, m->start_x[1] + wx}, sy[2] = {m->start_y[0] - wy, m->start_y[1] + wy};
     plline(2, sx, sy);
     plwidth(1.0);
     double total = 0.0;
@@ -90,8 +118,8 @@ static void draw_start(const rbl_map *m, double size, double text_size) {
     double ox = m->start_x[1] - m->start_x[0], oy = m->start_y[1] - m->start_y[0], ol = hypot(ox, oy);
     if (ol > 0) {
         plschr(0.0, text_size);
-        plptex(m->start_x[1] + ox / ol * 0.5 * size, m->start_y[1] + oy / ol * 0.5 * size, 1.0, 0.0, ox >= 0 ? 0.0 : 1.0,
-               "start");
+        plptex(m->start_x[1] + wx + ox / ol * 0.4 * size, m->start_y[1] + wy + oy / ol * 0.4 * size, 1.0, 0.0,
+               ox >= 0 ? 0.0 : 1.0, "start");
     }
 }
 

@@ -370,20 +370,21 @@ void rbl_log_move(rbl_log *l, const rbl_rigid *m) {
 
 /* ---- laps ---- */
 
-size_t rbl_log_crossings(const rbl_log *l, const rbl_corridor *c, double *t, size_t max) {
+size_t rbl_log_crossings(const rbl_log *l, const rbl_corridor *c, double tol, double *t, size_t max) {
     size_t k = 0;
     long hint = -1;
-    double L = c->length, prev = 0.0;
+    double L = c->length, prev = 0.0, prev_out = INFINITY;
     for (size_t i = 0; i < l->count; ++i) {
         double s, n, o;
         hint = rbl_corridor_locate(c, l->x[i], l->y[i], hint, &s, &n, &o);
-        /* forward over the line: from the last quarter of the lap to its first */
-        if (i > 0 && prev > 0.75 * L && s < 0.25 * L) {
+        /* forward over the line, on the track: from the last quarter of the lap to its first */
+        if (i > 0 && prev > 0.75 * L && s < 0.25 * L && o <= tol && prev_out <= tol) {
             double f = (L - prev) / (s + L - prev);
             if (k < max) t[k] = l->t[i - 1] + f * (l->t[i] - l->t[i - 1]);
             ++k;
         }
         prev = s;
+        prev_out = o;
     }
     return k < max ? k : max;
 }

@@ -75,9 +75,10 @@ typedef struct rbl_rigid {
 rbl_status rbl_log_register(const rbl_log *log, const rbl_corridor *c, rbl_rigid *out, rbl_error *err);
 void rbl_log_move(rbl_log *log, const rbl_rigid *motion);
 
-/* Complete laps of a log on c: the times it crosses the line (s = 0) going forward. Returns the number of
- * crossings written to t_cross (at most max). */
-size_t rbl_log_crossings(const rbl_log *log, const rbl_corridor *c, double *t_cross, size_t max);
+/* Complete laps of a log on c: the times it crosses the line (s = 0) going forward on the track (both samples
+ * around the crossing within the edges + tolerance: a pit lane beside the line does not count). Returns the
+ * number of crossings written to t_cross (at most max). */
+size_t rbl_log_crossings(const rbl_log *log, const rbl_corridor *c, double tolerance, double *t_cross, size_t max);
 
 /* Keep lap k (1-based; 0: the fastest) between crossings, re-timed from its first crossing (t = 0 at the line),
  * with the samples a little before and after. Needs two crossings or more; *lap_time receives its duration. */

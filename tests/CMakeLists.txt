@@ -36,6 +36,11 @@ if(RBL_BUILD_CLI)
   add_test(NAME plots_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots_check.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plots_check)
 endif()
+if(RBL_BUILD_CLI)
+  add_test(NAME telemetry_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/telemetry_check.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/telemetry_check)
+  set_tests_properties(telemetry_check PROPERTIES SKIP_RETURN_CODE 77)
+endif()
 # (not in the sanitizer build: an uninstrumented consumer cannot load the ASan-instrumented library)
 if(NOT RBL_SANITIZE)
   add_test(NAME install_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${PROJECT_BINARY_DIR}

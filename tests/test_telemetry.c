@@ -381,7 +381,7 @@ static void session_laps(void **state) {
         prev_d = d;
     }
     double tc[8], lt;
-    size_t nc = rbl_log_crossings(&l, &t.corridor, tc, 8);
+    size_t nc = rbl_log_crossings(&l, &t.corridor, 5.0, tc, 8);
     assert_int_equal((int)nc, 4);
     rbl_error e;
     assert_int_equal(rbl_log_pick_lap(&l, tc, nc, 0, &lt, &e), RBL_OK);
@@ -403,7 +403,7 @@ static void session_laps(void **state) {
     rbl_log_free(&l);
     /* asking for a lap it does not have */
     spine_log(&t, L - 100.0, 0.0, v_const, par, 0.0, 0.1, 1.5, &l);
-    nc = rbl_log_crossings(&l, &t.corridor, tc, 8);
+    nc = rbl_log_crossings(&l, &t.corridor, 5.0, tc, 8);
     assert_int_equal((int)nc, 2);
     assert_int_equal(rbl_log_pick_lap(&l, tc, nc, 2, &lt, &e), RBL_ERR_USAGE);
     rbl_log_free(&l);

@@ -91,10 +91,11 @@ int rbl_cmd_optimize(int argc, char **argv) {
     double sectors[RBL_LAP_MAX_SECTORS];
     size_t nsec = 0;
     const char *sec = rbl_args_get(&a, "sectors");
-    if (sec && rbl_sim_parse_sectors(sec, rbl_road_length(run.road), sectors, RBL_LAP_MAX_SECTORS - 1, &nsec) != 0) {
+    double length = rbl_road_length(run.road);
+    if (sec && rbl_sim_parse_sectors(sec, length, sectors, RBL_LAP_MAX_SECTORS - 1, &nsec) != 0) {
         rbl_sim_free(&run);
         return rbl_cli_usage("optimize", "--sectors %s: expected up to %d increasing distances D1,D2,... inside (0, %.0f m)",
-                             sec, RBL_LAP_MAX_SECTORS - 1, rbl_road_length(run.road));
+                             sec, RBL_LAP_MAX_SECTORS - 1, length);
     }
     const rbl_path_stations *st = rbl_path_get(run.path);
     double *init_n = NULL;

@@ -82,7 +82,7 @@ static double time_at(const rbl_path_stations *ps, const rbl_lap *lap, double s)
 
 /* ---- the speed stack ---- */
 
-static void build_speed(rbl_lap_figures *f, const rbl_lap *lap, const rbl_plot_options *o) {
+static void build_speed(rbl_lap_figures *f, const rbl_sim_run *run, const rbl_lap *lap, const rbl_plot_options *o) {
     rbl_units u = o->units;
     for (size_t i = 0; i < f->n; ++i) {
         f->speed[i] = rbl_units_speed(u, lap->v[i]);
@@ -94,6 +94,10 @@ static void build_speed(rbl_lap_figures *f, const rbl_lap *lap, const rbl_plot_o
         f->limit_code[i] = lap->limit[i];
         f->has_gear |= lap->gear[i] > 0.5;
     }
+    /* a table or point-mass vehicle has no gearbox of its own (its gear channel is not its) */
+    int bike = rbl_vehicle_get_def(run->vehicle)->kind == RBL_VEHICLE_MOTORCYCLE;
+    f->has_gear &= bike;
+    f->has_lean = bike;
     snprintf(f->speed_label, sizeof f->speed_label, "speed [%s]", rbl_units_speed_label(u));
     snprintf(f->lean_label, sizeof f->lean_label, "lean [deg]" RBL_PLOT_LEFT);
     f->speed_series[0] = (rbl_series){f->dist, f->speed, f->n, "speed", 0};
@@ -110,16 +114,18 @@ static void build_speed(rbl_lap_figures *f, const rbl_lap *lap, const rbl_plot_o
     memset(c, 0, sizeof f->speed_charts);
     c[0] = (rbl_chart){.title = "Speed along the lap, corners numbered", .xlabel = "distance [m]", .ylabel = f->speed_label,
                        .series = f->speed_series, .series_count = 2, .looks = f->speed_looks, .markers = f->markers, .marker_count = f->corner_count};
-    c[1] = (rbl_chart){.xlabel = "distance [m]", .ylabel = f->lean_label, .series = f->lean_series, .series_count = 1, .looks = f->lean_looks,
-                       .markers = f->markers, .marker_count = f->corner_count, .zero_line = 1};
-    f->speed_chart_count = 2;
+    size_t k = 1;
+    /* the lean angle is a motorcycle's; gear and engine speed where the vehicle has them */
+    if (f->has_lean)
+        c[k++] = (rbl_chart){.xlabel = "distance [m]", .ylabel = f->lean_label, .series = f->lean_series, .series_count = 1,
+                             .looks = f->lean_looks, .markers = f->markers, .marker_count = f->corner_count, .zero_line = 1};
     if (f->has_gear) {
-        c[2] = (rbl_chart){.xlabel = "distance [m]", .ylabel = "gear", .series = f->gear_series, .series_count = 1, .looks = f->gear_looks,
-                           .markers = f->markers, .marker_count = f->corner_count, .y_min = 0.0, .y_max = 7.0};
-        c[3] = (rbl_chart){.xlabel = "distance [m]", .ylabel = "engine [krpm]", .series = f->rpm_series, .series_count = 1, .looks = f->rpm_looks,
-                           .markers = f->markers, .marker_count = f->corner_count};
-        f->speed_chart_count = 4;
+        c[k++] = (rbl_chart){.xlabel = "distance [m]", .ylabel = "gear", .series = f->gear_series, .series_count = 1, .looks = f->gear_looks,
+                             .markers = f->markers, .marker_count = f->corner_count, .y_min = 0.0, .y_max = 7.0};
+        c[k++] = (rbl_chart){.xlabel = "distance [m]", .ylabel = "engine [krpm]", .series = f->rpm_series, .series_count = 1,
+                             .looks = f->rpm_looks, .markers = f->markers, .marker_count = f->corner_count};
     }
+    f->speed_chart_count = k;
     f->limit_band = (rbl_band){"limit", f->dist, f->limit_code, f->n, limit_names, RBL_LIMIT_COUNT, rbl_plot_limit_colour};
 }
 
@@ -348,7 +354,9 @@ static void build_sector_table(rbl_lap_figures *f, const rbl_sim_run *run, const
 static void build_corner_table(rbl_lap_figures *f, const rbl_sim_run *run, const rbl_lap *lap, rbl_units u) {
     const rbl_path_stations *ps = rbl_path_get(run->path);
     static const char *const head[] = {"corner", "apex [m]", "R [m]", "v min", "lean max", "gear", "limit at v min", NULL};
-    rbl_table_init(&f->corner_table, "Corners (from the spine's curvature; lean left +)", head);
+    static const char *const head_car[] = {"corner", "apex [m]", "R [m]", "v min", "limit at v min", NULL};
+    if (f->has_lean) rbl_table_init(&f->corner_table, "Corners (from the spine's curvature; lean left +)", head);
+    else rbl_table_init(&f->corner_table, "Corners (from the spine's curvature)", head_car);
     for (size_t k = 0; k < f->corner_count && k + 1 < RBL_TABLE_ROWS; ++k) {
         const rbl_corner *c = &f->corners[k];
         /* the slowest station and the largest lean inside the corner */
@@ -366,9 +374,14 @@ static void build_corner_table(rbl_lap_figures *f, const rbl_sim_run *run, const
         rbl_table_set(&f->corner_table, row, 1, "%.0f", c->apex);
         rbl_table_set(&f->corner_table, row, 2, "%.0f", c->min_radius);
         rbl_table_set(&f->corner_table, row, 3, "%.1f", rbl_units_speed(u, isfinite(vmin) ? vmin : 0.0));
-        rbl_table_set(&f->corner_table, row, 4, "%+.1f", lean * DEG);
-        rbl_table_set(&f->corner_table, row, 5, "%.0f", lap->gear[imin]);
-        rbl_table_set(&f->corner_table, row, 6, "%s", limit_names[lap->limit[imin] >= 0 && lap->limit[imin] < RBL_LIMIT_COUNT ? lap->limit[imin] : 0]);
+        const char *lim = limit_names[lap->limit[imin] >= 0 && lap->limit[imin] < RBL_LIMIT_COUNT ? lap->limit[imin] : 0];
+        if (f->has_lean) {
+            rbl_table_set(&f->corner_table, row, 4, "%+.1f", lean * DEG);
+            rbl_table_set(&f->corner_table, row, 5, "%.0f", lap->gear[imin]);
+            rbl_table_set(&f->corner_table, row, 6, "%s", lim);
+        } else {
+            rbl_table_set(&f->corner_table, row, 4, "%s", lim);
+        }
     }
 }
 
@@ -414,7 +427,7 @@ rbl_status rbl_lap_figures_build(const rbl_sim_run *run, const rbl_lap *lap, con
         f->sector_at[1] = 2.0 * ps->length / 3.0;
     }
     f->sector_at[f->sector_count++] = ps->closed ? ps->length : ps->s[n - 1];
-    build_speed(f, lap, &o);
+    build_speed(f, run, lap, &o);
     build_maps(f, run);
     build_gg(f, run, lap, &o);
     build_loads_road(f, run, lap);

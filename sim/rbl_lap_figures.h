@@ -34,7 +34,7 @@ typedef struct rbl_lap_figures {
     size_t speed_chart_count;
     rbl_band limit_band;
     rbl_map map_speed, map_gear, map_limit;
-    int has_gear;
+    int has_gear, has_lean; /* a motorcycle's gearbox and lean angle */
     rbl_corner corners[RBL_LAP_MAX_CORNERS];
     size_t corner_count;
     rbl_marker markers[RBL_LAP_MAX_CORNERS];

@@ -47,7 +47,8 @@ void rbl_sim_summary_table(const rbl_sim_run *run, const rbl_lap *lap, rbl_units
     row(t, "distance driven", "%.1f m", lap->distance);
     row(t, "speed min / max", "%.1f / %.1f %s", rbl_units_speed(u, lap->v_min), rbl_units_speed(u, lap->v_max), su);
     row(t, "mean speed", "%.1f %s", rbl_units_speed(u, lap->distance / lap->lap_time), su);
-    row(t, "max lean", "%.1f deg", lean * 180.0 / 3.14159265358979323846);
+    if (rbl_vehicle_get_def(run->vehicle)->kind == RBL_VEHICLE_MOTORCYCLE)
+        row(t, "max lean", "%.1f deg", lean * 180.0 / 3.14159265358979323846);
     row(t, "max |ay~|", "%.2f %s", rbl_units_accel(u, ay), au);
     row(t, "g~ range", "%.2f .. %.2f g", gmin / 9.80665, gmax / 9.80665);
     row(t, "vehicle", "%.39s", rbl_vehicle_get_def(run->vehicle)->name);

@@ -221,9 +221,9 @@ rbl_status rbl_fit_accept(const rbl_fit_report *r, const char *log, const char *
                              "covers only part of %s: no sample over %.0f %% of the lap", what, 100.0 * r->largest_gap);
     if (isfinite(r->speed_ratio) && (r->speed_ratio < 0.8 || r->speed_ratio > 1.25))
         return rbl_error_set(err, RBL_ERR_VALUE, log, -1, "a ratio of 0.8 to 1.25",
-                             "its speed integrates to %.2f times the distance between its positions (a speed in km/h read "
-                             "as m/s? give the unit with --columns speed=COL:kph)",
-                             r->speed_ratio);
+                             "its speed integrates to %.2f times the distance between its positions (a speed in %s? give "
+                             "the unit with --columns speed=COL:kph, or name the column speed_kph or speed_mps)",
+                             r->speed_ratio, r->speed_ratio > 1.0 ? "km/h read as m/s" : "m/s read as km/h");
     return RBL_OK;
 }
 

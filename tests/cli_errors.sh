@@ -85,8 +85,43 @@ expect_fail "optimize knots range" out.csv "knots" -- "$rbl" optimize --road roa
 expect_fail "unknown command" none "unknown command" -- "$rbl" fly
 expect_fail "unknown option" none "unknown option" -- "$rbl" lap --road road.csv --vehicle "$veh" --speed 3
 
+# plots and reports
+expect_fail "lap report format" ch.csv "report" -- "$rbl" lap --road road.csv --vehicle "$veh" -o ch.csv --report r.docx
+expect_fail "lap units" ch.csv "units" -- "$rbl" lap --road road.csv --vehicle "$veh" -o ch.csv --units mph
+expect_fail "lap sectors" ch.csv "sectors" -- "$rbl" lap --road road.csv --vehicle "$veh" -o ch.csv --sectors 3000,1000
+expect_fail "lap sectors beyond the lap" ch.csv "sectors" -- "$rbl" lap --road road.csv --vehicle "$veh" -o ch.csv --sectors 9000
+expect_fail "study report format" study_out/study.csv "report" -- "$rbl" study --vehicle "$veh" --road road.csv --road road.csv -o study_out --report r.txt
+expect_fail "envelope units" table.csv "units" -- "$rbl" envelope --vehicle "$veh" -o table.csv --units furlongs
+
+# telemetry: a logged lap generated from a simulated one (4 Hz), then inputs that do not belong together
+"$rbl" lap --road road.csv --vehicle "$veh" -o sim.csv > /dev/null
+awk -F, 'BEGIN { OFS = ","; print "time_s,speed_kph,x_m,y_m" } NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+  { t = $c["t_s"]; if (t >= nt) { print t, $c["v_mps"] * 3.6, $c["x_m"], $c["y_m"]; nt += 0.25 } }' sim.csv > logged.csv
+awk -F, 'BEGIN { OFS = "," } NR == 1 { print; next } { $3 += 10000; print }' logged.csv > far.csv
+awk -F, 'BEGIN { OFS = "," } NR == 1 { print; next } { x = $3; $3 = -$4; $4 = x; print }' logged.csv > rotated.csv
+awk -F, 'BEGIN { OFS = ","; print "time_s,speed_kph,x_m,y_m" } NR > 1 { print $1, $2 / 3.6, $3, $4 }' logged.csv > mps_as_kmh.csv
+awk -F, 'NR == 1 || $1 < 40' logged.csv > partial.csv
+printf 'time,lat,lon\n0,43.9976,11.3714\n1,43.9977,11.3716\n2,43.9978,11.3718\n3,43.9979,11.3720\n' > latlon.csv
+awk -F, 'BEGIN { OFS = "," } /^#/ { next } { print $2, $3, $11 < 0 ? -$11 : $11 }' road.csv | sed '1s/.*/x_m,y_m,w_tr_left_m/' > centre.csv
+"$rbl" road build centre.csv --no-fit --width 10 -o local_road.csv > /dev/null 2>&1
+expect_fail "telemetry log 10 km away" tele/telemetry.csv "km beyond the edges" -- "$rbl" telemetry --road road.csv --log far.csv -o tele
+expect_fail "telemetry log in a rotated frame" tele/telemetry.csv "add --register" -- "$rbl" telemetry --road road.csv --log rotated.csv -o tele
+expect_fail "telemetry simulated lap against a log in another frame" tele/telemetry.csv "sim.csv: " -- "$rbl" telemetry --log rotated.csv --against sim.csv -o tele
+expect_fail "telemetry speed in the wrong unit" tele/telemetry.csv "m/s read as km/h" -- "$rbl" telemetry --road road.csv --log mps_as_kmh.csv -o tele
+expect_fail "telemetry part of a lap" tele/telemetry.csv "covers only part" -- "$rbl" telemetry --road road.csv --log partial.csv -o tele
+expect_fail "telemetry lat/lon on a ribbon without a georeference" tele/telemetry.csv "no georeference" -- "$rbl" telemetry --road local_road.csv --log latlon.csv -o tele
+expect_fail "telemetry register without a road" tele/telemetry.csv "needs --road" -- "$rbl" telemetry --register --log logged.csv -o tele
+expect_fail "telemetry lap number" tele/telemetry.csv "lap" -- "$rbl" telemetry --road road.csv --log logged.csv -o tele --lap 0
+expect_fail "telemetry tolerance" tele/telemetry.csv "tolerance" -- "$rbl" telemetry --road road.csv --log logged.csv -o tele --tolerance -1
+expect_fail "telemetry sectors" tele/telemetry.csv "sectors" -- "$rbl" telemetry --road road.csv --log logged.csv -o tele --sectors 200,100
+expect_fail "telemetry report format" tele/telemetry.csv "report" -- "$rbl" telemetry --road road.csv --log logged.csv -o tele --report r.png
+# the good inputs pass, registered or not
+if "$rbl" telemetry --road road.csv --log logged.csv --against sim.csv -o tele > /dev/null 2>&1; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL telemetry on good inputs"; fi
+if "$rbl" telemetry --road road.csv --register --log rotated.csv -o tele_reg > stdout.txt 2>&1 && grep -q "registered onto the road" stdout.txt; then
+  pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL telemetry --register"; sed 's/^/    /' stdout.txt | head -3; fi
+
 # help and version succeed
-for c in "--help" "--version" "road --help" "envelope --help" "lap --help" "optimize --help" "check --help"; do
+for c in "--help" "--version" "road --help" "envelope --help" "lap --help" "optimize --help" "check --help" "telemetry --help" "study --help"; do
   # shellcheck disable=SC2086
   if "$rbl" $c > /dev/null 2>&1; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL $c"; fi
 done

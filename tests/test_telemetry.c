@@ -354,6 +354,7 @@ static void refused_and_registered(void **state) {
     for (size_t i = 0; i < l.v_count; ++i) l.v[i] *= 3.6;
     assert_int_equal(rbl_log_fit(&l, &t.corridor, 5.0, &r, NULL, &e), RBL_OK);
     assert_int_equal(rbl_fit_accept(&r, "kmh.csv", "road.csv", 5.0, NULL, &e), RBL_ERR_VALUE);
+    assert_non_null(strstr(e.what, "km/h read as m/s"));
     assert_near(r.speed_ratio, 3.6, 0.01);
     rbl_log_free(&l);
     track_free(&t);

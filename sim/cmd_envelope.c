@@ -128,8 +128,8 @@ int rbl_cmd_envelope(int argc, char **argv) {
                 xs[c][k] = rbl_units_accel(u, -rho[k] * sin(alpha[k]) * g);
                 ys[c][k] = rbl_units_accel(u, rho[k] * cos(alpha[k]) * g);
             }
-            snprintf(labels[c], sizeof labels[c], "%.0f %s, g~ = %.1f g", rbl_units_speed(u, cases[c][0]),
-                     rbl_units_speed_label(u), cases[c][1]);
+            snprintf(labels[c], sizeof labels[c], "%.0f %s, g~ = %.1f %s", rbl_units_speed(u, cases[c][0]),
+                     rbl_units_speed_label(u), rbl_units_accel(u, cases[c][1] * 9.80665), rbl_units_accel_label(u));
             s[c] = (rbl_series){xs[c], ys[c], NA, labels[c], 0};
         }
         char title[128];

@@ -277,10 +277,11 @@ static void build_gg(rbl_lap_figures *f, const rbl_sim_run *run, const rbl_lap *
         envelope_outline(run, vmed, gmax, u, f->env_x[2 * b + 1], f->env_y[2 * b + 1]);
         snprintf(f->gg_label[3 * b], sizeof f->gg_label[0], "lap %.0f-%.0f %s", rbl_units_speed(u, edge[b]),
                  rbl_units_speed(u, edge[b + 1]), sl);
-        snprintf(f->gg_label[3 * b + 1], sizeof f->gg_label[0], "envelope %.0f %s, g~ %.2f g", rbl_units_speed(u, vmed), sl,
-                 gmed / 9.80665);
-        snprintf(f->gg_label[3 * b + 2], sizeof f->gg_label[0], "envelope %.0f %s, g~ %.2f g", rbl_units_speed(u, vmed), sl,
-                 gmax / 9.80665);
+        const char *al = rbl_units_accel_label(u);
+        snprintf(f->gg_label[3 * b + 1], sizeof f->gg_label[0], "envelope %.0f %s, g~ %.2f %s", rbl_units_speed(u, vmed), sl,
+                 rbl_units_accel(u, gmed), al);
+        snprintf(f->gg_label[3 * b + 2], sizeof f->gg_label[0], "envelope %.0f %s, g~ %.2f %s", rbl_units_speed(u, vmed), sl,
+                 rbl_units_accel(u, gmax), al);
         f->gg_looks[ns] = (rbl_series_look){b + 1, RBL_STYLE_POINTS, 0};
         f->gg_series[ns++] = (rbl_series){f->band_x[b], f->band_y[b], m, f->gg_label[3 * b], 1};
         f->gg_looks[ns] = (rbl_series_look){b + 1, RBL_STYLE_LINE, 0};

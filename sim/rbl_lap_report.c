@@ -50,7 +50,7 @@ void rbl_sim_summary_table(const rbl_sim_run *run, const rbl_lap *lap, rbl_units
     if (rbl_vehicle_get_def(run->vehicle)->kind == RBL_VEHICLE_MOTORCYCLE)
         row(t, "max lean", "%.1f deg", lean * 180.0 / 3.14159265358979323846);
     row(t, "max |ay~|", "%.2f %s", rbl_units_accel(u, ay), au);
-    row(t, "g~ range", "%.2f .. %.2f g", gmin / 9.80665, gmax / 9.80665);
+    row(t, "g~ range", "%.2f .. %.2f %s", rbl_units_accel(u, gmin), rbl_units_accel(u, gmax), au);
     row(t, "vehicle", "%.39s", rbl_vehicle_get_def(run->vehicle)->name);
     row(t, "jerk level", "%s", rbl_sim_jerk_name(run->inputs.profile.jerk));
     row(t, "stations", "%zu every %.2f m", ps->count, ps->ds);

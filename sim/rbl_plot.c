@@ -148,6 +148,9 @@ rbl_status rbl_page_begin(rbl_page *p, const char *path, const rbl_plot_options 
     plscol0(RBL_COL_MUTED, 140, 140, 140);
     plinit();
     plfontld(1);
+    /* numbers as they are on the axes, no common "(x10^n)" factor over the labels */
+    plsxax(10, 0);
+    plsyax(10, 0);
     pladv(0);
     return RBL_OK;
 }

@@ -150,7 +150,7 @@ rbl_chart_layout rbl_plot_chart_layout(const rbl_page *p, const rbl_chart *c, rb
     rbl_plot_char_size(p, 1.0, &cw, &ch);
     rbl_chart_layout l;
     memset(&l, 0, sizeof l);
-    l.left = 7.0 * cw;
+    l.left = 8.2 * cw; /* tick numbers of six characters and the label */
     l.bottom = (c->xlabel && c->xlabel[0] ? 3.6 : 2.0) * ch;
     l.top = ((c->title && c->title[0]) ? 2.6 : 0.8) * ch + (c->marker_count ? 2.0 * ch : 0.0);
     const char *text[RBL_PLOT_MAX_SERIES];
@@ -433,7 +433,7 @@ void rbl_plot_draw_chart(rbl_page *p, const rbl_chart *c, rbl_rect r, const rbl_
         double need = 0.6 * ht * (double)strlen(c->ylabel), have = (vy1 - vy0) * (sy1 - sy0);
         double f = need > have ? fmax(0.55, have / need) : 1.0;
         plschr(0.0, 0.8 * p->scale * f);
-        mtex("l", 4.6 / f, 0.5, 0.5, c->ylabel); /* the offset counts character heights */
+        mtex("l", 5.4 / f, 0.5, 0.5, c->ylabel); /* the offset counts character heights */
         plschr(0.0, 0.8 * p->scale);
     }
     if (title && c->title && c->title[0]) mtex("t", c->marker_count ? 2.7 : 1.0, 0.5, 0.5, c->title);

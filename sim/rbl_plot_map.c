@@ -229,7 +229,7 @@ void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r) {
     plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
     char buf[256];
     plmtex("b", 2.8, 0.5, 0.5, "x east [m]");
-    plmtex("l", 4.6, 0.5, 0.5, "y north [m]");
+    plmtex("l", 5.4, 0.5, 0.5, "y north [m]");
     rbl_plot_text_escape(m->title, buf, sizeof buf);
     plmtex("t", 1.0, 0.5, 0.5, buf);
     value_colours(m->diverging);

@@ -175,11 +175,25 @@ rbl_status rbl_page_end(rbl_page *p, rbl_error *err) {
     return RBL_OK;
 }
 
+/* the length of the valid UTF-8 sequence at c, or 0 */
+static size_t utf8_length(const unsigned char *c) {
+    size_t n = c[0] < 0x80 ? 1 : ((c[0] & 0xE0) == 0xC0 ? 2 : ((c[0] & 0xF0) == 0xE0 ? 3 : ((c[0] & 0xF8) == 0xF0 ? 4 : 0)));
+    for (size_t k = 1; k < n; ++k)
+        if ((c[k] & 0xC0) != 0x80) return 0;
+    return n;
+}
+
 void rbl_plot_text_escape(const char *in, char *out, size_t size) {
     size_t k = 0;
-    for (const char *c = in ? in : ""; *c && k + 2 < size; ++c) {
+    for (const unsigned char *c = (const unsigned char *)(in ? in : ""); *c && k + 5 < size;) {
+        size_t n = utf8_length(c);
+        if (n == 0) { /* not UTF-8 (a Latin-1 file name): PLplot would refuse the whole string */
+            out[k++] = '?';
+            ++c;
+            continue;
+        }
         if (*c == '#') out[k++] = '#'; /* PLplot's escape character, doubled */
-        out[k++] = *c;
+        for (size_t j = 0; j < n; ++j) out[k++] = (char)*c++;
     }
     out[k] = '\0';
 }

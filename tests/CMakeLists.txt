@@ -36,7 +36,9 @@ if(RBL_BUILD_CLI)
   add_test(NAME plots_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots_check.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plots_check)
 endif()
-if(RBL_BUILD_CLI)
+# (the real-data telemetry run: in the Release build only, 15 s there and 5 min under the sanitizers; the same
+# code runs under them in test_telemetry and cli_errors)
+if(RBL_BUILD_CLI AND NOT RBL_SANITIZE)
   add_test(NAME telemetry_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/telemetry_check.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/telemetry_check)
   set_tests_properties(telemetry_check PROPERTIES SKIP_RETURN_CODE 77)

@@ -87,6 +87,7 @@ static void units_and_signs(void **state) {
 
 typedef struct lapfix {
     rbl_sim_run run;
+    char vehicle_path[600];
 } lapfix;
 
 static void lap_setup(lapfix *f) {
@@ -96,8 +97,8 @@ static void lap_setup(lapfix *f) {
     rbl_error e;
     assert_int_equal(rbl_road_create(nd, 1000, 1, sy.length, &f->run.road, &e), RBL_OK);
     free(nd);
-    char p[600];
-    snprintf(p, sizeof p, "%s/examples/vehicles/supersport.yaml", RBL_SOURCE_DIR);
+    char *p = f->vehicle_path;
+    snprintf(p, sizeof f->vehicle_path, "%s/examples/vehicles/supersport.yaml", RBL_SOURCE_DIR);
     rbl_vehicle_def d;
     assert_int_equal(rbl_vehicle_def_load(p, &d, &e), RBL_OK);
     f->run.vehicle = rbl_vehicle_create(&d);
@@ -169,8 +170,9 @@ static void check_figures(rbl_units units) {
         assert_string_equal(r->labels[3], "start line and direction");
         assert_int_equal(r->marker_count, 4);
         assert_true(r->legend_outside);
-        /* equal scales: the box holds the whole circuit (400 m x 250 m plus the arcs) */
-        assert_true(r->x1 - r->x0 > 400.0 && r->y1 - r->y0 > 250.0);
+        /* the box holds the whole circuit: straights of 250 m (north) and 120 m (east) joined by arcs of about
+         * 57 m radius, 364 m x 234 m, with the edges 5 m out */
+        assert_true(r->y1 - r->y0 > 374.0 && r->x1 - r->x0 > 244.0);
     }
     /* g-g-g: three speed bands, each with its points and two envelope outlines */
     r = find(log, "lap_gg", "chart", 0);

@@ -239,7 +239,10 @@ static void build_charts(rbl_compare *cmp) {
     }
     cmp->s_bar[0] = (rbl_series){cmp->bar_x, cmp->bar_y, cmp->corner_count, NULL, 0};
     cmp->bar_look[0] = (rbl_series_look){1, RBL_STYLE_BARS, 0};
-    cmp->bars = (rbl_chart){.title = "Time lost (+) or gained (-) by corner", .xlabel = "corner", .ylabel = "dt [s]",
+    if (cmp->count > 1)
+        snprintf(cmp->bars_title, sizeof cmp->bars_title, "%.24s against %.24s: time lost (+) or gained (-) by corner",
+                 cmp->name[1], cmp->name[0]);
+    cmp->bars = (rbl_chart){.title = cmp->bars_title, .xlabel = "corner", .ylabel = "dt [s]",
                             .series = cmp->s_bar, .series_count = 1, .looks = cmp->bar_look, .zero_line = 1,
                             .bar_sign_colours = 1};
 }

@@ -35,7 +35,7 @@ typedef struct rbl_compare {
     double sector[RBL_CMP_MAX_LOGS][RBL_CMP_MAX_SECTORS];
     rbl_units units;
     /* figures */
-    char speed_label[48], map_label[64];
+    char speed_label[48], map_label[64], bars_title[128];
     double *bar_x, *bar_y, *map_value, *lx, *ly, *rx, *ry, *label_x, *label_y;
     rbl_series s_speed[RBL_CMP_PLOTTED], s_dt[RBL_CMP_PLOTTED], s_bar[1];
     rbl_series_look bar_look[1];

@@ -7,6 +7,8 @@
 
 #include "rbl_csv.h"
 #include "rbl_math.h"
+#include "rbl_plot.h"
+#include "rbl_sim.h"
 #include "rbl_road_input.h"
 #include "rbl_spline.h"
 #include "rbl_synth.h"
@@ -453,6 +455,31 @@ static void gains_both_signs(void **state) {
         minus += cmp->corners.cell[row][2][0] == '-';
     }
     assert_true(plus >= 1 && minus >= 1);
+    /* the plots: what they drew */
+    rbl_plot_log *log = calloc(1, sizeof *log);
+    rbl_plot_options o = rbl_plot_options_default();
+    o.format = RBL_PLOT_SVG;
+    o.log = log;
+    char dir[600];
+    rbl_tmp("tele_plots", dir, sizeof dir);
+    assert_int_equal(rbl_sim_mkdir(dir, &e), RBL_OK);
+    assert_int_equal(rbl_compare_write_plots(cmp, dir, &o, &e), RBL_OK);
+    assert_int_equal((int)log->count, 4);
+    const rbl_plot_record *r = &log->record[0];
+    assert_non_null(strstr(r->file, "telemetry_speed"));
+    assert_string_equal(r->ylabel, "speed [km/h]");
+    assert_true(r->series_count == 2 && r->points[0] == cmp->m && r->points[1] == cmp->m && r->marker_count == 4);
+    assert_true(r->y1 >= 36.0 * 3.6 && r->y0 <= 25.0 * 3.6 && r->legend_outside);
+    r = &log->record[1];
+    assert_non_null(strstr(r->file, "telemetry_time_difference"));
+    assert_true(r->marker_count == 4 && r->y1 >= lost && r->y0 <= 0.0);
+    r = &log->record[2];
+    assert_non_null(strstr(r->file, "telemetry_gains"));
+    assert_true(r->points[0] == 4 && r->y1 >= lost - 0.01 && r->y0 <= won + 0.01 && r->legend_outside);
+    r = &log->record[3];
+    assert_string_equal(r->kind, "map");
+    assert_true(r->marker_count == 4 && r->series_count >= 4);
+    free(log);
     /* custom sectors: their times, no logged comparison */
     rbl_compare_free(cmp);
     const double sec[2] = {400.0, 950.0};

@@ -173,8 +173,9 @@ static int category_legend(const rbl_page *p, const rbl_map *m, char names[][64]
     return k;
 }
 
-void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r) {
-    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY, c0 = INFINITY, c1 = -INFINITY;
+/* The world window: everything drawn plus 4 %, widened on one axis for equal scales in the box. */
+static void map_window(const rbl_map *m, rbl_rect box, double w[4]) {
+    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
     extent(m->x, m->count, &x0, &x1);
     extent(m->y, m->count, &y0, &y1);
     extent(m->left_x, m->left_x ? m->edge_count : 0, &x0, &x1);
@@ -184,16 +185,53 @@ void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r) {
     extent(m->label_x, m->label_count, &x0, &x1);
     extent(m->label_y, m->label_count, &y0, &y1);
     if (!isfinite(x0)) x0 = y0 = 0.0, x1 = y1 = 1.0;
-    double span = fmax(x1 - x0, y1 - y0), margin = 0.04 * span + 1.0;
-    x0 -= margin;
-    x1 += margin;
-    y0 -= margin;
-    y1 += margin;
-    extent(m->value, m->value ? m->count : 0, &c0, &c1);
-    if (m->value_hi > m->value_lo) {
-        c0 = m->value_lo;
-        c1 = m->value_hi;
+    double margin = 0.04 * fmax(x1 - x0, y1 - y0) + 1.0;
+    x0 -= margin, x1 += margin, y0 -= margin, y1 += margin;
+    PLFLT sx0, sx1, sy0, sy1;
+    plgspa(&sx0, &sx1, &sy0, &sy1);
+    double wmm = (box.x1 - box.x0) * (sx1 - sx0), hmm = (box.y1 - box.y0) * (sy1 - sy0);
+    double kx = (x1 - x0) / wmm, ky = (y1 - y0) / hmm;
+    if (kx > ky) {
+        double mid = 0.5 * (y0 + y1);
+        y0 = mid - 0.5 * kx * hmm, y1 = mid + 0.5 * kx * hmm;
+    } else {
+        double mid = 0.5 * (x0 + x1);
+        x0 = mid - 0.5 * ky * wmm, x1 = mid + 0.5 * ky * wmm;
     }
+    w[0] = x0, w[1] = x1, w[2] = y0, w[3] = y1;
+}
+
+static void record_map(rbl_page *p, const rbl_map *m, const double w[4], char names[][64], int legend) {
+    rbl_plot_record *rec = rbl_plot_new_record(p, "map", m->title, "x east [m]", "y north [m]");
+    if (!rec) return;
+    rec->x0 = w[0], rec->x1 = w[1], rec->y0 = w[2], rec->y1 = w[3];
+    size_t finite = 0;
+    for (size_t i = 0; i < m->count; ++i) finite += isfinite(m->x[i]) && isfinite(m->y[i]);
+    rec->points[0] = finite;
+    snprintf(rec->labels[0], sizeof rec->labels[0], "line coloured by %s",
+             m->value ? (m->value_label ? m->value_label : "value") : (m->category ? "category" : "none"));
+    int k = 1;
+    if (m->left_x && m->right_x) {
+        rec->points[k] = m->edge_count;
+        snprintf(rec->labels[k++], sizeof rec->labels[0], "left edge");
+        rec->points[k] = m->edge_count;
+        snprintf(rec->labels[k++], sizeof rec->labels[0], "right edge");
+    }
+    if (m->has_start) {
+        rec->points[k] = 2;
+        snprintf(rec->labels[k++], sizeof rec->labels[0], "start line and direction");
+    }
+    for (int c = 0; c < legend && k < RBL_PLOT_MAX_SERIES; ++c) snprintf(rec->labels[k++], sizeof rec->labels[0], "%.63s", names[c]);
+    rec->series_count = k;
+    rec->marker_count = (int)m->label_count;
+    rec->legend_outside = m->value || legend > 0;
+}
+
+void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r) {
+    /* the colour range: the values', or the one asked for */
+    double c0 = INFINITY, c1 = -INFINITY;
+    extent(m->value, m->value ? m->count : 0, &c0, &c1);
+    if (m->value_hi > m->value_lo) c0 = m->value_lo, c1 = m->value_hi;
     if (!(c1 > c0)) c1 = c0 + 1.0;
     /* the layout: a colour bar or legend outside the box, to its right */
     double cw, ch;
@@ -207,21 +245,10 @@ void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r) {
     l.right = (m->value ? fmax(9.0, 4.0 + 0.6 * (double)vl) : 13.0) * cw; /* the colour bar's label is centred on it */
     rbl_rect box = {r.x0 + l.left, r.x1 - l.right, r.y0 + l.bottom, r.y1 - l.top};
     plvpor(box.x0, box.x1, box.y0, box.y1);
-    /* equal scales: widen the smaller range */
-    PLFLT sx0, sx1, sy0, sy1;
-    plgspa(&sx0, &sx1, &sy0, &sy1);
-    double wmm = (box.x1 - box.x0) * (sx1 - sx0), hmm = (box.y1 - box.y0) * (sy1 - sy0);
-    double kx = (x1 - x0) / wmm, ky = (y1 - y0) / hmm;
-    if (kx > ky) {
-        double mid = 0.5 * (y0 + y1);
-        y0 = mid - 0.5 * kx * hmm;
-        y1 = mid + 0.5 * kx * hmm;
-    } else {
-        double mid = 0.5 * (x0 + x1);
-        x0 = mid - 0.5 * ky * wmm;
-        x1 = mid + 0.5 * ky * wmm;
-    }
-    plwind(x0, x1, y0, y1);
+    double w[4];
+    map_window(m, box, w);
+    plwind(w[0], w[1], w[2], w[3]);
+    /* the frame */
     plschr(0.0, 0.8 * p->scale);
     plcol0(RBL_COL_GRID);
     plbox("g", 0.0, 0, "g", 0.0, 0);
@@ -232,40 +259,15 @@ void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r) {
     plmtex("l", 5.4, 0.5, 0.5, "y north [m]");
     rbl_plot_text_escape(m->title, buf, sizeof buf);
     plmtex("t", 1.0, 0.5, 0.5, buf);
+    /* the track, then what is drawn on it, then the key */
     value_colours(m->diverging);
     draw_edges(m);
     draw_line(m, c0, c1);
-    draw_start(m, 0.025 * fmax(x1 - x0, y1 - y0), 0.8 * p->scale * 0.75);
+    draw_start(m, 0.025 * fmax(w[1] - w[0], w[3] - w[2]), 0.8 * p->scale * 0.75);
     draw_labels(m, 0.8 * p->scale * 0.75);
     char names[16][64];
     int legend = 0;
     if (m->value) value_bar(p, m, c0, c1);
     else if (m->category && m->category_colour) legend = category_legend(p, m, names);
-    rbl_plot_record *rec = rbl_plot_new_record(p, "map", m->title, "x east [m]", "y north [m]");
-    if (rec) {
-        rec->x0 = x0;
-        rec->x1 = x1;
-        rec->y0 = y0;
-        rec->y1 = y1;
-        size_t finite = 0;
-        for (size_t i = 0; i < m->count; ++i) finite += isfinite(m->x[i]) && isfinite(m->y[i]);
-        rec->points[0] = finite;
-        snprintf(rec->labels[0], sizeof rec->labels[0], "line coloured by %s",
-                 m->value ? (m->value_label ? m->value_label : "value") : (m->category ? "category" : "none"));
-        int k = 1;
-        if (m->left_x && m->right_x) {
-            rec->points[k] = m->edge_count;
-            snprintf(rec->labels[k++], sizeof rec->labels[0], "left edge");
-            rec->points[k] = m->edge_count;
-            snprintf(rec->labels[k++], sizeof rec->labels[0], "right edge");
-        }
-        if (m->has_start) {
-            rec->points[k] = 2;
-            snprintf(rec->labels[k++], sizeof rec->labels[0], "start line and direction");
-        }
-        for (int c = 0; c < legend && k < RBL_PLOT_MAX_SERIES; ++c) snprintf(rec->labels[k++], sizeof rec->labels[0], "%.63s", names[c]);
-        rec->series_count = k;
-        rec->marker_count = (int)m->label_count;
-        rec->legend_outside = m->value || legend > 0;
-    }
+    record_map(p, m, w, names, legend);
 }

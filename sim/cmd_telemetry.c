@@ -178,7 +178,7 @@ static rbl_status place_on_trace(session *S, rbl_error *err) {
     for (int k = 1; k < S->n; ++k) {
         rbl_fit_report r;
         char what[160];
-        snprintf(what, sizeof what, "the trace of %s (within %.0f m of it)", S->log[0].name, RBL_TRACE_HALF_WIDTH);
+        snprintf(what, sizeof what, "the trace of %s", S->log[0].name);
         st = rbl_log_fit(&S->log[k], &S->corridor, S->tolerance, &r, NULL, err);
         if (!st) st = rbl_fit_accept(&r, S->path[k], what, S->tolerance, hint_for(S, &S->log[k], 0), err);
         if (st) return st;

@@ -180,6 +180,8 @@ rbl_status rbl_log_fit(const rbl_log *l, const rbl_corridor *c, double tol, rbl_
         }
     }
     r->samples = n;
+    r->on_road = c->from_road;
+    r->half_width = c->w_left[0];
     r->inside = (double)inside / (double)n;
     r->forward = (double)forward / (double)(n - 1);
     r->s_first = ss[0];
@@ -207,12 +209,19 @@ rbl_status rbl_fit_accept(const rbl_fit_report *r, const char *log, const char *
     distance_text(r->median_outside, med, sizeof med);
     distance_text(r->max_outside, big, sizeof big);
     const char *h = hint ? hint : "";
+    char within[96], beyond[64];
+    if (r->on_road) {
+        snprintf(within, sizeof within, "within the edges + %.1f m", tol);
+        snprintf(beyond, sizeof beyond, "beyond the edges");
+    } else {
+        snprintf(within, sizeof within, "within %.0f m + %.1f m of it", r->half_width, tol);
+        snprintf(beyond, sizeof beyond, "farther than %.0f m from it", r->half_width);
+    }
     if (r->inside < RBL_FIT_INSIDE)
         return rbl_error_set(err, RBL_ERR_GEOMETRY, log, -1, "at least 90 % of the samples on the track",
-                             "%.0f %% of its %zu samples lie on %s (within the edges + %.1f m); the median sample is %s "
-                             "beyond the edges (the farthest %s at t = %.1f s): not a lap of this track, or not in its "
-                             "frame%s",
-                             100.0 * r->inside, r->samples, what, tol, med, big, r->t_max, h);
+                             "%.0f %% of its %zu samples lie on %s (%s); the median sample is %s %s (the farthest %s at "
+                             "t = %.1f s): not a lap of this track, or not in its frame%s",
+                             100.0 * r->inside, r->samples, what, within, med, beyond, big, r->t_max, h);
     if (r->forward < RBL_FIT_INSIDE)
         return rbl_error_set(err, RBL_ERR_GEOMETRY, log, -1, "a lap in the track's direction",
                              "runs backwards along %s (%.0f %% of its steps forward)", what, 100.0 * r->forward);

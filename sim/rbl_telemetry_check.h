@@ -52,6 +52,8 @@ typedef struct rbl_fit_report {
     double largest_gap;     /* fraction of the lap between two consecutive samples, the largest */
     double speed_ratio;     /* integral of the logged speed over the distance between positions */
     double s_first;         /* m, s of the first sample */
+    int on_road;            /* 1: checked against a ribbon's edges, 0: against a trace's corridor */
+    double half_width;      /* m, the trace corridor's half-width */
 } rbl_fit_report;
 
 /* Check log against c; s (NULL, or the log's count) receives every sample's s. */

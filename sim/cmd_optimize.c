@@ -12,6 +12,7 @@
 #include "rbl_json.h"
 #include "rbl_optimize.h"
 #include "rbl_plot.h"
+#include "rbl_lap_figures.h"
 #include "rbl_sim.h"
 
 static const char *const help =
@@ -42,7 +43,10 @@ static const char *const help =
     "                         every profile channel\n"
     "  --summary SUMMARY.json lap_time_s, every start with its lap time and feasibility, iterations, min_clearance_m,\n"
     "                         boundary_violations, converged, stop_reason\n"
-    "  --plot-dir DIR, --plot-format F   plots of the optimised lap\n"
+    "  --plot-dir DIR, --plot-format F   plots of the optimised lap (as lap --plot-dir)\n"
+    "  --units kmh|si         plot and report units: km/h and g (default) or m/s and m/s^2\n"
+    "  --sectors D1,D2,...    sector boundaries along the spine from the line (m); default: thirds of the lap\n"
+    "  --report FILE          a one-page report (.pdf or .html) of the optimised lap\n"
     "  --quiet                no progress on stderr (default: a bar on a terminal, one line per iteration\n"
     "                         otherwise)\n"
     "  --set KEY=VALUE        change one value of the vehicle file (repeatable), e.g. --set tyres.mu_y=1.08\n";
@@ -250,10 +254,33 @@ static rbl_status load_init(const rbl_sim_inputs *in, const char *init_path, con
     return stt;
 }
 
+/* The one-page report of the optimised lap: the lap's summary table with the starts, the iterations and the
+ * clearance, and a warning when the optimiser did not converge. */
+static rbl_status write_report(const char *report, const rbl_sim_run *run, const rbl_lap *lap,
+                               const rbl_optimize_result *res, const rbl_boundary_report *br,
+                               const rbl_plot_options *plot, const double *sectors, size_t nsec, rbl_error *err) {
+    rbl_table t;
+    rbl_sim_summary_table(run, lap, plot->units, &t);
+    char cell[2][RBL_TABLE_CELL];
+    snprintf(cell[0], sizeof cell[0], "%.3f / %.3f s", res->centreline_lap_time, res->mincurv_lap_time);
+    snprintf(cell[1], sizeof cell[1], "%d, %s", res->iterations, res->converged ? "converged" : "not converged");
+    const char *r1[] = {"centreline / min. curv.", cell[0], NULL}, *r2[] = {"iterations", cell[1], NULL};
+    rbl_table_add(&t, r1);
+    rbl_table_add(&t, r2);
+    char clear[RBL_TABLE_CELL];
+    snprintf(clear, sizeof clear, "%.3f m", br->min_clearance);
+    const char *r3[] = {"min. edge clearance", clear, NULL};
+    rbl_table_add(&t, r3);
+    char warn[240];
+    snprintf(warn, sizeof warn, "optimiser stopped: %s after %d iterations", res->stop_reason, res->iterations);
+    const char *extra[] = {res->converged ? NULL : warn, NULL};
+    return rbl_sim_report(report, "ribbonlap optimize", run, lap, &t, extra, plot, sectors, nsec, err);
+}
+
 int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
                                        "hessian-every", "lbfgs", "o", "summary", "plot-dir", "plot-format", "set",
-                                       NULL};
+                                       "units", "sectors", "report", NULL};
     static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", NULL};
     rbl_args a;
     rbl_error err;
@@ -274,12 +301,15 @@ int rbl_cmd_optimize(int argc, char **argv) {
     const char *init_path = NULL;
     int code = parse_options(&a, &oo, &in, &init_path);
     if (code) return code;
-    rbl_plot_format pf = RBL_PLOT_PNG;
-    if (rbl_cli_plot_format(&a, "optimize", &pf)) return 2;
+    rbl_plot_options plot = rbl_plot_options_default();
+    const char *report = NULL;
+    if (rbl_cli_plot_format(&a, "optimize", &plot.format) || rbl_cli_units(&a, "optimize", &plot.units) ||
+        rbl_cli_report(&a, "optimize", &report))
+        return 2;
     /* every output checked before the work starts */
     const char *inputs[3] = {in.road_path, in.vehicle_path, init_path};
     if (check_output_file("-o", out, inputs, 3) || (sum && check_output_file("--summary", sum, inputs, 3)) ||
-        (pdir && check_output_dir("--plot-dir", pdir)))
+        (report && check_output_file("--report", report, inputs, 3)) || (pdir && check_output_dir("--plot-dir", pdir)))
         return 2;
     if (sum && strcmp(sum, out) == 0) return rbl_cli_usage("optimize", "--summary and -o name the same file %s", out);
     progress_state ps = {rbl_cli_tty(), 0, oo.max_iterations, NAN};
@@ -290,6 +320,16 @@ int rbl_cmd_optimize(int argc, char **argv) {
     }
     rbl_sim_run run;
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
+    /* the sectors of the plots and the report, checked against the road before the work starts */
+    double sectors[RBL_LAP_MAX_SECTORS];
+    size_t nsec = 0;
+    const char *sec = rbl_args_get(&a, "sectors");
+    double length = rbl_road_length(run.road);
+    if (sec && rbl_sim_parse_sectors(sec, length, sectors, RBL_LAP_MAX_SECTORS - 1, &nsec) != 0) {
+        rbl_sim_free(&run);
+        return rbl_cli_usage("optimize", "--sectors %s: expected up to %d increasing distances D1,D2,... inside (0, %.0f m)",
+                             sec, RBL_LAP_MAX_SECTORS - 1, length);
+    }
     double *init_n = NULL;
     if (init_path && load_init(&in, init_path, &run, &init_n, &err)) {
         rbl_sim_free(&run);
@@ -320,7 +360,8 @@ int rbl_cmd_optimize(int argc, char **argv) {
     }
     if (!code && rbl_lap_write_channels(lap, run.path, out, &err)) code = rbl_cli_fail(&err);
     if (!code && sum && write_summary(sum, &run, lap, &res, &br, evaluator, &err)) code = rbl_cli_fail(&err);
-    if (!code && pdir && rbl_sim_plot_lap(&run, lap, pdir, pf, "optimized", &err)) code = rbl_cli_fail(&err);
+    if (!code && pdir && rbl_sim_plots(&run, lap, pdir, "optimized", &plot, sectors, nsec, &err)) code = rbl_cli_fail(&err);
+    if (!code && report && write_report(report, &run, lap, &res, &br, &plot, sectors, nsec, &err)) code = rbl_cli_fail(&err);
     rbl_sim_free(&run);
     return code;
 }

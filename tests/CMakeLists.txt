@@ -37,9 +37,17 @@ if(RBL_BUILD_CLI)
 endif()
 rbl_test(test_telemetry test_telemetry.c rbl_sim)
 rbl_test(test_sweep test_sweep.c rbl_sim)
+rbl_test(test_plots test_plots.c rbl_sim)
 if(RBL_BUILD_CLI)
   add_test(NAME plots_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots_check.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plots_check)
+endif()
+# (the real-data telemetry run: in the Release build only, 15 s there and 5 min under the sanitizers; the same
+# code runs under them in test_telemetry and cli_errors)
+if(RBL_BUILD_CLI AND NOT RBL_SANITIZE)
+  add_test(NAME telemetry_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/telemetry_check.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/telemetry_check)
+  set_tests_properties(telemetry_check PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 # (not in the sanitizer build: an uninstrumented consumer cannot load the ASan-instrumented library)
 if(NOT RBL_SANITIZE)

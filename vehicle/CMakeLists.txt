@@ -1,4 +1,4 @@
 rbl_module(rbl_vehicle
-  SOURCES rbl_vehicle.c rbl_vehicle_io.c
-  HEADERS rbl_vehicle.h
+  SOURCES rbl_vehicle.c rbl_vehicle_io.c rbl_vehicle_param.c
+  HEADERS rbl_vehicle.h rbl_vehicle_param.h
   DEPS rbl_base)

@@ -28,6 +28,9 @@ static const command commands[] = {
     {"telemetry", rbl_cmd_telemetry, "align logged laps to the track; time differences, segments, sectors"},
     {"study", rbl_cmd_study, "the same vehicle on several road models of one track (2D vs 3D), aligned by distance"},
 #endif
+#ifdef RBL_HAVE_SERVE
+    {"serve", rbl_cmd_serve, "a local web page that re-runs the lap as you change the bike, the road or the line"},
+#endif
 #ifdef RBL_HAVE_BENCH
     {"bench", rbl_cmd_bench, "time road build, envelope, laps and optimisation on the bundled data"},
 #endif

@@ -62,5 +62,6 @@ int rbl_cmd_check(int argc, char **argv);
 int rbl_cmd_bench(int argc, char **argv);
 int rbl_cmd_study(int argc, char **argv);
 int rbl_cmd_telemetry(int argc, char **argv);
+int rbl_cmd_serve(int argc, char **argv);
 
 #endif

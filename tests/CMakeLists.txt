@@ -27,6 +27,23 @@ rbl_test(test_profile test_profile.c rbl_profile)
 rbl_test(test_sim test_sim.c rbl_sim)
 
 if(RBL_BUILD_CLI)
+  rbl_test(test_serve test_serve.c rbl_serve)
+  # `ribbonlap serve` over HTTP (hostile requests) and in Debian's headless Chromium, with Debian's Python
+  # (python3-selenium, python3-pil); both use the Mugello ribbons that serve_ribbons builds once
+  find_program(RBL_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT RBL_PYTHON3)
+    set(RBL_PYTHON3 /usr/bin/python3)
+  endif()
+  set(RBL_SERVE_WORK ${CMAKE_CURRENT_BINARY_DIR}/serve)
+  add_test(NAME serve_ribbons COMMAND ${RBL_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/serve_common.py ribbons
+           $<TARGET_FILE:ribbonlap_cli> ${PROJECT_SOURCE_DIR} ${RBL_SERVE_WORK})
+  add_test(NAME serve_api COMMAND ${RBL_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/serve_api.py
+           $<TARGET_FILE:ribbonlap_cli> ${PROJECT_SOURCE_DIR} ${RBL_SERVE_WORK})
+  add_test(NAME serve_browser COMMAND ${RBL_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/serve_browser.py
+           $<TARGET_FILE:ribbonlap_cli> ${PROJECT_SOURCE_DIR} ${RBL_SERVE_WORK})
+  set_tests_properties(serve_ribbons PROPERTIES FIXTURES_SETUP serve_ribbons TIMEOUT 900)
+  set_tests_properties(serve_api serve_browser PROPERTIES FIXTURES_REQUIRED serve_ribbons TIMEOUT 1200
+                       SKIP_RETURN_CODE 77 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
   add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)
 endif()

@@ -28,7 +28,7 @@ static const char *const help =
     "  --max-body BYTES       largest request body accepted (default 65536)\n"
     "  --max-connections N    simultaneous connections (default 32)\n"
     "  --log                  one line per request on stderr\n"
-    "Stop with Ctrl-C (a running optimisation is finished first).\n";
+    "Stop with Ctrl-C (a running optimisation is finished first; Ctrl-C again quits at once).\n";
 
 /* --sectors S1,S2 */
 static int parse_sectors(const char *text, double out[2]) {
@@ -114,6 +114,13 @@ int rbl_cmd_serve(int argc, char **argv) {
     sigwait(&stop, &sig);
     fprintf(stderr, "ribbonlap serve: stopping (%s)\n", sig == SIGINT ? "interrupt" : "terminate");
     rbl_http_stop(h);
+    if (rbl_serve_optimizing(s)) {
+        /* a second Ctrl-C ends the process at once: the signals' default action, in this thread only */
+        fprintf(stderr, "ribbonlap serve: waiting for the optimiser to finish its run (Ctrl-C again to quit now)\n");
+        signal(SIGINT, SIG_DFL);
+        signal(SIGTERM, SIG_DFL);
+        pthread_sigmask(SIG_UNBLOCK, &stop, NULL);
+    }
     rbl_serve_destroy(s);
     return 0;
 }

@@ -308,6 +308,13 @@ rbl_status rbl_serve_create(const rbl_serve_config *cfg, rbl_serve **out, rbl_er
     return RBL_OK;
 }
 
+int rbl_serve_optimizing(rbl_serve *s) {
+    pthread_mutex_lock(&s->worker.lock);
+    int running = s->worker.state == RBL_WORKER_RUNNING;
+    pthread_mutex_unlock(&s->worker.lock);
+    return running;
+}
+
 void rbl_serve_destroy(rbl_serve *s) {
     if (!s) return;
     rbl_worker_destroy(&s->worker);

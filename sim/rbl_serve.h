@@ -51,6 +51,9 @@ rbl_status rbl_serve_create(const rbl_serve_config *cfg, rbl_serve **out, rbl_er
 /* Waits for a running optimiser to finish (it cannot be interrupted), then frees everything. NULL is a no-op. */
 void rbl_serve_destroy(rbl_serve *s);
 
+/* 1 while an optimisation runs (rbl_serve_destroy then waits for it). */
+int rbl_serve_optimizing(rbl_serve *s);
+
 /* One answer: HTTP status, body and its content type. body is either an embedded file (allocated NULL) or
  * the text in allocated, which the caller frees. */
 typedef struct rbl_serve_reply {

@@ -61,9 +61,10 @@ def main():
     print(f"ribbonlap serve: {count} mass changes on Mugello (5249 stations), Level 1, station grid, in headless "
           f"Chromium")
     print(f"{'ms':<44}{'median':>8}{'p99':>8}{'max':>8}")
-    for key, what in [("total", "change -> next frame (lap on screen)"), ("drawn", "change -> redraw done"),
-                      ("request", "change -> answer parsed"), ("server", "server: vehicle + workspace + lap"),
-                      ("draw", "redraw of the four plots")]:
+    for key, what in [("total", "change -> lap on screen (next frame)"), ("drawn", "change -> redraw done"),
+                      ("answer", "  change -> answer received"), ("server", "    of which the server's work"),
+                      ("parse", "  JSON parse"), ("draw", "  redraw (drawing calls)"),
+                      ("frame", "  redraw done -> next frame (raster)")]:
         xs = [r[key] for r in recs]
         print(f"{what:<44}{statistics.median(xs):8.1f}{percentile(xs, 99):8.1f}{max(xs):8.1f}")
     return 0

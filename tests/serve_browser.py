@@ -164,6 +164,7 @@ def main():
         rev = revision(driver)
         set_mass(driver, 255)
         t.check(wait_revision(driver, rev), "a lap after the mass change back")
+        driver.execute_script("document.activeElement.blur()")
         driver.execute_script("return new Promise(r => requestAnimationFrame(() => r()))")
         png = driver.get_screenshot_as_png()
         with open(os.path.join(work, "serve_page.png"), "wb") as f:

@@ -21,13 +21,14 @@ const LIMIT_COLOURS = {
 
 // ---- the API ----
 
-async function api(method, url, body) {
+async function api(method, url, body, times) {
   const opt = { method, headers: {} };
   if (body !== undefined) {
     opt.headers['Content-Type'] = 'application/json';
     opt.body = JSON.stringify(body);
   }
   const r = await fetch(url, opt);
+  if (times) times.headers = performance.now();
   const j = await r.json();
   if (!r.ok) {
     const e = new Error(j.error || r.statusText);
@@ -63,13 +64,17 @@ async function pump() {
   S.busy = true;
   const item = S.queue.shift();
   try {
-    const lap = await api('POST', item.url, item.body);
+    const times = {};
+    const lap = await api('POST', item.url, item.body, times);
     const t1 = performance.now();
     await acceptLap(lap);
     const t2 = performance.now();
     await nextFrame();
     const t3 = performance.now();
-    const rec = { total: t3 - item.t0, drawn: t2 - item.t0, request: t1 - item.t0, draw: t2 - t1, server: lap.server_ms, revision: lap.revision };
+    const rec = {
+      total: t3 - item.t0, drawn: t2 - item.t0, request: t1 - item.t0, answer: times.headers - item.t0,
+      parse: t1 - times.headers, draw: t2 - t1, frame: t3 - t2, server: lap.server_ms, revision: lap.revision,
+    };
     S.timings.push(rec);
     $('timing').textContent = `updated in ${rec.drawn.toFixed(1)} ms (server ${rec.server.toFixed(1)} ms, ` +
       `request + parse ${rec.request.toFixed(1)} ms, drawing ${rec.draw.toFixed(1)} ms; on screen after ${rec.total.toFixed(1)} ms)`;
@@ -322,19 +327,22 @@ function drawMap() {
     ctx.lineWidth = 2;
     ctx.stroke();
   }
-  // the line coloured by speed, in 24 colour bins (one path per colour)
+  // the line coloured by speed, in 24 colour bins: runs of one bin are one subpath, one path per colour
   const c = lap.channels, vmin = lap.v_min_mps, vmax = lap.v_max_mps, bins = 24;
   const paths = Array.from({ length: bins }, () => new Path2D());
   const segs = tr.closed ? N : N - 1;
+  let run = -1;
   for (let i = 0; i < segs; ++i) {
     const j = (i + 1) % N;
     const t = (0.5 * (c.v[i] + c.v[j]) - vmin) / Math.max(vmax - vmin, 1e-9);
     const b = Math.min(bins - 1, Math.max(0, Math.floor(t * bins)));
-    paths[b].moveTo(V.px(c.x[i]), V.py(c.y[i]));
+    if (b !== run) paths[b].moveTo(V.px(c.x[i]), V.py(c.y[i]));
     paths[b].lineTo(V.px(c.x[j]), V.py(c.y[j]));
+    run = b;
   }
   ctx.lineWidth = 3;
-  ctx.lineCap = 'round';
+  ctx.lineCap = 'butt';
+  ctx.lineJoin = 'round';
   paths.forEach((p, b) => { ctx.strokeStyle = speedColour((b + 0.5) / bins); ctx.stroke(p); });
   // start, sector boundaries, and the chosen section
   const mark = (i, colour, r) => {
@@ -366,7 +374,8 @@ function axes(ctx, r, xr, yr, xlabel, ylabel, xoff) {
   const Y = (v) => r.y + r.h - (v - yr[0]) / (yr[1] - yr[0]) * r.h;
   const label = (v, ticks) => {
     const step = ticks.length > 1 ? ticks[1] - ticks[0] : 1;
-    return v.toFixed(Math.max(0, Math.min(4, -Math.floor(Math.log10(step) + 1e-9))));
+    const x = Math.abs(v) < 1e-6 * step ? 0 : v; // no "-0.0"
+    return x.toFixed(Math.max(0, Math.min(4, -Math.floor(Math.log10(step) + 1e-9))));
   };
   const dy = xoff || 0;
   ctx.font = '11px system-ui, sans-serif';
@@ -392,9 +401,31 @@ function axes(ctx, r, xr, yr, xlabel, ylabel, xoff) {
   return { X, Y };
 }
 
-function polyline(ctx, xs, ys, n, X, Y, step) {
+// A polyline of n points (xs(i), ys(i)) through the maps X, Y, reduced to the first, lowest, highest and
+// last point in each pixel column: the same picture with a few points per column, so that a 5000-station
+// trace costs the rasteriser little (the canvas draws at the next frame, not when called).
+function polyline(ctx, xs, ys, n, X, Y) {
   ctx.beginPath();
-  for (let i = 0; i < n; i += step || 1) (i ? ctx.lineTo : ctx.moveTo).call(ctx, X(xs(i)), Y(ys(i)));
+  let col = NaN, first = 0, lo = 0, hi = 0, last = 0, started = false;
+  const flush = () => {
+    const pts = [first, lo, hi, last].filter((v, k, a) => a.indexOf(v) === k).sort((a, b) => a - b);
+    for (const i of pts) {
+      if (started) ctx.lineTo(X(xs(i)), Y(ys(i)));
+      else { ctx.moveTo(X(xs(i)), Y(ys(i))); started = true; }
+    }
+  };
+  for (let i = 0; i < n; ++i) {
+    const c = Math.round(X(xs(i))), y = ys(i);
+    if (c !== col) {
+      if (i) flush();
+      col = c; first = lo = hi = last = i;
+    } else {
+      if (y < ys(lo)) lo = i;
+      if (y > ys(hi)) hi = i;
+      last = i;
+    }
+  }
+  if (n) flush();
   ctx.stroke();
 }
 
@@ -415,11 +446,11 @@ function drawSpeed() {
   for (const s of lap.sector_bounds_m) { ctx.beginPath(); ctx.moveTo(X(s), r.y); ctx.lineTo(X(s), r.y + r.h); ctx.stroke(); }
   ctx.strokeStyle = '#ea580c';
   ctx.beginPath(); ctx.moveTo(X(tr.s[S.section]), r.y); ctx.lineTo(X(tr.s[S.section]), r.y + r.h); ctx.stroke();
-  // V_lim (dashed), the ghost, the speed
-  ctx.strokeStyle = '#f59e0b';
+  // V_lim, the ghost, the speed
+  ctx.setLineDash([]);
+  ctx.strokeStyle = 'rgba(245,158,11,0.8)';
   ctx.lineWidth = 1;
   polyline(ctx, (i) => tr.s[i], (i) => Math.min(c.v_lim[i] * 3.6, vtop * 1.5), N, X, Y);
-  ctx.setLineDash([]);
   if (g && g.track_revision === lap.track_revision) {
     ctx.strokeStyle = 'rgba(100,100,100,0.7)';
     ctx.lineWidth = 2;
@@ -465,12 +496,29 @@ function drawGG() {
   const { X, Y } = axes(ctx, r, [-lim, lim], [-lim, lim], 'ay~ / g (left +)', 'ax~ / g');
   ctx.strokeStyle = '#cbd5e1';
   ctx.beginPath(); ctx.arc(X(0), Y(0), (X(1) - X(0)), 0, 2 * Math.PI); ctx.stroke();
-  const dots = (c, n, colour) => {
-    ctx.fillStyle = colour;
-    for (let i = 0; i < n; ++i) ctx.fillRect(X(c.ay_g[i]) - 1, Y(c.ax_g[i]) - 1, 2, 2);
+  // the points as pixels in an image (10 000 canvas rectangles would cost the rasteriser ~10 ms per frame)
+  const dpr = window.devicePixelRatio || 1, W = Math.round(w * dpr), H = Math.round(h * dpr);
+  const img = ctx.createImageData(W, H), px = img.data;
+  const dots = (ch, n, rgba) => {
+    for (let i = 0; i < n; ++i) {
+      const x0 = Math.round(X(ch.ay_g[i]) * dpr), y0 = Math.round(Y(ch.ax_g[i]) * dpr);
+      for (let dy = -1; dy < 1; ++dy) {
+        for (let dx = -1; dx < 1; ++dx) {
+          const x = x0 + dx, y = y0 + dy;
+          if (x < 0 || y < 0 || x >= W || y >= H) continue;
+          const o = 4 * (y * W + x);
+          px[o] = rgba[0]; px[o + 1] = rgba[1]; px[o + 2] = rgba[2]; px[o + 3] = rgba[3];
+        }
+      }
+    }
   };
-  if (S.ghost) dots(S.ghost.channels, S.ghost.count, 'rgba(120,120,120,0.35)');
-  dots(lap.channels, lap.count, 'rgba(29,78,216,0.55)');
+  if (S.ghost) dots(S.ghost.channels, S.ghost.count, [150, 150, 150, 140]);
+  dots(lap.channels, lap.count, [29, 78, 216, 200]);
+  const layer = document.createElement('canvas');
+  layer.width = W;
+  layer.height = H;
+  layer.getContext('2d').putImageData(img, 0, 0);
+  ctx.drawImage(layer, 0, 0, w, h);
 }
 
 // t(s) of a lap at spine fraction f (linear between stations)
@@ -515,7 +563,7 @@ function drawOpt(status) {
   if (hist.length < 1) return;
   const ts = hist.map((p) => p[1]);
   const lo = Math.min(...ts), hi = Math.max(...ts), span = Math.max(hi - lo, 1e-3);
-  const r = { x: 46, y: 14, w: w - 56, h: h - 36 };
+  const r = { x: 46, y: 14, w: w - 56, h: h - 44 };
   const { X, Y } = axes(ctx, r, [0, Math.max(hist[hist.length - 1][0], 1)], [lo - 0.05 * span, hi + 0.05 * span], 'iteration', 'lap [s]');
   ctx.strokeStyle = '#0f766e';
   ctx.lineWidth = 1.5;

@@ -35,8 +35,12 @@ if(RBL_BUILD_CLI)
     set(RBL_PYTHON3 /usr/bin/python3)
   endif()
   set(RBL_SERVE_WORK ${CMAKE_CURRENT_BINARY_DIR}/serve)
+  set(RBL_SERVE_ROAD_STEP "")
+  if(RBL_SANITIZE)
+    set(RBL_SERVE_ROAD_STEP 4)
+  endif()
   add_test(NAME serve_ribbons COMMAND ${RBL_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/serve_common.py ribbons
-           $<TARGET_FILE:ribbonlap_cli> ${PROJECT_SOURCE_DIR} ${RBL_SERVE_WORK})
+           $<TARGET_FILE:ribbonlap_cli> ${PROJECT_SOURCE_DIR} ${RBL_SERVE_WORK} ${RBL_SERVE_ROAD_STEP})
   add_test(NAME serve_api COMMAND ${RBL_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/serve_api.py
            $<TARGET_FILE:ribbonlap_cli> ${PROJECT_SOURCE_DIR} ${RBL_SERVE_WORK})
   add_test(NAME serve_browser COMMAND ${RBL_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/serve_browser.py

@@ -66,6 +66,27 @@ def json_error(t, status, body, expect_status, what):
         return {}
 
 
+def cli_errors(t, rbl, road, vehicle, port):
+    """Bad command lines: exit 2 and one line on stderr naming what was wrong."""
+    import subprocess
+    for args, text in [([], "missing --road"), (["--road", road], "missing --vehicle"),
+                       (["--road", road, "--vehicle", vehicle, "--jerk", "max"], "--jerk max"),
+                       (["--road", road, "--vehicle", vehicle, "--port", "70000"], "--port 70000"),
+                       (["--road", road, "--vehicle", vehicle, "--port", "80.5"], "--port 80.5"),
+                       (["--road", road, "--vehicle", vehicle, "--host", "localhost.example"], "--host"),
+                       (["--road", road, "--vehicle", vehicle, "--sectors", "100"], "--sectors 100"),
+                       (["--road", road, "--vehicle", vehicle, "--sectors", "3000,1000"], "--sectors"),
+                       (["--road", road, "--vehicle", vehicle, "--label", "a", "--label", "b"], "--label"),
+                       (["--road", "/nonexistent.csv", "--vehicle", vehicle], "/nonexistent.csv"),
+                       (["--road", road, "--vehicle", vehicle, "--path", "/nonexistent_line.csv"], "nonexistent_line"),
+                       (["--road", road, "--vehicle", vehicle, "--port", str(port)], f":{port}"),
+                       (["--road", road, "--vehicle", vehicle, "--bogus"], "--bogus")]:
+        r = subprocess.run([rbl, "serve", *args], capture_output=True, text=True, timeout=300)
+        lines = r.stderr.strip().splitlines()
+        t.check(r.returncode == 2 and len(lines) == 1 and text in lines[0],
+                f"serve {' '.join(args[-2:])}: exit {r.returncode}, stderr {r.stderr.strip()[:200]!r}, expected {text!r}")
+
+
 def main():
     rbl, source_dir, work = sys.argv[1:4]
     os.makedirs(work, exist_ok=True)
@@ -76,6 +97,8 @@ def main():
                  os.path.join(work, "serve_api.log"))
     p = srv.port
     try:
+        # the command line's errors (the last one: the port this server holds)
+        cli_errors(t, rbl, road3d, vehicle, p)
         # the page and the API answer
         st, h, body = request(p, "GET", "/")
         t.check(st == 200 and h.get("content-type", "").startswith("text/html"), f"GET / {st} {h}")

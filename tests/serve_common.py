@@ -31,16 +31,18 @@ class Checks:
         return 0 if self.failed == 0 else 1
 
 
-def mugello_ribbon(rbl, source_dir, work):
-    """The bundled Mugello KML edges as a ribbon (3D, and the flat 2D road), built once into work/."""
+def mugello_ribbon(rbl, source_dir, work, step=None):
+    """The bundled Mugello KML edges as a ribbon (3D, and the flat 2D road), built once into work/ (at the
+    road fit's default 2 m grid, or step metres)."""
     os.makedirs(work, exist_ok=True)
     out = {}
     data = os.path.join(source_dir, "examples", "data", "mugello")
     for name, extra in (("mugello.csv", []), ("mugello_2d.csv", ["--2d"])):
         path = os.path.join(work, name)
         if not os.path.exists(path):
+            step_args = ["--step", str(step)] if step else []
             subprocess.run([rbl, "road", "build", os.path.join(data, "mugello_left_3d.kml"),
-                            os.path.join(data, "mugello_right_3d.kml"), "-o", path, *extra],
+                            os.path.join(data, "mugello_right_3d.kml"), "-o", path, *extra, *step_args],
                            check=True, stdout=subprocess.DEVNULL)
         out[name] = path
     return out["mugello.csv"], out["mugello_2d.csv"]
@@ -180,12 +182,14 @@ def wait_for(driver, script, timeout=120.0, poll=0.05):
 
 
 if __name__ == "__main__":
-    # serve_common.py ribbons RIBBONLAP SOURCE_DIR WORK_DIR: (re)build the Mugello ribbons the serve tests share
-    if len(sys.argv) != 5 or sys.argv[1] != "ribbons":
-        sys.exit("usage: serve_common.py ribbons RIBBONLAP SOURCE_DIR WORK_DIR")
+    # serve_common.py ribbons RIBBONLAP SOURCE_DIR WORK_DIR [STEP]: (re)build the Mugello ribbons the serve
+    # tests share (the sanitizer build fits them on a coarser grid: 4 m, a quarter of the time; the laps
+    # still have a station every metre)
+    if len(sys.argv) not in (5, 6) or sys.argv[1] != "ribbons":
+        sys.exit("usage: serve_common.py ribbons RIBBONLAP SOURCE_DIR WORK_DIR [STEP]")
     for name in ("mugello.csv", "mugello_2d.csv"):
         try:
             os.remove(os.path.join(sys.argv[4], name))
         except FileNotFoundError:
             pass
-    print("\n".join(mugello_ribbon(*sys.argv[2:5])))
+    print("\n".join(mugello_ribbon(*sys.argv[2:5], step=sys.argv[5] if len(sys.argv) == 6 else None)))

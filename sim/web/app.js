@@ -498,7 +498,15 @@ function drawGG() {
   ctx.beginPath(); ctx.arc(X(0), Y(0), (X(1) - X(0)), 0, 2 * Math.PI); ctx.stroke();
   // the points as pixels in an image (10 000 canvas rectangles would cost the rasteriser ~10 ms per frame)
   const dpr = window.devicePixelRatio || 1, W = Math.round(w * dpr), H = Math.round(h * dpr);
-  const img = ctx.createImageData(W, H), px = img.data;
+  if (!S.ggLayer || S.ggLayer.width !== W || S.ggLayer.height !== H) {
+    // one image and layer canvas, reused while the size stays
+    S.ggLayer = document.createElement('canvas');
+    S.ggLayer.width = W;
+    S.ggLayer.height = H;
+    S.ggImage = ctx.createImageData(W, H);
+  }
+  const img = S.ggImage, px = img.data;
+  px.fill(0);
   const dots = (ch, n, rgba) => {
     for (let i = 0; i < n; ++i) {
       const x0 = Math.round(X(ch.ay_g[i]) * dpr), y0 = Math.round(Y(ch.ax_g[i]) * dpr);
@@ -514,11 +522,8 @@ function drawGG() {
   };
   if (S.ghost) dots(S.ghost.channels, S.ghost.count, [150, 150, 150, 140]);
   dots(lap.channels, lap.count, [29, 78, 216, 200]);
-  const layer = document.createElement('canvas');
-  layer.width = W;
-  layer.height = H;
-  layer.getContext('2d').putImageData(img, 0, 0);
-  ctx.drawImage(layer, 0, 0, w, h);
+  S.ggLayer.getContext('2d').putImageData(img, 0, 0);
+  ctx.drawImage(S.ggLayer, 0, 0, w, h);
 }
 
 // t(s) of a lap at spine fraction f (linear between stations)

@@ -31,6 +31,9 @@ static const command commands[] = {
     {"sensitivity", rbl_cmd_sensitivity, "lap-time change per step of every vehicle parameter; table and tornado plot"},
     {"study", rbl_cmd_study, "the same vehicle on several road models of one track (2D vs 3D), aligned by distance"},
 #endif
+#ifdef RBL_HAVE_SERVE
+    {"serve", rbl_cmd_serve, "a local web page that re-runs the lap as you change the bike, the road or the line"},
+#endif
 #ifdef RBL_HAVE_BENCH
     {"bench", rbl_cmd_bench, "time road build, envelope, laps and optimisation on the bundled data"},
 #endif

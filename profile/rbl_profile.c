@@ -93,6 +93,13 @@ void rbl_profile_set_options(rbl_profile *p, const rbl_profile_options *o) {
     prof_cv_set_tolerance(p, o->rtol);
 }
 
+void rbl_profile_set_vehicle(rbl_profile *p, const rbl_vehicle *veh) {
+    /* nothing in the workspace depends on the vehicle between runs but the stored baseline of the local
+     * re-evaluations: every per-run array is rewritten by the run */
+    p->veh = veh;
+    p->base_valid = 0;
+}
+
 const rbl_lap *rbl_profile_lap(const rbl_profile *p) { return &p->lap; }
 
 /* ---- the lap, stage by stage ---- */

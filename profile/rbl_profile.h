@@ -131,6 +131,14 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *vehicle
 void rbl_profile_destroy(rbl_profile *prof);
 /* Replace the options (copied) for the next run. */
 void rbl_profile_set_options(rbl_profile *prof, const rbl_profile_options *options);
+/* Reuse the workspace with another compiled vehicle (prof and vehicle non-NULL, any kind; the workspace keeps
+ * the pointer: the vehicle must stay valid for every run and query on the workspace until another one is set).
+ * Allocates nothing: a sweep over vehicle parameters keeps one
+ * workspace per path instead of creating one (about 1.6 MB for a 5 km lap at 1 m) per case. The next run is
+ * bitwise the same as a fresh workspace's on that vehicle; the stored run of rbl_profile_local_time and
+ * rbl_profile_gradient is dropped (they need a new full run). The path is kept: a path built for another
+ * vehicle's gravity or CoG height (rbl_path_options) stays as it was built. */
+void rbl_profile_set_vehicle(rbl_profile *prof, const rbl_vehicle *vehicle);
 
 /* Run one lap on the path's current offsets. Errors: an infeasible vehicle (V_lim = 0 somewhere:
  * RBL_ERR_INFEASIBLE, naming the station), the explicit integrator above Level 0 (RBL_ERR_USAGE), a solver

@@ -557,12 +557,15 @@ rbl_status rbl_sweep_base_set(rbl_sweep *sw, size_t k, const double *n, rbl_erro
 
 /* ---- one case ---- */
 
-/* A worker keeps the path of its last (circuit, model, vehicle): consecutive cases usually share it. */
+/* A worker keeps the path of its last (circuit, model, vehicle), and a profile workspace on it: consecutive cases
+ * usually share the path, and a case on it only swaps its vehicle into the workspace (rbl_profile_set_vehicle;
+ * the lap is bitwise a fresh workspace's), so a case allocates no profile. */
 struct rbl_sweep_worker {
     const rbl_sweep *sw;
     char lines_dir[RBL_SWEEP_PATH];
     size_t path_key;
     rbl_path *path;
+    rbl_profile *prof; /* on path, NULL until the first fixed-line case on it */
 };
 
 rbl_sweep_worker *rbl_sweep_worker_create(const rbl_sweep *sw, const char *lines_dir) {
@@ -576,6 +579,7 @@ rbl_sweep_worker *rbl_sweep_worker_create(const rbl_sweep *sw, const char *lines
 
 void rbl_sweep_worker_destroy(rbl_sweep_worker *w) {
     if (!w) return;
+    rbl_profile_destroy(w->prof);
     rbl_path_destroy(w->path);
     free(w);
 }
@@ -700,6 +704,8 @@ rbl_status rbl_sweep_case_run(rbl_sweep_worker *w, size_t id, rbl_sweep_result *
     if (d->lines[c.line] == RBL_LINE_FIXED) {
         size_t key = (c.circuit * d->model_count + c.model) * d->vehicle_count + c.vehicle;
         if (key != w->path_key) {
+            rbl_profile_destroy(w->prof);
+            w->prof = NULL;
             rbl_path_destroy(w->path);
             w->path = NULL;
             w->path_key = SIZE_MAX;
@@ -711,13 +717,23 @@ rbl_status rbl_sweep_case_run(rbl_sweep_worker *w, size_t id, rbl_sweep_result *
         cst = optimise_case(w, &c, id, veh, &own, res, &e);
         path = own;
     }
-    /* the lap at the case's Level with the spec's integrator */
+    /* the lap at the case's Level with the spec's integrator: on the worker's workspace for its fixed line (the
+     * case's vehicle swapped in), on a workspace of its own for an optimised line */
     rbl_profile *prof = NULL;
     if (!st && !cst) {
         rbl_profile_options po = rbl_profile_options_default();
         po.jerk = d->levels[c.level];
         po.integrator = d->integrator;
-        prof = rbl_profile_create(path, veh, &po);
+        if (own) {
+            prof = rbl_profile_create(path, veh, &po);
+        } else {
+            if (!w->prof) w->prof = rbl_profile_create(path, veh, &po);
+            prof = w->prof;
+            if (prof) {
+                rbl_profile_set_vehicle(prof, veh);
+                rbl_profile_set_options(prof, &po);
+            }
+        }
         if (!prof) st = rbl_error_set(err, RBL_ERR_NOMEM, sw->label, -1, NULL, "out of memory for a profile");
         if (!st) cst = rbl_profile_run(prof, &e);
     }
@@ -725,8 +741,9 @@ rbl_status rbl_sweep_case_run(rbl_sweep_worker *w, size_t id, rbl_sweep_result *
     if (!st && cst) case_failed(res, &e);
     /* the optimised line (full precision, for 'lap --path') and its lap's channels */
     if (!st && !cst && own && w->lines_dir[0]) st = write_line(w->lines_dir, id, path, rbl_profile_lap(prof), err);
-    rbl_profile_destroy(prof);
+    if (own) rbl_profile_destroy(prof);
     rbl_path_destroy(own);
+    /* (the worker's workspace keeps a pointer to the vehicle until the next case swaps its own in) */
     rbl_vehicle_destroy(veh);
     res->seconds = rbl_seconds() - t0;
     return st;

@@ -973,6 +973,77 @@ static void berlin_peer(void **state) {
     run_free(&r, 0);
 }
 
+
+/* rbl_profile_set_vehicle: a workspace that ran one vehicle and then gets another gives bitwise the lap of a
+ * fresh workspace on that vehicle (every channel, the warnings), at every Level with both integrators, also for
+ * another kind of vehicle; and the stored run of the local re-evaluation is dropped until the next run. */
+static void lap_equal(const rbl_lap *a, const rbl_lap *b) {
+    size_t n = a->count;
+    assert_int_equal(n, b->count);
+    assert_true(a->lap_time == b->lap_time && a->v_min == b->v_min && a->v_max == b->v_max);
+    const double *da[] = {a->v, a->v_lim, a->ax, a->ay, a->ax_tilde, a->ay_tilde, a->g_tilde, a->t, a->n_front,
+                          a->n_rear, a->lean, a->gear, a->rpm, a->jerk_x, a->jerk_y};
+    const double *db[] = {b->v, b->v_lim, b->ax, b->ay, b->ax_tilde, b->ay_tilde, b->g_tilde, b->t, b->n_front,
+                          b->n_rear, b->lean, b->gear, b->rpm, b->jerk_x, b->jerk_y};
+    for (size_t k = 0; k < sizeof da / sizeof da[0]; ++k) assert_memory_equal(da[k], db[k], n * sizeof(double));
+    assert_memory_equal(a->limit, b->limit, n * sizeof(int));
+    assert_memory_equal(a->violation, b->violation, n * sizeof(int));
+    for (int w = 0; w < RBL_WARN_COUNT; ++w) {
+        assert_int_equal(a->warning_count[w], b->warning_count[w]);
+        assert_int_equal(a->warning_first[w], b->warning_first[w]);
+        assert_int_equal(a->warning_worst[w], b->warning_worst[w]);
+        assert_memory_equal(&a->warning_value[w], &b->warning_value[w], sizeof(double));
+    }
+    assert_true(a->cvode_steps == b->cvode_steps && a->cvode_rhs == b->cvode_rhs && a->cvode_roots == b->cvode_roots);
+}
+
+static void set_vehicle_bitwise(void **state) {
+    (void)state;
+    synth sy = synth_circuit3d();
+    rbl_road *road = road_from(&sy, 2000);
+    rbl_error e;
+    rbl_path *path;
+    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, NULL, &path, &e), RBL_OK);
+    rbl_vehicle_def d1 = rbl_vehicle_def_default(), d2 = rbl_vehicle_def_default(), d3;
+    d2.mass = 231.0;
+    d2.mu_y = 1.05;
+    d2.torque_scale = 1.1;
+    assert_int_equal(rbl_vehicle_def_load(RBL_SOURCE_DIR "/examples/vehicles/grto_ggv.yaml", &d3, &e), RBL_OK);
+    rbl_vehicle *v1 = rbl_vehicle_create(&d1), *v2 = rbl_vehicle_create(&d2), *v3 = rbl_vehicle_create(&d3);
+    rbl_vehicle_def_free(&d3);
+    rbl_vehicle *other[2] = {v2, v3};
+    for (int integ = 0; integ < 2; ++integ)
+        for (int level = 0; level < 3; ++level) {
+            rbl_profile_options po = rbl_profile_options_default();
+            po.jerk = (rbl_jerk_level)level;
+            po.integrator = integ ? RBL_INTEGRATOR_GRID : RBL_INTEGRATOR_CVODE;
+            rbl_profile *reused = rbl_profile_create(path, v1, &po);
+            assert_int_equal(rbl_profile_run(reused, &e), RBL_OK);
+            double t1 = rbl_profile_lap(reused)->lap_time;
+            for (int k = 0; k < 2; ++k) {
+                rbl_profile_set_vehicle(reused, other[k]);
+                /* the stored run was the other vehicle's: no local re-evaluation against it */
+                assert_true(isnan(rbl_profile_local_time(reused, 10, 5)));
+                assert_int_equal(rbl_profile_run(reused, &e), RBL_OK);
+                rbl_profile *fresh = rbl_profile_create(path, other[k], &po);
+                assert_int_equal(rbl_profile_run(fresh, &e), RBL_OK);
+                lap_equal(rbl_profile_lap(reused), rbl_profile_lap(fresh));
+                assert_true(rbl_profile_lap(fresh)->lap_time != t1);
+                rbl_profile_destroy(fresh);
+            }
+            /* and back to the first vehicle */
+            rbl_profile_set_vehicle(reused, v1);
+            assert_int_equal(rbl_profile_run(reused, &e), RBL_OK);
+            assert_true(rbl_profile_lap(reused)->lap_time == t1);
+            rbl_profile_destroy(reused);
+        }
+    rbl_vehicle_destroy(v1);
+    rbl_vehicle_destroy(v2);
+    rbl_vehicle_destroy(v3);
+    rbl_path_destroy(path);
+    rbl_road_destroy(road);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(circles),          cmocka_unit_test(straight_acceleration), cmocka_unit_test(stoppie_braking),
@@ -982,6 +1053,7 @@ int main(void) {
         cmocka_unit_test(levels_on_real_ribbons),
         cmocka_unit_test(bathurst_cross_check),
         cmocka_unit_test(berlin_peer),
+        cmocka_unit_test(set_vehicle_bitwise),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -114,6 +114,7 @@ static void reset_run(rbl_profile *p) {
     }
     lap->cvode_steps = lap->cvode_rhs = lap->cvode_roots = 0;
     p->rhs_calls = 0;
+    p->cv_msg[0] = '\0';
 }
 
 /* V_lim at every station and its minimum (*imin), and the apexes counted for the report. An infeasible
@@ -288,6 +289,9 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     if (p->opt.integrator == RBL_INTEGRATOR_EXPLICIT && p->opt.jerk != RBL_JERK_NONE)
         return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "Level 0 (--jerk none)",
                              "the explicit integrator is for Level 0 only");
+    if (p->opt.integrator == RBL_INTEGRATOR_CVODE && !(p->opt.rtol >= 1e-14 && p->opt.rtol < 1.0))
+        return rbl_error_set(err, RBL_ERR_VALUE, NULL, -1, "1e-14 <= rtol < 1", "CVODE's relative tolerance rtol = %g",
+                             p->opt.rtol);
     reset_run(p);
     /* speed limit, then the forward and backward curves from its minimum */
     size_t imin = 0;

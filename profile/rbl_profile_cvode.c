@@ -3,6 +3,7 @@
 
 #include <cvode/cvode.h>
 #include <math.h>
+#include <stdio.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include "rbl_math.h"
@@ -61,6 +62,23 @@ static int cv_root(sunrealtype s, N_Vector y, sunrealtype *g, void *user) {
     return 0;
 }
 
+/* CVODE's error handler: SUNDIALS would print "[CVODE ERROR] ..." on stderr, and the library never prints. The
+ * message (errors and warnings alike, e.g. "t + h = t on the next step") is kept in the workspace; a failing
+ * call then puts it into the run's error detail (prof_cv_fail). */
+static void cv_error_handler(int code, const char *module, const char *function, char *msg, void *user) {
+    rbl_profile *p = user;
+    (void)code;
+    snprintf(p->cv_msg, sizeof p->cv_msg, "%s %s: %s", module ? module : "CVODE", function ? function : "",
+             msg ? msg : "");
+}
+
+rbl_status prof_cv_fail(rbl_profile *p, rbl_error *err, const char *call, int flag, double s) {
+    if (p->cv_msg[0])
+        return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "%s failed (flag %d) at s = %.1f m (%s)", call, flag,
+                             s, p->cv_msg);
+    return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "%s failed (flag %d) at s = %.1f m", call, flag, s);
+}
+
 /* One CVODE instance (Adams, fixed-point nonlinear solver, rtol of the options) of dim states with nroots
  * root functions; the workspace is its user data. */
 static int cv_make(rbl_profile *p, int dim, CVRhsFn rhs, int nroots, CVRootFn root, void **cv, N_Vector *y,
@@ -72,6 +90,8 @@ static int cv_make(rbl_profile *p, int dim, CVRhsFn rhs, int nroots, CVRootFn ro
     NV_Ith_S(v, 0) = 1.0;
     *cv = CVodeCreate(CV_ADAMS, p->sun);
     if (!*cv) return -1;
+    /* before anything else can fail: CVODE's messages go to the workspace, never to stderr */
+    if (CVodeSetErrHandlerFn(*cv, cv_error_handler, p) != CV_SUCCESS) return -1;
     if (CVodeInit(*cv, rhs, 0.0, *y) != CV_SUCCESS) return -1;
     if (CVodeSStolerances(*cv, p->opt.rtol, 1e-8) != CV_SUCCESS) return -1;
     CVodeSetUserData(*cv, p);
@@ -98,8 +118,8 @@ rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u
     u_out[i0] = rbl_min(u0, p->u_lim[i0]);
     int riding = 0;
     NV_Ith_S(p->y, 0) = u_out[i0] * (1.0 - 1e-10);
-    if (cv_reinit(p, p->cv, s0, p->y) != CV_SUCCESS)
-        return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed");
+    int rf = cv_reinit(p, p->cv, s0, p->y);
+    if (rf != CV_SUCCESS) return prof_cv_fail(p, err, "CVodeReInit", rf, s0);
     CVodeSetStopTime(p->cv, s0 + dir * (double)steps * ds);
     for (size_t k = 1; k <= steps; ++k) {
         long jl = (long)i0 + dir * (long)k;
@@ -114,8 +134,8 @@ rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u
             double du_env = 2.0 * ds * c.lam * (dir > 0 ? A : -A);
             if (p->u_lim[j] - p->u_lim[prev] > du_env) {
                 NV_Ith_S(p->y, 0) = p->u_lim[prev] * (1.0 - 1e-10);
-                if (cv_reinit(p, p->cv, s_target - dir * ds, p->y) != CV_SUCCESS)
-                    return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed");
+                rf = cv_reinit(p, p->cv, s_target - dir * ds, p->y);
+                if (rf != CV_SUCCESS) return prof_cv_fail(p, err, "CVodeReInit", rf, s_target - dir * ds);
                 riding = 0;
             } else {
                 u_out[j] = p->u_lim[j];
@@ -133,7 +153,7 @@ rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u
             u_out[j] = p->u_lim[j];
             continue;
         }
-        if (flag < 0) return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVODE failed (flag %d) at s = %.1f m", flag, tret);
+        if (flag < 0) return prof_cv_fail(p, err, "CVODE", flag, tret);
         double u = NV_Ith_S(p->y, 0);
         if (u >= p->u_lim[j]) {
             if (rejoin && u_out[j] == p->u_lim[j]) break;
@@ -237,8 +257,8 @@ static rbl_status cvj_start(rbl_profile *p, double s, double u, double A, rbl_er
     }
     NV_Ith_S(p->y2, 0) = u;
     NV_Ith_S(p->y2, 1) = A;
-    if (cv_reinit(p, p->cv2, s, p->y2) != CV_SUCCESS)
-        return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed at s = %.1f m", s);
+    int rf = cv_reinit(p, p->cv2, s, p->y2);
+    if (rf != CV_SUCCESS) return prof_cv_fail(p, err, "CVodeReInit", rf, s);
     ++p->lap.cvode_roots;
     return RBL_OK;
 }
@@ -273,8 +293,8 @@ static rbl_status cvj_switch(rbl_profile *p, double s, int *events, rbl_error *e
     if (++*events > 50) to_ride = 1; /* chattering on a noisy envelope: ride it */
     p->jmode = to_ride ? CVJ_RIDE : CVJ_RAMP;
     NV_Ith_S(p->y2, 1) = to_ride ? env : env - dir * 1e-5;
-    if (cv_reinit(p, p->cv2, s, p->y2) != CV_SUCCESS)
-        return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed at s = %.1f m", s);
+    int rf = cv_reinit(p, p->cv2, s, p->y2);
+    if (rf != CV_SUCCESS) return prof_cv_fail(p, err, "CVodeReInit", rf, s);
     ++p->lap.cvode_roots;
     return RBL_OK;
 }
@@ -287,9 +307,7 @@ static rbl_status cvj_advance(rbl_profile *p, double s_target, int *on_vlim, rbl
         sunrealtype tret;
         CVodeSetStopTime(p->cv2, s_target);
         int flag = CVode(p->cv2, s_target, p->y2, &tret, CV_NORMAL);
-        if (flag < 0)
-            return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVODE failed (flag %d) at s = %.1f m", flag,
-                                 tret);
+        if (flag < 0) return prof_cv_fail(p, err, "CVODE", flag, tret);
         if (flag != CV_ROOT_RETURN) return RBL_OK;
         int info[2] = {0, 0};
         CVodeGetRootInfo(p->cv2, info);
@@ -370,9 +388,8 @@ rbl_status prof_cvj_pass(rbl_profile *p, int dir, size_t i0, double u0, double a
                 NV_Ith_S(p->y2, 0) = u_prev;
                 NV_Ith_S(p->y2, 1) = a_last;
                 p->jmode = CVJ_RAMP;
-                if (cv_reinit(p, p->cv2, s_target - dir * ds, p->y2) != CV_SUCCESS)
-                    return rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "CVodeReInit failed at s = %.1f m",
-                                         s_target - dir * ds);
+                int rf = cv_reinit(p, p->cv2, s_target - dir * ds, p->y2);
+                if (rf != CV_SUCCESS) return prof_cv_fail(p, err, "CVodeReInit", rf, s_target - dir * ds);
                 ++p->lap.cvode_roots;
                 stt = cvj_advance(p, s_target, &on_vlim, err);
                 if (stt) return stt;

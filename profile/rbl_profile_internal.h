@@ -66,6 +66,8 @@ struct rbl_profile {
     int pass_dir;    /* +1 forward (A_hi), -1 backward (A_lo) */
     long rhs_calls;
     long counted1, counted2; /* steps of cv, cv2 since their last re-initialisation already counted */
+    char cv_msg[240];        /* the last message CVODE reported through its error handler ("" none this run): the
+                              * library never prints, so it goes into the run's error detail instead */
 };
 
 /* ---- small inline helpers (hot paths) ---- */
@@ -169,6 +171,8 @@ PROF_HIDDEN size_t prof_rerun_curve(rbl_profile *p, int dir, size_t i0, size_t m
 PROF_HIDDEN int prof_cv_setup(rbl_profile *p);
 PROF_HIDDEN void prof_cv_free(rbl_profile *p);
 PROF_HIDDEN void prof_cv_set_tolerance(rbl_profile *p, double rtol);
+/* a CVODE failure (flag) at s as RBL_ERR_NUMERIC, with CVODE's own message when it gave one */
+PROF_HIDDEN rbl_status prof_cv_fail(rbl_profile *p, rbl_error *err, const char *call, int flag, double s);
 /* one Level-0 curve from station i0 (steps stations, 0: the whole lap or road); with rejoin, a re-run that stops
  * where it reaches V_lim at a station where the curve stored in u_out is on it too */
 PROF_HIDDEN rbl_status prof_cv_pass(rbl_profile *p, int dir, size_t i0, double u0, double *u_out, size_t steps,

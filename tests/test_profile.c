@@ -1,6 +1,7 @@
 /* profile/: MODEL.md §5.7 items 1-6 through the full profile, an independent fine-step reference, constraint
  * satisfaction, level ordering, grid convergence, determinism, invariance, and the published cross-checks
  * (TUM Bathurst with the AV-21 table, TUM's Berlin minimum-curvature line with its ggv vehicle). */
+#define _POSIX_C_SOURCE 200809L
 #include "rbl_test.h"
 
 #include <stdlib.h>
@@ -1044,6 +1045,54 @@ static void set_vehicle_bitwise(void **state) {
     rbl_road_destroy(road);
 }
 
+
+/* The library never prints: SUNDIALS's own messages ("[CVODE ERROR] CVodeSStolerances reltol < 0 illegal." on
+ * stderr before) go to CVODE's error handler in the workspace, and a tolerance CVODE cannot take is refused by
+ * the run, naming it. stderr is captured in a temporary file around the calls. */
+static void cvode_never_prints(void **state) {
+    (void)state;
+    synth sy = synth_circuit3d();
+    rbl_road *road = road_from(&sy, 2000);
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    rbl_vehicle *veh = rbl_vehicle_create(&d);
+    rbl_error e;
+    rbl_path *path;
+    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, NULL, &path, &e), RBL_OK);
+    FILE *cap = tmpfile();
+    assert_non_null(cap);
+    fflush(stderr);
+    int saved = dup(fileno(stderr));
+    assert_true(saved >= 0 && dup2(fileno(cap), fileno(stderr)) >= 0);
+    rbl_profile_options po = rbl_profile_options_default();
+    rbl_profile *prof = rbl_profile_create(path, veh, &po);
+    rbl_status st[4];
+    for (int level = 0; level < 2; ++level) {
+        po.jerk = (rbl_jerk_level)level;
+        po.rtol = -1.0;
+        rbl_profile_set_options(prof, &po);
+        st[2 * level] = rbl_profile_run(prof, &e);
+        po.rtol = 1e-7;
+        rbl_profile_set_options(prof, &po);
+        st[2 * level + 1] = rbl_profile_run(prof, &e);
+    }
+    fflush(stderr);
+    dup2(saved, fileno(stderr));
+    close(saved);
+    long printed = ftell(cap);
+    fclose(cap);
+    print_message("stderr during the runs: %ld bytes\n", printed);
+    assert_int_equal(printed, 0);
+    for (int k = 0; k < 4; ++k) assert_int_equal(st[k], k % 2 ? RBL_OK : RBL_ERR_VALUE);
+    po.rtol = -1.0;
+    rbl_profile_set_options(prof, &po);
+    assert_int_equal(rbl_profile_run(prof, &e), RBL_ERR_VALUE);
+    assert_non_null(strstr(e.what, "rtol = -1"));
+    rbl_profile_destroy(prof);
+    rbl_path_destroy(path);
+    rbl_vehicle_destroy(veh);
+    rbl_road_destroy(road);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(circles),          cmocka_unit_test(straight_acceleration), cmocka_unit_test(stoppie_braking),
@@ -1054,6 +1103,7 @@ int main(void) {
         cmocka_unit_test(bathurst_cross_check),
         cmocka_unit_test(berlin_peer),
         cmocka_unit_test(set_vehicle_bitwise),
+        cmocka_unit_test(cvode_never_prints),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

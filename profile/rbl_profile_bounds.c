@@ -98,6 +98,20 @@ static inline void env_bounds(const rbl_profile *p, const coef *c, double V, dou
     /* ax~ = axa A - gt - u axu: A from a bound b on ax~ (the CoG-height terms; otherwise A = b + gt) */
     int cog = c->axa != 1.0 || c->axu != 0.0;
     double ax_off = cog ? c->gt + u * c->axu : 0.0, ax_inv = cog ? 1.0 / c->axa : 1.0;
+    if (hi && lo && iters == 1) {
+        /* both sides at the same state (no A inside g~ or ay~ to iterate on): one evaluation, the same numbers */
+        double bh, bl;
+        rbl_limit l0 = RBL_LIMIT_NONE;
+        rbl_vehicle_ax_range(p->veh, V, c->gnu + u * c->kn + c->cax * guess, ay + c->aya * guess, &bl, &bh, &l0, &l1,
+                             &feas, &cl);
+        if (lhi) *lhi = l1;
+        if (llo) *llo = l0;
+        *hi = cog ? (bh + ax_off) * ax_inv : bh + c->gt;
+        *lo = cog ? (bl + ax_off) * ax_inv : bl + c->gt;
+        *feasible = feas;
+        *clamped = cl;
+        return;
+    }
     if (hi) {
         for (int it = 0; it < iters; ++it) {
             double b = rbl_vehicle_ax_bound(p->veh, 1, V, c->gnu + u * c->kn + c->cax * ah, ay + c->aya * ah, &l1, &f1, &c1);
@@ -302,10 +316,18 @@ double prof_speed_limit_coef(const rbl_profile *p, const coef *cp, rbl_limit *li
         A = (c.gt + V * V * c.axu - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn + c.cax * A)) / c.axa;
     }
     if (p->opt.jerk != RBL_JERK_NONE || p->opt.lateral_cap) {
-        double vj = rbl_vehicle_lateral_jerk_speed(p->veh, fabs(c.dkg), cap); /* V_jy, Level 1 cap (§5.5) */
-        if (vj < V) {
-            V = vj;
-            l = RBL_LIMIT_JERK;
+        /* V_jy, the Level-1 cap (§5.5), solves f(V) = |kappa_g'| V^2 - J_y(V) = 0 with f increasing: where f(V) is
+         * clearly negative at the grip limit, V_jy lies above it and the cap cannot bind (the closed form's
+         * cubic, its Newton step and its feasible side are within 1e-12 of the root, far inside the 1e-6 margin:
+         * the same V as solving it) */
+        double jy, a = fabs(c.dkg);
+        rbl_vehicle_jerk(p->veh, V, NULL, NULL, &jy);
+        if (!(a * V * V <= jy * (1.0 - 1e-6))) {
+            double vj = rbl_vehicle_lateral_jerk_speed(p->veh, a, cap);
+            if (vj < V) {
+                V = vj;
+                l = RBL_LIMIT_JERK;
+            }
         }
     }
     /* any kind of envelope: make sure the interval is non-empty at V (tables, Level 2, wdot); for the

@@ -548,6 +548,30 @@ double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g
     return side > 0 ? b.ax_max : b.ax_min;
 }
 
+void rbl_vehicle_ax_range(const rbl_vehicle *veh, double v, double g_tilde, double ay_tilde, double *ax_min,
+                          double *ax_max, rbl_limit *limit_min, rbl_limit *limit_max, int *feasible, int *clamped) {
+    rbl_limit lmax = RBL_LIMIT_NONE, lmin = RBL_LIMIT_NONE;
+    int feas, cl = 0;
+    if (veh->def.kind == RBL_VEHICLE_MOTORCYCLE) {
+        /* the braking side does not depend on the engine force: one moto_sides gives both */
+        double f = rbl_vehicle_engine_force(veh, v, NULL, NULL);
+        feas = moto_sides(veh, v, g_tilde, ay_tilde, f, ax_max, ax_min, &lmax, &lmin);
+    } else {
+        rbl_bounds b;
+        rbl_vehicle_bounds(veh, v, g_tilde, ay_tilde, &b);
+        *ax_max = b.ax_max;
+        *ax_min = b.ax_min;
+        lmax = b.limit_max;
+        lmin = b.limit_min;
+        feas = b.feasible;
+        cl = b.clamped;
+    }
+    if (limit_min) *limit_min = lmin;
+    if (limit_max) *limit_max = lmax;
+    if (feasible) *feasible = feas;
+    if (clamped) *clamped = cl;
+}
+
 /* The lateral margin of the envelope (tables, ggv): ay_max(V, g~) - |ay~|, and g~ itself where it is smaller
  * (no contact below 0). Continuous in V; >= 0 exactly where rbl_vehicle_bounds calls the state feasible. */
 static double lateral_margin(const rbl_vehicle *veh, double v, double g, double ay) {

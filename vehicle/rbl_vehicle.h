@@ -198,6 +198,13 @@ void rbl_vehicle_bounds(const rbl_vehicle *veh, double v, double g_tilde, double
 double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g_tilde, double ay_tilde,
                             rbl_limit *limit, int *feasible, int *clamped);
 
+/* Both sides of the bounds at one state in one evaluation: bitwise rbl_vehicle_ax_bound's ax_max (side > 0) and
+ * ax_min (side < 0) with their limits and flags (ax_min, ax_max required; limit_min, limit_max, feasible, clamped
+ * may be NULL; feasible and clamped are the same for both sides). For the speed profile's apex states, where it
+ * needs both. */
+void rbl_vehicle_ax_range(const rbl_vehicle *veh, double v, double g_tilde, double ay_tilde, double *ax_min,
+                          double *ax_max, rbl_limit *limit_min, rbl_limit *limit_max, int *feasible, int *clamped);
+
 /* Vertical loads (N_f, N_r, in N; both outputs required) at a given apparent state (m/s, m/s^2), by the
  * pitch balance of MODEL §3.3 for the motorcycle; other kinds split m g~ equally. g_tilde must be > 0. */
 void rbl_vehicle_loads(const rbl_vehicle *veh, double v, double g_tilde, double ax_tilde, double ay_tilde,

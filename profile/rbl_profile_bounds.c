@@ -372,6 +372,19 @@ double prof_vlim_state(rbl_profile *p, size_t i, int dir) {
         prof_apex_bounds(p, &c, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
     }
     double lo = p->a_vlo[i], hi = p->a_vhi[i];
+    /* at the jerk Levels, on the motorcycle's closed-form grip limit (no A inside g~ or ay~), the envelope is
+     * exactly the coasting point (MODEL §7 item 10); evaluated at V_lim itself or 1e-12 below it (Level 2 checks
+     * its coupling there) its two bounds differ by mu_x g sqrt(2e-12) ~ 1e-5 m/s^2 either side, so the apex
+     * state, and every curve leaving it, differed between Levels 1 and 2 by that round-off (Sepang: Level 2
+     * 1.6 us faster) */
+    if (p->opt.jerk != RBL_JERK_NONE && p->lim_v[i] == RBL_LIMIT_GRIP && rbl_vehicle_get_def(p->veh)->kind == RBL_VEHICLE_MOTORCYCLE) {
+        coef c;
+        station_coef(st, i, &c);
+        if (c.cax == 0.0 && c.aya == 0.0 && c.axa == 1.0 && c.axu == 0.0) {
+            double V = sqrt(V2);
+            return c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V2 * c.kn);
+        }
+    }
     /* the envelope's own limit: a single point, up to the 1e-12 V below the closed form that round-off needs */
     if (!(hi > lo + 1e-6 * (1.0 + fabs(lo)))) return 0.5 * (lo + hi);
     size_t ip = next_station(st, i), im = prev_station(st, i);

@@ -117,7 +117,7 @@ static int onset_splice(rbl_profile *p, size_t c, const double *su, const double
     double t0 = 0.0, f0 = phi_hi, t1 = 1.0, f1 = phi_next, th = 0.0;
     if (isfinite(f1)) {
         int side = 0;
-        for (int it = 0; it < 12; ++it) {
+        for (int it = 0; it < 24; ++it) {
             double tm = (t0 * f1 - t1 * f0) / (f1 - f0), fm;
             size_t lm;
             if (!onset_ramp(p, k, tm, su, sa, tu, ta, min_steps, 0, NULL, NULL, NULL, &lm, &fm)) break;
@@ -133,7 +133,16 @@ static int onset_splice(rbl_profile *p, size_t c, const double *su, const double
                 if (side == 1) f0 *= 0.5;
                 side = 1;
             }
-            if (fabs(fm) < 1e-4 || t1 - t0 < 1e-6) break; /* |Phi| in u: about 1e-6 m/s of V */
+            /* |Phi| in u: about 1e-6 m/s of V. Converged from above (Phi > 0 by less than that: the ramp lands
+             * tangentially, a hair above the target), the root itself is the onset: keeping the last theta with
+             * Phi <= 0 would keep theta = 0 when every iterate lands above, i.e. brake up to a station early and
+             * leave the profile below the target with a step up onto it (Silverstone, Level 1: 0.046 m/s, and
+             * Level 2 came out faster than Level 1) */
+            if (fabs(fm) < 1e-8) {
+                th = tm;
+                break;
+            }
+            if (t1 - t0 < 1e-10) break;
         }
     }
     onset_ramp(p, k, th, su, sa, tu, ta, min_steps, 1, u, a, lim, &land, &phi);

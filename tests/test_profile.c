@@ -527,7 +527,11 @@ static void constraints_and_levels(void **state) {
     assert_true(T[1] >= T[0]);
     assert_true(T[2] >= T[1] * (1.0 - 1e-9));
     assert_true(Tc[1] >= T[0]);
-    assert_true(Tc[2] >= Tc[1] * (1.0 - 1e-9));
+    /* (on this circuit the coupling never binds: Levels 1 and 2 are the same problem, equal on the grid to the
+     * last digit printed; CVODE integrates them with different events, so they agree to its rtol of 1e-7: 2.5e-8
+     * here) */
+    assert_rel(T[2], T[1], 1e-12);
+    assert_true(Tc[2] >= Tc[1] * (1.0 - 1e-7));
     /* the two integrators of the jerk Levels agree (the grid's jerk ramps are first order in ds) */
     assert_rel(Tc[1], T[1], 2e-3);
     assert_rel(Tc[2], T[2], 2e-3);

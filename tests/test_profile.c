@@ -260,7 +260,8 @@ static void standing_start(void **state) {
         print_message("test circuit from %d m/s: CVODE %.8f / %.8f / %.8f s, grid %.8f / %.8f / %.8f s (flying %.5f s)\n",
                       vs ? 20 : 0, T[0][0], T[0][1], T[0][2], T[1][0], T[1][1], T[1][2], fly[0]);
         for (int level = 0; level < 3; ++level) {
-            assert_rel(T[0][level], T[1][level], level == 2 ? 2e-4 : 1e-4);
+            /* (measured 0.5-1.1e-6 at every Level; 1.1-1.4e-4 at Level 2 before the onsets' root was kept) */
+            assert_rel(T[0][level], T[1][level], 1e-5);
             assert_true(T[0][level] > fly[level] + 0.5);
             /* (Levels 1 and 2 are equal here in exact arithmetic, as the grid shows: CVODE's rtol apart) */
             if (level) assert_true(T[0][level] >= T[0][level - 1] * (1.0 - 1e-7));

@@ -32,6 +32,12 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
         /* predictor */
         double lam_i = st->lambda[i];
         double up = ui + dir * 2.0 * ds * lam_i * Ai;
+        /* at Levels 1-2 A is a state, and the bound is taken at no more than V_lim: above it the envelope is empty
+         * and Level 2's coupling collapses to the braking bound (where V_jy binds near a change of direction), so a
+         * predictor overshooting V_lim made the curve brake hard for one station and then climb back at J_xa
+         * (Road Atlanta, 2D centreline: 0.13 s slower than CVODE); the corrected step is clipped to V_lim anyway.
+         * (Level 0 keeps the predictor itself: its A is algebraic, and the adjoint differentiates that step) */
+        if (jerk && up > p->u_lim[j]) up = p->u_lim[j];
         Aj = prof_a_side(p, &cj, sqrt(rbl_max(up, 1e-6)), Ai, dir, &lj);
         if (jerk) {
             double jxa;

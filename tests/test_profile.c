@@ -528,14 +528,13 @@ static void constraints_and_levels(void **state) {
     assert_true(T[1] >= T[0]);
     assert_true(T[2] >= T[1] * (1.0 - 1e-9));
     assert_true(Tc[1] >= T[0]);
-    /* (on this circuit the coupling never binds: Levels 1 and 2 are the same problem, equal on the grid to the
-     * last digit printed; CVODE integrates them with different events, so they agree to its rtol of 1e-7: 2.5e-8
-     * here) */
-    assert_rel(T[2], T[1], 1e-12);
+    /* (on this circuit the coupling never binds: Levels 1 and 2 are the same problem, equal on the grid to 1e-10
+     * (their V_lim differ by the 1e-12 that Level 2's check takes off); CVODE integrates them with different
+     * events, so they agree to its rtol of 1e-7: 2.5e-8 here) */
     assert_true(Tc[2] >= Tc[1] * (1.0 - 1e-7));
-    /* the two integrators of the jerk Levels agree (the grid's jerk ramps are first order in ds) */
-    assert_rel(Tc[1], T[1], 2e-3);
-    assert_rel(Tc[2], T[2], 2e-3);
+    /* the two integrators of the jerk Levels agree (3e-6 here; the grid's jerk ramps are first order in ds) */
+    assert_rel(Tc[1], T[1], 3e-5);
+    assert_rel(Tc[2], T[2], 3e-5);
     /* grid convergence 1 m vs 0.5 m: 0.05 % */
     run a, b;
     run_lap(&a, road, &d, 1.0, rbl_profile_options_default());
@@ -877,8 +876,9 @@ static void levels_on_real_ribbons(void **state) {
         assert_int_equal(rbl_path_create(road, s, n, count, NULL, &path, &e), RBL_OK);
         rbl_profile *prof = rbl_profile_create(path, veh, NULL);
         long viol_cv[2] = {0, 0};
+        double T_int[2][3];
         for (int cv = 0; cv < 2; ++cv) {
-            double T[3];
+            double *T = T_int[cv];
             long viol[3] = {0, 0, 0};
             for (int level = 0; level < 3; ++level) {
                 rbl_profile_options po = rbl_profile_options_default();
@@ -900,6 +900,10 @@ static void levels_on_real_ribbons(void **state) {
             for (int level = 1; level < 3; ++level) assert_true((double)viol[level] < (track ? 0.02 : 0.004) * (double)N);
             viol_cv[cv] = viol[1];
         }
+        /* the two integrators agree on Mugello at every Level (Level 2 was 1.25e-4 apart: the grid took the bound at
+         * its predictor's speed above V_lim, where Level 2's coupling collapses, and braked for nothing) */
+        if (track == 0)
+            for (int level = 0; level < 3; ++level) assert_rel(T_int[0][level], T_int[1][level], 7e-5);
         /* CVODE redoes a station as a jerk ramp where its ride rose faster than J_xa, as the grid does: about as
          * many logged stations as the grid (Bathurst Level 1: 111 against 33 before, 23 against 15 now) */
         print_message("%s Level 1 jerk violations: CVODE %ld, grid %ld\n", track ? "Bathurst" : "Mugello", viol_cv[1],

@@ -1,6 +1,7 @@
 /* profile/: MODEL.md §5.7 items 1-6 through the full profile, an independent fine-step reference, constraint
  * satisfaction, level ordering, grid convergence, determinism, invariance, and the published cross-checks
  * (TUM Bathurst with the AV-21 table, TUM's Berlin minimum-curvature line with its ggv vehicle). */
+#define _POSIX_C_SOURCE 200809L
 #include "rbl_test.h"
 
 #include <stdlib.h>
@@ -259,7 +260,8 @@ static void standing_start(void **state) {
         print_message("test circuit from %d m/s: CVODE %.8f / %.8f / %.8f s, grid %.8f / %.8f / %.8f s (flying %.5f s)\n",
                       vs ? 20 : 0, T[0][0], T[0][1], T[0][2], T[1][0], T[1][1], T[1][2], fly[0]);
         for (int level = 0; level < 3; ++level) {
-            assert_rel(T[0][level], T[1][level], level == 2 ? 2e-4 : 1e-4);
+            /* (measured 0.5-1.1e-6 at every Level; 1.1-1.4e-4 at Level 2 before the onsets' root was kept) */
+            assert_rel(T[0][level], T[1][level], 1e-5);
             assert_true(T[0][level] > fly[level] + 0.5);
             /* (Levels 1 and 2 are equal here in exact arithmetic, as the grid shows: CVODE's rtol apart) */
             if (level) assert_true(T[0][level] >= T[0][level - 1] * (1.0 - 1e-7));
@@ -526,10 +528,13 @@ static void constraints_and_levels(void **state) {
     assert_true(T[1] >= T[0]);
     assert_true(T[2] >= T[1] * (1.0 - 1e-9));
     assert_true(Tc[1] >= T[0]);
-    assert_true(Tc[2] >= Tc[1] * (1.0 - 1e-9));
-    /* the two integrators of the jerk Levels agree (the grid's jerk ramps are first order in ds) */
-    assert_rel(Tc[1], T[1], 2e-3);
-    assert_rel(Tc[2], T[2], 2e-3);
+    /* (on this circuit the coupling never binds: Levels 1 and 2 are the same problem, equal on the grid to 1e-10
+     * (their V_lim differ by the 1e-12 that Level 2's check takes off); CVODE integrates them with different
+     * events, so they agree to its rtol of 1e-7: 2.5e-8 here) */
+    assert_true(Tc[2] >= Tc[1] * (1.0 - 1e-7));
+    /* the two integrators of the jerk Levels agree (3e-6 here; the grid's jerk ramps are first order in ds) */
+    assert_rel(Tc[1], T[1], 3e-5);
+    assert_rel(Tc[2], T[2], 3e-5);
     /* grid convergence 1 m vs 0.5 m: 0.05 % */
     run a, b;
     run_lap(&a, road, &d, 1.0, rbl_profile_options_default());
@@ -871,8 +876,9 @@ static void levels_on_real_ribbons(void **state) {
         assert_int_equal(rbl_path_create(road, s, n, count, NULL, &path, &e), RBL_OK);
         rbl_profile *prof = rbl_profile_create(path, veh, NULL);
         long viol_cv[2] = {0, 0};
+        double T_int[2][3];
         for (int cv = 0; cv < 2; ++cv) {
-            double T[3];
+            double *T = T_int[cv];
             long viol[3] = {0, 0, 0};
             for (int level = 0; level < 3; ++level) {
                 rbl_profile_options po = rbl_profile_options_default();
@@ -894,6 +900,10 @@ static void levels_on_real_ribbons(void **state) {
             for (int level = 1; level < 3; ++level) assert_true((double)viol[level] < (track ? 0.02 : 0.004) * (double)N);
             viol_cv[cv] = viol[1];
         }
+        /* the two integrators agree on Mugello at every Level (Level 2 was 1.25e-4 apart: the grid took the bound at
+         * its predictor's speed above V_lim, where Level 2's coupling collapses, and braked for nothing) */
+        if (track == 0)
+            for (int level = 0; level < 3; ++level) assert_rel(T_int[0][level], T_int[1][level], 7e-5);
         /* CVODE redoes a station as a jerk ramp where its ride rose faster than J_xa, as the grid does: about as
          * many logged stations as the grid (Bathurst Level 1: 111 against 33 before, 23 against 15 now) */
         print_message("%s Level 1 jerk violations: CVODE %ld, grid %ld\n", track ? "Bathurst" : "Mugello", viol_cv[1],
@@ -973,6 +983,125 @@ static void berlin_peer(void **state) {
     run_free(&r, 0);
 }
 
+
+/* rbl_profile_set_vehicle: a workspace that ran one vehicle and then gets another gives bitwise the lap of a
+ * fresh workspace on that vehicle (every channel, the warnings), at every Level with both integrators, also for
+ * another kind of vehicle; and the stored run of the local re-evaluation is dropped until the next run. */
+static void lap_equal(const rbl_lap *a, const rbl_lap *b) {
+    size_t n = a->count;
+    assert_int_equal(n, b->count);
+    assert_true(a->lap_time == b->lap_time && a->v_min == b->v_min && a->v_max == b->v_max);
+    const double *da[] = {a->v, a->v_lim, a->ax, a->ay, a->ax_tilde, a->ay_tilde, a->g_tilde, a->t, a->n_front,
+                          a->n_rear, a->lean, a->gear, a->rpm, a->jerk_x, a->jerk_y};
+    const double *db[] = {b->v, b->v_lim, b->ax, b->ay, b->ax_tilde, b->ay_tilde, b->g_tilde, b->t, b->n_front,
+                          b->n_rear, b->lean, b->gear, b->rpm, b->jerk_x, b->jerk_y};
+    for (size_t k = 0; k < sizeof da / sizeof da[0]; ++k) assert_memory_equal(da[k], db[k], n * sizeof(double));
+    assert_memory_equal(a->limit, b->limit, n * sizeof(int));
+    assert_memory_equal(a->violation, b->violation, n * sizeof(int));
+    for (int w = 0; w < RBL_WARN_COUNT; ++w) {
+        assert_int_equal(a->warning_count[w], b->warning_count[w]);
+        assert_int_equal(a->warning_first[w], b->warning_first[w]);
+        assert_int_equal(a->warning_worst[w], b->warning_worst[w]);
+        assert_memory_equal(&a->warning_value[w], &b->warning_value[w], sizeof(double));
+    }
+    assert_true(a->cvode_steps == b->cvode_steps && a->cvode_rhs == b->cvode_rhs && a->cvode_roots == b->cvode_roots);
+}
+
+static void set_vehicle_bitwise(void **state) {
+    (void)state;
+    synth sy = synth_circuit3d();
+    rbl_road *road = road_from(&sy, 2000);
+    rbl_error e;
+    rbl_path *path;
+    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, NULL, &path, &e), RBL_OK);
+    rbl_vehicle_def d1 = rbl_vehicle_def_default(), d2 = rbl_vehicle_def_default(), d3;
+    d2.mass = 231.0;
+    d2.mu_y = 1.05;
+    d2.torque_scale = 1.1;
+    assert_int_equal(rbl_vehicle_def_load(RBL_SOURCE_DIR "/examples/vehicles/grto_ggv.yaml", &d3, &e), RBL_OK);
+    rbl_vehicle *v1 = rbl_vehicle_create(&d1), *v2 = rbl_vehicle_create(&d2), *v3 = rbl_vehicle_create(&d3);
+    rbl_vehicle_def_free(&d3);
+    rbl_vehicle *other[2] = {v2, v3};
+    for (int integ = 0; integ < 2; ++integ)
+        for (int level = 0; level < 3; ++level) {
+            rbl_profile_options po = rbl_profile_options_default();
+            po.jerk = (rbl_jerk_level)level;
+            po.integrator = integ ? RBL_INTEGRATOR_GRID : RBL_INTEGRATOR_CVODE;
+            rbl_profile *reused = rbl_profile_create(path, v1, &po);
+            assert_int_equal(rbl_profile_run(reused, &e), RBL_OK);
+            double t1 = rbl_profile_lap(reused)->lap_time;
+            for (int k = 0; k < 2; ++k) {
+                rbl_profile_set_vehicle(reused, other[k]);
+                /* the stored run was the other vehicle's: no local re-evaluation against it */
+                assert_true(isnan(rbl_profile_local_time(reused, 10, 5)));
+                assert_int_equal(rbl_profile_run(reused, &e), RBL_OK);
+                rbl_profile *fresh = rbl_profile_create(path, other[k], &po);
+                assert_int_equal(rbl_profile_run(fresh, &e), RBL_OK);
+                lap_equal(rbl_profile_lap(reused), rbl_profile_lap(fresh));
+                assert_true(rbl_profile_lap(fresh)->lap_time != t1);
+                rbl_profile_destroy(fresh);
+            }
+            /* and back to the first vehicle */
+            rbl_profile_set_vehicle(reused, v1);
+            assert_int_equal(rbl_profile_run(reused, &e), RBL_OK);
+            assert_true(rbl_profile_lap(reused)->lap_time == t1);
+            rbl_profile_destroy(reused);
+        }
+    rbl_vehicle_destroy(v1);
+    rbl_vehicle_destroy(v2);
+    rbl_vehicle_destroy(v3);
+    rbl_path_destroy(path);
+    rbl_road_destroy(road);
+}
+
+
+/* The library never prints: SUNDIALS's own messages ("[CVODE ERROR] CVodeSStolerances reltol < 0 illegal." on
+ * stderr before) go to CVODE's error handler in the workspace, and a tolerance CVODE cannot take is refused by
+ * the run, naming it. stderr is captured in a temporary file around the calls. */
+static void cvode_never_prints(void **state) {
+    (void)state;
+    synth sy = synth_circuit3d();
+    rbl_road *road = road_from(&sy, 2000);
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    rbl_vehicle *veh = rbl_vehicle_create(&d);
+    rbl_error e;
+    rbl_path *path;
+    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, NULL, &path, &e), RBL_OK);
+    FILE *cap = tmpfile();
+    assert_non_null(cap);
+    fflush(stderr);
+    int saved = dup(fileno(stderr));
+    assert_true(saved >= 0 && dup2(fileno(cap), fileno(stderr)) >= 0);
+    rbl_profile_options po = rbl_profile_options_default();
+    rbl_profile *prof = rbl_profile_create(path, veh, &po);
+    rbl_status st[4];
+    for (int level = 0; level < 2; ++level) {
+        po.jerk = (rbl_jerk_level)level;
+        po.rtol = -1.0;
+        rbl_profile_set_options(prof, &po);
+        st[2 * level] = rbl_profile_run(prof, &e);
+        po.rtol = 1e-7;
+        rbl_profile_set_options(prof, &po);
+        st[2 * level + 1] = rbl_profile_run(prof, &e);
+    }
+    fflush(stderr);
+    dup2(saved, fileno(stderr));
+    close(saved);
+    long printed = ftell(cap);
+    fclose(cap);
+    print_message("stderr during the runs: %ld bytes\n", printed);
+    assert_int_equal(printed, 0);
+    for (int k = 0; k < 4; ++k) assert_int_equal(st[k], k % 2 ? RBL_OK : RBL_ERR_VALUE);
+    po.rtol = -1.0;
+    rbl_profile_set_options(prof, &po);
+    assert_int_equal(rbl_profile_run(prof, &e), RBL_ERR_VALUE);
+    assert_non_null(strstr(e.what, "rtol = -1"));
+    rbl_profile_destroy(prof);
+    rbl_path_destroy(path);
+    rbl_vehicle_destroy(veh);
+    rbl_road_destroy(road);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(circles),          cmocka_unit_test(straight_acceleration), cmocka_unit_test(stoppie_braking),
@@ -982,6 +1111,8 @@ int main(void) {
         cmocka_unit_test(levels_on_real_ribbons),
         cmocka_unit_test(bathurst_cross_check),
         cmocka_unit_test(berlin_peer),
+        cmocka_unit_test(set_vehicle_bitwise),
+        cmocka_unit_test(cvode_never_prints),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,4 +1,4 @@
-/* Fixed-path geometry on the ribbon (MODEL.md §2.2, ẇ of §2.3). */
+/* Fixed-path geometry on the ribbon (docs/model.md §2.2, ẇ of §2.3). */
 #include "rbl_path.h"
 
 #include <math.h>

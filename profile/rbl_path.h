@@ -1,4 +1,4 @@
-/* profile/: a fixed path n(s) on a ribbon and its geometry (MODEL.md §2.2, with the ẇ term of §2.3).
+/* profile/: a fixed path n(s) on a ribbon and its geometry (docs/model.md §2.2, with the ẇ term of §2.3).
  *
  * The path is sampled on uniform stations s_i = i ds (closed: i < N, periodic; open: i <= N). At each
  * station it holds everything the speed profile needs, so that the apparent accelerations at (s_i, V, A)
@@ -24,7 +24,7 @@ typedef struct rbl_path_options {
     int wdot;      /* 1: include the normal-acceleration term ẇ of §2.3 (default 1) */
     int omega_rate; /* how Omega_x' and Omega_z' are formed: RBL_OMEGA_RATE_SPLINE (default) or _NODES */
     int geometry;   /* RBL_GEOMETRY_PAPER (default: §2.2, plus ẇ with wdot) or RBL_GEOMETRY_EXACT */
-    double cog_height; /* m: > 0 adds the rotational terms of the CoG height, MODEL §2.3 (iii) (default 0) */
+    double cog_height; /* m: > 0 adds the rotational terms of the CoG height, docs/model.md §2.3 (iii) (default 0) */
     double gravity; /* m/s^2 (default 9.81) */
 } rbl_path_options;
 

@@ -1,4 +1,4 @@
-/* The QSS speed profile (MODEL.md §5): the workspace and the lap (speed limits, passes, merge, time).
+/* The QSS speed profile (docs/model.md §5): the workspace and the lap (speed limits, passes, merge, time).
  * The stages live in their own files (rbl_profile_internal.h lists them). */
 #include "rbl_profile.h"
 

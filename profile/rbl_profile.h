@@ -1,4 +1,4 @@
-/* profile/: the quasi-steady-state speed profile on a fixed path (MODEL.md §5.1-5.5).
+/* profile/: the quasi-steady-state speed profile on a fixed path (docs/model.md §5.1-5.5).
  *
  * Level 0: no jerk limits (classic forward/backward apex passes, §5.4). Level 1: longitudinal jerk
  * J_xd <= dA/ds <= J_xa, lateral jerk as a speed cap V_jy. Level 2: the lateral-jerk coupling as a
@@ -33,7 +33,7 @@
 extern "C" {
 #endif
 
-/* The jerk Level of MODEL §5.1 (the CLI's --jerk none|long|full). */
+/* The jerk Level of docs/model.md §5.1 (the CLI's --jerk none|long|full). */
 typedef enum rbl_jerk_level {
     RBL_JERK_NONE = 0, /* Level 0: no jerk limits (classic QSS) */
     RBL_JERK_LONG = 1, /* Level 1: longitudinal jerk; the lateral jerk as the speed cap V_jy */
@@ -53,7 +53,7 @@ typedef struct rbl_profile_options {
     rbl_integrator integrator; /* default CVODE */
     double v_start;   /* m/s: initial speed of a standing start or open road; < 0: flying lap (periodic) */
     double v_cap;     /* m/s, global speed cap for the passes (default 150) */
-    double rtol;      /* CVODE relative tolerance (default 1e-7; MODEL §5.6 asks 1e-8: verified against the
+    double rtol;      /* CVODE relative tolerance (default 1e-7; docs/model.md §5.6 asks 1e-8: verified against the
                        * independent Level-0 reference, 1.0e-7 at 1e-7 and 1.9e-7 at 1e-8, 2.2x the steps) */
     int lateral_cap;  /* 1: the Level-1 lateral-jerk speed cap V_jy at Level 0 too (the optimiser's gradient
                        * surrogate for the jerk Levels; default 0) */
@@ -66,7 +66,7 @@ typedef struct rbl_profile_options {
 /* Level 0, CVODE at rtol 1e-8, a flying lap, cap 150 m/s, all channels. */
 rbl_profile_options rbl_profile_options_default(void);
 
-/* Counted warnings (MODEL.md §7 items 9-11): how many stations, the first (lowest s) and the worst one, with
+/* Counted warnings (docs/model.md §7 items 9-11): how many stations, the first (lowest s) and the worst one, with
  * the value there (rbl_warning_unit names its unit). Each counts one thing, named by rbl_warning_name: */
 typedef enum rbl_warning {
     RBL_WARN_CONTACT = 0,  /* "contact_cap": V_lim set by the contact cap (the speed at which g~ falls to g~_min =
@@ -173,7 +173,7 @@ size_t rbl_channel_count(void);
 const rbl_channel_info *rbl_channel(size_t k);
 
 /* Write all channels of lap (from a profile on path) at every station to file (atomic CSV, file signs of
- * MODEL.md §0.5; docs/channels.md lists the columns). RBL_ERR_IO when file cannot be written. */
+ * docs/model.md §0.5; docs/channels.md lists the columns). RBL_ERR_IO when file cannot be written. */
 rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, const char *file, rbl_error *err);
 
 #ifdef __cplusplus

@@ -1,5 +1,5 @@
 /* The gradient of the station-grid lap time (Level 0) with respect to the path: the adjoint of the passes,
- * for the racing-line optimiser (MODEL.md §5.8: gradients of the Level-0 profile, checked against finite
+ * for the racing-line optimiser (docs/model.md §5.8: gradients of the Level-0 profile, checked against finite
  * differences).
  *
  * The lap time of a run is T = sum over segments of ds (lambda_a + lambda_b) / (v_a + v_b) with v = sqrt(u),

@@ -1,4 +1,4 @@
-/* The bounds on A at (s, V) and the speed limit V_lim of the inner stage (MODEL.md §3.5, §5.1). */
+/* The bounds on A at (s, V) and the speed limit V_lim of the inner stage (docs/model.md §3.5, §5.1). */
 #include "rbl_profile_internal.h"
 
 #include <math.h>
@@ -355,7 +355,7 @@ double prof_speed_limit_coef(const rbl_profile *p, const coef *cp, rbl_limit *li
  * coasting point, §7 item 10). Where V_lim is a pure speed cap (V_jy at Level 1, the top speed) the
  * envelope is wide, and:
  *  - at a local minimum of V_lim (an apex) every curve passes tangentially, A = 0 (within the bounds),
- *    the one state that the braking and the accelerating curve share: the coasting point of MODEL §5.5
+ *    the one state that the braking and the accelerating curve share: the coasting point of docs/model.md §5.5
  *    would brake on the cap, and Level 1 would then lose to Level 2, whose own V_lim there is the
  *    envelope's single point;
  *  - elsewhere the profile rides V_lim with its central slope, while a forward curve keeps the most A the
@@ -373,7 +373,7 @@ double prof_vlim_state(rbl_profile *p, size_t i, int dir) {
     }
     double lo = p->a_vlo[i], hi = p->a_vhi[i];
     /* at the jerk Levels, on the motorcycle's closed-form grip limit (no A inside g~ or ay~), the envelope is
-     * exactly the coasting point (MODEL §7 item 10); evaluated at V_lim itself or 1e-12 below it (Level 2 checks
+     * exactly the coasting point (docs/model.md §7 item 10); evaluated at V_lim itself or 1e-12 below it (Level 2 checks
      * its coupling there) its two bounds differ by mu_x g sqrt(2e-12) ~ 1e-5 m/s^2 either side, so the apex
      * state, and every curve leaving it, differed between Levels 1 and 2 by that round-off (Sepang: Level 2
      * 1.6 us faster) */

@@ -65,7 +65,7 @@ rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, cons
     return rbl_csv_writer_commit(&w, err);
 }
 
-/* The channels of the lap from its speeds and accelerations (MODEL.md §5.5 item 4), after a run: the
+/* The channels of the lap from its speeds and accelerations (docs/model.md §5.5 item 4), after a run: the
  * merged u is still in lap.jerk_y, which the lateral jerk overwrites last. */
 void prof_fill_channels(rbl_profile *p) {
     const rbl_path_stations *st = rbl_path_get(p->path);

@@ -1,4 +1,4 @@
-/* The CVODE curves of the inner stage: Level 0 on u = V^2, Levels 1-2 on (u, A) in two modes (MODEL.md §5.5-5.6). */
+/* The CVODE curves of the inner stage: Level 0 on u = V^2, Levels 1-2 on (u, A) in two modes (docs/model.md §5.5-5.6). */
 #include "rbl_profile_internal.h"
 
 #include <cvode/cvode.h>

@@ -1,7 +1,7 @@
 /* profile/: the speed profile's workspace and the functions its files share (not installed).
  *
  * The inner stage is split by responsibility:
- *   rbl_profile_bounds.c    the bounds on A at (s, V) and the speed limit V_lim (MODEL.md §3.5, §5.1)
+ *   rbl_profile_bounds.c    the bounds on A at (s, V) and the speed limit V_lim (docs/model.md §3.5, §5.1)
  *   rbl_profile_grid.c      the station-grid curves and the optimiser's local re-evaluation
  *   rbl_profile_cvode.c     the CVODE curves: Level 0 on u = V^2, Levels 1-2 on (u, A) in two modes (§5.5-5.6)
  *   rbl_profile_merge.c     the jerk-limited joins of the curves: braking onsets and apex exits (§5.5)

@@ -1,4 +1,4 @@
-/* The jerk-limited joins of the forward and backward curves: braking onsets and apex exits (MODEL.md §5.5). */
+/* The jerk-limited joins of the forward and backward curves: braking onsets and apex exits (docs/model.md §5.5). */
 #include "rbl_profile_internal.h"
 
 #include <math.h>

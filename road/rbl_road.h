@@ -1,6 +1,6 @@
-/* road/: the 3D ribbon road (MODEL.md §1) and the flat 2D road (§1.6).
+/* road/: the 3D ribbon road (docs/model.md §1) and the flat 2D road (§1.6).
  *
- * Inside, the ribbon follows MODEL.md's z-down convention (§0.1-0.3): X north, Y east, Z down; yaw theta
+ * Inside, the ribbon follows docs/model.md's z-down convention (§0.1-0.3): X north, Y east, Z down; yaw theta
  * clockwise from north, pitch mu > 0 uphill, roll phi > 0 with the right edge lower; n to the right.
  * Files use ENU and TUM's signs (§0.5); the conversion lives in rbl_road_io.c (rbl_enu_to_ned and the
  * column mapping) and nowhere else.
@@ -69,7 +69,7 @@ typedef struct rbl_road_seam {
     double blend_length;     /* m, half-length of the blend of rate jumps */
 } rbl_road_seam;
 
-/* The vertical separation (m) at which a plan crossing of a ribbon with itself is a bridge (MODEL.md has no
+/* The vertical separation (m) at which a plan crossing of a ribbon with itself is a bridge (docs/model.md has no
  * number; a road over a road needs about 5 m of headroom plus the deck, so 3 m between the two spines is a
  * conservative floor that no DEM or survey error of a level crossing reaches). */
 #define RBL_ROAD_BRIDGE_CLEARANCE 3.0
@@ -146,7 +146,7 @@ rbl_status rbl_road_read(const char *path, int closed, rbl_road **out, rbl_error
  * failure); RBL_ERR_IO when path cannot be written. */
 rbl_status rbl_road_write(const rbl_road *road, const char *path, double step, rbl_error *err);
 
-/* Summary statistics (MODEL.md §6 style) of a road. */
+/* Summary statistics (docs/model.md §6 style) of a road. */
 typedef struct rbl_road_stats {
     double length;               /* m */
     double plan_length;          /* m, length of the horizontal projection */

@@ -1,4 +1,4 @@
-/* Ribbon identification (MODEL.md §1.5): preprocessing of the edges, then a penalised Gauss-Newton /
+/* Ribbon identification (docs/model.md §1.5): preprocessing of the edges, then a penalised Gauss-Newton /
  * Levenberg-Marquardt fit of the ten states on a uniform grid with a free grid step. */
 #define _POSIX_C_SOURCE 200809L
 #include "rbl_road_build.h"

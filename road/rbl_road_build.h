@@ -1,4 +1,4 @@
-/* Ribbon identification from measured track edges (MODEL.md §1.5), and the flat road (§1.6).
+/* Ribbon identification from measured track edges (docs/model.md §1.5), and the flat road (§1.6).
  *
  * Inputs are two polylines, right and left edge, in the internal z-down frame (rbl_enu_to_ned converts
  * ENU). The fit is the penalised Perantoni-Limebeer problem on a uniform grid, solved by
@@ -52,7 +52,7 @@ typedef struct rbl_road_build_options {
                            * of its bridge); the ribbon then carries crossing=allowed (default 0) */
 } rbl_road_build_options;
 
-/* The defaults of MODEL §1.5 with the project's revisions (docs/model-notes.md): step 2 m, w = 4e6 (4e4 in
+/* The defaults of docs/model.md §1.5 with the project's revisions (docs/model-notes.md): step 2 m, w = 4e6 (4e4 in
  * tight corners, found automatically), w_width 1e2, a closed 3D circuit. */
 rbl_road_build_options rbl_road_build_options_default(void);
 

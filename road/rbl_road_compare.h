@@ -13,7 +13,7 @@
 extern "C" {
 #endif
 
-/* The compared channels (internal signs, MODEL.md §0.3): camber phi, pitch mu (rad), Omega_x, Omega_y,
+/* The compared channels (internal signs, docs/model.md §0.3): camber phi, pitch mu (rad), Omega_x, Omega_y,
  * Omega_z (rad/m). */
 enum { RBL_CMP_PHI, RBL_CMP_MU, RBL_CMP_OMEGA_X, RBL_CMP_OMEGA_Y, RBL_CMP_OMEGA_Z, RBL_CMP_COUNT };
 

@@ -1,4 +1,4 @@
-/* Ribbon files in TUM's 3D track columns (MODEL.md §0.5), the one place where file signs become internal
+/* Ribbon files in TUM's 3D track columns (docs/model.md §0.5), the one place where file signs become internal
  * signs (§0.4): ENU -> NED positions, theta_ned = pi/2 - theta_enu, mu_ned = -mu_tum, phi unchanged,
  * n and w_tr_right_m negated, Omega_y and Omega_z negated, Omega_x unchanged. */
 #define _POSIX_C_SOURCE 200809L

@@ -8,7 +8,7 @@
  *   |Omega_x| <= 0.005 rad/m  a camber change of 10 deg takes at least 35 m
  *   |Omega_y| <= 0.01 1/m     no crest or sag tighter than a 100 m radius
  *   crests: g~ = g cos(mu) cos(phi) + V^2 Omega_y >= 0.3 g at the reference speed (250 km/h unless given):
- *                             a tighter crest unloads the vehicle there (MODEL.md §2.2 on the spine)
+ *                             a tighter crest unloads the vehicle there (docs/model.md §2.2 on the spine)
  *   sags: g~ <= 2.5 g at the reference speed
  *   input elevation: values on a grid of 0.5 m or coarser, held over 60 m or more between steps: a
  *                             quantised source (a lap-timer database, a rounded DEM) that makes steps of pitch

@@ -1,4 +1,4 @@
-/* ribbonlap envelope: bounds queries, the polar table (MODEL.md §3.6), and a g-g diagram plot. */
+/* ribbonlap envelope: bounds queries, the polar table (docs/model.md §3.6), and a g-g diagram plot. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -16,7 +16,7 @@
 
 static const char *const help =
     "usage: ribbonlap lap --road ROAD.csv --vehicle V.yaml [options]\n\n"
-    "Minimum lap time on a fixed path (MODEL.md §5): forward/backward apex-limited speed passes against the\n"
+    "Minimum lap time on a fixed path (docs/model.md §5): forward/backward apex-limited speed passes against the\n"
     "vehicle's g-g-g envelope, with the paper's jerk limits.\n\n"
     "  --path PATH.csv        path n(s): ribbonlap's s_m,n_m, or TUM's racing line s_opt,n_opt (default: centreline)\n"
     "  --jerk none|long|full  Level 0 (default), 1 (longitudinal jerk; lateral jerk as a speed cap), 2 (full)\n"
@@ -24,10 +24,10 @@ static const char *const help =
     "                         fast station-grid predictor-corrector the optimiser uses, or (Level 0) the explicit\n"
     "                         first-order steps of TUM's calc_vel_profile, to reproduce its results\n"
     "  --step M               station spacing (default 1 m)\n"
-    "  --no-wdot              drop the normal-acceleration term of MODEL.md §2.3 (reproduces [BP24])\n"
-    "  --geometry paper|exact the path geometry: MODEL.md §2.2 with the ẇ term (default), or the exact fixed-path\n"
+    "  --no-wdot              drop the normal-acceleration term of docs/model.md §2.3 (reproduces [BP24])\n"
+    "  --geometry paper|exact the path geometry: docs/model.md §2.2 with the ẇ term (default), or the exact fixed-path\n"
     "                         form of §2.3 (the ruled surface's tilt off the spine and its true normal)\n"
-    "  --cog-terms            add the rotational terms of the CoG height (MODEL.md §2.3 iii; a motorcycle)\n"
+    "  --cog-terms            add the rotational terms of the CoG height (docs/model.md §2.3 iii; a motorcycle)\n"
     "  --omega-rate spline|nodes  dOmega_x/ds and dOmega_z/ds from the ribbon's splines (default), or as forward\n"
     "                         differences between the ribbon's nodes (TUM's OCP, for like-for-like checks)\n"
     "  --v-start V            a lap from speed V (m/s) at s = 0, on a closed circuit one lap from the line (0: a\n"

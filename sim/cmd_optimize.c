@@ -1,4 +1,4 @@
-/* ribbonlap optimize: the racing line over the ribbon (MODEL.md §5.8). */
+/* ribbonlap optimize: the racing line over the ribbon (docs/model.md §5.8). */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>

@@ -15,7 +15,7 @@
 
 static const char *const build_help =
     "usage: ribbonlap road build INPUT... -o ROAD.csv [options]\n\n"
-    "Fit a smooth 3D ribbon (MODEL.md §1.5) to track edges and write it in TUM's 3D track columns.\n\n"
+    "Fit a smooth 3D ribbon (docs/model.md §1.5) to track edges and write it in TUM's 3D track columns.\n\n"
     "INPUT is one of:\n"
     "  BOUNDS.csv               TUM 3D bounds: right_bound_x,right_bound_y,right_bound_z,left_bound_x,... (ENU m)\n"
     "  CENTRE.csv               centreline x_m,y_m,w_tr_right_m,w_tr_left_m[,banking_rad][,z_m] (ENU m)\n"
@@ -27,7 +27,7 @@ static const char *const build_help =
     "  -o ROAD.csv              output ribbon (required)\n"
     "  --dem DEM                elevation raster (GeoTIFF, SRTM .hgt); overrides the input's z\n"
     "  --origin LAT,LON         georeference a local ENU input (needed with --dem)\n"
-    "  --2d                     the flat road of MODEL.md §1.6\n"
+    "  --2d                     the flat road of docs/model.md §1.6\n"
     "  --open                   an open road (hill climb): free ends instead of cyclic closure\n"
     "  --layer NAME             vector files: read only this layer (a KML folder, GPX 'tracks', ...)\n"
     "  --feature NAME           vector files: the line (placemark) by name; twice for both edges of one file;\n"

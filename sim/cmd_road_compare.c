@@ -27,7 +27,7 @@ static const char *const help =
     "  --section M         section length along A for the by-section RMS (default 250 m)\n"
     "  --plot-format F     png (default), svg or pdf\n";
 
-/* File signs (MODEL.md §0.5, TUM): mu, Omega_y and Omega_z negated; phi and Omega_x unchanged. */
+/* File signs (docs/model.md §0.5, TUM): mu, Omega_y and Omega_z negated; phi and Omega_x unchanged. */
 static const double file_sign[RBL_CMP_COUNT] = {1.0, -1.0, 1.0, -1.0, -1.0};
 static const char *const names[RBL_CMP_COUNT] = {"phi_rad", "mu_rad", "omega_x_radpm", "omega_y_radpm", "omega_z_radpm"};
 static const char *const plot_names[RBL_CMP_COUNT] = {"camber", "pitch", "omega_x", "omega_y", "omega_z"};

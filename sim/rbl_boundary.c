@@ -1,4 +1,4 @@
-/* The boundary check of MODEL.md §5.8 on top of the FCL adapter. */
+/* The boundary check of docs/model.md §5.8 on top of the FCL adapter. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

@@ -1,4 +1,4 @@
-/* The descent of the racing-line optimiser (MODEL.md §5.8): local finite differences of the Level-0 lap
+/* The descent of the racing-line optimiser (docs/model.md §5.8): local finite differences of the Level-0 lap
  * time, a Newton candidate on a banded Hessian and a diagonal one with momentum, each with a line search on
  * full laps at the objective's Level, and the stopping rule. */
 #include <math.h>

@@ -1,4 +1,4 @@
-/* The track-boundary check (MODEL.md §5.8): the edges as triangle-mesh walls, the vehicle as an oriented box
+/* The track-boundary check (docs/model.md §5.8): the edges as triangle-mesh walls, the vehicle as an oriented box
  * leaned by phi~ at every station and swept between stations. FCL (0.7) is wrapped in rbl_fcl.cpp behind the
  * plain C functions below (opaque handles, arrays; exceptions caught); the check itself is C. */
 #ifndef RBL_FCL_H

@@ -4,7 +4,7 @@
  *  - maps: the line with both edges, the start line, the direction and corner numbers, coloured by speed,
  *    by gear and by the active limit;
  *  - g-g-g: the lap's apparent accelerations in three speed bands, each with the envelope at the band's median
- *    speed for its median and its largest g~ (MODEL.md §3.6 polar form);
+ *    speed for its median and its largest g~ (docs/model.md §3.6 polar form);
  *  - loads, road profile; the sector table and the corner table (also written as CSV).
  * All quantities in the run's units (rbl_plot_options.units), lateral ones left +. */
 #ifndef RBL_LAP_FIGURES_H

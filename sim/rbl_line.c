@@ -1,4 +1,4 @@
-/* The racing line n(s) as a periodic uniform B-spline (MODEL.md §5.8): evaluation, the knot coordinate,
+/* The racing line n(s) as a periodic uniform B-spline (docs/model.md §5.8): evaluation, the knot coordinate,
  * the constraint points that keep it in the band, and the fit to given offsets. */
 #include <math.h>
 #include <stdlib.h>

@@ -1,4 +1,4 @@
-/* The minimum-curvature start of the racing line (MODEL.md §5.8): a sparse bound-constrained QP in the
+/* The minimum-curvature start of the racing line (docs/model.md §5.8): a sparse bound-constrained QP in the
  * control points, relinearised about the current line. */
 #include <math.h>
 #include <stdlib.h>

@@ -1,4 +1,4 @@
-/* Racing-line optimisation (MODEL.md §5.8): the entry point and its stages: set-up, the starts, the
+/* Racing-line optimisation (docs/model.md §5.8): the entry point and its stages: set-up, the starts, the
  * footprint bounds, the boundary check after the descent, the result (rbl_optimize_internal.h lists the
  * other files). */
 #include "rbl_optimize.h"

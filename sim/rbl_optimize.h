@@ -1,4 +1,4 @@
-/* sim/: the racing line n(s) over the ribbon (MODEL.md §5.8), the outer stage of the two-stage design.
+/* sim/: the racing line n(s) over the ribbon (docs/model.md §5.8), the outer stage of the two-stage design.
  *
  * n(s) is a periodic uniform B-spline with control points every knot_spacing metres: cubic (C2) at Level 0,
  * quartic (C3) at the jerk Levels, whose lateral-jerk cap and coupling use kappa_g' (a cubic line makes it

@@ -4,7 +4,7 @@
  *  - units: one system per run, RBL_UNITS_KMH (default: km/h, accelerations in g) or RBL_UNITS_SI (m/s,
  *    m/s^2); distances in m, times in s and angles in degrees in both. Convert with rbl_units_speed and
  *    rbl_units_accel and label with rbl_units_speed_label / rbl_units_accel_label;
- *  - signs: the file conventions (MODEL.md §0.5): lateral offset, lateral accelerations, lean and curvature
+ *  - signs: the file conventions (docs/model.md §0.5): lateral offset, lateral accelerations, lean and curvature
  *    positive to the LEFT; axis labels say so with RBL_PLOT_LEFT (" (left +)");
  *  - legends and colour bars outside the data box (to its right), never over the data;
  *  - colours: one palette for series (rbl_plot_colour), one for the active limits (rbl_plot_limit_colour).

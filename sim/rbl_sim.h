@@ -23,7 +23,7 @@ typedef struct rbl_sim_inputs {
     const char *path_path;    /* path file or NULL (centreline) */
     rbl_path_options path;    /* options of the path (gravity and cog_height are set from the vehicle) */
     rbl_profile_options profile; /* options of the speed profile */
-    int cog_terms;            /* 1: path.cog_height from the vehicle (a motorcycle), MODEL §2.3 (iii) */
+    int cog_terms;            /* 1: path.cog_height from the vehicle (a motorcycle), docs/model.md §2.3 (iii) */
     int off_road;             /* a path that leaves the road at a station: RBL_SIM_OFF_ROAD_ERROR (default),
                                * _WARN (the lap, with run.off_road filled) or _ALLOW (the check command) */
     const char *const *set;   /* set_count "key=value" changes of the vehicle file (rbl_vehicle_keys.h), or NULL */

@@ -139,7 +139,7 @@ static rbl_status make_points(rbl_sweep *sw, const double *given, rbl_error *err
 
 /* ---- roads ---- */
 
-/* The 2D road of a ribbon (MODEL.md §1.6): the same spine seen from above. Nodes keep their plan position and
+/* The 2D road of a ribbon (docs/model.md §1.6): the same spine seen from above. Nodes keep their plan position and
  * heading, pitch and roll become zero, arc length is the plan length (ds cos mu) and each half-width its
  * horizontal projection (|n^ horizontal| = sqrt(1 - (cos mu sin phi)^2)), as the 2D fit of the same edges
  * would give, without refitting the spine. */

@@ -1,5 +1,5 @@
 /* Synthetic exact ribbons for the tests: angles given as functions of s, positions integrated from the
- * spine ODE p' = t(theta, mu) (MODEL.md §1.3) by composite Simpson on a fine grid. */
+ * spine ODE p' = t(theta, mu) (docs/model.md §1.3) by composite Simpson on a fine grid. */
 #ifndef RBL_SYNTH_H
 #define RBL_SYNTH_H
 

@@ -1,4 +1,4 @@
-/* profile/: MODEL.md §5.7 items 1-6 through the full profile, an independent fine-step reference, constraint
+/* profile/: docs/model.md §5.7 items 1-6 through the full profile, an independent fine-step reference, constraint
  * satisfaction, level ordering, grid convergence, determinism, invariance, and the published cross-checks
  * (TUM Bathurst with the AV-21 table, TUM's Berlin minimum-curvature line with its ggv vehicle). */
 #define _POSIX_C_SOURCE 200809L
@@ -670,7 +670,7 @@ static void bathurst_cross_check(void **state) {
     rbl_road_destroy(road);
 }
 
-/* The exact fixed-path geometry of MODEL §2.3 against finite differences of the path itself on a twisted,
+/* The exact fixed-path geometry of docs/model.md §2.3 against finite differences of the path itself on a twisted,
  * pitched ribbon: r(s) = p(s) + n(s) n_hat(s), with the spine p integrated from the frame's tangent
  * (Simpson, p' = t) so that it is consistent with the frame, and the surface normal from the cross product
  * of dP/ds and n_hat. lambda = |r'|, kappa_g = r''.B/lambda^2, kappa_n = -r''.nu/lambda^2, g_t, g_b, g_nu = G
@@ -771,7 +771,7 @@ static void exact_geometry(void **state) {
     rbl_road_destroy(road);
 }
 
-/* The CoG-height terms of MODEL §2.3 (iii) on a banked circle, against rigid-body kinematics: the bike turns
+/* The CoG-height terms of docs/model.md §2.3 (iii) on a banked circle, against rigid-body kinematics: the bike turns
  * about the vertical axis at Omega = V/R, the CoG sits h above the contact along the road normal, so it runs
  * on a circle Omega^2 h m_h closer in (m_h: the normal's horizontal part), and the apparent accelerations
  * change by that difference along the road's lateral axis and normal. The lap's speed must then sit on the

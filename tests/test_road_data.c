@@ -21,7 +21,7 @@
 #include "rbl_road_judge.h"
 #include "rbl_synth.h"
 
-/* ---- ribbon files written by hand (TUM's columns and signs, MODEL.md §0.5) ---- */
+/* ---- ribbon files written by hand (TUM's columns and signs, docs/model.md §0.5) ---- */
 
 static void write_ribbon_row(FILE *f, const rbl_ribbon_node *q) {
     double enu[3];

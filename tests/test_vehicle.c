@@ -1,4 +1,4 @@
-/* vehicle/: MODEL.md §5.7 items 1-5 and the §3.5 properties, polar table, imported tables, vehicle files. */
+/* vehicle/: docs/model.md §5.7 items 1-5 and the §3.5 properties, polar table, imported tables, vehicle files. */
 #include "rbl_test.h"
 
 #include <stdlib.h>

@@ -1,4 +1,4 @@
-/* The QSS motorcycle envelope (MODEL.md §3.3-3.6), imported tables (§3.7), ggv point mass, jerk (§4). */
+/* The QSS motorcycle envelope (docs/model.md §3.3-3.6), imported tables (§3.7), ggv point mass, jerk (§4). */
 #include "rbl_vehicle.h"
 
 #include <assert.h>

@@ -1,12 +1,12 @@
-/* vehicle/: the generalised quasi-steady-state motorcycle model and its g-g-g envelope (MODEL.md §3, §4),
+/* vehicle/: the generalised quasi-steady-state motorcycle model and its g-g-g envelope (docs/model.md §3, §4),
  * plus imported envelopes (TUM g-g-g tables, §3.7) and the point-mass "ggv" form of TUM's
  * trajectory_planning_helpers.
  *
  * Definition -> compiled model: fill an rbl_vehicle_def (rbl_vehicle_def_default() gives the Supersport
- * bike of MODEL.md §6 Table 1 and §4.1 Table 2), or load one from YAML, validate it once, then
+ * bike of docs/model.md §6 Table 1 and §4.1 Table 2), or load one from YAML, validate it once, then
  * rbl_vehicle_create() an immutable rbl_vehicle that every query only reads.
  *
- * All quantities are SI. Apparent accelerations follow MODEL.md §3.1 (z down, y to the rider's right):
+ * All quantities are SI. Apparent accelerations follow docs/model.md §3.1 (z down, y to the rider's right):
  * ax~ along the velocity, ay~ to the right, g~ the apparent vertical acceleration (g on flat ground). */
 #ifndef RBL_VEHICLE_H
 #define RBL_VEHICLE_H
@@ -131,7 +131,7 @@ typedef struct rbl_vehicle_def {
     double ggv_drag_coeff; /* kg/m: drag deceleration = coeff v^2 / mass */
 } rbl_vehicle_def;
 
-/* The Supersport bike of MODEL.md §6 Table 1, §4.1 Table 2 and the §3.4 torque curve. */
+/* The Supersport bike of docs/model.md §6 Table 1, §4.1 Table 2 and the §3.4 torque curve. */
 rbl_vehicle_def rbl_vehicle_def_default(void);
 
 /* Check every field's range (RBL_ERR_VALUE); the error names the field (e.g. "engine.torque_nm[3] = -12"),
@@ -206,7 +206,7 @@ void rbl_vehicle_ax_range(const rbl_vehicle *veh, double v, double g_tilde, doub
                           double *ax_max, rbl_limit *limit_min, rbl_limit *limit_max, int *feasible, int *clamped);
 
 /* Vertical loads (N_f, N_r, in N; both outputs required) at a given apparent state (m/s, m/s^2), by the
- * pitch balance of MODEL §3.3 for the motorcycle; other kinds split m g~ equally. g_tilde must be > 0. */
+ * pitch balance of docs/model.md §3.3 for the motorcycle; other kinds split m g~ equally. g_tilde must be > 0. */
 void rbl_vehicle_loads(const rbl_vehicle *veh, double v, double g_tilde, double ax_tilde, double ay_tilde,
                        double *n_front, double *n_rear);
 
@@ -219,7 +219,7 @@ double rbl_vehicle_resistance(const rbl_vehicle *veh, double v, double g_tilde);
  * only: other kinds keep their drive inside the envelope. */
 double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, double *rpm);
 
-/* Coefficients of a fixed path at one station (MODEL.md §2.2): ay~ = V^2 kappa_g - g_b and
+/* Coefficients of a fixed path at one station (docs/model.md §2.2): ay~ = V^2 kappa_g - g_b and
  * g~ = g_nu + V^2 kappa_n (the ẇ term, when used, is folded in by the caller). */
 typedef struct rbl_path_point {
     double kappa_g; /* 1/m, geodesic path curvature, > 0 right-hand */
@@ -239,7 +239,7 @@ double rbl_vehicle_speed_limit(const rbl_vehicle *veh, const rbl_path_point *pt,
 void rbl_vehicle_jerk(const rbl_vehicle *veh, double v, double *j_xa, double *j_xd, double *j_y);
 
 /* The speed V (m/s) at or below v_cap where V^2 a = J_y(V) (a = |kappa_g'| in 1/m^2, >= 0): the Level-1
- * lateral-jerk speed cap V_jy of MODEL §5.1. v_cap when a is zero or the cap does not bind. */
+ * lateral-jerk speed cap V_jy of docs/model.md §5.1. v_cap when a is zero or the cap does not bind. */
 double rbl_vehicle_lateral_jerk_speed(const rbl_vehicle *veh, double a, double v_cap);
 
 /* The polar envelope rho~_max(alpha~) (§3.6, rho normalised by standard g, alpha~ = atan2(ay~, ax~) in rad)

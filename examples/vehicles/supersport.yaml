@@ -1,4 +1,4 @@
-# The Supersport motorcycle of Biniewicz & Pyrz 2024 (MODEL.md §6 Table 1, §4.1 Table 2, §3.4 torque curve).
+# The Supersport motorcycle of Biniewicz & Pyrz 2024 (docs/model.md §6 Table 1, §4.1 Table 2, §3.4 torque curve).
 # Units: SI (kg, m, m^2, kg/m^3, N m, rpm, 1/s^2). Keys are documented in docs/vehicle-file.md.
 name: supersport
 kind: motorcycle
@@ -17,7 +17,7 @@ tyres:
   mu_y: 1.13             # lateral friction coefficient
   rolling_coeff: 0.02    # f_w, rolling resistance on the actual load
 engine:
-  # MODEL.md §3.4 placeholder curve, interpolated linearly; the last point is the limiter
+  # docs/model.md §3.4 placeholder curve, interpolated linearly; the last point is the limiter
   torque_rpm: [4000, 6000, 7000, 8000, 9000, 10000, 11000, 12000, 13000, 14000, 15000, 16000]
   torque_nm:  [30, 42, 45, 48, 52, 56, 58, 58, 56, 53, 48, 40]
   torque_scale: 1.0
@@ -28,7 +28,7 @@ transmission:
   first_gear: 2
   final_ratio: 2.88      # i_s
   wheel_radius: 0.330    # m, r_t
-jerk:                    # J(V) = beta0 / V + beta1 in 1/s^2 (per metre of s), MODEL.md §4
+jerk:                    # J(V) = beta0 / V + beta1 in 1/s^2 (per metre of s), docs/model.md §4
   beta0_xa: 15.440
   beta1_xa: -0.148
   beta0_xd: -28.440

@@ -12,7 +12,7 @@
 static const char *const warning_names[RBL_WARN_COUNT] = {
     "contact_cap", "speed_cap", "table_clamped", "jerk_violation", "extreme_banking", "onset_unbracketed", "low_load",
 };
-static const char *const warning_units[RBL_WARN_COUNT] = {"m/s", "m/s", "m/s", "-", "", "", "m/s^2"};
+static const char *const warning_units[RBL_WARN_COUNT] = {"m/s", "m/s", "m/s", "x limit", "", "", "m/s^2"};
 
 const char *rbl_warning_name(rbl_warning w) {
     if ((int)w < 0 || w >= RBL_WARN_COUNT) return "unknown";

@@ -341,7 +341,9 @@ int rbl_cmd_optimize(int argc, char **argv) {
     if (ps.bar_open) fputc('\n', stderr);
     /* the final evaluation, as 'lap --path' runs it on the written line, and the boundary check on it */
     const char *evaluator = "CVODE";
+    double t_final = rbl_seconds();
     if (!stt) stt = rbl_sim_run_lap(&run, "optimize", stderr, &evaluator, &err);
+    t_final = rbl_seconds() - t_final; /* the summary's time: this final lap, as 'lap' reports its own */
     const rbl_lap *lap = rbl_profile_lap(run.profile);
     rbl_boundary_report br;
     if (!stt) stt = rbl_boundary_check(run.road, run.path, lap, run.vehicle, &br, &err);
@@ -351,7 +353,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     }
     print_result(lap, &res, &br, evaluator,
                  oo.jerk == RBL_JERK_FULL ? "the line at Level 1" : "control points twice as far apart");
-    rbl_sim_print_summary(stdout, &run, lap, 0.0);
+    rbl_sim_print_summary(stdout, &run, lap, t_final);
     if (br.interval_count > 0) {
         rbl_error_set(&err, RBL_ERR_GEOMETRY, out, -1, "a line inside the track boundaries",
                       "the optimised line touches or crosses the boundary on %zu interval(s), first at s = %.1f m; "

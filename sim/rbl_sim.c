@@ -205,6 +205,9 @@ void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, 
         if (w == RBL_WARN_LOW_LOAD)
             fprintf(f, " (g~ below %.2f g), minimum %.2f g at s = %.1f m", run->inputs.profile.low_load / 9.81,
                     lap->warning_value[w] / 9.81, st->s[lap->warning_worst[w]]);
+        else if (w == RBL_WARN_JERK && isfinite(lap->warning_value[w]))
+            /* the value is the jerk over its limit: say so, a bare number reads as a jerk */
+            fprintf(f, ", worst %.2f times the limit at s = %.1f m", lap->warning_value[w], st->s[lap->warning_worst[w]]);
         else if (isfinite(lap->warning_value[w]))
             fprintf(f, ", worst %.3g %s at s = %.1f m", lap->warning_value[w], rbl_warning_unit((rbl_warning)w),
                     st->s[lap->warning_worst[w]]);

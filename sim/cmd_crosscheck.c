@@ -277,15 +277,24 @@ static rbl_status plots(const char *dir, rbl_plot_format f, const rbl_path_stati
         b[i] = lap->v[i] * 3.6;
         d[i] = fmin(lap->v_lim[i], 1.08 * vtop) * 3.6;
     }
+    /* the lap figures' look (docs/plots.md): V_lim dashed grey, the QSS lap as the lap's speed, the OCP third */
     char path[1200];
     rbl_series s1[3] = {{st->sigma, d, n, "QSS speed limit V_lim", 0}, {st->sigma, b, n, "QSS lap (this tool)", 0},
                         {st->sigma, a, n, "OCP result", 0}};
+    rbl_series_look l1[3] = {{8, RBL_STYLE_LINE, 1}, {1, RBL_STYLE_LINE, 0}, {2, RBL_STYLE_LINE, 0}};
+    rbl_chart c1 = {.title = "OCP against the QSS on its own path", .xlabel = "distance [m]",
+                    .ylabel = "speed [km/h]", .series = s1, .series_count = 3, .looks = l1};
+    rbl_plot_options po = rbl_plot_options_default();
+    po.format = f;
     snprintf(path, sizeof path, "%s/crosscheck_speed.%s", dir, rbl_plot_extension(f));
-    s = rbl_plot_lines(path, f, "OCP against the QSS on its own path", "distance [m]", "speed [km/h]", s1, 3, err);
+    s = rbl_plot_chart(path, &po, &c1, err);
     if (!s) {
-        rbl_series s2[1] = {{st->sigma, c->dv, n, "OCP - QSS (> 0: the OCP is faster than the QSS envelope)", 0}};
+        /* the difference around a zero line: above it the OCP is faster than the QSS envelope allows */
+        rbl_series s2[1] = {{st->sigma, c->dv, n, NULL, 0}}; /* one series: its meaning in the title, no legend */
+        rbl_chart c2 = {.title = "OCP - QSS speed (> 0: the OCP above the QSS envelope)", .xlabel = "distance [m]",
+                        .ylabel = "OCP - QSS [m/s]", .series = s2, .series_count = 1, .zero_line = 1};
         snprintf(path, sizeof path, "%s/crosscheck_dv.%s", dir, rbl_plot_extension(f));
-        s = rbl_plot_lines(path, f, "Speed difference along the lap", "distance [m]", "OCP - QSS [m/s]", s2, 1, err);
+        s = rbl_plot_chart(path, &po, &c2, err);
     }
     free(a);
     return s;

@@ -31,8 +31,11 @@ static const char *const help =
 static const double file_sign[RBL_CMP_COUNT] = {1.0, -1.0, 1.0, -1.0, -1.0};
 static const char *const names[RBL_CMP_COUNT] = {"phi_rad", "mu_rad", "omega_x_radpm", "omega_y_radpm", "omega_z_radpm"};
 static const char *const plot_names[RBL_CMP_COUNT] = {"camber", "pitch", "omega_x", "omega_y", "omega_z"};
+/* Plot signs: the file's, except pitch, shown > 0 uphill as 'road info' prints it and the lap's road plot draws it
+ * (the internal sign); the CSV keeps the file signs. */
+static const double plot_sign[RBL_CMP_COUNT] = {1.0, 1.0, 1.0, -1.0, -1.0};
 static const char *const plot_units[RBL_CMP_COUNT] = {"camber [deg] (> 0: right edge lower)",
-                                                      "pitch [deg] (> 0: downhill, TUM)", "Omega_x [rad/m]",
+                                                      "pitch [deg] (> 0: uphill)", "Omega_x [rad/m]",
                                                       "Omega_y [rad/m] (TUM: > 0 crest)", "Omega_z [rad/m] (> 0 left)"};
 
 /* The centreline lap at Level 0 on one ribbon: its time, or a failure. */
@@ -81,7 +84,7 @@ static rbl_status write_plots(const char *dir, rbl_plot_format pf, const rbl_roa
     double *ya = malloc(d->count * sizeof *ya), *yb = malloc(d->count * sizeof *yb);
     rbl_status st = ya && yb ? RBL_OK : rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
     for (int k = 0; k < RBL_CMP_COUNT && !st; ++k) {
-        double scale = file_sign[k] * (k <= RBL_CMP_MU ? 180.0 / RBL_PI : 1.0);
+        double scale = plot_sign[k] * (k <= RBL_CMP_MU ? 180.0 / RBL_PI : 1.0);
         for (size_t i = 0; i < d->count; ++i) {
             ya[i] = scale * d->a[k][i];
             yb[i] = scale * d->b[k][i];

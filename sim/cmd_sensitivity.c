@@ -194,7 +194,10 @@ static void number(rbl_text *t, double x) {
 /* The table: sorted, printed, and written as CSV. */
 static int report(const rbl_args *a, param *ps, size_t n, double t0, const char *line, rbl_error *err) {
     qsort(ps, n, sizeof *ps, by_size);
-    printf("base lap %.3f s (%s line, Level %s)\n", t0, line, rbl_args_get(a, "jerk") ? rbl_args_get(a, "jerk") : "none");
+    /* the integrator named, so the base lap is not mistaken for 'lap' (CVODE by default) on the same line */
+    const char *integ = rbl_args_get(a, "integrator") ? rbl_args_get(a, "integrator") : "grid";
+    printf("base lap %.3f s (%s line, Level %s, %s integrator)\n", t0, line,
+           rbl_args_get(a, "jerk") ? rbl_args_get(a, "jerk") : "none", integ);
     printf("%-4s %-30s %12s %10s %-8s %10s %10s %12s %12s\n", "rank", "parameter", "value", "step", "unit", "T(-step)",
            "T(+step)", "dT/step [s]", "scheme");
     for (size_t k = 0; k < n; ++k)
@@ -204,9 +207,9 @@ static int report(const rbl_args *a, param *ps, size_t n, double t0, const char 
     if (!out) return 0;
     rbl_text t;
     rbl_text_init(&t);
-    rbl_text_printf(&t, "# ribbonlap sensitivity: road %s, vehicle %s, %s line, Level %s, base lap %.10g s\n",
+    rbl_text_printf(&t, "# ribbonlap sensitivity: road %s, vehicle %s, %s line, Level %s, %s integrator, base lap %.10g s\n",
                     rbl_args_get(a, "road"), rbl_args_get(a, "vehicle"), line,
-                    rbl_args_get(a, "jerk") ? rbl_args_get(a, "jerk") : "none", t0);
+                    rbl_args_get(a, "jerk") ? rbl_args_get(a, "jerk") : "none", integ, t0);
     rbl_text_printf(&t, "rank,key,unit,value,step,scheme,lap_time_minus_s,lap_time_plus_s,delta_minus_s,delta_plus_s,"
                         "dT_per_step_s,dT_per_unit\n");
     for (size_t k = 0; k < n; ++k) {

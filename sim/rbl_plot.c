@@ -331,7 +331,9 @@ rbl_status rbl_plot_tornado(const char *path, rbl_plot_format format, const char
     plwind(x0, x1, 0.0, n);
     plbox("bcgnst", 0.0, 0, "bc", 0.0, 0);
     pllab(xlabel, "", title);
-    /* one row per parameter, the first at the top: the change at value - step and at value + step */
+    /* one row per parameter, the first at the top: the change at value - step (blue) and at value + step (orange;
+     * not red or green, which mean time lost and gained in every other plot) */
+    const int side_colour[2] = {RBL_COL_SERIES, RBL_COL_SERIES + 3};
     for (size_t k = 0; k < count; ++k) {
         double yc = n - (double)k - 0.5;
         double v[2] = {lo[k], hi[k]};
@@ -339,7 +341,7 @@ rbl_status rbl_plot_tornado(const char *path, rbl_plot_format format, const char
             if (!isfinite(v[side])) continue;
             double y0 = side == 0 ? yc : yc - 0.38, y1 = side == 0 ? yc + 0.38 : yc;
             PLFLT xs[4] = {0.0, v[side], v[side], 0.0}, ys[4] = {y0, y0, y1, y1};
-            plcol0(RBL_COL_SERIES + side);
+            plcol0(side_colour[side]);
             plfill(4, xs, ys);
         }
         plcol0(RBL_COL_AXES);
@@ -351,7 +353,7 @@ rbl_status rbl_plot_tornado(const char *path, rbl_plot_format format, const char
     plwidth(1.5);
     plline(2, zx, zy);
     /* the legend */
-    PLINT opt[2] = {PL_LEGEND_COLOR_BOX, PL_LEGEND_COLOR_BOX}, tcol[2] = {RBL_COL_AXES, RBL_COL_AXES}, bcol[2] = {RBL_COL_SERIES, RBL_COL_SERIES + 1}, bpat[2] = {0, 0};
+    PLINT opt[2] = {PL_LEGEND_COLOR_BOX, PL_LEGEND_COLOR_BOX}, tcol[2] = {RBL_COL_AXES, RBL_COL_AXES}, bcol[2] = {side_colour[0], side_colour[1]}, bpat[2] = {0, 0};
     PLFLT bscale[2] = {0.8, 0.8}, bwid[2] = {1.0, 1.0}, lw, lh;
     const char *text[2] = {lo_label, hi_label};
     /* the legend in one row under the axis label, outside the bars */

@@ -10,6 +10,14 @@
 
 #include <stddef.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One corner found by rbl_corners_detect: its number, direction, extent, apex radius and turning angle.
+ * start and end bound the stretch above kappa_min (not the zone: rbl_corner_zone gives that); they are
+ * unwrapped, start <= apex <= end: on a closed lap the apex lies in [0, length), and a corner across the line
+ * has start < 0 or end > length. */
 typedef struct rbl_corner {
     int number;        /* 1, 2, ... along the lap */
     int direction;     /* +1 a left-hander, -1 a right-hander */
@@ -18,6 +26,7 @@ typedef struct rbl_corner {
     double angle;      /* rad, turning angle |integral of kappa| */
 } rbl_corner;
 
+/* The thresholds of corner detection (rbl_corners_detect); start from rbl_corner_options_default(). */
 typedef struct rbl_corner_options {
     double smooth;    /* m, width of the moving average of the curvature (default 20 m) */
     double kappa_min; /* 1/m, threshold of a corner (default 1/300 m) */
@@ -27,6 +36,8 @@ typedef struct rbl_corner_options {
     double sweeper_angle; /* rad (default 45 degrees) */
 } rbl_corner_options;
 
+/* The default thresholds, by value: smooth 20 m, kappa_min 1/300 1/m, merge_gap 40 m, angle_min 15 degrees,
+ * radius_max 150 m, sweeper_angle 45 degrees (in radians in the struct). */
 rbl_corner_options rbl_corner_options_default(void);
 
 /* Corners from kappa[i] (1/m, left +) at positions x[i] (n >= 4 samples, increasing). length > 0: a closed lap
@@ -54,4 +65,7 @@ double rbl_grid_span(const double *dt, size_t count_dt, double step, double a, d
 /* dt interpolated at position x (clamped to the grid). */
 double rbl_grid_at(const double *dt, size_t count_dt, double step, double x);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

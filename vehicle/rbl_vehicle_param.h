@@ -15,6 +15,9 @@
 extern "C" {
 #endif
 
+/* One tunable parameter: its key path, labels, the vehicle kind it belongs to and its ranges. The entries are
+ * static tables of the library (never freed, shareable by threads); a pointer to one is also the handle that
+ * rbl_vehicle_param_get takes. */
 typedef struct rbl_vehicle_param_info {
     const char *name;      /* key path in the vehicle file, e.g. "chassis.mass" */
     const char *label;     /* short human name, e.g. "mass" */
@@ -26,8 +29,11 @@ typedef struct rbl_vehicle_param_info {
                             * lap then does not end) */
 } rbl_vehicle_param_info;
 
-/* The parameters, in display order; k < rbl_vehicle_param_count(). Never NULL for a valid k. */
+/* The number of parameters in the table, of every vehicle kind (rbl_vehicle_param(k) for k below it). */
 size_t rbl_vehicle_param_count(void);
+/* Parameter k of the table, in display order (the motorcycle's first, then the g-g table's and the GGV's):
+ * a static entry, never NULL for k < rbl_vehicle_param_count(), NULL for a larger k. Check ->kind before
+ * using it on a definition. */
 const rbl_vehicle_param_info *rbl_vehicle_param(size_t k);
 
 /* The parameter called name that a vehicle of this kind has, or NULL. */

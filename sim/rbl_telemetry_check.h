@@ -16,21 +16,33 @@
 #include "rbl_road.h"
 #include "rbl_telemetry.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define RBL_FIT_INSIDE 0.9 /* fraction of the samples inside the corridor */
 #define RBL_FIT_GAP 0.1    /* largest fraction of the lap without a sample */
 #define RBL_TRACE_HALF_WIDTH 12.0 /* m, half-width of a corridor around a log's trace (no ribbon) */
 
+/* A corridor: count points of a closed line with its half-widths, in arrays that the struct owns (filled by
+ * rbl_corridor_from_road or rbl_corridor_from_ref, released by rbl_corridor_free). */
 typedef struct rbl_corridor {
-    size_t count;
+    size_t count;            /* points in each array below */
     double *x, *y, *s;       /* m, ENU, one point per metre (closed: the last joins the first) */
     double *w_left, *w_right; /* m, half-widths (>= 0) */
     double length;           /* m */
     int from_road;           /* 1: a ribbon's spine and edges, 0: a trace with a fixed half-width */
 } rbl_corridor;
 
+/* A ribbon's corridor into *c (overwritten): its spine in the ribbon's ENU frame at ceil(L) points evenly
+ * spaced over the lap length L (about 1 m apart, s from 0), and the edges' distances w_left, w_right. The road
+ * must be closed: an open one is an RBL_ERR_GEOMETRY error; RBL_ERR_NOMEM when the arrays cannot be
+ * allocated. On failure *c holds nothing. Free with rbl_corridor_free. */
 rbl_status rbl_corridor_from_road(const rbl_road *road, rbl_corridor *c, rbl_error *err);
-/* A trace's corridor: the reference polyline (copied) with half_width on both sides. */
+/* A trace's corridor: the reference polyline (copied) with half_width (m, >= 0) on both sides. Fewer than 4
+ * points is an RBL_ERR_GEOMETRY error, a failed allocation RBL_ERR_NOMEM; on failure *c holds nothing. */
 rbl_status rbl_corridor_from_ref(const rbl_track_ref *ref, double half_width, rbl_corridor *c, rbl_error *err);
+/* Free the corridor's arrays and zero it; harmless on a zeroed corridor and after a failed call. */
 void rbl_corridor_free(rbl_corridor *c);
 
 /* Where (x, y) lies: s along the corridor, n (left +), and how far beyond the edge on that side (<= 0 inside).
@@ -41,13 +53,14 @@ long rbl_corridor_locate(const rbl_corridor *c, double x, double y, long hint, d
  * entries. */
 void rbl_corridor_curvature(const rbl_corridor *c, double *kappa);
 
+/* What rbl_log_fit found about a log on a corridor; rbl_fit_accept judges it. */
 typedef struct rbl_fit_report {
-    size_t samples;
+    size_t samples;         /* samples of the log checked (its count) */
     double inside;          /* fraction of the samples within the corridor + tolerance */
     double median_outside;  /* m, median distance beyond the edges (0 for a sample inside) */
     double median_offset;   /* m, median distance from the corridor's line */
     double max_outside;     /* m, the largest, at time t_max */
-    double t_max;
+    double t_max;           /* s, log time of the sample farthest beyond the edges */
     double forward;         /* fraction of the steps between samples that move forward along s */
     double largest_gap;     /* fraction of the lap between two consecutive samples, the largest */
     double speed_ratio;     /* integral of the logged speed over the distance between positions */
@@ -56,7 +69,10 @@ typedef struct rbl_fit_report {
     double half_width;      /* m, the trace corridor's half-width */
 } rbl_fit_report;
 
-/* Check log against c; s (NULL, or the log's count) receives every sample's s. */
+/* Check log against c, with tolerance (m) added to the half-widths; *report is overwritten. s (NULL, or an
+ * array of the log's count) receives every sample's s along c. A log without positions or with fewer than 4
+ * is an RBL_ERR_VALUE error naming the log, a failed allocation RBL_ERR_NOMEM; a log off the corridor is not an
+ * error here (rbl_fit_accept decides). */
 rbl_status rbl_log_fit(const rbl_log *log, const rbl_corridor *c, double tolerance, rbl_fit_report *report, double *s,
                        rbl_error *err);
 
@@ -75,6 +91,8 @@ typedef struct rbl_rigid {
 /* The rigid motion that puts the log's positions on the corridor's line (a search over rotations, then iterated
  * closest points). An RBL_ERR_GEOMETRY error when none brings the log within 3 half-widths RMS. */
 rbl_status rbl_log_register(const rbl_log *log, const rbl_corridor *c, rbl_rigid *out, rbl_error *err);
+/* Apply motion to every position of log in place: (x, y) <- R(angle) (x, y) + (tx, ty). Only x and y change
+ * (times, speeds and any latitude/longitude stay as they were). */
 void rbl_log_move(rbl_log *log, const rbl_rigid *motion);
 
 /* Complete laps of a log on c: the times it crosses the line (s = 0) going forward on the track (both samples
@@ -87,4 +105,7 @@ size_t rbl_log_crossings(const rbl_log *log, const rbl_corridor *c, double toler
 rbl_status rbl_log_pick_lap(rbl_log *log, const double *t_cross, size_t crossings, int k, double *lap_time,
                             rbl_error *err);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

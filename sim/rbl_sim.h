@@ -7,6 +7,7 @@
 
 #include "rbl_json.h"
 #include "rbl_path.h"
+#include "rbl_plot.h"
 #include "rbl_profile.h"
 #include "rbl_road.h"
 #include "rbl_vehicle.h"
@@ -78,10 +79,12 @@ void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *la
 /* Plots of one lap into dir (created if missing), in the options' format and units: <prefix>_speed (with
  * lean, gear, engine speed and active limit), _map, _map_gear, _map_limit, _gg (with the envelope), _loads,
  * _road, _sectors, and the tables <prefix>_sectors.csv, <prefix>_corners.csv (rbl_lap_figures.h). sector_at:
- * sector boundaries along the spine (NULL: thirds). rbl_sim_plot_lap: the same with the default options. */
-#include "rbl_plot.h"
+ * sector boundaries along the spine (NULL: thirds). Errors: RBL_ERR_NOMEM when the figures cannot be
+ * allocated, else those of rbl_lap_figures_write (the first file that fails; the ones before it stay). */
 rbl_status rbl_sim_plots(const rbl_sim_run *run, const rbl_lap *lap, const char *dir, const char *prefix,
                          const rbl_plot_options *options, const double *sector_at, size_t sector_count, rbl_error *err);
+/* rbl_sim_plots with rbl_plot_options_default() in the given format (km/h and g, the default page size) and
+ * three equal sectors; the same errors. */
 rbl_status rbl_sim_plot_lap(const rbl_sim_run *run, const rbl_lap *lap, const char *dir, rbl_plot_format format,
                             const char *prefix, rbl_error *err);
 /* Create directory dir and its parents where missing (mkdir -p); RBL_ERR_IO when that fails. */

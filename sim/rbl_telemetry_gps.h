@@ -20,6 +20,10 @@
 #include "rbl_road.h"
 #include "rbl_telemetry.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Read a log of any supported format; frame set (RBL_FRAME_WGS84 logs need rbl_log_project before use).
  * columns: as rbl_log_read's, plus lat=COL,lon=COL for lat/lon CSV. */
 rbl_status rbl_log_read_any(const char *path, const char *columns, rbl_log *log, rbl_error *err);
@@ -30,4 +34,7 @@ rbl_status rbl_log_read_any(const char *path, const char *columns, rbl_log *log,
  * has_positions, and the speed from the positions when the log had none. */
 rbl_status rbl_log_project(rbl_log *log, const rbl_georef *georef, rbl_georef *geo_out, rbl_error *err);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

@@ -6,6 +6,14 @@
 
 #include "rbl_plot.h"
 
+/* shared between the module's files, not exported from the shared library (not declared in an installed
+ * header, so a downstream program could not call them anyway) */
+#if defined(__GNUC__)
+#define PLOT_HIDDEN __attribute__((visibility("hidden")))
+#else
+#define PLOT_HIDDEN
+#endif
+
 enum {
     RBL_COL_BG = 0,
     RBL_COL_AXES = 1,
@@ -27,24 +35,24 @@ typedef struct rbl_chart_layout {
     double legend_size;   /* legend text relative to its default (1: as designed) */
 } rbl_chart_layout;
 
-void rbl_plot_set_rgb(int index, const int rgb[3]);
-void rbl_plot_text_escape(const char *in, char *out, size_t size);
+PLOT_HIDDEN void rbl_plot_set_rgb(int index, const int rgb[3]);
+PLOT_HIDDEN void rbl_plot_text_escape(const char *in, char *out, size_t size);
 /* Character height at relative size rel, as fractions of the page width (cw) and height (ch). */
-void rbl_plot_char_size(const rbl_page *p, double rel, double *cw, double *ch);
-rbl_plot_record *rbl_plot_new_record(rbl_page *p, const char *kind, const char *title, const char *xlabel,
-                                     const char *ylabel);
+PLOT_HIDDEN void rbl_plot_char_size(const rbl_page *p, double rel, double *cw, double *ch);
+PLOT_HIDDEN rbl_plot_record *rbl_plot_new_record(rbl_page *p, const char *kind, const char *title,
+                                                 const char *xlabel, const char *ylabel);
 /* The default layout of a chart alone in r. */
-rbl_chart_layout rbl_plot_chart_layout(const rbl_page *p, const rbl_chart *c, rbl_rect r);
-void rbl_plot_draw_chart(rbl_page *p, const rbl_chart *c, rbl_rect r, const rbl_chart_layout *layout, int xlabels,
-                         int title);
-void rbl_plot_draw_stack(rbl_page *p, const rbl_panel *panel, rbl_rect r);
-void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r);
-void rbl_plot_draw_table(rbl_page *p, const rbl_table *t, rbl_rect r, double size);
+PLOT_HIDDEN rbl_chart_layout rbl_plot_chart_layout(const rbl_page *p, const rbl_chart *c, rbl_rect r);
+PLOT_HIDDEN void rbl_plot_draw_chart(rbl_page *p, const rbl_chart *c, rbl_rect r, const rbl_chart_layout *layout,
+                                     int xlabels, int title);
+PLOT_HIDDEN void rbl_plot_draw_stack(rbl_page *p, const rbl_panel *panel, rbl_rect r);
+PLOT_HIDDEN void rbl_plot_draw_map(rbl_page *p, const rbl_map *m, rbl_rect r);
+PLOT_HIDDEN void rbl_plot_draw_table(rbl_page *p, const rbl_table *t, rbl_rect r, double size);
 /* The height (normalised page units) a table takes at text size size. */
-double rbl_plot_table_height(const rbl_page *p, const rbl_table *t, double size);
+PLOT_HIDDEN double rbl_plot_table_height(const rbl_page *p, const rbl_table *t, double size);
 /* A legend outside the right edge of the current viewport: n entries with PL_LEGEND_* options, colours, line
  * styles (NULL: solid) and texts, at size times the legend's default text. */
-void rbl_plot_legend(const rbl_page *p, int n, const PLINT *opt, const PLINT *colour, const PLINT *style,
-                     const char *const *text, int columns, double size);
+PLOT_HIDDEN void rbl_plot_legend(const rbl_page *p, int n, const PLINT *opt, const PLINT *colour,
+                                 const PLINT *style, const char *const *text, int columns, double size);
 
 #endif

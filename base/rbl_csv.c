@@ -1,12 +1,16 @@
 #define _POSIX_C_SOURCE 200809L
 #include "rbl_csv.h"
 
+#include <fcntl.h>
+
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+
+#include "rbl_output.h"
 
 static char *dup_string(const char *s) {
     size_t n = strlen(s) + 1;
@@ -315,15 +319,30 @@ rbl_status rbl_csv_column_numbers(const rbl_csv *csv, const char *name, double *
 rbl_status rbl_csv_writer_open(rbl_csv_writer *w, const char *path, const char *const *names,
                                size_t column_count, rbl_error *err) {
     memset(w, 0, sizeof *w);
-    size_t n = strlen(path) + 64;
-    w->path = dup_string(path);
+    size_t n = strlen(path) + 4096;
+    w->path = malloc(n);
     w->tmp_path = malloc(n);
     if (!w->path || !w->tmp_path) {
         rbl_csv_writer_abort(w);
         return rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
     }
-    snprintf(w->tmp_path, n, "%s.tmp.%ld", path, (long)getpid());
-    w->file = fopen(w->tmp_path, "w");
+    /* a symlink is followed (the new file replaces its target, the link stays); a device, a FIFO or "-" is
+     * written in place; anything else goes to a new temporary file beside it (O_EXCL | O_NOFOLLOW: nothing
+     * planted under that name is opened) that the commit renames over it */
+    if (rbl_output_is_stream(path)) {
+        snprintf(w->path, n, "%s", path);
+        w->tmp_path[0] = '\0';
+        w->file = strcmp(path, "-") == 0 ? stdout : fopen(path, "w");
+    } else {
+        if (rbl_output_follow(path, w->path, n) != 0) snprintf(w->path, n, "%s", path);
+        int fd = rbl_output_temp_open(w->path, w->tmp_path, n);
+        w->file = fd >= 0 ? fdopen(fd, "w") : NULL;
+        if (fd >= 0 && !w->file) {
+            close(fd);
+            unlink(w->tmp_path);
+        }
+        if (!w->file) w->tmp_path[0] = '\0';
+    }
     if (!w->file) {
         rbl_status st = rbl_error_set(err, RBL_ERR_IO, path, -1, "a writable location", "cannot create: %s",
                                       strerror(errno));
@@ -357,15 +376,15 @@ rbl_status rbl_csv_writer_commit(rbl_csv_writer *w, rbl_error *err) {
         return rbl_error_set(err, RBL_ERR_IO, NULL, -1, NULL, "writer not open");
     }
     int bad = w->failed || ferror(w->file);
-    if (fclose(w->file) != 0) bad = 1;
+    if (w->file == stdout ? fflush(w->file) != 0 : fclose(w->file) != 0) bad = 1;
     w->file = NULL;
     if (bad) {
         st = rbl_error_set(err, RBL_ERR_IO, w->path, -1, "room to write", "write failed");
-    } else if (rename(w->tmp_path, w->path) != 0) {
+    } else if (w->tmp_path[0] && rename(w->tmp_path, w->path) != 0) {
         st = rbl_error_set(err, RBL_ERR_IO, w->path, -1, "a writable location", "cannot rename: %s",
                            strerror(errno));
     }
-    if (st) unlink(w->tmp_path);
+    if (st && w->tmp_path[0]) unlink(w->tmp_path);
     free(w->path);
     free(w->tmp_path);
     memset(w, 0, sizeof *w);
@@ -373,8 +392,8 @@ rbl_status rbl_csv_writer_commit(rbl_csv_writer *w, rbl_error *err) {
 }
 
 void rbl_csv_writer_abort(rbl_csv_writer *w) {
-    if (w->file) fclose(w->file);
-    if (w->tmp_path) unlink(w->tmp_path);
+    if (w->file && w->file != stdout) fclose(w->file);
+    if (w->tmp_path && w->tmp_path[0]) unlink(w->tmp_path);
     free(w->path);
     free(w->tmp_path);
     memset(w, 0, sizeof *w);

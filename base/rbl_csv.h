@@ -6,8 +6,10 @@
  * "# x_m,y_m,..." files). The delimiter is ',' or ';' (detected from the header). Blank lines are
  * skipped. Rows are reported by their line number in the file (the first line is 1).
  *
- * Writing: rows go to "<path>.tmp.<pid>", and rbl_csv_writer_commit() renames it over path; a writer that
- * is aborted (or never committed) removes its temporary file, so a failed run leaves no half-written output. */
+ * Writing: rows go to a new temporary file beside path (rbl_output_temp_open: O_EXCL, O_NOFOLLOW, a random
+ * name; a symlink at path is followed, a device or FIFO written in place), and rbl_csv_writer_commit() renames
+ * it over path; a writer that is aborted (or never committed) removes its temporary file, so a failed run
+ * leaves no half-written output. */
 #ifndef RBL_CSV_H
 #define RBL_CSV_H
 
@@ -64,8 +66,8 @@ int rbl_parse_double(const char *text, double *out);
  * rbl_csv_writer_commit or rbl_csv_writer_abort, which release it. */
 typedef struct rbl_csv_writer {
     FILE *file;          /* the temporary file, NULL when not open */
-    char *path;          /* final name */
-    char *tmp_path;      /* temporary name */
+    char *path;          /* final name, symlinks followed */
+    char *tmp_path;      /* temporary name; "" when path is written in place (a device, FIFO or "-") */
     size_t column_count; /* numbers per rbl_csv_writer_row */
     int failed;          /* a write failed; commit reports it */
 } rbl_csv_writer;

@@ -22,6 +22,11 @@ int rbl_cmd_check(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    /* every input and output registered, and the outputs checked, before any work */
+    static const char *const io_in[] = {"road", "vehicle", "path", NULL}, *const io_out[] = {"summary", NULL}, *const io_dir[] = {NULL};
+    static const rbl_cli_files io_files = {io_in, io_out, io_dir, 0};
+    int io = rbl_cli_io(&a, &io_files);
+    if (io >= 0) return io;
     rbl_sim_inputs in;
     rbl_sim_inputs_default(&in);
     in.road_path = rbl_args_get(&a, "road");

@@ -352,6 +352,11 @@ int rbl_cmd_crosscheck(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    /* every input and output registered, and the outputs checked, before any work */
+    static const char *const io_in[] = {"road", "vehicle", "ocp", NULL}, *const io_out[] = {"o", "summary", NULL}, *const io_dir[] = {"plot-dir", NULL};
+    static const rbl_cli_files io_files = {io_in, io_out, io_dir, 0};
+    int io = rbl_cli_io(&a, &io_files);
+    if (io >= 0) return io;
     rbl_plot_format pf = RBL_PLOT_PNG;
     if (rbl_cli_plot_format(&a, "crosscheck", &pf)) return 2;
     rbl_sim_inputs in;

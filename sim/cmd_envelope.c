@@ -46,6 +46,11 @@ int rbl_cmd_envelope(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    /* every input and output registered, and the outputs checked, before any work */
+    static const char *const io_in[] = {"vehicle", NULL}, *const io_out[] = {"o", "plot", NULL}, *const io_dir[] = {NULL};
+    static const rbl_cli_files io_files = {io_in, io_out, io_dir, 0};
+    int io = rbl_cli_io(&a, &io_files);
+    if (io >= 0) return io;
     const char *vpath = rbl_args_get(&a, "vehicle");
     if (!vpath) return rbl_cli_usage("envelope", "missing --vehicle V.yaml");
     const char *queries[RBL_CLI_MAX];
@@ -108,7 +113,7 @@ int rbl_cmd_envelope(int argc, char **argv) {
                     }
                 }
             if (rbl_csv_writer_commit(&w, &err)) code = rbl_cli_fail(&err);
-            else fprintf(stderr, "ribbonlap: wrote %s (%zu speeds x %zu g~ x %zu angles)\n", table, nv, ng, n_alpha);
+            else fprintf(stderr, "ribbonlap: wrote %s (%zu speeds x %zu g~ x %zu angles)\n", rbl_cli_target(table), nv, ng, n_alpha);
         }
         free(alpha);
         free(rho);

@@ -53,6 +53,11 @@ int rbl_cmd_lap(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    /* every input and output registered, and the outputs checked, before any work */
+    static const char *const io_in[] = {"road", "vehicle", "path", NULL}, *const io_out[] = {"o", "summary", "report", NULL}, *const io_dir[] = {"plot-dir", NULL};
+    static const rbl_cli_files io_files = {io_in, io_out, io_dir, 0};
+    int io = rbl_cli_io(&a, &io_files);
+    if (io >= 0) return io;
     rbl_plot_options po = rbl_plot_options_default();
     const char *report = NULL;
     if (rbl_cli_plot_format(&a, "lap", &po.format) || rbl_cli_units(&a, "lap", &po.units) ||

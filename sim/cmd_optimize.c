@@ -85,60 +85,6 @@ static void message(void *ctx, const char *text) {
     fprintf(stderr, "ribbonlap optimize: %s\n", text);
 }
 
-/* ---- output paths, checked before the work starts ---- */
-
-/* 1 when a and b name the same existing file */
-static int same_file(const char *a, const char *b) {
-    struct stat sa, sb;
-    return a && b && stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-}
-
-/* The folder part of a path ("." when it has none), into dir. */
-static void folder_of(const char *path, char *dir, size_t size) {
-    const char *slash = strrchr(path, '/');
-    if (!slash)
-        snprintf(dir, size, ".");
-    else if (slash == path)
-        snprintf(dir, size, "/");
-    else
-        snprintf(dir, size, "%.*s", (int)(slash - path), path);
-}
-
-/* An output file: in an existing, writable folder, not a folder itself, and none of the inputs. */
-static int check_output_file(const char *flag, const char *out, const char *const *inputs, int ninputs) {
-    char dir[1024];
-    struct stat sb;
-    folder_of(out, dir, sizeof dir);
-    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
-        return rbl_cli_usage("optimize", "%s %s: folder '%s' does not exist", flag, out, dir);
-    if (access(dir, W_OK) != 0) return rbl_cli_usage("optimize", "%s %s: folder '%s' is not writable", flag, out, dir);
-    if (stat(out, &sb) == 0 && S_ISDIR(sb.st_mode))
-        return rbl_cli_usage("optimize", "%s %s: is a folder, expected a file name", flag, out);
-    for (int k = 0; k < ninputs; ++k)
-        if (same_file(out, inputs[k]))
-            return rbl_cli_usage("optimize", "%s %s: is an input of this run (%s); refusing to overwrite it", flag, out,
-                                 inputs[k]);
-    return 0;
-}
-
-/* The plot folder: an existing writable folder, or one that can be created (its nearest existing ancestor is
- * a writable folder). */
-static int check_output_dir(const char *flag, const char *dir) {
-    char probe[1024];
-    struct stat sb;
-    snprintf(probe, sizeof probe, "%s", dir);
-    while (stat(probe, &sb) != 0) {
-        char up[1024];
-        folder_of(probe, up, sizeof up);
-        if (strcmp(up, probe) == 0) break;
-        snprintf(probe, sizeof probe, "%s", up);
-    }
-    if (stat(probe, &sb) != 0 || !S_ISDIR(sb.st_mode))
-        return rbl_cli_usage("optimize", "%s %s: '%s' is not a folder", flag, dir, probe);
-    if (access(probe, W_OK) != 0) return rbl_cli_usage("optimize", "%s %s: '%s' is not writable", flag, dir, probe);
-    return 0;
-}
-
 /* ---- the summary ---- */
 
 static rbl_status write_summary(const char *file, const rbl_sim_run *run, const rbl_lap *lap,
@@ -286,6 +232,11 @@ int rbl_cmd_optimize(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    /* every input and output registered, and the outputs checked, before any work */
+    static const char *const io_in[] = {"road", "vehicle", "init", NULL}, *const io_out[] = {"o", "summary", "report", NULL}, *const io_dir[] = {"plot-dir", NULL};
+    static const rbl_cli_files io_files = {io_in, io_out, io_dir, 0};
+    int io = rbl_cli_io(&a, &io_files);
+    if (io >= 0) return io;
     const char *out = rbl_args_get(&a, "o"), *sum = rbl_args_get(&a, "summary"), *pdir = rbl_args_get(&a, "plot-dir");
     rbl_sim_inputs in;
     rbl_sim_inputs_default(&in);
@@ -306,12 +257,6 @@ int rbl_cmd_optimize(int argc, char **argv) {
     if (rbl_cli_plot_format(&a, "optimize", &plot.format) || rbl_cli_units(&a, "optimize", &plot.units) ||
         rbl_cli_report(&a, "optimize", &report))
         return 2;
-    /* every output checked before the work starts */
-    const char *inputs[3] = {in.road_path, in.vehicle_path, init_path};
-    if (check_output_file("-o", out, inputs, 3) || (sum && check_output_file("--summary", sum, inputs, 3)) ||
-        (report && check_output_file("--report", report, inputs, 3)) || (pdir && check_output_dir("--plot-dir", pdir)))
-        return 2;
-    if (sum && strcmp(sum, out) == 0) return rbl_cli_usage("optimize", "--summary and -o name the same file %s", out);
     progress_state ps = {rbl_cli_tty(), 0, oo.max_iterations, NAN};
     if (!rbl_args_flag(&a, "quiet")) {
         oo.progress = progress;
@@ -353,7 +298,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
                  oo.jerk == RBL_JERK_FULL ? "the line at Level 1" : "control points twice as far apart");
     rbl_sim_print_summary(stdout, &run, lap, 0.0);
     if (br.interval_count > 0) {
-        rbl_error_set(&err, RBL_ERR_GEOMETRY, out, -1, "a line inside the track boundaries",
+        rbl_error_set(&err, RBL_ERR_GEOMETRY, rbl_cli_target(out), -1, "a line inside the track boundaries",
                       "the optimised line touches or crosses the boundary on %zu interval(s), first at s = %.1f m; "
                       "not written", br.interval_count, br.intervals[0].s_start);
         code = rbl_cli_fail(&err);

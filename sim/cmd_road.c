@@ -250,6 +250,11 @@ static int road_build(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, build_help, &a, &err);
     if (done >= 0) return done;
+    /* every input and output registered, and the outputs checked, before any work */
+    static const char *const io_in[] = {"dem", NULL}, *const io_out[] = {"o", "report", NULL}, *const io_dir[] = {NULL};
+    static const rbl_cli_files io_files = {io_in, io_out, io_dir, 1};
+    int io = rbl_cli_io(&a, &io_files);
+    if (io >= 0) return io;
     const char *inputs[4];
     int n_in = rbl_args_positional(&a, inputs, 4);
     const char *out = rbl_args_get(&a, "o");
@@ -321,7 +326,7 @@ static int road_build(int argc, char **argv) {
         else {
             rbl_road_stats rs0;
             rbl_road_statistics(line, 1.0, &rs0);
-            printf("wrote %s (no fit)\n", out);
+            printf("wrote %s (no fit)\n", rbl_cli_target(out));
             print_stats(line, &rs0);
         }
         rbl_road_destroy(line);
@@ -346,7 +351,7 @@ static int road_build(int argc, char **argv) {
     /* (a flat road takes nothing from the input elevation: nothing to judge there) */
     if (!o.flat) rbl_edges_judge(&edges, 0.5 * (rs.width_min + rs.width_max), o.camber_flat, &lim, &jd);
     rbl_edges_free(&edges);
-    if (report_findings(out, &jd, rbl_args_flag(&a, "strict"))) {
+    if (report_findings(rbl_cli_target(out), &jd, rbl_args_flag(&a, "strict"))) {
         rbl_road_destroy(road);
         return 2;
     }
@@ -358,7 +363,8 @@ static int road_build(int argc, char **argv) {
     if (rep.reversed_left) fprintf(stderr, "ribbonlap: note: the left edge ran against the right one; reversed\n");
     if (rep.duplicates_removed)
         fprintf(stderr, "ribbonlap: note: %zu duplicate edge points removed\n", rep.duplicates_removed);
-    printf("built %s: %zu nodes, step %.4f m, %d Gauss-Newton iterations in %d passes, %.3f s\n", out, rep.node_count,
+    printf("built %s: %zu nodes, step %.4f m, %d Gauss-Newton iterations in %d passes, %.3f s\n", rbl_cli_target(out),
+           rep.node_count,
            rep.step, rep.iterations, rep.passes, rep.seconds);
     printf("  edge error  rms %.3f m, max %.3f m at s = %.0f m; w_theta lowered on %zu of %zu nodes (plan-view misfit)\n",
            rep.rms_error, rep.max_error, rep.s_max_error, rep.lowered_nodes, rep.node_count);

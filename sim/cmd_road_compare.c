@@ -150,6 +150,11 @@ int rbl_cmd_road_compare(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    /* every input and output registered, and the outputs checked, before any work */
+    static const char *const io_in[] = {"vehicle", NULL}, *const io_out[] = {NULL}, *const io_dir[] = {"o", NULL};
+    static const rbl_cli_files io_files = {io_in, io_out, io_dir, 1};
+    int io = rbl_cli_io(&a, &io_files);
+    if (io >= 0) return io;
     const char *pos[4], *labels[3];
     int np = rbl_args_positional(&a, pos, 4), nl = rbl_args_all(&a, "label", labels, 3);
     const char *dir = rbl_args_get(&a, "o"), *veh = rbl_args_get(&a, "vehicle");

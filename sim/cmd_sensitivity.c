@@ -266,6 +266,11 @@ int rbl_cmd_sensitivity(int argc, char **argv) {
     rbl_error err;
     int code = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (code >= 0) return code;
+    /* every input and output registered, and the outputs checked, before any work */
+    static const char *const io_in[] = {"road", "vehicle", "path", NULL}, *const io_out[] = {"o", "plot", NULL}, *const io_dir[] = {NULL};
+    static const rbl_cli_files io_files = {io_in, io_out, io_dir, 0};
+    int io = rbl_cli_io(&a, &io_files);
+    if (io >= 0) return io;
     const char *road = rbl_args_get(&a, "road"), *vfile = rbl_args_get(&a, "vehicle"), *line = rbl_args_get(&a, "line");
     if (!road) return rbl_cli_usage("sensitivity", "missing --road ROAD.csv");
     if (!vfile) return rbl_cli_usage("sensitivity", "missing --vehicle V.yaml");

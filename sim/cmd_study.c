@@ -476,6 +476,11 @@ int rbl_cmd_study(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    /* every input and output registered, and the outputs checked, before any work */
+    static const char *const io_in[] = {"vehicle", "road", NULL}, *const io_out[] = {"report", NULL}, *const io_dir[] = {"o", NULL};
+    static const rbl_cli_files io_files = {io_in, io_out, io_dir, 0};
+    int io = rbl_cli_io(&a, &io_files);
+    if (io >= 0) return io;
     const char *veh = rbl_args_get(&a, "vehicle"), *dir = rbl_args_get(&a, "o"), *report = NULL;
     const char *roads[MAX_ROADS + 1], *labels[MAX_ROADS + 1];
     int nr = rbl_args_all(&a, "road", roads, MAX_ROADS + 1), nl = rbl_args_all(&a, "label", labels, MAX_ROADS + 1);

@@ -2,6 +2,7 @@
  * arrays, or across MPI ranks; ribbonlap sweep merge: the shards' tables into one. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <fcntl.h>
 #include <inttypes.h>
 #include <math.h>
 #include <signal.h>
@@ -249,6 +250,7 @@ static int parse_shard(const char *s, int *i, int *n) {
 /* The options of a run, parsed and checked. */
 typedef struct sweep_opts {
     const char *spec, *out, *lines;
+    const char *target; /* the results table as given: out is its staging file (rbl_cli_io), written at the end */
     int jobs, shard, shards, list, quiet;
     size_t max_cases;
     int rank, size;
@@ -259,6 +261,7 @@ static int parse_opts(const rbl_args *a, sweep_opts *o, rbl_error *err) {
     if (rbl_args_positional(a, pos, 4) != 1) return rbl_cli_usage("sweep", "expected one SPEC.yaml");
     o->spec = pos[0];
     o->out = rbl_args_get(a, "o");
+    o->target = rbl_cli_target(o->out);
     o->lines = rbl_args_get(a, "lines");
     o->list = rbl_args_flag(a, "list");
     o->quiet = rbl_args_flag(a, "quiet");
@@ -316,9 +319,10 @@ static int open_table(const rbl_sweep *sw, const sweep_opts *o, const char *comm
         rbl_error_set(err, RBL_ERR_NOMEM, o->out, -1, NULL, "out of memory");
         return rbl_cli_fail(err);
     }
-    snprintf(t->journal_path, sizeof t->journal_path, "%s.partial", o->out);
+    /* the journal and an earlier table sit at the table's own name, so that a rerun continues from them */
+    snprintf(t->journal_path, sizeof t->journal_path, "%s.partial", o->target);
     uint64_t h = rbl_sweep_hash(sw);
-    if (access(o->out, F_OK) == 0 && read_rows(o->out, h, t->count, header, t, 0, err)) return rbl_cli_fail(err);
+    if (access(o->target, F_OK) == 0 && read_rows(o->target, h, t->count, header, t, 0, err)) return rbl_cli_fail(err);
     int resumed = access(t->journal_path, F_OK) == 0;
     if (resumed && read_rows(t->journal_path, h, t->count, header, t, 0, err)) return rbl_cli_fail(err);
     if (resumed) {
@@ -326,7 +330,10 @@ static int open_table(const rbl_sweep *sw, const sweep_opts *o, const char *comm
         rbl_status st = write_table(t->journal_path, comment, header, t, 0, 1, err);
         if (st) return rbl_cli_fail(err);
     }
-    t->journal = fopen(t->journal_path, resumed ? "a" : "w");
+    /* O_NOFOLLOW: a symlink planted at the journal's name is refused, never written through */
+    int fd = open(t->journal_path, O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC | (resumed ? O_APPEND : O_TRUNC), 0666);
+    t->journal = fd >= 0 ? fdopen(fd, resumed ? "a" : "w") : NULL;
+    if (fd >= 0 && !t->journal) close(fd);
     if (!t->journal) {
         rbl_error_set(err, RBL_ERR_IO, t->journal_path, -1, "a writable location", "cannot write: %s", strerror(errno));
         return rbl_cli_fail(err);
@@ -381,7 +388,7 @@ static int run_master(rbl_sweep *sw, const sweep_opts *o, table *t, const char *
     unlink(t->journal_path);
     printf("sweep: %zu cases (%zu run, %zu from earlier runs) in %.1f s with %d worker(s)%s: %.1f cases/s -> %s\n",
            in_shard, p.done, in_shard - p.done, dt, jobs,
-           o->size > 1 ? " per rank" : "", dt > 0 ? (double)p.done / dt : 0.0, o->out);
+           o->size > 1 ? " per rank" : "", dt > 0 ? (double)p.done / dt : 0.0, o->target);
     return 0;
 }
 
@@ -395,6 +402,11 @@ int rbl_cmd_sweep(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    /* every input and output registered, and the outputs checked, before any work */
+    static const char *const io_in[] = {NULL}, *const io_out[] = {"o", NULL}, *const io_dir[] = {"lines", NULL};
+    static const rbl_cli_files io_files = {io_in, io_out, io_dir, 1};
+    int io = rbl_cli_io(&a, &io_files);
+    if (io >= 0) return io;
     sweep_opts o;
     memset(&o, 0, sizeof o);
     o.size = 1;
@@ -491,6 +503,11 @@ static int sweep_merge(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, merge_help, &a, &err);
     if (done >= 0) return done;
+    /* every input and output registered, and the outputs checked, before any work */
+    static const char *const io_in[] = {NULL}, *const io_out[] = {"o", NULL}, *const io_dir[] = {NULL};
+    static const rbl_cli_files io_files = {io_in, io_out, io_dir, 1};
+    int io = rbl_cli_io(&a, &io_files);
+    if (io >= 0) return io;
     const char *out = rbl_args_get(&a, "o");
     const char *parts[RBL_CLI_MAX];
     int np = rbl_args_positional(&a, parts, RBL_CLI_MAX);
@@ -530,7 +547,7 @@ static int sweep_merge(int argc, char **argv) {
         code = rbl_cli_fail(&err);
     }
     if (!code && write_table(out, comment, header, &t, 0, 1, &err)) code = rbl_cli_fail(&err);
-    if (!code) printf("sweep merge: %zu cases from %d part(s) -> %s\n", cases, np, out);
+    if (!code) printf("sweep merge: %zu cases from %d part(s) -> %s\n", cases, np, rbl_cli_target(out));
     table_free(&t);
     return code;
 }

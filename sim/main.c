@@ -63,7 +63,7 @@ int main(int argc, char **argv) {
         return 0;
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
-        if (strcmp(argv[1], commands[i].name) == 0) return commands[i].run(argc - 2, argv + 2);
+        if (strcmp(argv[1], commands[i].name) == 0) return rbl_cli_finish(commands[i].run(argc - 2, argv + 2));
     fprintf(stderr, "ribbonlap: unknown command '%s', expected one of the commands in 'ribbonlap --help'\n", argv[1]);
     return 2;
 }

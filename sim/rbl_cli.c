@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "rbl_csv.h"
+#include "rbl_output.h"
 #include "rbl_plot.h"
 #include "rbl_report.h"
 
@@ -147,4 +148,96 @@ int rbl_cli_report(const rbl_args *args, const char *cmd, const char **path) {
     if (s && !rbl_report_path_ok(s)) return rbl_cli_usage(cmd, "--report %s: expected a file name ending in .pdf or .html", s);
     *path = s;
     return 0;
+}
+
+/* ---- the output transaction of the running command ---- */
+
+/* The CLI runs one command per process: its transaction lives here, committed or removed by rbl_cli_finish.
+ * staged[i] / given[i]: the staging path that replaced argument i and what the user gave. */
+static rbl_output *cli_tx;
+static const char *given[RBL_CLI_MAX];
+static const char *staged[RBL_CLI_MAX];
+
+/* the option name as the user spells it, for messages */
+static void option_label(const char *name, char *out, size_t size) {
+    snprintf(out, size, "%s%s", strlen(name) == 1 ? "-" : "--", name);
+}
+
+/* index of the last occurrence of option name (the one rbl_args_get returns), or -1 */
+static int last_of(const rbl_args *a, const char *name) {
+    int k = -1;
+    for (int i = 0; i < a->count; ++i)
+        if (a->name[i] && strcmp(a->name[i], name) == 0) k = i;
+    return k;
+}
+
+/* register inputs and outputs of args with tx; slot[i] the output index of argument i (or -1) */
+static int register_files(rbl_output *tx, const rbl_args *a, const rbl_cli_files *f, int *slot, rbl_error *err) {
+    char label[96];
+    for (int i = 0; i < a->count; ++i) {
+        slot[i] = -1;
+        if (!a->value[i]) continue;
+        if (!a->name[i]) {
+            snprintf(label, sizeof label, "argument %d", i + 1);
+            if (f->positional_inputs && rbl_output_input(tx, label, a->value[i], err)) return -1;
+            continue;
+        }
+        option_label(a->name[i], label, sizeof label);
+        if (in_list(f->inputs, a->name[i]) && rbl_output_input(tx, label, a->value[i], err)) return -1;
+        int file = in_list(f->outputs, a->name[i]), dir = in_list(f->folders, a->name[i]);
+        if ((file || dir) && last_of(a, a->name[i]) == i) {
+            slot[i] = rbl_output_add(tx, label, a->value[i], dir);
+            if (slot[i] < 0) {
+                rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+                return -1;
+            }
+        }
+    }
+    return 0;
+}
+
+int rbl_cli_io(rbl_args *a, const rbl_cli_files *f) {
+    rbl_error err;
+    rbl_error_clear(&err);
+    rbl_output_destroy(cli_tx);
+    cli_tx = rbl_output_create();
+    int slot[RBL_CLI_MAX];
+    if (!cli_tx) {
+        rbl_error_set(&err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+        return rbl_cli_fail(&err);
+    }
+    if (register_files(cli_tx, a, f, slot, &err) != 0 || rbl_output_begin(cli_tx, &err)) {
+        rbl_output_destroy(cli_tx);
+        cli_tx = NULL;
+        return rbl_cli_fail(&err);
+    }
+    /* the command writes the staging paths; messages and derived names ask rbl_cli_target */
+    for (int i = 0; i < a->count; ++i) {
+        given[i] = staged[i] = NULL;
+        if (slot[i] < 0) continue;
+        given[i] = a->value[i];
+        staged[i] = a->value[i] = rbl_output_stage(cli_tx, slot[i]);
+    }
+    return -1;
+}
+
+const char *rbl_cli_target(const char *value) {
+    if (!value) return NULL;
+    for (int i = 0; i < RBL_CLI_MAX; ++i)
+        if (staged[i] && strcmp(staged[i], value) == 0) return given[i];
+    return value;
+}
+
+int rbl_cli_finish(int code) {
+    if (!cli_tx) return code;
+    rbl_error err;
+    rbl_error_clear(&err);
+    if (code == 0 || code == 3) {
+        fflush(stdout);
+        if (rbl_output_commit(cli_tx, &err)) code = rbl_cli_fail(&err);
+    }
+    rbl_output_destroy(cli_tx);
+    cli_tx = NULL;
+    for (int i = 0; i < RBL_CLI_MAX; ++i) given[i] = staged[i] = NULL;
+    return code;
 }

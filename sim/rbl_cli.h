@@ -48,6 +48,31 @@ int rbl_cli_units(const rbl_args *args, const char *cmd, rbl_units *units);
 /* --report FILE (.pdf or .html) into *path (NULL when absent); returns 0, or prints the usage error and returns 2. */
 int rbl_cli_report(const rbl_args *args, const char *cmd, const char **path);
 
+/* The command's files, for rbl_cli_io: options naming input files, output files and output folders
+ * (NULL-terminated lists, each may be NULL), and whether positional arguments are input files. */
+typedef struct rbl_cli_files {
+    const char *const *inputs;
+    const char *const *outputs;
+    const char *const *folders;
+    int positional_inputs;
+} rbl_cli_files;
+
+/* The output transaction of the command (base/rbl_output.h), before any work: registers every input and
+ * output option present in args, checks them (an output naming an input or another output, a missing
+ * folder, a folder naming a file: a one-line error naming option and path), and replaces each output's value
+ * in args by its staging path, so that the command writes there. The outputs are put in place together by
+ * rbl_cli_finish when the command succeeds, and removed otherwise. Returns -1 to go on, else the exit code
+ * (2, the error printed). */
+int rbl_cli_io(rbl_args *args, const rbl_cli_files *files);
+
+/* The original value of an output option after rbl_cli_io replaced it by a staging path (for messages and
+ * for names derived from it), or the value itself when it is not an output. */
+const char *rbl_cli_target(const char *value);
+
+/* End of a command (main.c): commit the outputs when code is 0 or 3 (check found a contact: its summary is
+ * still written), remove them otherwise. Returns code, or the exit code of a failed commit. */
+int rbl_cli_finish(int code);
+
 /* Print "ribbonlap: <one line>" for err to stderr and return its exit code. */
 int rbl_cli_fail(const rbl_error *err);
 /* A usage error for command cmd. */

@@ -2,6 +2,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "rbl_plot.h"
 
+#include <errno.h>
 #include <math.h>
 #include <plplot/plplot.h>
 #include <stdarg.h>
@@ -11,6 +12,7 @@
 #include <unistd.h>
 
 #include "rbl_csv.h"
+#include "rbl_output.h"
 #include "rbl_plot_internal.h"
 
 int rbl_plot_format_parse(const char *s, rbl_plot_format *out) {
@@ -129,7 +131,18 @@ rbl_status rbl_page_begin(rbl_page *p, const char *path, const rbl_plot_options 
     if (strlen(path) >= sizeof p->path)
         return rbl_error_set(err, RBL_ERR_USAGE, path, -1, "a shorter file name", "plot path too long");
     snprintf(p->path, sizeof p->path, "%s", path);
-    snprintf(p->tmp, sizeof p->tmp, "%s.tmp.%ld", path, (long)getpid());
+    /* the page goes to a new temporary file beside path (O_EXCL | O_NOFOLLOW under a random name, so that
+     * PLplot never opens a planted symlink) renamed over path at the end; a symlink at path is followed */
+    if (rbl_output_is_stream(path))
+        return rbl_error_set(err, RBL_ERR_USAGE, path, -1, "a file name", "a plot cannot go to a device or a pipe");
+    char target[sizeof p->path];
+    rbl_output_follow(path, target, sizeof target);
+    snprintf(p->path, sizeof p->path, "%s", target);
+    int fd = rbl_output_temp_open(target, p->tmp, sizeof p->tmp);
+    if (fd < 0)
+        return rbl_error_set(err, RBL_ERR_IO, path, -1, "a writable location", "cannot create the plot: %s",
+                             strerror(errno));
+    close(fd);
     int w = p->options.width > 0 ? p->options.width : 1000, h = p->options.height > 0 ? p->options.height : 650;
     p->scale = fmin((double)w / 1000.0, (double)h / 650.0); /* a taller or wider page keeps the text size */
     if (p->options.text_scale > 0.0) p->scale = p->options.text_scale;

@@ -2,6 +2,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "rbl_report.h"
 
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,6 +11,7 @@
 
 #include "rbl_csv.h"
 #include "rbl_json.h"
+#include "rbl_output.h"
 #include "rbl_plot_internal.h"
 
 void rbl_report_init(rbl_report *r, const char *title, const char *subtitle) {
@@ -153,15 +155,24 @@ static void html_table(rbl_text *t, const rbl_table *tab) {
 /* A panel drawn to a temporary PNG next to the report, embedded, and removed. */
 static rbl_status html_panel(rbl_text *t, const char *path, int k, const rbl_panel *panel, const rbl_plot_options *o,
                              const char *cls, rbl_error *err) {
-    char png[1200];
-    snprintf(png, sizeof png, "%s.tmp.%ld.%d.png", path, (long)getpid(), k);
+    char png[1400], name[1300];
+    /* a new file under a random name (O_EXCL | O_NOFOLLOW), which the plot replaces by its own rename */
+    snprintf(name, sizeof name, "%s.%d.png", path, k);
+    int fd = rbl_output_temp_open(name, png, sizeof png);
+    if (fd < 0)
+        return rbl_error_set(err, RBL_ERR_IO, path, -1, "a writable location", "cannot create a temporary plot: %s",
+                             strerror(errno));
+    close(fd);
     rbl_plot_options po = *o;
     po.format = RBL_PLOT_PNG;
     po.width = k == 0 ? 1500 : 800;
     po.height = k == 0 ? 760 : 680;
     po.text_scale = k == 0 ? 1.2 : 0.85;
     rbl_status st = rbl_plot_panel(png, &po, panel, err);
-    if (st) return st;
+    if (st) {
+        unlink(png);
+        return st;
+    }
     char *data = NULL;
     size_t len = 0;
     st = rbl_read_file(png, &data, &len, err);

@@ -21,6 +21,7 @@ function(rbl_test name source)
 endfunction()
 
 rbl_test(test_base test_base.c rbl_base)
+rbl_test(test_output test_output.c rbl_base)
 rbl_test(test_vehicle test_vehicle.c rbl_vehicle)
 rbl_test(test_road test_road.c rbl_road)
 rbl_test(test_road_data test_road_data.c rbl_road)

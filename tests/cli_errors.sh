@@ -116,11 +116,11 @@ expect_fail "optimize hessian-every" out.csv "hessian-every" -- "$rbl" optimize 
 expect_fail "optimize knots range" out.csv "knots" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --knots 0.5
 # optimize checks every output before the work starts: a missing folder, a folder for a file, an input as output
 expect_fail "optimize -o missing folder" nodir/out.csv "does not exist" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o nodir/out.csv
-expect_fail "optimize -o a folder" out.csv "is a folder" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o .
+expect_fail "optimize -o a folder" out.csv "names a folder" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o .
 expect_fail "optimize --summary missing folder" out.csv "does not exist" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --summary nodir/s.json
 expect_fail "optimize --plot-dir under a file" out.csv "not a folder" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --plot-dir road.csv/plots
 cp road.csv road_copy.csv
-expect_fail "optimize -o its road" none "input of this run" -- "$rbl" optimize --road road_copy.csv --vehicle "$veh" -o ./road_copy.csv
+expect_fail "optimize -o its road" none "names the input of --road" -- "$rbl" optimize --road road_copy.csv --vehicle "$veh" -o ./road_copy.csv
 if cmp -s road.csv road_copy.csv; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL optimize -o its road: the road was changed"; fi
 expect_fail "check jerk value" none "jerk" -- "$rbl" check --road road.csv --vehicle "$veh" --path far_path.csv --jerk half
 expect_fail "unknown command" none "unknown command" -- "$rbl" fly

@@ -396,8 +396,10 @@ static rbl_status stage(rbl_output *tx, entry *e, rbl_error *err) {
     if (e->how == KIND_RENAME) {
         snprintf(where, sizeof where, "%s", e->target);
     } else {
-        const char *t = getenv("TMPDIR");
-        snprintf(where, sizeof where, "%s/stream", t && *t ? t : "/tmp");
+        /* the target's name at the end, so that its extension (a report's .html) is kept */
+        char folder[TX_PATH];
+        const char *t = getenv("TMPDIR"), *name = split(e->target, folder, sizeof folder);
+        snprintf(where, sizeof where, "%s/%.200s", t && *t ? t : "/tmp", name);
     }
     int fd = rbl_output_temp_open(where, e->stage, sizeof e->stage);
     if (fd < 0 || fstat(fd, &st) != 0) {
@@ -560,14 +562,18 @@ static int commit_one(entry *e) {
 
 rbl_status rbl_output_commit(rbl_output *tx, rbl_error *err) {
     rbl_status st = RBL_OK;
-    for (size_t k = 0; k < tx->output_count && !st; ++k) {
-        entry *e = &tx->outputs[k];
-        if (!e->stage[0]) continue;
-        if (commit_one(e) != 0)
-            st = rbl_error_set(err, RBL_ERR_IO, e->path, -1, "a writable location", "%s: cannot write: %s", e->option,
-                               strerror(errno));
-        else
-            e->stage[0] = '\0';
+    /* streams first: a full device or a closed pipe fails there, before any file is put in place */
+    for (int pass = 0; pass < 2 && !st; ++pass) {
+        for (size_t k = 0; k < tx->output_count && !st; ++k) {
+            entry *e = &tx->outputs[k];
+            int stream = e->how == KIND_STDOUT || e->how == KIND_STREAM;
+            if (!e->stage[0] || stream != (pass == 0)) continue;
+            if (commit_one(e) != 0)
+                st = rbl_error_set(err, RBL_ERR_IO, e->path, -1, "a writable location", "%s: cannot write: %s",
+                                   e->option, strerror(errno));
+            else
+                e->stage[0] = '\0';
+        }
     }
     rbl_output_abort(tx);
     return st;

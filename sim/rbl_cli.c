@@ -145,7 +145,10 @@ int rbl_cli_units(const rbl_args *args, const char *cmd, rbl_units *units) {
 
 int rbl_cli_report(const rbl_args *args, const char *cmd, const char **path) {
     const char *s = rbl_args_get(args, "report");
-    if (s && !rbl_report_path_ok(s)) return rbl_cli_usage(cmd, "--report %s: expected a file name ending in .pdf or .html", s);
+    /* the name as given (s may be the staging path of rbl_cli_io, which keeps the extension of a file) */
+    const char *given_name = rbl_cli_target(s);
+    if (s && !rbl_report_path_ok(given_name))
+        return rbl_cli_usage(cmd, "--report %s: expected a file name ending in .pdf or .html", given_name);
     *path = s;
     return 0;
 }
@@ -174,11 +177,12 @@ static int last_of(const rbl_args *a, const char *name) {
 /* register inputs and outputs of args with tx; slot[i] the output index of argument i (or -1) */
 static int register_files(rbl_output *tx, const rbl_args *a, const rbl_cli_files *f, int *slot, rbl_error *err) {
     char label[96];
+    int positional = 0;
     for (int i = 0; i < a->count; ++i) {
         slot[i] = -1;
         if (!a->value[i]) continue;
         if (!a->name[i]) {
-            snprintf(label, sizeof label, "argument %d", i + 1);
+            snprintf(label, sizeof label, "argument %d", ++positional);
             if (f->positional_inputs && rbl_output_input(tx, label, a->value[i], err)) return -1;
             continue;
         }
@@ -232,7 +236,7 @@ int rbl_cli_finish(int code) {
     if (!cli_tx) return code;
     rbl_error err;
     rbl_error_clear(&err);
-    if (code == 0 || code == 3) {
+    if (code == 0 || code == 3 || code == 130) {
         fflush(stdout);
         if (rbl_output_commit(cli_tx, &err)) code = rbl_cli_fail(&err);
     }

@@ -69,8 +69,9 @@ int rbl_cli_io(rbl_args *args, const rbl_cli_files *files);
  * for names derived from it), or the value itself when it is not an output. */
 const char *rbl_cli_target(const char *value);
 
-/* End of a command (main.c): commit the outputs when code is 0 or 3 (check found a contact: its summary is
- * still written), remove them otherwise. Returns code, or the exit code of a failed commit. */
+/* End of a command (main.c): commit the outputs when code is 0, 3 (check found a contact: its summary is
+ * still written) or 130 (an interrupted sweep keeps the lines it finished; its table, not written, is not
+ * created), remove them otherwise. Returns code, or the exit code of a failed commit. */
 int rbl_cli_finish(int code);
 
 /* Print "ribbonlap: <one line>" for err to stderr and return its exit code. */

@@ -52,6 +52,21 @@ if(RBL_BUILD_CLI)
                        SKIP_RETURN_CODE 77 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
   add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)
+  # the hostile-input battery (tests/hostile/cases_*.sh) and the output transactions end to end
+  add_test(NAME hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hostile)
+  add_test(NAME output_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_check.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/output_check)
+  # valgrind on a lap, a short optimisation and a boundary check along the wall: 0 errors, 0 bytes definitely
+  # lost. Not under the sanitizers (valgrind cannot run them); 'cmake --build . --target memcheck' on demand.
+  if(NOT RBL_SANITIZE)
+    add_test(NAME memcheck COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/memcheck.sh $<TARGET_FILE:ribbonlap_cli>
+             ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/memcheck)
+    set_tests_properties(memcheck PROPERTIES LABELS memcheck SKIP_RETURN_CODE 77)
+  endif()
+  add_custom_target(memcheck COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/memcheck.sh $<TARGET_FILE:ribbonlap_cli>
+                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/memcheck
+                    DEPENDS ribbonlap_cli USES_TERMINAL COMMENT "valgrind memcheck: lap, short optimisation, check")
 endif()
 if(RBL_BUILD_CLI)
   add_test(NAME lap_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lap_cases.sh $<TARGET_FILE:ribbonlap_cli>

@@ -36,8 +36,11 @@ then ok; else bad "a chain of symlinks followed"; fi
 
 # symlinks planted at the old temporary names <out>.tmp.<pid> for the next pids: the victim is unchanged
 echo "secret" > victim; chmod 600 victim
+# (one process plants them all, so that the lap's pid falls in the window: pids are handed out in order)
 next=$(sh -c 'echo $$')
-for ((p = next; p < next + 400; ++p)); do ln -s "$work/victim" "planted.json.tmp.$p"; ln -s "$work/victim" "planted.csv.tmp.$p"; done
+python3 -c 'import os, sys
+for p in range(int(sys.argv[1]), int(sys.argv[1]) + 400):
+    for n in ("planted.json", "planted.csv"): os.symlink(sys.argv[2], "%s.tmp.%d" % (n, p))' "$((next + 2))" "$work/victim"
 if lap --summary planted.json -o planted.csv > out.txt 2> err.txt && [ "$(cat victim)" = "secret" ] && \
    [ "$(stat -c %a victim)" = 600 ] && grep -q '"lap_time_s"' planted.json && head -1 planted.csv | grep -q '^s_m'
 then ok; else bad "symlinks planted at temporary names not followed"; fi

@@ -48,7 +48,6 @@ typedef struct entry {
 struct rbl_output {
     entry *inputs, *outputs;
     size_t input_count, output_count, input_cap, output_cap;
-    int begun;
 };
 
 static char *dup_string(const char *s) {
@@ -435,7 +434,6 @@ rbl_status rbl_output_begin(rbl_output *tx, rbl_error *err) {
             int first = e->dir;
             if ((pass == 0) == first) st = stage(tx, e, err);
         }
-    tx->begun = 1;
     if (st) rbl_output_abort(tx);
     return st;
 }

@@ -69,7 +69,10 @@ extern "C" int rbl_fcl_box_distance(const rbl_fcl_mesh *mesh, const double size[
 /* The sweep as discrete collision tests at poses between the two ends (translation linear, rotation by
  * quaternion slerp), 6 intervals as FCL's naive CCD would take. FCL 0.7's continuousCollide on a BVH model
  * refits that model's bounding volumes as it goes (its "Jacobi transform" warnings), which degraded every
- * later query on the same walls: an optimiser's second boundary check took 7 s instead of 0.1 s. */
+ * later query on the same walls: an optimiser's second boundary check took 7 s instead of 0.1 s. That refit
+ * (OBB fitting of the moved model inside continuousCollideNaive) also read uninitialised memory: valgrind
+ * counted 652 711 errors on a 2-iteration optimisation of Mugello and 369 012 on a check along its wall; the
+ * discrete tests read none (tests/memcheck.sh, 0 errors). */
 extern "C" int rbl_fcl_box_sweep(const rbl_fcl_mesh *mesh, const double size[3], const double R0[9],
                                  const double t0[3], const double R1[9], const double t1[3], int *collide,
                                  double *toc) {

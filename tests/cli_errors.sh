@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Bad input across all commands: a missing file, an empty file, a file of the wrong kind, a NaN and a value
 # out of range each exit with code 2 and one line "ribbonlap: <file>...: <what>, expected <what>" on stderr,
-# and leave no output file behind. Also --help/--version and the malformed-CSV row number.
+# and leave no output file (nor a temporary .rbl-* one) behind. Also --help/--version and the malformed-CSV
+# row number.
 # usage: cli_errors.sh RIBBONLAP SOURCE_DIR WORK_DIR
 set -u
 rbl=$1; src=$2; work=$3
@@ -21,7 +22,7 @@ expect_fail() {
   local code=$?
   local lines; lines=$(wc -l < stderr.txt)
   if [ "$code" -eq 2 ] && [ "$lines" -eq 1 ] && grep -q "^ribbonlap" stderr.txt && grep -q -- "$pat" stderr.txt \
-     && [ ! -e "$out" ] && ! ls "$out".tmp.* > /dev/null 2>&1; then
+     && [ ! -e "$out" ] && ! compgen -G "$out.tmp.*" > /dev/null && ! compgen -G ".rbl-*" > /dev/null; then
     pass=$((pass + 1))
   else
     fail=$((fail + 1))

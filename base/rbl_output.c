@@ -332,65 +332,69 @@ static int process_umask(void) {
     return (int)m;
 }
 
-/* create the staging file or folder of e; children are staged after their folders */
-static rbl_status stage(rbl_output *tx, entry *e, rbl_error *err) {
-    struct stat st;
-    if (e->how == KIND_CHILD) {
-        char folder[TX_PATH];
-        const char *name = split(e->target, folder, sizeof folder);
-        const entry *d = folder_output(tx, folder);
-        if ((size_t)snprintf(e->stage, sizeof e->stage, "%s/%s", d->stage, name) >= sizeof e->stage)
-            return rbl_error_set(err, RBL_ERR_USAGE, e->path, -1, "a shorter name", "%s: path too long", e->option);
-        return RBL_OK;
+/* a file inside an output folder of tx: its place in that folder's staging copy */
+static rbl_status stage_child(const rbl_output *tx, entry *e, rbl_error *err) {
+    char folder[TX_PATH];
+    const char *name = split(e->target, folder, sizeof folder);
+    const entry *d = folder_output(tx, folder);
+    if ((size_t)snprintf(e->stage, sizeof e->stage, "%s/%s", d->stage, name) >= sizeof e->stage)
+        return rbl_error_set(err, RBL_ERR_USAGE, e->path, -1, "a shorter name", "%s: path too long", e->option);
+    return RBL_OK;
+}
+
+/* an existing folder: a hidden staging folder inside it, whose entries the commit moves up */
+static rbl_status stage_merge(entry *e, rbl_error *err) {
+    int n = snprintf(e->stage, sizeof e->stage, "%s/.rbl-XXXXXX", e->target);
+    if (n < 0 || (size_t)n >= sizeof e->stage || !mkdtemp(e->stage)) {
+        int code = n < 0 || (size_t)n >= sizeof e->stage ? ENAMETOOLONG : errno;
+        e->stage[0] = '\0';
+        return rbl_error_set(err, RBL_ERR_IO, e->path, -1, "a writable folder", "%s: cannot create a folder there: %s",
+                             e->option, strerror(code));
     }
-    if (e->dir && e->how == KIND_DIR_MERGE) {
-        int n = snprintf(e->stage, sizeof e->stage, "%s/.rbl-XXXXXX", e->target);
-        if (n < 0 || (size_t)n >= sizeof e->stage || !mkdtemp(e->stage)) {
-            int code = n < 0 || (size_t)n >= sizeof e->stage ? ENAMETOOLONG : errno;
-            e->stage[0] = '\0';
-            return rbl_error_set(err, RBL_ERR_IO, e->path, -1, "a writable folder", "%s: cannot create a folder there: %s",
-                                 e->option, strerror(code));
-        }
-        return RBL_OK;
+    return RBL_OK;
+}
+
+/* a missing folder: its highest missing ancestor staged beside that one, the rest of the chain inside */
+static rbl_status stage_new_dir(entry *e, rbl_error *err) {
+    char folder[TX_PATH], staged_top[TX_PATH], target_top[TX_PATH];
+    const char *name = split(e->top, folder, sizeof folder);
+    size_t top_len = strlen(e->top);
+    int n = snprintf(staged_top, sizeof staged_top, "%s/.rbl-%.200s.XXXXXX", folder, name);
+    if (n < 0 || (size_t)n >= sizeof staged_top || !mkdtemp(staged_top)) {
+        int code = n < 0 || (size_t)n >= sizeof staged_top ? ENAMETOOLONG : errno;
+        return rbl_error_set(err, RBL_ERR_IO, e->path, -1, "a writable folder", "%s: cannot create a folder there: %s",
+                             e->option, strerror(code));
     }
-    if (e->dir) {
-        /* the highest missing folder staged beside it, the rest of the chain created inside */
-        char folder[TX_PATH], staged_top[TX_PATH];
-        const char *name = split(e->top, folder, sizeof folder);
-        size_t top_len = strlen(e->top);
-        int n = snprintf(staged_top, sizeof staged_top, "%s/.rbl-%.200s.XXXXXX", folder, name);
-        if (n < 0 || (size_t)n >= sizeof staged_top || !mkdtemp(staged_top)) {
-            int code = n < 0 || (size_t)n >= sizeof staged_top ? ENAMETOOLONG : errno;
-            return rbl_error_set(err, RBL_ERR_IO, e->path, -1, "a writable folder", "%s: cannot create a folder there: %s",
-                                 e->option, strerror(code));
-        }
-        chmod(staged_top, (mode_t)(0777 & ~process_umask()));
-        if ((size_t)snprintf(e->stage, sizeof e->stage, "%s%s", staged_top, e->target + top_len) >= sizeof e->stage) {
-            rmdir(staged_top);
-            e->stage[0] = '\0';
-            return rbl_error_set(err, RBL_ERR_USAGE, e->path, -1, "a shorter name", "%s: path too long", e->option);
-        }
-        /* top keeps the staged copy from here on: commit renames it, abort removes it */
-        char target_top[TX_PATH];
-        snprintf(target_top, sizeof target_top, "%s", e->top);
-        snprintf(e->top, sizeof e->top, "%s", staged_top);
-        snprintf(e->top_target, sizeof e->top_target, "%s", target_top);
-        for (char *c = e->stage + strlen(staged_top) + 1; *c; ++c) {
-            if (*c != '/') continue;
-            *c = '\0';
-            mkdir(e->stage, 0777);
-            *c = '/';
-        }
-        if (strcmp(e->stage, staged_top) != 0 && mkdir(e->stage, 0777) != 0 && errno != EEXIST) {
-            int code = errno;
-            remove_tree(staged_top);
-            e->stage[0] = '\0';
-            return rbl_error_set(err, RBL_ERR_IO, e->path, -1, "a writable folder", "%s: cannot create: %s", e->option,
-                                 strerror(code));
-        }
-        return RBL_OK;
+    /* mkdtemp makes it 0700: the folder gets the mode mkdir would give it */
+    chmod(staged_top, (mode_t)(0777 & ~process_umask()));
+    if ((size_t)snprintf(e->stage, sizeof e->stage, "%s%s", staged_top, e->target + top_len) >= sizeof e->stage) {
+        rmdir(staged_top);
+        e->stage[0] = '\0';
+        return rbl_error_set(err, RBL_ERR_USAGE, e->path, -1, "a shorter name", "%s: path too long", e->option);
     }
-    /* a file: beside its target, or for standard output and devices in the temporary folder */
+    /* top holds the staged copy from here on (commit renames it to top_target, abort removes it) */
+    snprintf(target_top, sizeof target_top, "%s", e->top);
+    snprintf(e->top, sizeof e->top, "%s", staged_top);
+    snprintf(e->top_target, sizeof e->top_target, "%s", target_top);
+    for (char *c = e->stage + strlen(staged_top) + 1; *c; ++c) {
+        if (*c != '/') continue;
+        *c = '\0';
+        mkdir(e->stage, 0777);
+        *c = '/';
+    }
+    if (strcmp(e->stage, staged_top) != 0 && mkdir(e->stage, 0777) != 0 && errno != EEXIST) {
+        int code = errno;
+        remove_tree(staged_top);
+        e->stage[0] = '\0';
+        return rbl_error_set(err, RBL_ERR_IO, e->path, -1, "a writable folder", "%s: cannot create: %s", e->option,
+                             strerror(code));
+    }
+    return RBL_OK;
+}
+
+/* a file: a new temporary file beside its target, or for standard output and devices in the temporary
+ * folder; its inode is remembered to tell at the commit whether the command wrote it */
+static rbl_status stage_file(entry *e, rbl_error *err) {
     char where[TX_PATH];
     if (e->how == KIND_RENAME) {
         snprintf(where, sizeof where, "%s", e->target);
@@ -400,6 +404,7 @@ static rbl_status stage(rbl_output *tx, entry *e, rbl_error *err) {
         const char *t = getenv("TMPDIR"), *name = split(e->target, folder, sizeof folder);
         snprintf(where, sizeof where, "%s/%.200s", t && *t ? t : "/tmp", name);
     }
+    struct stat st;
     int fd = rbl_output_temp_open(where, e->stage, sizeof e->stage);
     if (fd < 0 || fstat(fd, &st) != 0) {
         int code = errno;
@@ -415,6 +420,16 @@ static rbl_status stage(rbl_output *tx, entry *e, rbl_error *err) {
     e->stage_dev = st.st_dev;
     e->stage_ino = st.st_ino;
     return RBL_OK;
+}
+
+/* create the staging file or folder of e (children after their folders) */
+static rbl_status stage(const rbl_output *tx, entry *e, rbl_error *err) {
+    switch (e->how) {
+    case KIND_CHILD: return stage_child(tx, e, err);
+    case KIND_DIR_MERGE: return stage_merge(e, err);
+    case KIND_DIR_NEW: return stage_new_dir(e, err);
+    default: return stage_file(e, err);
+    }
 }
 
 rbl_status rbl_output_begin(rbl_output *tx, rbl_error *err) {

@@ -20,6 +20,7 @@ fix=$work/fixtures
 mkdir -p "$fix"
 total=0; pass=0; fail=0
 failed_names=()
+declare -A seen
 
 # ---- fixtures: small but valid inputs for every command (Mugello at a 4 m step) ----
 setup_fixtures() {
@@ -68,6 +69,10 @@ hcase() {
   [[ $name == $only ]] || return 0
   total=$((total + 1))
   local dir=$work/cases/$name
+  if [ -n "${seen[$name]:-}" ]; then
+    fail=$((fail + 1)); echo "FAIL $name: a second case of that name (case names must be unique)"; return 0
+  fi
+  seen[$name]=1
   mkdir -p "$dir" && cp -a "$fix/." "$dir/"
   if [ -n "$setup" ]; then (cd "$dir" && eval "$setup") > /dev/null 2>&1; fi
   snapshot "$dir" > "$dir.before"
@@ -100,4 +105,5 @@ for cases in "$src"/tests/hostile/cases_*.sh; do
   . "$cases"
 done
 echo "hostile: $total cases, $pass passed, $fail failed"
+[ "$fail" -gt 0 ] && echo "failed: ${failed_names[*]}"
 [ "$total" -gt 0 ] && [ "$fail" -eq 0 ]

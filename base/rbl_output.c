@@ -146,8 +146,8 @@ int rbl_output_follow(const char *path, char *out, size_t size) {
         ssize_t n = readlink(cur, link, sizeof link - 1);
         if (n < 0) goto fail;
         link[n] = '\0';
-        if (link[0] == '/') {
-            snprintf(cur, sizeof cur, "%s", link);
+        if (link[0] == '/' || !strchr(cur, '/')) {
+            snprintf(cur, sizeof cur, "%s", link); /* absolute, or relative to the current folder */
         } else {
             split(cur, folder, sizeof folder);
             if ((size_t)snprintf(cur, sizeof cur, "%s/%s", folder, link) >= sizeof cur) goto fail;

@@ -118,3 +118,12 @@ same_out_case sensitivity "sensitivity --road $R --vehicle $V --keys chassis.mas
 tele="telemetry --road $R --log logged.csv --against channels.csv"
 out_dir_cases telemetry "$tele" -o "--road=$R --log=logged.csv --against=channels.csv"
 out_file_cases telemetry "$tele" "--report" "--log=logged.csv --road=$R --against=channels.csv" html "-o tdir"
+# ---- a few more: report names, a symlink to a folder where a file is asked, a dangling link into nowhere ----
+hcase "lap--report_stdout" 2 "--report -: expected a file name ending in .pdf or .html" -- lap --road $R --vehicle $V -o good.csv --report -
+hcase "optimize--report_txt" 2 "--report notes.txt: expected a file name ending in .pdf or .html" -- \
+  optimize --road $R --vehicle $V --max-iter 1 --quiet -o good.csv --report notes.txt
+hcase "lap--summary_symlink_to_folder" 2 "--summary names a folder" --setup "mkdir d && ln -s d dirlink" -- \
+  lap --road $R --vehicle $V -o good.csv --summary dirlink
+hcase "lap--summary_dangling_link_nowhere" 2 "--summary: folder nowhere does not exist" --setup "ln -s nowhere/x.json dangling.json" -- \
+  lap --road $R --vehicle $V -o good.csv --summary dangling.json
+hcase "study--report_in_missing_folder" 2 "--report: folder nowhere does not exist" -- $study -o sdir --report nowhere/r.html

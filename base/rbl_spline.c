@@ -224,10 +224,11 @@ int rbl_axis_locate(const double *axis, size_t n, double t, size_t *i, double *f
         *frac = 0.0;
         return t != axis[0];
     }
-    if (t <= axis[0]) {
+    /* below the axis, or NaN (a query from a degenerate input must not become an index): the first node */
+    if (!(t > axis[0])) {
         *i = 0;
         *frac = 0.0;
-        return t < axis[0];
+        return !(t == axis[0]);
     }
     if (t >= axis[n - 1]) {
         *i = n - 2;

@@ -22,6 +22,22 @@ rbl_status rbl_yaml_load(const char *path, const cyaml_schema_value_t *schema, v
 rbl_status rbl_yaml_load_as(const char *path, const cyaml_schema_value_t *schema, const char *expected, void **out,
                             rbl_error *err);
 
+/* One scalar value of a YAML file as written: its key path ("chassis.mass", "engine.torque_nm[3]"), its text and
+ * its line (from 1). */
+typedef struct rbl_yaml_scalar {
+    char key[128];
+    char text[64];
+    long line;
+} rbl_yaml_scalar;
+
+/* Find the first value of path that starts like a number but has text after it ("255 kg", "1.5e3rpm"): 1 and
+ * *out filled when there is one, 0 when there is none or the file is not YAML (libcyaml then says why). libcyaml
+ * reads "255 kg" as 255, so units in a file of SI numbers are looked for here, as written. */
+int rbl_yaml_find_number_with_text(const char *path, rbl_yaml_scalar *out);
+
+/* The line (from 1) of the value at key path key ("chassis.mass"; an index "[3]" finds that entry) in path, or -1. */
+long rbl_yaml_key_line(const char *path, const char *key);
+
 /* Free data loaded by rbl_yaml_load; data may be NULL. */
 void rbl_yaml_free(const cyaml_schema_value_t *schema, void *data);
 

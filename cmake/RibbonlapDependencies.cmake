@@ -6,6 +6,8 @@ find_package(GDAL REQUIRED)
 find_package(PROJ REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CYAML REQUIRED IMPORTED_TARGET libcyaml)
+# libyaml (libcyaml's parser) directly: the vehicle loader reads scalars as text first, for units and line numbers
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 find_library(RBL_MATH_LIB m)
 set(THREADS_PREFER_PTHREAD_FLAG ON)
@@ -35,4 +37,4 @@ endif()
 
 add_library(rbl_deps_all INTERFACE)
 target_link_libraries(rbl_deps_all INTERFACE ${RBL_CVODE} ${RBL_NVECSERIAL} Eigen3::Eigen fcl GDAL::GDAL PROJ::proj
-                      PkgConfig::CYAML PkgConfig::PLPLOT Threads::Threads ${RBL_MATH_LIB})
+                      PkgConfig::CYAML PkgConfig::YAML PkgConfig::PLPLOT Threads::Threads ${RBL_MATH_LIB})

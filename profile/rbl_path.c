@@ -343,6 +343,10 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
         return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "0.01 < step <= 20 m", "station step = %g", o.step);
     double L = rbl_road_length(road);
     int closed = rbl_road_closed(road);
+    /* a lap of more than 1000 km (a corrupt s column) would overflow the station arrays */
+    if (!(L > 0.0 && L / o.step <= RBL_PATH_MAX_STATIONS))
+        return rbl_error_set(err, RBL_ERR_GEOMETRY, NULL, -1, "a road of at most 1000 km, at most 1e7 stations",
+                             "road length %g m at a %g m step", L, o.step);
     size_t N = (size_t)lround(L / o.step);
     if (N < 4) N = 4;
     size_t count = closed ? N : N + 1;

@@ -76,10 +76,14 @@ typedef struct rbl_path_stations {
  * offsets can change); a profile reads it. */
 typedef struct rbl_path rbl_path;
 
+/* The most stations of a path (length / step): a longer road is an RBL_ERR_GEOMETRY of rbl_path_create. */
+#define RBL_PATH_MAX_STATIONS 1.0e7
+
 /* Build a path on road: n_s[k], n_val[k] (k < n_count, s in m in [0, L), increasing; n in m, internal sign,
  * > 0 right; both copied) give n(s) through a periodic (closed road) or natural cubic spline; n_count = 0
  * (n_s, n_val may be NULL) is the centreline. options may be NULL (the defaults). Errors: bad options
- * (RBL_ERR_USAGE), fewer than 4 points or unsorted s (RBL_ERR_VALUE). On success *out is a new path that
+ * (RBL_ERR_USAGE), fewer than 4 points or unsorted s (RBL_ERR_VALUE), more than RBL_PATH_MAX_STATIONS stations
+ * (RBL_ERR_GEOMETRY). On success *out is a new path that
  * the caller destroys; on failure NULL. */
 rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double *n_val, size_t n_count,
                            const rbl_path_options *options, rbl_path **out, rbl_error *err);

@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "rbl_csv.h"
+#include "rbl_range.h"
 #include "rbl_math.h"
 
 static double dist3_pts(const double *a, const double *b) {
@@ -309,6 +310,12 @@ static const char *feature_name(OGRFeatureH f) {
 
 /* Every line feature of an OGR dataset (layer: only that layer, else all). */
 static rbl_status ogr_candidates(const char *path, const char *layer, line_features *lf, rbl_error *err) {
+    /* GDAL reads a GPX <ele>abc</ele> as 0 m: check the numbers as text first */
+    size_t plen = strlen(path);
+    if (plen > 4 && strcmp(path + plen - 4, ".gpx") == 0) {
+        rbl_status gst = rbl_gpx_check_numbers(path, err);
+        if (gst) return gst;
+    }
     GDALAllRegister();
     CPLSetConfigOption("GPX_ELE_AS_25D", "YES");
     CPLPushErrorHandler(CPLQuietErrorHandler);
@@ -560,6 +567,12 @@ static rbl_status feature_line(const char *path, const line_feature *it, int par
                                           "feature '%s' point %zu = (%g, %g)", nm, i, out->x[i], out->y[i]);
             poly_free(out);
             return st;
+        } else if (out->has_z && !(out->z[i] >= RBL_RANGE_ELEV_MIN_M && out->z[i] <= RBL_RANGE_ELEV_MAX_M)) {
+            rbl_status st = rbl_error_set(err, RBL_ERR_VALUE, path, -1,
+                                          "-500 <= elevation <= 9000 m (docs/input-ranges.md)",
+                                          "feature '%s' point %zu: elevation = %g m", nm, i, out->z[i]);
+            poly_free(out);
+            return st;
         }
     return RBL_OK;
 }
@@ -625,7 +638,8 @@ static rbl_status read_latlon_csv(const rbl_csv *csv, poly *out, rbl_error *err)
     for (size_t r = 0; r < csv->row_count; ++r) {
         rbl_status st = rbl_csv_number(csv, r, (size_t)clat, &out->y[r], err);
         if (!st) st = rbl_csv_number(csv, r, (size_t)clon, &out->x[r], err);
-        if (!st && cz >= 0) st = rbl_csv_number(csv, r, (size_t)cz, &out->z[r], err);
+        if (!st && cz >= 0)
+            st = rbl_csv_number_in(csv, r, (size_t)cz, RBL_RANGE_ELEV_MIN_M, RBL_RANGE_ELEV_MAX_M, "m", &out->z[r], err);
         if (!st && (fabs(out->y[r]) > 90.0 || fabs(out->x[r]) > 180.0))
             st = rbl_error_set(err, RBL_ERR_VALUE, csv->path, csv->lines[r], "lat in [-90, 90], lon in [-180, 180]",
                                "lat = %g, lon = %g", out->y[r], out->x[r]);
@@ -804,7 +818,8 @@ static rbl_status bounds_csv(const rbl_csv *csv, poly *left, poly *right, rbl_er
         double v[6] = {0};
         for (int k = 0; k < 6; ++k) {
             if (col[k] < 0) continue;
-            rbl_status st = rbl_csv_number(csv, r, (size_t)col[k], &v[k], err);
+            double lim = k % 3 == 2 ? RBL_RANGE_Z_M : RBL_RANGE_XY_M;
+            rbl_status st = rbl_csv_number_in(csv, r, (size_t)col[k], -lim, lim, "m", &v[k], err);
             if (st) {
                 poly_free(left);
                 poly_free(right);
@@ -910,19 +925,21 @@ static rbl_status centreline_csv(const rbl_csv *csv, double width, poly *left, p
     }
     for (size_t r = 0; r < n && !st; ++r) {
         if (!*geographic) {
-            st = rbl_csv_number(csv, r, (size_t)cx, &x[r], err);
-            if (!st) st = rbl_csv_number(csv, r, (size_t)cy, &y[r], err);
-            if (!st && cz >= 0) st = rbl_csv_number(csv, r, (size_t)cz, &z[r], err);
+            st = rbl_csv_number_in(csv, r, (size_t)cx, -RBL_RANGE_XY_M, RBL_RANGE_XY_M, "m", &x[r], err);
+            if (!st) st = rbl_csv_number_in(csv, r, (size_t)cy, -RBL_RANGE_XY_M, RBL_RANGE_XY_M, "m", &y[r], err);
+            if (!st && cz >= 0) st = rbl_csv_number_in(csv, r, (size_t)cz, -RBL_RANGE_Z_M, RBL_RANGE_Z_M, "m", &z[r], err);
         }
+        /* widths: the magnitudes are checked here, the signs below (TUM's 2D files give both positive) */
         if (!st && cwr >= 0 && cwl >= 0) {
-            st = rbl_csv_number(csv, r, (size_t)cwr, &wr[r], err);
-            if (!st) st = rbl_csv_number(csv, r, (size_t)cwl, &wl[r], err);
+            st = rbl_csv_number_in(csv, r, (size_t)cwr, -RBL_RANGE_WIDTH_M, RBL_RANGE_WIDTH_M, "m", &wr[r], err);
+            if (!st) st = rbl_csv_number_in(csv, r, (size_t)cwl, -RBL_RANGE_WIDTH_M, RBL_RANGE_WIDTH_M, "m", &wl[r], err);
         } else if (!st && cw >= 0) {
             double w = 0.0;
-            st = rbl_csv_number(csv, r, (size_t)cw, &w, err);
+            st = rbl_csv_number_in(csv, r, (size_t)cw, -2.0 * RBL_RANGE_WIDTH_M, 2.0 * RBL_RANGE_WIDTH_M, "m", &w, err);
             wr[r] = wl[r] = 0.5 * w;
         }
-        if (!st && cb >= 0) st = rbl_csv_number(csv, r, (size_t)cb, &b[r], err);
+        if (!st && cb >= 0)
+            st = rbl_csv_number_in(csv, r, (size_t)cb, -RBL_RANGE_BANK_RAD, RBL_RANGE_BANK_RAD, "rad", &b[r], err);
         if (!st && width > 0.0) wr[r] = wl[r] = 0.5 * width;
         if (!st && (wr[r] <= 0.0 || wl[r] <= 0.0))
             st = rbl_error_set(err, RBL_ERR_VALUE, csv->path, csv->lines[r], "positive widths",

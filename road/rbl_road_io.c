@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "rbl_csv.h"
+#include "rbl_range.h"
 #include "rbl_json.h"
 #include "rbl_math.h"
 #include "rbl_road.h"
@@ -73,9 +74,15 @@ rbl_status rbl_road_read(const char *path, int closed, rbl_road **out, rbl_error
     }
     int col[9];
     for (int k = 0; k < 9; ++k) col[k] = rbl_csv_column(&csv, needed[k]);
+    /* the plausible range of each column (docs/input-ranges.md): a corrupt value is refused at its line */
+    static const double lim[9] = {RBL_RANGE_S_M,     RBL_RANGE_XY_M,    RBL_RANGE_XY_M,
+                                  RBL_RANGE_Z_M,     RBL_RANGE_YAW_RAD, RBL_RANGE_PITCH_RAD,
+                                  RBL_RANGE_BANK_RAD, RBL_RANGE_WIDTH_M, RBL_RANGE_WIDTH_M};
+    static const char *const unit[9] = {"m", "m", "m", "m", "rad", "rad", "rad", "m", "m"};
     for (size_t i = 0; i < n && !st; ++i) {
         double v[9];
-        for (int k = 0; k < 9 && !st; ++k) st = rbl_csv_number(&csv, i, (size_t)col[k], &v[k], err);
+        for (int k = 0; k < 9 && !st; ++k)
+            st = rbl_csv_number_in(&csv, i, (size_t)col[k], -lim[k], lim[k], unit[k], &v[k], err);
         if (st) break;
         rbl_ribbon_node *q = &nodes[i];
         q->s = v[0];

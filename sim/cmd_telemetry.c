@@ -174,7 +174,10 @@ static rbl_status place_on_road(session *S, int do_register, int lap, rbl_error 
 static rbl_status place_on_trace(session *S, rbl_error *err) {
     rbl_status st = rbl_track_ref_from_log(&S->log[0], &S->ref, err);
     if (!st) st = rbl_corridor_from_ref(&S->ref, RBL_TRACE_HALF_WIDTH, &S->corridor, err);
-    if (st) return st;
+    if (st) {
+        if (err) snprintf(err->file, sizeof err->file, "%s", S->path[0]); /* the trace is the first log's */
+        return st;
+    }
     for (int k = 1; k < S->n; ++k) {
         rbl_fit_report r;
         char what[160];

@@ -1,6 +1,7 @@
 /* Logged laps: reading (CSV, FastF1 JSON), a track reference, alignment by projection, lap closing. */
 #define _POSIX_C_SOURCE 200809L
 #include "rbl_telemetry.h"
+#include "rbl_range.h"
 
 #include <ctype.h>
 #include <math.h>
@@ -165,7 +166,22 @@ static rbl_status read_fastf1(const char *path, rbl_log *l, rbl_error *err) {
         if (!isfinite(l->t[i]) || !isfinite(l->x[i]) || !isfinite(l->y[i]) || (i && l->t[i] <= l->t[i - 1]))
             return rbl_error_set(err, RBL_ERR_VALUE, path, -1, "finite, increasing position samples",
                                  "position_data sample %zu (t = %g)", i, l->t[i]);
-    return RBL_OK;
+    /* the plausible ranges (docs/input-ranges.md): positions, times, and speeds that are numbers in [0, 200] m/s
+     * sampled forward in time (a null, a negative speed or a clock running backwards is a broken export) */
+    for (size_t i = 0; i < l->count && !st; ++i) {
+        st = rbl_range_check(path, -1, "position_data.X", l->x[i], -RBL_RANGE_XY_M, RBL_RANGE_XY_M, "m", err);
+        if (!st) st = rbl_range_check(path, -1, "position_data.Y", l->y[i], -RBL_RANGE_XY_M, RBL_RANGE_XY_M, "m", err);
+        if (!st) st = rbl_range_check(path, -1, "position_data.Time", l->t[i], -RBL_RANGE_TIME_S, RBL_RANGE_TIME_S, "s", err);
+    }
+    for (size_t i = 0; i < l->v_count && !st; ++i) {
+        if (!isfinite(l->tv[i]) || (i && !(l->tv[i] > l->tv[i - 1])))
+            return rbl_error_set(err, RBL_ERR_VALUE, path, -1, "telemetry.Time finite and increasing",
+                                 "telemetry sample %zu: Time = %g s after %g s", i, l->tv[i], i ? l->tv[i - 1] : 0.0);
+        if (!(l->v[i] >= 0.0 && l->v[i] <= RBL_RANGE_SPEED_MPS))
+            return rbl_error_set(err, RBL_ERR_VALUE, path, -1, "0 <= Speed <= 720 km/h (docs/input-ranges.md)",
+                                 "telemetry sample %zu: Speed = %g km/h", i, l->v[i] * 3.6);
+    }
+    return st;
 }
 
 static int colspec(const char *columns, const char *key, char *out, size_t n) {
@@ -227,10 +243,10 @@ static rbl_status read_csv_log(const char *path, const char *columns, rbl_log *l
     l->has_positions = 1;
     l->logged_lap_time = NAN;
     for (size_t r = 0; r < n && !st; ++r) {
-        st = rbl_csv_number(&csv, r, (size_t)it, &l->t[r], err);
+        st = rbl_csv_number_in(&csv, r, (size_t)it, -RBL_RANGE_TIME_S, RBL_RANGE_TIME_S, "s", &l->t[r], err);
         if (!st) st = rbl_csv_number(&csv, r, (size_t)iv, &l->v[r], err);
-        if (!st) st = rbl_csv_number(&csv, r, (size_t)ix, &l->x[r], err);
-        if (!st) st = rbl_csv_number(&csv, r, (size_t)iy, &l->y[r], err);
+        if (!st) st = rbl_csv_number_in(&csv, r, (size_t)ix, -RBL_RANGE_XY_M, RBL_RANGE_XY_M, "m", &l->x[r], err);
+        if (!st) st = rbl_csv_number_in(&csv, r, (size_t)iy, -RBL_RANGE_XY_M, RBL_RANGE_XY_M, "m", &l->y[r], err);
         if (st) break;
         l->v[r] *= vscale;
         l->tv[r] = l->t[r];
@@ -285,6 +301,15 @@ static rbl_status ref_from_points(const double *x, const double *y, size_t n, rb
     rbl_spline_destroy(&sx);
     rbl_spline_destroy(&sy);
     double L = fs[m];
+    /* a trace that does not go anywhere (every sample at one point, a loop of less than a metre) has no stations
+     * to project on: refuse it here, where the length is known, instead of dividing by a count of 0 later */
+    if (!(L >= RBL_TRACK_REF_MIN_LENGTH)) {
+        free(fx);
+        free(fy);
+        free(fs);
+        return rbl_error_set(err, RBL_ERR_GEOMETRY, NULL, -1, "a trace at least 100 m long (a lap's positions)",
+                             "the positions span a trace of %.3g m", L);
+    }
     size_t c = (size_t)floor(L);
     ref->count = c;
     ref->length = L;

@@ -56,8 +56,10 @@ typedef struct rbl_track_ref {
     double length;        /* m, length of the closed polyline */
 } rbl_track_ref;
 
+/* The shortest trace a reference may have, m: a log whose positions span less does not go round a track. */
+#define RBL_TRACK_REF_MIN_LENGTH 100.0
 /* The reference from a log's own positions (a periodic spline through them), into *ref (overwritten; at
- * least 8 positions, else RBL_ERR_VALUE). */
+ * least 8 positions, else RBL_ERR_VALUE; a trace shorter than RBL_TRACK_REF_MIN_LENGTH is RBL_ERR_GEOMETRY). */
 rbl_status rbl_track_ref_from_log(const rbl_log *log, rbl_track_ref *ref, rbl_error *err);
 /* The reference from a ribbon's centreline (ENU, m), into *ref (overwritten). */
 rbl_status rbl_track_ref_from_road(const rbl_road *road, rbl_track_ref *ref, rbl_error *err);

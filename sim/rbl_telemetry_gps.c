@@ -13,6 +13,7 @@
 #include <strings.h>
 
 #include "rbl_csv.h"
+#include "rbl_range.h"
 #include "rbl_road_input.h"
 
 /* ---- small text helpers ---- */
@@ -372,6 +373,9 @@ static rbl_status read_vbo(const char *path, char **lines, size_t nlines, rbl_lo
 /* ---- GPX through OGR ---- */
 
 static rbl_status read_gpx(const char *path, rbl_log *l, rbl_error *err) {
+    /* GDAL reads a non-numeric <ele> or <speed> as 0: check the numbers as text first */
+    rbl_status cst = rbl_gpx_check_numbers(path, err);
+    if (cst) return cst;
     GDALAllRegister();
     const char *opts[] = {"GPX_USE_EXTENSIONS=YES", NULL};
     GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_VECTOR | GDAL_OF_READONLY, NULL, opts, NULL);

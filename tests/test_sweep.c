@@ -353,7 +353,7 @@ static void spec_errors(void **state) {
     expect_spec_error("e_key.yaml", HEAD "axes:\n  - key: chassis.mas\n    values: [1]\n", RBL_ERR_VALUE,
                       "unknown vehicle key 'chassis.mas'");
     expect_spec_error("e_value.yaml", HEAD "axes:\n  - key: chassis.mass\n    values: [250, -3]\n", RBL_ERR_VALUE,
-                      "point 1 (chassis.mass = -3) of vehicle supersport: chassis.mass = -3, expected mass > 0 kg");
+                      "point 1 (chassis.mass = -3) of vehicle supersport: chassis.mass = -3, expected 20 <= chassis.mass <= 5000 kg");
     expect_spec_error("e_level.yaml", HEAD "levels: [1, 3]\n", RBL_ERR_VALUE, "levels[1] = '3'");
     expect_spec_error("e_model.yaml", HEAD "road_models: [3D]\n", RBL_ERR_VALUE, "road_models[0] = '3D'");
     expect_spec_error("e_line.yaml", HEAD "lines: [fixed, fixed]\n", RBL_ERR_VALUE, "lines[1] = 'fixed' repeats");

@@ -16,6 +16,17 @@ static rbl_vehicle *make(rbl_vehicle_def d) {
     return v;
 }
 
+/* The analytic limit cases of MODEL §5.7 (an engine that never binds, torque_scale 1e3; contact down to 1e-12
+ * m/s^2) lie outside the physical ranges a file may have (docs/input-ranges.md) on purpose: the validator
+ * refuses them, and the model itself is checked on them. */
+static rbl_vehicle *make_limit_case(rbl_vehicle_def d) {
+    rbl_error e;
+    assert_int_equal(rbl_vehicle_def_validate(&d, NULL, &e), RBL_ERR_VALUE);
+    rbl_vehicle *v = rbl_vehicle_create(&d);
+    assert_non_null(v);
+    return v;
+}
+
 /* §5.7-1: flat circle: V_lim = sqrt(mu_y g R), lean atan(mu_y), the envelope shrinks to the coasting point */
 static void flat_circle(void **state) {
     (void)state;
@@ -78,7 +89,7 @@ static void straight_acceleration(void **state) {
     rbl_vehicle_def d = rbl_vehicle_def_default();
     d.torque_scale = 1e3;
     d.drag_area = 0.0;
-    rbl_vehicle *v = make(d);
+    rbl_vehicle *v = make_limit_case(d);
     rbl_bounds b;
     rbl_vehicle_bounds(v, 20.0, G, 0.0, &b);
     assert_rel(b.ax_max, 0.69 * G / 0.66, 1e-12);
@@ -90,7 +101,7 @@ static void straight_acceleration(void **state) {
     /* wheelie impossible (h small), no rolling resistance: the rear-traction limit */
     d.cog_height = 0.3;
     d.rolling_coeff = 0.0;
-    v = make(d);
+    v = make_limit_case(d);
     rbl_vehicle_bounds(v, 20.0, G, 0.0, &b);
     assert_rel(b.ax_max, 1.18 * 0.71 * G / (1.40 - 1.18 * 0.3), 1e-12);
     assert_int_equal(b.limit_max, RBL_LIMIT_GRIP);
@@ -149,7 +160,7 @@ static void crest_and_valley(void **state) {
     (void)state;
     rbl_vehicle_def d = rbl_vehicle_def_default();
     d.contact_min = 1e-12;
-    rbl_vehicle *v = make(d);
+    rbl_vehicle *v = make_limit_case(d);
     double Rv = 100.0;
     rbl_path_point crest = {0.0, -1.0 / Rv, 0.0, G};
     rbl_limit lim;
@@ -176,7 +187,7 @@ static void crest_and_valley(void **state) {
     d = rbl_vehicle_def_default();
     d.drag_area = 0.0;
     d.torque_scale = 1e3;
-    v = make(d);
+    v = make_limit_case(d);
     rbl_bounds b1, b2;
     rbl_vehicle_bounds(v, 30.0, G, 0.0, &b1);
     rbl_vehicle_bounds(v, 30.0, 0.6 * G, 0.0, &b2);
@@ -191,7 +202,7 @@ static void model_properties(void **state) {
     d.drag_area = 0.0;
     d.rolling_coeff = 0.0;
     d.torque_scale = 1e3;
-    rbl_vehicle *v = make(d);
+    rbl_vehicle *v = make_limit_case(d);
     rbl_bounds b;
     rbl_vehicle_bounds(v, 0.0, G, 0.0, &b);
     assert_near(b.ax_max / G, 1.045, 0.0005);  /* wheelie */
@@ -200,7 +211,7 @@ static void model_properties(void **state) {
     /* lean effect, flat, 20 m/s, engine unlimited, drag and rolling resistance on */
     d = rbl_vehicle_def_default();
     d.torque_scale = 1e3;
-    v = make(d);
+    v = make_limit_case(d);
     static const double ay_g[3] = {0.0, 0.2, 0.4}, expect[3] = {1.019, 1.039, 1.017};
     for (int k = 0; k < 3; ++k) {
         rbl_vehicle_bounds(v, 20.0, G, ay_g[k] * G, &b);

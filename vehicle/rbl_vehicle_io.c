@@ -1,6 +1,7 @@
 /* Vehicle files: YAML through libcyaml (docs/vehicle-file.md), validation, NumPy .npy and CSV g-g-g tables. */
 #define _POSIX_C_SOURCE 200809L
 #include <ctype.h>
+#include <stdint.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -9,6 +10,7 @@
 #include "rbl_csv.h"
 #include "rbl_spline.h"
 #include "rbl_vehicle.h"
+#include "rbl_vehicle_keys.h"
 #include "rbl_yaml.h"
 
 /* ---- validation ---- */
@@ -26,6 +28,10 @@ static rbl_status validate_table(const rbl_vehicle_def *d, const char *file, rbl
     rbl_status st = rbl_axis_check(file, "table.v", t->v, t->v_count, err);
     if (!st) st = rbl_axis_check(file, "table.g_tilde", t->g, t->g_count, err);
     if (st) return st;
+    /* the table's plausible ranges (docs/input-ranges.md): speeds to 200 m/s, accelerations to 100 m/s^2 */
+    CHECK(t->v[0] >= 0.0 && t->v[t->v_count - 1] <= 200.0, "table.v", t->v[t->v_count - 1], "0 <= v <= 200 m/s");
+    CHECK(t->g[0] >= -100.0 && t->g[t->g_count - 1] <= 300.0, "table.g_tilde", t->g[t->g_count - 1],
+          "-100 <= g~ <= 300 m/s^2");
     size_t nvg = t->v_count * t->g_count;
     if (t->form == RBL_TABLE_POLAR) {
         if (!t->alpha || !t->rho)
@@ -33,7 +39,9 @@ static rbl_status validate_table(const rbl_vehicle_def *d, const char *file, rbl
         st = rbl_axis_check(file, "table.alpha", t->alpha, t->alpha_count, err);
         if (st) return st;
         for (size_t i = 0; i < nvg * t->alpha_count; ++i)
-            CHECK(t->rho[i] >= 0.0, "table.rho[i]", t->rho[i], "a finite value >= 0");
+            if (!(t->rho[i] >= 0.0 && t->rho[i] <= 100.0))
+                return rbl_error_set(err, RBL_ERR_VALUE, file, -1, "0 <= rho <= 100 m/s^2", "table.rho[%zu] = %g", i,
+                                     t->rho[i]);
     } else {
         if (!t->ax_max || !t->ax_min || !t->ay_max || !t->exponent)
             return rbl_error_set(err, RBL_ERR_FORMAT, file, -1, "ax_max, ax_min, ay_max, gg_exponent",
@@ -41,13 +49,13 @@ static rbl_status validate_table(const rbl_vehicle_def *d, const char *file, rbl
         for (size_t i = 0; i < nvg; ++i) {
             char f[64];
             snprintf(f, sizeof f, "table.ax_max[%zu]", i);
-            CHECK(t->ax_max[i] > 0.0, f, t->ax_max[i], "a finite value > 0");
+            CHECK(t->ax_max[i] > 0.0 && t->ax_max[i] <= 100.0, f, t->ax_max[i], "0 < ax_max <= 100 m/s^2");
             snprintf(f, sizeof f, "table.ax_min[%zu]", i);
-            CHECK(t->ax_min[i] < 0.0, f, t->ax_min[i], "a finite value < 0");
+            CHECK(t->ax_min[i] < 0.0 && t->ax_min[i] >= -100.0, f, t->ax_min[i], "-100 <= ax_min < 0 m/s^2");
             snprintf(f, sizeof f, "table.ay_max[%zu]", i);
-            CHECK(t->ay_max[i] > 0.0, f, t->ay_max[i], "a finite value > 0");
+            CHECK(t->ay_max[i] > 0.0 && t->ay_max[i] <= 100.0, f, t->ay_max[i], "0 < ay_max <= 100 m/s^2");
             snprintf(f, sizeof f, "table.gg_exponent[%zu]", i);
-            CHECK(t->exponent[i] > 0.0, f, t->exponent[i], "a finite value > 0");
+            CHECK(t->exponent[i] > 0.0 && t->exponent[i] <= 20.0, f, t->exponent[i], "0 < gg_exponent <= 20");
         }
     }
     CHECK(d->table_margin >= 0.0 && d->table_margin < 1.0, "table.margin", d->table_margin, "0 <= margin < 1");
@@ -55,83 +63,39 @@ static rbl_status validate_table(const rbl_vehicle_def *d, const char *file, rbl
 }
 
 rbl_status rbl_vehicle_def_validate(const rbl_vehicle_def *d, const char *file, rbl_error *err) {
-    CHECK(d->gravity > 0.0 && d->gravity < 100.0, "gravity", d->gravity, "0 < g < 100 m/s^2");
-    CHECK(d->v_max >= 0.0, "v_max", d->v_max, "v_max >= 0 m/s (0 = no cap)");
-    CHECK(d->body_length >= 0.0, "body.length", d->body_length, "length >= 0 m");
-    CHECK(d->body_width >= 0.0, "body.width", d->body_width, "width >= 0 m");
-    CHECK(d->body_height >= 0.0, "body.height", d->body_height, "height >= 0 m");
-    CHECK(d->safety_margin >= 0.0, "body.safety_margin", d->safety_margin, "margin >= 0 m");
+    /* gravity first: the per-g keys are converted with it */
+    CHECK(d->gravity >= 1.0 && d->gravity <= 30.0, "gravity", d->gravity, "1 <= gravity <= 30 m/s^2 (docs/input-ranges.md)");
+    /* every key's physical range, from the one key table (rbl_vehicle_keys.c) */
+    rbl_status st = rbl_vehicle_key_check_ranges(d, file, err);
+    if (st) return st;
+    /* the cross-field rules the table cannot hold */
     if (d->kind == RBL_VEHICLE_GG_TABLE) return validate_table(d, file, err);
     if (d->kind == RBL_VEHICLE_GGV) {
-        CHECK(d->mass > 0.0, "ggv.mass", d->mass, "mass > 0 kg");
-        CHECK(d->ggv_drag_coeff >= 0.0, "ggv.drag_coeff", d->ggv_drag_coeff, "drag_coeff >= 0 kg/m");
-        CHECK(d->ggv_exponent > 0.0, "ggv.exponent", d->ggv_exponent, "exponent > 0");
         if (d->ggv_count < 1) return rbl_error_set(err, RBL_ERR_VALUE, file, -1, "at least one row", "ggv.v is empty");
-        rbl_status st = rbl_axis_check(file, "ggv.v", d->ggv_v, d->ggv_count, err);
+        st = rbl_axis_check(file, "ggv.v", d->ggv_v, d->ggv_count, err);
         if (!st && d->machines_count) st = rbl_axis_check(file, "ggv.machines_v", d->machines_v, d->machines_count, err);
-        if (st) return st;
-        for (size_t i = 0; i < d->ggv_count; ++i) {
-            char f[48];
-            snprintf(f, sizeof f, "ggv.ax_max[%zu]", i);
-            CHECK(d->ggv_ax_max[i] > 0.0, f, d->ggv_ax_max[i], "a value > 0 m/s^2");
-            snprintf(f, sizeof f, "ggv.ay_max[%zu]", i);
-            CHECK(d->ggv_ay_max[i] > 0.0, f, d->ggv_ay_max[i], "a value > 0 m/s^2");
-        }
-        for (size_t i = 0; i < d->machines_count; ++i) {
-            char f[48];
-            snprintf(f, sizeof f, "ggv.machines_ax_max[%zu]", i);
-            CHECK(d->machines_ax_max[i] >= 0.0, f, d->machines_ax_max[i], "a value >= 0 m/s^2");
-        }
-        return RBL_OK;
+        return st;
     }
-    CHECK(d->mass > 0.0, "chassis.mass", d->mass, "mass > 0 kg");
-    CHECK(d->wheelbase > 0.0 && d->wheelbase < 10.0, "chassis.wheelbase", d->wheelbase, "0 < w < 10 m");
-    CHECK(d->cog_rear > 0.0 && d->cog_rear < d->wheelbase, "chassis.cog_rear", d->cog_rear,
-          "0 < b < wheelbase (CoG inside the wheelbase)");
-    CHECK(d->cog_height > 0.0 && d->cog_height < 5.0, "chassis.cog_height", d->cog_height, "0 < h < 5 m");
-    CHECK(d->cop_height >= 0.0 && d->cop_height < 5.0, "chassis.cop_height", d->cop_height, "0 <= h_p < 5 m");
-    CHECK(d->drag_area >= 0.0, "aero.drag_area", d->drag_area, "C_dA >= 0 m^2");
-    CHECK(d->air_density >= 0.0 && d->air_density < 5.0, "aero.air_density", d->air_density, "0 <= rho < 5 kg/m^3");
-    CHECK(d->mu_x > 0.0 && d->mu_x < 5.0, "tyres.mu_x", d->mu_x, "0 < mu_x < 5");
-    CHECK(d->mu_y > 0.0 && d->mu_y < 5.0, "tyres.mu_y", d->mu_y, "0 < mu_y < 5");
-    CHECK(d->rolling_coeff >= 0.0 && d->rolling_coeff < 0.5, "tyres.rolling_coeff", d->rolling_coeff,
-          "0 <= f_w < 0.5");
-    CHECK(d->brake_exponent >= 1.0 && d->brake_exponent <= 10.0, "envelope.brake_exponent", d->brake_exponent,
-          "1 <= p <= 10");
-    CHECK(d->contact_min > 0.0 && d->contact_min < d->gravity, "envelope.contact_min_g", d->contact_min / d->gravity,
-          "0 < g~_min < 1 g");
-    CHECK(d->primary_ratio > 0.0, "transmission.primary_ratio", d->primary_ratio, "a ratio > 0");
-    CHECK(d->final_ratio > 0.0, "transmission.final_ratio", d->final_ratio, "a ratio > 0");
-    CHECK(d->wheel_radius > 0.05 && d->wheel_radius < 2.0, "transmission.wheel_radius", d->wheel_radius,
-          "0.05 < r_t < 2 m");
-    CHECK(d->efficiency > 0.0 && d->efficiency <= 1.0, "engine.efficiency", d->efficiency, "0 < eta <= 1");
-    CHECK(d->torque_scale > 0.0, "engine.torque_scale", d->torque_scale, "a scale > 0");
+    CHECK(d->cog_rear < d->wheelbase, "chassis.cog_rear", d->cog_rear, "0 < b < wheelbase (CoG inside the wheelbase)");
+    CHECK(d->contact_min < d->gravity, "envelope.contact_min_g", d->contact_min / d->gravity, "0 < g~_min < 1 g");
     if (d->gear_count < 1 || d->gear_count > RBL_VEHICLE_MAX_GEARS)
         return rbl_error_set(err, RBL_ERR_VALUE, file, -1, "1 to 10 gears", "transmission.gear_ratios has %zu entries",
                              d->gear_count);
-    for (size_t k = 0; k < d->gear_count; ++k) {
-        char f[48];
-        snprintf(f, sizeof f, "transmission.gear_ratios[%zu]", k);
-        CHECK(d->gear_ratio[k] > 0.0, f, d->gear_ratio[k], "a ratio > 0");
-        if (k > 0 && !(d->gear_ratio[k] < d->gear_ratio[k - 1]))
+    /* the number of the first listed gear: gear numbers are what the lap reports, and gear 0 or below drives nothing */
+    if (d->first_gear < 1 || d->first_gear > RBL_VEHICLE_MAX_GEARS)
+        return rbl_error_set(err, RBL_ERR_VALUE, file, -1, "an integer 1 <= first_gear <= 10 (docs/input-ranges.md)",
+                             "transmission.first_gear = %d", d->first_gear);
+    for (size_t k = 1; k < d->gear_count; ++k)
+        if (!(d->gear_ratio[k] < d->gear_ratio[k - 1]))
             return rbl_error_set(err, RBL_ERR_VALUE, file, -1, "decreasing ratios (lowest gear first)",
-                                 "%s = %g after %g", f, d->gear_ratio[k], d->gear_ratio[k - 1]);
-    }
+                                 "transmission.gear_ratios[%zu] = %g after %g", k, d->gear_ratio[k], d->gear_ratio[k - 1]);
     if (d->torque_count < 2)
         return rbl_error_set(err, RBL_ERR_VALUE, file, -1, "at least 2 points", "engine.torque_rpm has %zu entries",
                              d->torque_count);
-    for (size_t i = 0; i < d->torque_count; ++i) {
-        char f[48];
-        snprintf(f, sizeof f, "engine.torque_rpm[%zu]", i);
-        CHECK(d->torque_rpm[i] > 0.0, f, d->torque_rpm[i], "rpm > 0");
-        if (i > 0 && !(d->torque_rpm[i] > d->torque_rpm[i - 1]))
+    for (size_t i = 1; i < d->torque_count; ++i)
+        if (!(d->torque_rpm[i] > d->torque_rpm[i - 1]))
             return rbl_error_set(err, RBL_ERR_VALUE, file, -1, "increasing rpm (a sorted torque table)",
-                                 "%s = %g after %g", f, d->torque_rpm[i], d->torque_rpm[i - 1]);
-        snprintf(f, sizeof f, "engine.torque_nm[%zu]", i);
-        CHECK(d->torque_nm[i] > 0.0, f, d->torque_nm[i], "> 0");
-    }
-    CHECK(d->jerk_v_min > 0.0, "jerk.v_min", d->jerk_v_min, "v_min > 0 m/s");
-    CHECK(d->jerk_floor > 0.0, "jerk.floor", d->jerk_floor, "floor > 0 1/s^2");
+                                 "engine.torque_rpm[%zu] = %g after %g", i, d->torque_rpm[i], d->torque_rpm[i - 1]);
     /* the raw limits must be positive (xa, y) or negative (xd) over the track speed range 5..90 m/s */
     static const char *const names[3] = {"jerk.beta*_xa", "jerk.beta*_xd", "jerk.beta*_y"};
     for (double v = 5.0; v <= 90.0; v += 5.0) {
@@ -205,12 +169,18 @@ rbl_status rbl_npy_read(const char *path, double **data, size_t shape[4], size_t
             free(buf);
             return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "up to 4 integer dimensions", "shape in %s", header);
         }
+        /* the element count must fit the file: refuse a shape whose product overflows before comparing */
+        if (v > 0 && count > (SIZE_MAX / 8) / v) {
+            free(buf);
+            return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a shape that fits the file",
+                                 "shape in %s: more elements than the file can hold", header);
+        }
         shape[(*ndim)++] = v;
         count *= v;
         lp = end;
     }
     size_t off = hstart + hlen;
-    if (off + count * 8 > len) {
+    if (count > (len - off) / 8) {
         free(buf);
         return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "8 bytes per element", "file too short for its shape");
     }
@@ -338,27 +308,35 @@ static rbl_status table_from_csv(const char *path, rbl_table_form form, rbl_gg_t
     return st;
 }
 
+/* An axis of the table: a 1-D .npy of at least one value, increasing (checked by the validator); a scalar or a
+ * 2-D array is an error naming its own file (its shape would otherwise be read from unset dimensions). */
+static rbl_status npy_axis(const char *dir, const char *name, double **out, size_t *count, rbl_error *err) {
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s.npy", dir, name);
+    size_t shape[4] = {0, 0, 0, 0}, nd = 0;
+    rbl_status st = rbl_npy_read(path, out, shape, &nd, err);
+    if (st) return st;
+    if (nd != 1 || shape[0] < 1) {
+        free(*out);
+        *out = NULL;
+        return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a 1-D array of at least one value (shape (n,))",
+                             "an array of %zu dimensions%s", nd, nd == 0 ? " (a scalar)" : "");
+    }
+    *count = shape[0];
+    return RBL_OK;
+}
+
 rbl_status rbl_gg_table_load(const char *path, rbl_table_form form, rbl_gg_table *t, rbl_error *err) {
     memset(t, 0, sizeof *t);
     size_t len = strlen(path);
     if (len > 4 && strcmp(path + len - 4, ".csv") == 0) return table_from_csv(path, form, t, err);
     /* a directory of .npy files */
     t->form = form;
-    size_t shape[4], nd;
-    char p[1024];
-    snprintf(p, sizeof p, "%s/v_list.npy", path);
-    rbl_status st = rbl_npy_read(p, &t->v, shape, &nd, err);
-    if (!st) t->v_count = shape[0];
-    if (!st) {
-        snprintf(p, sizeof p, "%s/g_list.npy", path);
-        st = rbl_npy_read(p, &t->g, shape, &nd, err);
-        if (!st) t->g_count = shape[0];
-    }
+    rbl_status st = npy_axis(path, "v_list", &t->v, &t->v_count, err);
+    if (!st) st = npy_axis(path, "g_list", &t->g, &t->g_count, err);
     size_t nvg = t->v_count * t->g_count;
     if (!st && form == RBL_TABLE_POLAR) {
-        snprintf(p, sizeof p, "%s/alpha_list.npy", path);
-        st = rbl_npy_read(p, &t->alpha, shape, &nd, err);
-        if (!st) t->alpha_count = shape[0];
+        st = npy_axis(path, "alpha_list", &t->alpha, &t->alpha_count, err);
         if (!st) st = npy_into(path, "rho", nvg * t->alpha_count, &t->rho, err);
     } else if (!st) {
         st = npy_into(path, "ax_max", nvg, &t->ax_max, err);
@@ -394,7 +372,7 @@ typedef struct y_engine {
 } y_engine;
 typedef struct y_trans {
     double primary_ratio, final_ratio, wheel_radius;
-    int *first_gear;
+    double *first_gear;
     double *gear_ratios;
     unsigned gear_ratios_count;
 } y_trans;
@@ -461,7 +439,7 @@ static const cyaml_schema_field_t engine_fields[] = {
 static const cyaml_schema_field_t trans_fields[] = {
     REQ("primary_ratio", y_trans, primary_ratio), REQ("final_ratio", y_trans, final_ratio),
     REQ("wheel_radius", y_trans, wheel_radius),
-    CYAML_FIELD_INT_PTR("first_gear", CYAML_FLAG_OPTIONAL, y_trans, first_gear),
+    OPT("first_gear", y_trans, first_gear),
     SEQ("gear_ratios", 0, y_trans, gear_ratios), CYAML_FIELD_END};
 static const cyaml_schema_field_t jerk_fields[] = {
     REQ("beta0_xa", y_jerk, beta0_xa), REQ("beta1_xa", y_jerk, beta1_xa), REQ("beta0_xd", y_jerk, beta0_xd),
@@ -523,10 +501,37 @@ static rbl_status missing(const char *file, const char *key, const char *kind, r
                          kind);
 }
 
+/* A value written with a unit ("mass: 255 kg"): libcyaml would read the number and drop the unit, so a file in
+ * other units than the documented SI ones would load silently wrong. */
+static rbl_status check_units(const char *path, rbl_error *err) {
+    rbl_yaml_scalar s;
+    if (!rbl_yaml_find_number_with_text(path, &s)) return RBL_OK;
+    const char *unit = rbl_vehicle_key_unit(s.key);
+    char expected[160];
+    if (unit[0] && strcmp(unit, "-") != 0)
+        snprintf(expected, sizeof expected, "a plain number in %s, without a unit (docs/vehicle-file.md)", unit);
+    else
+        snprintf(expected, sizeof expected, "a plain number without a unit (docs/vehicle-file.md)");
+    return rbl_error_set(err, RBL_ERR_FORMAT, path, s.line, expected, "%s = '%s'", s.key, s.text);
+}
+
+/* The line of the key a validation message names ("chassis.mass = ..." -> the line of chassis.mass). */
+static void locate_key_line(const char *path, rbl_error *err) {
+    if (!err || err->row >= 0 || strcmp(err->file, path) != 0) return;
+    char key[128];
+    size_t n = strcspn(err->what, " ");
+    if (n == 0 || n >= sizeof key) return;
+    memcpy(key, err->what, n);
+    key[n] = '\0';
+    err->row = rbl_yaml_key_line(path, key);
+}
+
 rbl_status rbl_vehicle_def_load(const char *path, rbl_vehicle_def *def, rbl_error *err) {
     *def = rbl_vehicle_def_default();
     y_vehicle *y = NULL;
-    rbl_status st = rbl_yaml_load(path, &vehicle_schema, (void **)&y, err);
+    rbl_status st = check_units(path, err);
+    if (st) return st;
+    st = rbl_yaml_load(path, &vehicle_schema, (void **)&y, err);
     if (st) return st;
     if (y->name) snprintf(def->name, sizeof def->name, "%s", y->name);
     if (y->gravity) def->gravity = *y->gravity;
@@ -560,8 +565,18 @@ rbl_status rbl_vehicle_def_load(const char *path, rbl_vehicle_def *def, rbl_erro
             def->primary_ratio = y->transmission->primary_ratio;
             def->final_ratio = y->transmission->final_ratio;
             def->wheel_radius = y->transmission->wheel_radius;
-            if (y->transmission->first_gear) def->first_gear = *y->transmission->first_gear;
-            st = copy_seq(path, "transmission.gear_ratios", y->transmission->gear_ratios,
+            /* read as a number so that 1.5 or 2147483647 is refused rather than truncated or overflowed */
+            if (y->transmission->first_gear) {
+                double g = *y->transmission->first_gear;
+                if (!(g >= 1.0 && g <= RBL_VEHICLE_MAX_GEARS) || g != floor(g))
+                    st = rbl_error_set(err, RBL_ERR_VALUE, path, rbl_yaml_key_line(path, "transmission.first_gear"),
+                                       "an integer 1 <= first_gear <= 10 (docs/input-ranges.md)",
+                                       "transmission.first_gear = %.10g", g);
+                else
+                    def->first_gear = (int)g;
+            }
+            if (!st)
+                st = copy_seq(path, "transmission.gear_ratios", y->transmission->gear_ratios,
                           y->transmission->gear_ratios_count, def->gear_ratio, RBL_VEHICLE_MAX_GEARS, &def->gear_count,
                           err);
         }
@@ -621,6 +636,8 @@ rbl_status rbl_vehicle_def_load(const char *path, rbl_vehicle_def *def, rbl_erro
             else
                 snprintf(full, sizeof full, "%.*s/%s", (int)(slash - path), path, tp);
             if (!st) st = rbl_gg_table_load(full, form, &def->table, err);
+            /* the table's own values are reported against the table's file, not the vehicle file */
+            if (!st) st = validate_table(def, full, err);
         }
     } else if (strcmp(kind, "ggv") == 0) {
         def->kind = RBL_VEHICLE_GGV;
@@ -654,6 +671,9 @@ rbl_status rbl_vehicle_def_load(const char *path, rbl_vehicle_def *def, rbl_erro
     }
     rbl_yaml_free(&vehicle_schema, y);
     if (!st) st = rbl_vehicle_def_validate(def, path, err);
-    if (st) rbl_vehicle_def_free(def);
+    if (st) {
+        locate_key_line(path, err);
+        rbl_vehicle_def_free(def);
+    }
     return st;
 }

@@ -4,7 +4,8 @@
  * Sweeps and sensitivities change one definition field at a time by name: set the value, then validate the
  * whole definition once (rbl_vehicle_def_validate), so that a combination that breaks a cross-field rule
  * (cog_rear < wheelbase, decreasing gear ratios) is caught like a bad file. Values are in the file's units
- * (envelope.contact_min_g in g; everything else SI). Every key also has a documented sensitivity step. */
+ * (envelope.contact_min_g in g; everything else SI). Every key also has a documented sensitivity step and a
+ * physical range (docs/input-ranges.md): this table is the one place where the vehicle keys are listed. */
 #ifndef RBL_VEHICLE_KEYS_H
 #define RBL_VEHICLE_KEYS_H
 
@@ -33,6 +34,15 @@ double rbl_vehicle_key_step(const rbl_vehicle_def *def, const char *key);
 
 /* The unit of key as printed in tables ("kg", "m", "-"); "" for unknown keys. */
 const char *rbl_vehicle_key_unit(const char *key);
+
+/* Check every value of def's kind against its key's documented physical range (docs/input-ranges.md; lists
+ * entry by entry): RBL_ERR_VALUE naming the key (with its index), the value and the range, file as the
+ * message's file (may be NULL). rbl_vehicle_def_validate calls it before its cross-field rules. */
+rbl_status rbl_vehicle_key_check_ranges(const rbl_vehicle_def *def, const char *file, rbl_error *err);
+
+/* The physical range [*min, *max] of key (file units; an index is ignored); -1 for unknown keys, else 0. min and
+ * max may be NULL. */
+int rbl_vehicle_key_range(const char *key, double *min, double *max);
 
 /* Bytes of one key path, with its NUL. */
 #define RBL_VEHICLE_KEY_LEN 48

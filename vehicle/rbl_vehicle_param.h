@@ -1,4 +1,4 @@
-/* vehicle/: the main parameters of a vehicle definition by name, for tools that change a loaded vehicle (the
+/* vehicle/ (implemented with the key table in rbl_vehicle_keys.c): the main parameters of a vehicle definition by name, for tools that change a loaded vehicle (the
  * `serve` preview's sliders) and must say which line of the vehicle file a change corresponds to.
  *
  * A parameter's name is its key path in the vehicle file (docs/vehicle-file.md), e.g. "chassis.mass", so that
@@ -21,9 +21,8 @@ typedef struct rbl_vehicle_param_info {
     const char *unit;      /* SI unit, "-" when dimensionless */
     rbl_vehicle_kind kind; /* the vehicle kind that has it */
     double lo, hi;         /* a sensible interactive range, for sliders */
-    double min, max;       /* the values rbl_vehicle_param_set accepts: physically possible ones, narrower than the
-                            * validator's where its range is open (a mass of 1e308 kg passes the validator, and the
-                            * lap then does not end) */
+    double min, max;       /* the values rbl_vehicle_param_set accepts: the key's physical range, the one the
+                            * validator checks (rbl_vehicle_keys.h, docs/input-ranges.md) */
 } rbl_vehicle_param_info;
 
 /* The parameters, in display order; k < rbl_vehicle_param_count(). Never NULL for a valid k. */

@@ -33,6 +33,7 @@ int rbl_cmd_bench(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    if ((done = rbl_cli_no_positional(&a, "bench")) >= 0) return done;
     const char *ex = rbl_args_get(&a, "examples");
     if (!ex) ex = RBL_EXAMPLES_DIR;
     double rep_d;

@@ -352,6 +352,7 @@ int rbl_cmd_crosscheck(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    if ((done = rbl_cli_no_positional(&a, "crosscheck")) >= 0) return done;
     rbl_plot_format pf = RBL_PLOT_PNG;
     if (rbl_cli_plot_format(&a, "crosscheck", &pf)) return 2;
     rbl_sim_inputs in;
@@ -362,7 +363,7 @@ int rbl_cmd_crosscheck(int argc, char **argv) {
     ocp_data o;
     if (ocp_read(in.path_path, &o, &err)) return rbl_cli_fail(&err);
     rbl_sim_run run;
-    if (rbl_sim_load(&in, &run, &err) || rbl_profile_run(run.profile, &err)) {
+    if (rbl_sim_load(&in, &run, &err) || rbl_sim_check_lap(&run, rbl_profile_run(run.profile, &err), &err)) {
         ocp_free(&o);
         rbl_sim_free(&run);
         return rbl_cli_fail(&err);

@@ -46,14 +46,18 @@ int rbl_cmd_envelope(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    if ((done = rbl_cli_no_positional(&a, "envelope")) >= 0) return done;
     const char *vpath = rbl_args_get(&a, "vehicle");
     if (!vpath) return rbl_cli_usage("envelope", "missing --vehicle V.yaml");
     const char *queries[RBL_CLI_MAX];
     int nq = rbl_args_all(&a, "query", queries, RBL_CLI_MAX);
     double qv[RBL_CLI_MAX][3];
     for (int i = 0; i < nq; ++i)
-        if (parse3(queries[i], qv[i]) != 0 || qv[i][0] < 0.0)
-            return rbl_cli_usage("envelope", "--query %s: expected V,GTILDE,AY with V >= 0", queries[i]);
+        /* the plausible state of a vehicle (docs/input-ranges.md): the envelope is not defined at 1e308 m/s */
+        if (parse3(queries[i], qv[i]) != 0 || !(qv[i][0] >= 0.0 && qv[i][0] <= 200.0) ||
+            !(fabs(qv[i][1]) <= 300.0) || !(fabs(qv[i][2]) <= 300.0))
+            return rbl_cli_usage("envelope", "--query %s: expected V,GTILDE,AY with 0 <= V <= 200 m/s and |GTILDE|, |AY| <= "
+                                 "300 m/s^2", queries[i]);
     rbl_plot_options po = rbl_plot_options_default();
     if (rbl_cli_plot_format(&a, "envelope", &po.format) || rbl_cli_units(&a, "envelope", &po.units)) return 2;
     double v_step, g_step, na;

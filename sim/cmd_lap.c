@@ -53,6 +53,7 @@ int rbl_cmd_lap(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    if ((done = rbl_cli_no_positional(&a, "lap")) >= 0) return done;
     rbl_plot_options po = rbl_plot_options_default();
     const char *report = NULL;
     if (rbl_cli_plot_format(&a, "lap", &po.format) || rbl_cli_units(&a, "lap", &po.units) ||

@@ -286,6 +286,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    if ((done = rbl_cli_no_positional(&a, "optimize")) >= 0) return done;
     const char *out = rbl_args_get(&a, "o"), *sum = rbl_args_get(&a, "summary"), *pdir = rbl_args_get(&a, "plot-dir");
     rbl_sim_inputs in;
     rbl_sim_inputs_default(&in);

@@ -44,7 +44,7 @@ static rbl_status centre_lap(const char *road, const char *veh, double *time, rb
     rbl_sim_run run;
     rbl_status st = rbl_sim_load(&in, &run, err);
     if (st) return st;
-    st = rbl_profile_run(run.profile, err);
+    st = rbl_sim_check_lap(&run, rbl_profile_run(run.profile, err), err);
     if (!st) *time = rbl_profile_lap(run.profile)->lap_time;
     rbl_sim_free(&run);
     return st;

@@ -266,6 +266,7 @@ int rbl_cmd_sensitivity(int argc, char **argv) {
     rbl_error err;
     int code = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (code >= 0) return code;
+    if ((code = rbl_cli_no_positional(&a, "sensitivity")) >= 0) return code;
     const char *road = rbl_args_get(&a, "road"), *vfile = rbl_args_get(&a, "vehicle"), *line = rbl_args_get(&a, "line");
     if (!road) return rbl_cli_usage("sensitivity", "missing --road ROAD.csv");
     if (!vfile) return rbl_cli_usage("sensitivity", "missing --vehicle V.yaml");

@@ -90,6 +90,7 @@ int rbl_cmd_serve(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    if ((done = rbl_cli_no_positional(&a, "serve")) >= 0) return done;
     rbl_serve_config cfg;
     rbl_serve_config_default(&cfg);
     rbl_http_options ho;

@@ -103,7 +103,7 @@ static rbl_status run_one(const char *road, const char *veh, const rbl_sim_input
         rbl_optimize_result r;
         st = rbl_optimize(run.road, run.vehicle, run.path, NULL, &o, NULL, &r, err);
     }
-    if (!st) st = rbl_profile_run(run.profile, err);
+    if (!st) st = rbl_sim_check_lap(&run, rbl_profile_run(run.profile, err), err);
     if (st) {
         if (err && !err->file[0]) snprintf(err->file, sizeof err->file, "%s", road);
         rbl_sim_free(&run);
@@ -476,6 +476,7 @@ int rbl_cmd_study(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    if ((done = rbl_cli_no_positional(&a, "study")) >= 0) return done;
     const char *veh = rbl_args_get(&a, "vehicle"), *dir = rbl_args_get(&a, "o"), *report = NULL;
     const char *roads[MAX_ROADS + 1], *labels[MAX_ROADS + 1];
     int nr = rbl_args_all(&a, "road", roads, MAX_ROADS + 1), nl = rbl_args_all(&a, "label", labels, MAX_ROADS + 1);

@@ -302,6 +302,7 @@ int rbl_cmd_telemetry(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    if ((done = rbl_cli_no_positional(&a, "telemetry")) >= 0) return done;
     rbl_plot_options po = rbl_plot_options_default();
     const char *report = NULL, *dir = rbl_args_get(&a, "o"), *sectors_text = rbl_args_get(&a, "sectors");
     if (rbl_cli_plot_format(&a, "telemetry", &po.format) || rbl_cli_units(&a, "telemetry", &po.units) ||

@@ -113,6 +113,12 @@ int rbl_cli_usage(const char *cmd, const char *fmt, ...) {
 
 int rbl_cli_tty(void) { return isatty(2); }
 
+int rbl_cli_no_positional(const rbl_args *a, const char *cmd) {
+    const char *pos[1];
+    if (rbl_args_positional(a, pos, 1) == 0) return -1;
+    return rbl_cli_usage(cmd, "unexpected argument '%s': this command takes options only", pos[0]);
+}
+
 int rbl_cli_begin(int argc, char **argv, const char *const *with_value, const char *const *flags, const char *help,
                   rbl_args *args, rbl_error *err) {
     rbl_optspec spec = {with_value, flags};

@@ -57,6 +57,10 @@ int rbl_cli_usage(const char *cmd, const char *fmt, ...)
 #endif
     ;
 
+/* A command that takes options only: a stray positional argument (a forgotten option name, "lap road.csv") is a
+ * usage error naming it, printed; returns 2 then, else -1. */
+int rbl_cli_no_positional(const rbl_args *args, const char *cmd);
+
 /* 1 when stderr is a terminal (progress output). */
 int rbl_cli_tty(void);
 

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -286,19 +287,98 @@ rbl_status rbl_sim_run_lap(rbl_sim_run *run, const char *cmd, FILE *warn, const 
     *evaluator = po.integrator == RBL_INTEGRATOR_CVODE ? "CVODE" : (po.integrator == RBL_INTEGRATOR_GRID ? "station grid" : "explicit");
     rbl_profile_set_options(run->profile, &po);
     rbl_status stt = rbl_profile_run(run->profile, err);
-    if (!stt || po.integrator != RBL_INTEGRATOR_CVODE || stt == RBL_ERR_INFEASIBLE) return stt;
+    if (!stt || po.integrator != RBL_INTEGRATOR_CVODE || stt == RBL_ERR_INFEASIBLE) return rbl_sim_check_lap(run, stt, err);
     /* degrade: a looser tolerance, then the grid */
     if (warn) fprintf(warn, "ribbonlap %s: warning: %s; retrying CVODE with rtol 1e-6\n", cmd, err->what);
     po.rtol = 1e-6;
     rbl_profile_set_options(run->profile, &po);
     *evaluator = "CVODE (rtol 1e-6)";
     stt = rbl_profile_run(run->profile, err);
-    if (!stt) return stt;
+    if (!stt) return rbl_sim_check_lap(run, stt, err);
     if (warn)
         fprintf(warn, "ribbonlap %s: warning: %s; the lap below is the station grid's (--integrator grid)\n", cmd,
                 err->what);
     po.integrator = RBL_INTEGRATOR_GRID;
     rbl_profile_set_options(run->profile, &po);
     *evaluator = "station grid";
-    return rbl_profile_run(run->profile, err);
+    return rbl_sim_check_lap(run, rbl_profile_run(run->profile, err), err);
+}
+
+/* ---- an infeasible vehicle: the key most likely responsible ---- */
+
+/* One suspect: how far the value lies from the Supersport's in the direction that slows a lap (dir +1: larger is
+ * slower, -1: smaller is slower, 0: either way), as |log| of the ratio. */
+typedef struct suspect {
+    const char *key;
+    double value, reference;
+    int dir;
+} suspect;
+
+static double slowness(const suspect *s) {
+    double eps = 1e-3 * fabs(s->reference) + 1e-9;
+    double r = log((fabs(s->value) + eps) / (fabs(s->reference) + eps));
+    return s->dir == 0 ? fabs(r) : (double)s->dir * r;
+}
+
+/* The key of def most likely responsible for a lap it cannot drive. A motorcycle that no gear drives at the
+ * minimum speed is its gearing; otherwise the value furthest from the reference bike's, slower-wise. */
+static const char *suspect_key(const rbl_vehicle *veh) {
+    const rbl_vehicle_def *d = rbl_vehicle_get_def(veh);
+    if (d->kind == RBL_VEHICLE_GG_TABLE) return d->table_margin > 0.5 ? "table.margin" : "table.path";
+    if (d->kind == RBL_VEHICLE_GGV) {
+        if (d->machines_count) return "ggv.machines_ax_max";
+        return d->ggv_drag_coeff * 25.0 / d->mass > 1.0 ? "ggv.drag_coeff" : "ggv.ax_max";
+    }
+    rbl_vehicle_def ref = rbl_vehicle_def_default();
+    double torque = 0.0, torque_ref = 0.0;
+    for (size_t i = 0; i < d->torque_count; ++i) torque = fmax(torque, d->torque_nm[i]);
+    for (size_t i = 0; i < ref.torque_count; ++i) torque_ref = fmax(torque_ref, ref.torque_nm[i]);
+    const suspect all[] = {
+        {"chassis.mass", d->mass, ref.mass, 1},
+        {"engine.torque_scale", d->torque_scale, ref.torque_scale, -1},
+        {"engine.torque_nm", torque, torque_ref, -1},
+        {"engine.efficiency", d->efficiency, ref.efficiency, -1},
+        {"aero.drag_area", d->drag_area, ref.drag_area, 1},
+        {"tyres.rolling_coeff", d->rolling_coeff, ref.rolling_coeff, 1},
+        {"tyres.mu_x", d->mu_x, ref.mu_x, -1},
+        {"tyres.mu_y", d->mu_y, ref.mu_y, -1},
+        {"transmission.primary_ratio", d->primary_ratio, ref.primary_ratio, 0},
+        {"transmission.final_ratio", d->final_ratio, ref.final_ratio, 0},
+        {"transmission.gear_ratios", d->gear_ratio[0], ref.gear_ratio[0], 0},
+        {"transmission.wheel_radius", d->wheel_radius, ref.wheel_radius, 0},
+    };
+    size_t n = sizeof all / sizeof all[0], best = 0;
+    /* no gear drives at the minimum speed: the gearing (the ratio furthest from the reference) */
+    int gear = 0;
+    rbl_vehicle_engine_force(veh, RBL_SIM_LAP_MIN_SPEED, &gear, NULL);
+    size_t from = gear == 0 ? 8 : 0;
+    best = from;
+    for (size_t k = from; k < n; ++k)
+        if (slowness(&all[k]) > slowness(&all[best])) best = k;
+    return all[best].key;
+}
+
+rbl_status rbl_sim_check_lap(const rbl_sim_run *run, rbl_status st, rbl_error *err) {
+    const char *file = run->inputs.vehicle_path ? run->inputs.vehicle_path : "the vehicle";
+    if (st == RBL_ERR_INFEASIBLE) {
+        char what[300];
+        snprintf(what, sizeof what, "%.200s", err ? err->what : "no admissible speed");
+        const char *key = suspect_key(run->vehicle);
+        return rbl_error_set(err, RBL_ERR_INFEASIBLE, file, -1,
+                             "a vehicle that can drive the lap (docs/input-ranges.md: infeasible vehicles)",
+                             "the vehicle cannot lap %s (%s); most likely %s", run->inputs.road_path ? run->inputs.road_path : "the road",
+                             what, key);
+    }
+    if (st) return st;
+    const rbl_lap *lap = rbl_profile_lap(run->profile);
+    double L = rbl_road_length(run->road);
+    int slow = !(lap->v_max >= RBL_SIM_LAP_MIN_SPEED);
+    int long_lap = !(lap->lap_time <= RBL_SIM_LAP_TIME_FACTOR * L / RBL_SIM_LAP_MIN_SPEED);
+    if (!slow && !long_lap) return RBL_OK;
+    const char *key = suspect_key(run->vehicle);
+    return rbl_error_set(err, RBL_ERR_INFEASIBLE, file, -1,
+                         "a vehicle that reaches 5 m/s and laps at an average of 1.25 m/s or more (docs/input-ranges.md)",
+                         "the vehicle cannot lap %s: %s; most likely %s",
+                         run->inputs.road_path ? run->inputs.road_path : "the road",
+                         slow ? "its top speed stays under 5 m/s" : "the lap would take more than 4 L / (5 m/s)", key);
 }

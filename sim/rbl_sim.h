@@ -61,6 +61,18 @@ const char *rbl_sim_jerk_name(rbl_jerk_level j);
 rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *err);
 /* Apply "key=value" changes to a loaded vehicle definition and validate it again (file names the vehicle). */
 rbl_status rbl_sim_apply_set(rbl_vehicle_def *def, const char *const *set, int count, const char *file, rbl_error *err);
+/* A lap that a vehicle cannot drive: below this top speed, or slower than RBL_SIM_LAP_TIME_FACTOR times the
+ * lap's length over it, the vehicle is infeasible (docs/input-ranges.md). */
+#define RBL_SIM_LAP_MIN_SPEED 5.0   /* m/s */
+#define RBL_SIM_LAP_TIME_FACTOR 4.0 /* a lap slower than 4 L / (5 m/s), an average under 1.25 m/s */
+
+/* After rbl_profile_run on run's profile returned st: an infeasible vehicle (no admissible speed at a station,
+ * a lap whose top speed stays under RBL_SIM_LAP_MIN_SPEED or whose time exceeds RBL_SIM_LAP_TIME_FACTOR L /
+ * RBL_SIM_LAP_MIN_SPEED) becomes RBL_ERR_INFEASIBLE naming the vehicle file and the key most likely responsible
+ * (the one furthest from the bundled Supersport's value in the slower direction: mass, torque, gearing, grip),
+ * never a lap time. Other statuses are returned unchanged. */
+rbl_status rbl_sim_check_lap(const rbl_sim_run *run, rbl_status st, rbl_error *err);
+
 /* Destroy what run owns and zero it; safe on a zeroed run. run must not be NULL. */
 void rbl_sim_free(rbl_sim_run *run);
 /* The CLI's human-readable summary of a lap of run (lap time, speeds, accelerations, warnings; seconds is the

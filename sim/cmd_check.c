@@ -38,7 +38,13 @@ int rbl_cmd_check(int argc, char **argv) {
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
     const rbl_lap *lap = NULL;
     const char *evaluator;
-    if (rbl_sim_run_lap(&run, "check", stderr, &evaluator, &err) == RBL_OK) lap = rbl_profile_lap(run.profile);
+    /* a lap that fails numerically leaves the geometric check (no lean); a vehicle that cannot lap is an error */
+    rbl_status lst = rbl_sim_run_lap(&run, "check", stderr, &evaluator, &err);
+    if (lst == RBL_OK) lap = rbl_profile_lap(run.profile);
+    if (lst == RBL_ERR_INFEASIBLE) {
+        rbl_sim_free(&run);
+        return rbl_cli_fail(&err);
+    }
     rbl_boundary_report br;
     if (rbl_boundary_check(run.road, run.path, lap, run.vehicle, &br, &err)) {
         rbl_sim_free(&run);

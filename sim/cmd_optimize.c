@@ -336,6 +336,16 @@ int rbl_cmd_optimize(int argc, char **argv) {
         rbl_sim_free(&run);
         return rbl_cli_fail(&err);
     }
+    /* a vehicle that cannot drive the start line cannot be optimised: say which key, before any work (one grid lap) */
+    rbl_profile_options start_po = run.inputs.profile;
+    start_po.integrator = RBL_INTEGRATOR_GRID;
+    rbl_profile_set_options(run.profile, &start_po);
+    if (rbl_sim_check_lap(&run, rbl_profile_run(run.profile, &err), &err)) {
+        free(init_n);
+        rbl_sim_free(&run);
+        return rbl_cli_fail(&err);
+    }
+    rbl_profile_set_options(run.profile, &run.inputs.profile);
     rbl_optimize_result res;
     rbl_status stt = rbl_optimize(run.road, run.vehicle, run.path, init_n, &oo, NULL, &res, &err);
     free(init_n);

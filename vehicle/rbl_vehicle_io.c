@@ -506,7 +506,7 @@ static rbl_status missing(const char *file, const char *key, const char *kind, r
 static rbl_status check_units(const char *path, rbl_error *err) {
     rbl_yaml_scalar s;
     if (!rbl_yaml_find_number_with_text(path, &s)) return RBL_OK;
-    const char *unit = rbl_vehicle_key_unit(s.key);
+    const char *unit = strcmp(s.key, "gravity") == 0 ? "m/s^2" : rbl_vehicle_key_unit(s.key);
     char expected[160];
     if (unit[0] && strcmp(unit, "-") != 0)
         snprintf(expected, sizeof expected, "a plain number in %s, without a unit (docs/vehicle-file.md)", unit);

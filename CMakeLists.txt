@@ -5,6 +5,7 @@ project(ribbonlap VERSION 0.1.0 DESCRIPTION "Minimum lap time of a racing motorc
 # ---- options ----
 option(RBL_WERROR "Treat compiler warnings as errors" OFF)
 option(RBL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RBL_FUZZ "Build the libFuzzer harnesses (clang) and the fuzz target, everything under ASan+UBSan" OFF)
 option(RBL_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(RBL_BUILD_CLI "Build the ribbonlap command-line program" ON)
 

@@ -6,7 +6,14 @@ target_compile_options(rbl_flags INTERFACE
 if(RBL_WERROR)
   target_compile_options(rbl_flags INTERFACE -Werror)
 endif()
-if(RBL_SANITIZE)
+if(RBL_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RBL_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
+  endif()
+  target_compile_options(rbl_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                         -fno-omit-frame-pointer -g)
+  target_link_options(rbl_flags INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all)
+elseif(RBL_SANITIZE)
   target_compile_options(rbl_flags INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all
                          -fno-omit-frame-pointer)
   target_link_options(rbl_flags INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all)

@@ -52,6 +52,14 @@ if(RBL_BUILD_CLI)
   add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)
 endif()
+# the fuzz harnesses' regression inputs and seeds, replayed in every build (tests/fuzz/CMakeLists.txt)
+add_subdirectory(fuzz)
+if(RBL_BUILD_CLI)
+  # hostile inputs of issues 15 and 20: exit 2, one line naming the file or key, nothing written
+  add_test(NAME hostile_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_inputs.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hostile_inputs)
+  set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 1500)
+endif()
 if(RBL_BUILD_CLI)
   add_test(NAME lap_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lap_cases.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/lap_cases)

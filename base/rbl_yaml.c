@@ -142,9 +142,9 @@ static int walk_scalars(const char *file, scalar_visit visit, void *ctx) {
             rbl_yaml_scalar s;
             memset(&s, 0, sizeof s);
             if (top && !top->is_map)
-                snprintf(s.key, sizeof s.key, "%s[%ld]", path, top->index++);
+                snprintf(s.key, sizeof s.key, "%.127s[%ld]", path, top->index++);
             else
-                snprintf(s.key, sizeof s.key, "%s", path);
+                snprintf(s.key, sizeof s.key, "%.127s", path);
             snprintf(s.text, sizeof s.text, "%s", ev.data.scalar.style == YAML_PLAIN_SCALAR_STYLE ? text : "");
             s.line = (long)ev.start_mark.line + 1;
             stop = visit(&s, ctx);

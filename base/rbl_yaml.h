@@ -25,7 +25,7 @@ rbl_status rbl_yaml_load_as(const char *path, const cyaml_schema_value_t *schema
 /* One scalar value of a YAML file as written: its key path ("chassis.mass", "engine.torque_nm[3]"), its text and
  * its line (from 1). */
 typedef struct rbl_yaml_scalar {
-    char key[128];
+    char key[160];
     char text[64];
     long line;
 } rbl_yaml_scalar;

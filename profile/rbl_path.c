@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "rbl_csv.h"
+#include "rbl_range.h"
 #include "rbl_math.h"
 #include "rbl_spline.h"
 
@@ -416,14 +417,23 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
     return RBL_OK;
 }
 
+long rbl_path_file_line(const char *path, size_t k) {
+    rbl_csv csv;
+    if (rbl_csv_read(path, &csv, NULL) != RBL_OK) return -1;
+    long line = k < csv.row_count ? csv.lines[k] : -1;
+    rbl_csv_free(&csv);
+    return line;
+}
+
 rbl_status rbl_path_read(const char *path, double **s_out, double **n_out, size_t *count, rbl_error *err) {
     return rbl_path_read_derivatives(path, s_out, n_out, NULL, NULL, count, err);
 }
 
 /* A column of numbers (row by row, with the file's sign flipped when flip) into a new array. */
-static rbl_status read_column(const rbl_csv *csv, const char *path, int col, int flip, double *out, rbl_error *err) {
+static rbl_status read_column(const rbl_csv *csv, const char *path, int col, int flip, double limit,
+                               const char *unit, double *out, rbl_error *err) {
     for (size_t r = 0; r < csv->row_count; ++r) {
-        rbl_status st = rbl_csv_number(csv, r, (size_t)col, &out[r], err);
+        rbl_status st = rbl_csv_number_in(csv, r, (size_t)col, -limit, limit, unit, &out[r], err);
         if (st) return st;
         if (flip) out[r] = -out[r];
     }
@@ -464,10 +474,11 @@ rbl_status rbl_path_read_derivatives(const char *path, double **s_out, double **
     double *d1 = with_d ? malloc(cap * sizeof *d1) : NULL, *d2 = with_d ? malloc(cap * sizeof *d2) : NULL;
     if (!s || !v || (with_d && (!d1 || !d2))) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
     /* file: n > 0 to the left; internal: > 0 to the right */
-    if (!st) st = read_column(&csv, path, cs, 0, s, err);
-    if (!st) st = read_column(&csv, path, cn, 1, v, err);
-    if (!st && with_d) st = read_column(&csv, path, cd, 1, d1, err);
-    if (!st && with_d) st = read_column(&csv, path, cdd, 1, d2, err);
+    /* the plausible ranges (docs/input-ranges.md): a corrupt value is refused at its line */
+    if (!st) st = read_column(&csv, path, cs, 0, RBL_RANGE_S_M, "m", s, err);
+    if (!st) st = read_column(&csv, path, cn, 1, RBL_RANGE_WIDTH_M, "m", v, err);
+    if (!st && with_d) st = read_column(&csv, path, cd, 1, 1e3, "", d1, err);
+    if (!st && with_d) st = read_column(&csv, path, cdd, 1, 1e3, "1/m", d2, err);
     for (size_t r = 1; r < n && !st; ++r)
         if (!(s[r] > s[r - 1]))
             st = rbl_error_set(err, RBL_ERR_VALUE, path, csv.lines[r], "s strictly increasing", "s = %g after %g", s[r],

@@ -128,6 +128,10 @@ const rbl_road *rbl_path_road(const rbl_path *path);
  * name the file and line (missing columns, bad numbers, unsorted s, fewer than 4 rows, points past one lap). */
 rbl_status rbl_path_read(const char *path, double **s, double **n, size_t *count, rbl_error *err);
 
+/* The line in the file path (from 1, comments and blank lines counted) of its data row k (from 0), for messages
+ * about a path point; -1 when the file cannot be read or has no such row. */
+long rbl_path_file_line(const char *path, size_t k);
+
 /* The same, with the derivatives n' and n'' when the file has them (columns dn_ds and ddn_ds2, + left, as
  * lap and optimize write them): *dn and *ddn are malloc'd (internal sign), or NULL when the file has
  * neither column. */

@@ -1115,12 +1115,16 @@ rbl_status rbl_road_from_line(const char *path, double width, rbl_road **out, rb
     if (!st && !nodes) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
     for (size_t i = 0; i < n && !st; ++i) {
         double v[6] = {0, 0, 0, 0, 0.5 * width, 0.5 * width};
-        st = rbl_csv_number(&csv, i, (size_t)cx, &v[0], err);
-        if (!st) st = rbl_csv_number(&csv, i, (size_t)cy, &v[1], err);
-        if (!st && cz >= 0) st = rbl_csv_number(&csv, i, (size_t)cz, &v[2], err);
-        if (!st && cpsi >= 0) st = rbl_csv_number(&csv, i, (size_t)cpsi, &v[3], err);
-        if (!st && cwr >= 0 && !(width > 0.0)) st = rbl_csv_number(&csv, i, (size_t)cwr, &v[4], err);
-        if (!st && cwl >= 0 && !(width > 0.0)) st = rbl_csv_number(&csv, i, (size_t)cwl, &v[5], err);
+        /* the plausible ranges (docs/input-ranges.md), at the file's line */
+        st = rbl_csv_number_in(&csv, i, (size_t)cx, -RBL_RANGE_XY_M, RBL_RANGE_XY_M, "m", &v[0], err);
+        if (!st) st = rbl_csv_number_in(&csv, i, (size_t)cy, -RBL_RANGE_XY_M, RBL_RANGE_XY_M, "m", &v[1], err);
+        if (!st && cz >= 0) st = rbl_csv_number_in(&csv, i, (size_t)cz, -RBL_RANGE_Z_M, RBL_RANGE_Z_M, "m", &v[2], err);
+        if (!st && cpsi >= 0)
+            st = rbl_csv_number_in(&csv, i, (size_t)cpsi, -RBL_RANGE_YAW_RAD, RBL_RANGE_YAW_RAD, "rad", &v[3], err);
+        if (!st && cwr >= 0 && !(width > 0.0))
+            st = rbl_csv_number_in(&csv, i, (size_t)cwr, -RBL_RANGE_WIDTH_M, RBL_RANGE_WIDTH_M, "m", &v[4], err);
+        if (!st && cwl >= 0 && !(width > 0.0))
+            st = rbl_csv_number_in(&csv, i, (size_t)cwl, -RBL_RANGE_WIDTH_M, RBL_RANGE_WIDTH_M, "m", &v[5], err);
         if (st) break;
         double enu[3] = {v[0], v[1], v[2]};
         rbl_enu_to_ned(enu, nodes[i].pos);

@@ -12,6 +12,7 @@
 
 #include "rbl_cli.h"
 #include "rbl_csv.h"
+#include "rbl_range.h"
 #include "rbl_json.h"
 #include "rbl_plot.h"
 #include "rbl_sim.h"
@@ -64,9 +65,10 @@ static rbl_status ocp_read(const char *file, ocp_data *o, rbl_error *err) {
         if (!o->s || !o->v || (ct >= 0 && !o->t)) st = rbl_error_set(err, RBL_ERR_NOMEM, file, -1, NULL, "out of memory");
     }
     for (size_t r = 0; r < n && !st; ++r) {
-        st = rbl_csv_number(&csv, r, (size_t)cs, &o->s[r], err);
-        if (!st) st = rbl_csv_number(&csv, r, (size_t)cv, &o->v[r], err);
-        if (!st && o->t) st = rbl_csv_number(&csv, r, (size_t)ct, &o->t[r], err);
+        /* the plausible ranges (docs/input-ranges.md), at the file's line */
+        st = rbl_csv_number_in(&csv, r, (size_t)cs, -RBL_RANGE_S_M, RBL_RANGE_S_M, "m", &o->s[r], err);
+        if (!st) st = rbl_csv_number_in(&csv, r, (size_t)cv, 0.0, RBL_RANGE_SPEED_MPS, "m/s", &o->v[r], err);
+        if (!st && o->t) st = rbl_csv_number_in(&csv, r, (size_t)ct, -RBL_RANGE_TIME_S, RBL_RANGE_TIME_S, "s", &o->t[r], err);
         if (!st && !(o->v[r] > 0.0 && o->v[r] < 200.0))
             st = rbl_error_set(err, RBL_ERR_VALUE, file, csv.lines[r], "0 < v < 200 m/s", "v = %g", o->v[r]);
     }

@@ -49,7 +49,7 @@ static rbl_status check_path_points(const rbl_sim_run *run, const char *file, co
     double s_end = (closed ? s[0] : 0.0) + L + 0.5 * step;
     for (size_t k = 0; k < count; ++k) {
         if (s[k] > s_end)
-            return rbl_error_set(err, RBL_ERR_VALUE, file, (long)k + 2,
+            return rbl_error_set(err, RBL_ERR_VALUE, file, rbl_path_file_line(file, k),
                                  closed ? "one lap of the path (s within one road length of its first row)"
                                         : "a path within the road (s up to its length)",
                                  "s = %.1f m is past %s (%.1f m; the file covers %.2f road lengths)", s[k],
@@ -58,7 +58,7 @@ static rbl_status check_path_points(const rbl_sim_run *run, const char *file, co
         rbl_road_point p;
         rbl_road_eval(run->road, s[k], &p, NULL);
         if (n[k] > p.w_right + 1e-6 || -n[k] > p.w_left + 1e-6)
-            return rbl_error_set(err, RBL_ERR_GEOMETRY, file, (long)k + 2, "a path inside the track edges",
+            return rbl_error_set(err, RBL_ERR_GEOMETRY, file, rbl_path_file_line(file, k), "a path inside the track edges",
                                  "n_m = %.3f at s = %.1f m is off the road (edges at %.3f and %.3f)", -n[k], s[k],
                                  p.w_left, -p.w_right);
     }

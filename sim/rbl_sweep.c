@@ -373,7 +373,7 @@ static rbl_status prepare_circuits(rbl_sweep *sw, rbl_error *err) {
                 rbl_road_point p;
                 rbl_road_eval(cd->road[0], cd->path_s[k], &p, NULL);
                 if (cd->path_n[k] > p.w_right + 1e-6 || -cd->path_n[k] > p.w_left + 1e-6)
-                    return rbl_error_set(err, RBL_ERR_GEOMETRY, ci->path, (long)k + 2, "a path inside the track edges",
+                    return rbl_error_set(err, RBL_ERR_GEOMETRY, ci->path, rbl_path_file_line(ci->path, k), "a path inside the track edges",
                                          "n_m = %.3f at s = %.1f m is off the road", -cd->path_n[k], cd->path_s[k]);
             }
         }

@@ -139,6 +139,32 @@ expect "path s_m = 1e308" ch.csv "path_s.csv" -- "$rbl" lap --road road.csv --ve
 printf 's_m,n_m\n0,0\n10,50\n20,0\n30,0\n' > far_path.csv
 expect "path off the road" ch.csv "far_path.csv" -- "$rbl" lap --road road.csv --vehicle "$veh" --path far_path.csv -o ch.csv
 
+# the path's line numbers count comments and blank lines: the off-road point is on line 7
+printf '# a path\ns_m,n_m\n0,0\n\n1000,0\n# off the road next\n2000,50\n3000,0\n' > path_lines.csv
+expect "path row number after comments" ch.csv "path_lines.csv:7:" -- "$rbl" lap --road road.csv --vehicle "$veh" --path path_lines.csv -o ch.csv
+printf 's_m,n_m,dn_ds,ddn_ds2\n0,0,0,0\n1000,0,1e308,0\n2000,0,0,0\n3000,0,0,0\n' > path_dn.csv
+expect "path dn_ds = 1e308" ch.csv "path_dn.csv:3:" -- "$rbl" lap --road road.csv --vehicle "$veh" --path path_dn.csv -o ch.csv
+# a racing line as a road (--no-fit): corrupt coordinates
+for spec in "1:1e308" "2:nan" "3:1e308"; do
+  c=${spec%%:*}; val=${spec#*:}
+  awk -v c="$c" -v val="$val" -F, 'BEGIN{OFS=","} NR == 1 {print; next} {if (NR == 6) $c = val; print}' centre.csv > nofit_bad.csv
+  expect "--no-fit line column $c = $val" built.csv "nofit_bad.csv:6:" -- "$rbl" road build nofit_bad.csv --no-fit -o built.csv
+done
+# crosscheck: an OCP result with absurd values
+"$rbl" lap --road road.csv --vehicle "$veh" -o sim_ch.csv > /dev/null 2>&1
+for spec in "s:1e308" "v:1e308" "v:-3" "t:1e308"; do
+  k=${spec%%:*}; val=${spec#*:}
+  awk -F, 'BEGIN{print "s,n,v,t"} NR == 1 {for (i = 1; i <= NF; ++i) c[$i] = i; next} NR % 20 == 2 {print $c["s_m"] "," $c["n_m"] "," $c["v_mps"] "," $c["t_s"]}' sim_ch.csv |
+    awk -v k="$k" -v val="$val" -F, 'BEGIN{OFS=","; col["s"]=1; col["n"]=2; col["v"]=3; col["t"]=4} NR == 5 {$col[k] = val} {print}' > ocp_bad.csv
+  expect "crosscheck OCP $k = $val" cc/crosscheck.csv "ocp_bad.csv:5:" -- "$rbl" crosscheck --road road.csv --vehicle "$veh" --ocp ocp_bad.csv --plot-dir cc
+done
+# sweeps: an axis value outside its key's range
+for spec in "chassis.mass:1e308" "engine.torque_scale:1e-6" "tyres.mu_y:100" "transmission.gear_ratios[2]:0"; do
+  k=${spec%%:*}; val=${spec#*:}
+  printf 'circuits:\n  - name: c\n    ribbon: road.csv\nvehicles:\n  - file: %s\naxes:\n  - key: %s\n    values: [%s]\n' "$veh" "$k" "$val" > spec_bad.yaml
+  expect "sweep axis $k = $val" results.csv "$k" -- "$rbl" sweep spec_bad.yaml -o results.csv --quiet
+done
+
 # ---- vehicles: every key below and above its documented range, NaN, and with a unit ----
 set_key() {  # set_key SECTION KEY VALUE FILE: replace "  KEY: ..." (in SECTION; "" for top level) by VALUE
   awk -v sec="$1" -v key="$2" -v val="$3" '
@@ -229,6 +255,13 @@ expect "infeasible: gearing (check)" none "gear.yaml" -- "$rbl" check --road roa
 expect "infeasible: gearing (optimize)" opt.csv "gear.yaml" -- "$rbl" optimize --road road.csv --vehicle gear.yaml -o opt.csv
 expect "lap --set mass=1e308" ch.csv "chassis.mass" -- "$rbl" lap --road road.csv --vehicle "$veh" --set chassis.mass=1e308 -o ch.csv
 expect "lap --set torque_scale=1e-6" ch.csv "engine.torque_scale" -- "$rbl" lap --road road.csv --vehicle "$veh" --set engine.torque_scale=1e-6 -o ch.csv
+for kv in "transmission.gear_ratios[0]=1e308" "tyres.mu_x=0" "aero.drag_area=1e308" "chassis.cog_rear=1.5" "envelope.contact_min_g=1e308"; do
+  expect "lap --set $kv" ch.csv "${kv%%=*}" -- "$rbl" lap --road road.csv --vehicle "$veh" --set "$kv" -o ch.csv
+done
+set_key engine torque_scale 1e-6 "$veh" > ts_tiny.yaml
+expect "sensitivity, torque_scale 1e-6" sens.csv "engine.torque_scale" -- "$rbl" sensitivity --road road.csv --vehicle ts_tiny.yaml -o sens.csv
+expect "study, torque_scale 1e-6" study/study.csv "engine.torque_scale" -- "$rbl" study --road road.csv --vehicle ts_tiny.yaml -o study
+expect "serve, torque_scale 1e-6" none "engine.torque_scale" -- "$rbl" serve --road road.csv --vehicle ts_tiny.yaml --port 0
 
 # ---- g-g-g tables: crafted .npy headers and values ----
 npy() {  # npy FILE SHAPE COUNT VALUE

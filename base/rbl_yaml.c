@@ -164,7 +164,15 @@ static int walk_scalars(const char *file, scalar_visit visit, void *ctx) {
     return stop;
 }
 
+typedef struct number_search {
+    const char *const *text_keys; /* keys whose values are text (NULL-terminated) */
+    rbl_yaml_scalar *found;
+} number_search;
+
 static int visit_number_with_text(const rbl_yaml_scalar *s, void *ctx) {
+    number_search *ns = ctx;
+    for (const char *const *k = ns->text_keys; k && *k; ++k)
+        if (strcmp(s->key, *k) == 0) return 0;
     const char *t = s->text;
     if (!((*t >= '0' && *t <= '9') || ((*t == '-' || *t == '+' || *t == '.') && t[1] >= '0' && t[1] <= '9')))
         return 0;
@@ -172,12 +180,13 @@ static int visit_number_with_text(const rbl_yaml_scalar *s, void *ctx) {
     (void)strtod(t, &end);
     while (*end == ' ' || *end == '\t') ++end;
     if (end == t || *end == '\0') return 0;
-    *(rbl_yaml_scalar *)ctx = *s;
+    *ns->found = *s;
     return 1;
 }
 
-int rbl_yaml_find_number_with_text(const char *path, rbl_yaml_scalar *out) {
-    return walk_scalars(path, visit_number_with_text, out);
+int rbl_yaml_find_number_with_text(const char *path, const char *const *text_keys, rbl_yaml_scalar *out) {
+    number_search ns = {text_keys, out};
+    return walk_scalars(path, visit_number_with_text, &ns);
 }
 
 typedef struct key_search {

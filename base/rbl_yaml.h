@@ -30,10 +30,11 @@ typedef struct rbl_yaml_scalar {
     long line;
 } rbl_yaml_scalar;
 
-/* Find the first value of path that starts like a number but has text after it ("255 kg", "1.5e3rpm"): 1 and
- * *out filled when there is one, 0 when there is none or the file is not YAML (libcyaml then says why). libcyaml
- * reads "255 kg" as 255, so units in a file of SI numbers are looked for here, as written. */
-int rbl_yaml_find_number_with_text(const char *path, rbl_yaml_scalar *out);
+/* Find the first value of path that starts like a number but has text after it ("255 kg", "1.5e3rpm"), except at
+ * the keys of text_keys (NULL-terminated, may be NULL: values that are text, such as a name): 1 and *out filled
+ * when there is one, 0 when there is none or the file is not YAML (libcyaml then says why). libcyaml reads
+ * "255 kg" as 255, so units in a file of SI numbers are looked for here, as written. */
+int rbl_yaml_find_number_with_text(const char *path, const char *const *text_keys, rbl_yaml_scalar *out);
 
 /* The line (from 1) of the value at key path key ("chassis.mass"; an index "[3]" finds that entry) in path, or -1. */
 long rbl_yaml_key_line(const char *path, const char *key);

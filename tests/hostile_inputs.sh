@@ -22,7 +22,7 @@ ggv=$src/examples/vehicles/grto_ggv.yaml
 expect() {
   local name=$1 out=$2 pat=$3; shift 4
   rm -rf "$out" "$out".tmp.*
-  timeout 300 "$@" > stdout.txt 2> stderr.txt
+  timeout "${RBL_HOSTILE_TIMEOUT:-300}" "$@" > stdout.txt 2> stderr.txt
   local code=$?
   local lines; lines=$(wc -l < stderr.txt)
   if [ "$code" -eq 2 ] && [ "$lines" -eq 1 ] && grep -q "^ribbonlap" stderr.txt && grep -qF -- "$pat" stderr.txt \

@@ -6,6 +6,7 @@
 
 #include "rbl_arena.h"
 #include "rbl_csv.h"
+#include "rbl_range.h"
 #include "rbl_json.h"
 #include "rbl_math.h"
 #include "rbl_spline.h"
@@ -205,6 +206,33 @@ static void spline_clamped_exp(void **state) {
     assert_non_null(strstr(e.what, "[5]"));
 }
 
+/* a NaN query (from a degenerate input upstream) is the first node, flagged as outside, never an index from NaN */
+static void axis_locate_nan(void **state) {
+    (void)state;
+    const double axis[4] = {0.0, 1.0, 2.0, 3.0};
+    size_t i = 99;
+    double f = -1.0;
+    assert_int_equal(rbl_axis_locate(axis, 4, NAN, &i, &f), 1);
+    assert_int_equal(i, 0);
+    assert_true(f == 0.0);
+    assert_int_equal(rbl_axis_locate(axis, 4, 0.0, &i, &f), 0);
+    assert_int_equal(rbl_axis_locate(axis, 4, 2.5, &i, &f), 0);
+    assert_int_equal(i, 2);
+    assert_true(f == 0.5);
+}
+
+/* the range check's message: file, line, name, value and the range */
+static void range_check_message(void **state) {
+    (void)state;
+    rbl_error e;
+    char line[1400];
+    assert_int_equal(rbl_range_check("t.csv", 9, "phi_rad", 0.5, -1.0, 1.0, "rad", &e), RBL_OK);
+    assert_int_equal(rbl_range_check("t.csv", 9, "phi_rad", 1000.0, -1.0, 1.0, "rad", &e), RBL_ERR_VALUE);
+    rbl_error_format(&e, line, sizeof line);
+    assert_string_equal(line, "t.csv:9: phi_rad = 1000, expected -1 <= phi_rad <= 1 rad (docs/input-ranges.md)");
+    assert_int_equal(rbl_range_check("t.csv", 9, "x_m", NAN, -1.0, 1.0, "m", &e), RBL_ERR_VALUE);
+}
+
 static void table_interpolation(void **state) {
     (void)state;
     double ax[3] = {0.0, 1.0, 3.0}, ay[2] = {-1.0, 1.0}, az[2] = {0.0, 2.0};
@@ -274,7 +302,8 @@ int main(void) {
         cmocka_unit_test(status_names_complete), cmocka_unit_test(error_line),
         cmocka_unit_test(csv_reads_headers_and_rows), cmocka_unit_test(csv_errors_name_the_row),
         cmocka_unit_test(atomic_writes), cmocka_unit_test(spline_periodic_sin),
-        cmocka_unit_test(spline_clamped_exp), cmocka_unit_test(table_interpolation),
+        cmocka_unit_test(spline_clamped_exp), cmocka_unit_test(table_interpolation), cmocka_unit_test(axis_locate_nan),
+        cmocka_unit_test(range_check_message),
         cmocka_unit_test(arena_allocates_aligned), cmocka_unit_test(json_text),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

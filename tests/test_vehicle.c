@@ -2,6 +2,8 @@
 #include "rbl_test.h"
 
 #include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
 
 #include "rbl_math.h"
 #include "rbl_vehicle.h"
@@ -346,6 +348,53 @@ static void yaml_supersport(void **state) {
     rbl_vehicle_def_free(&d);
 }
 
+/* A .npy file with the given header shape and count doubles of payload, at p. */
+static void write_npy(const char *p, const char *shape, size_t count) {
+    char h[256];
+    int n = snprintf(h, sizeof h, "{'descr': '<f8', 'fortran_order': False, 'shape': %s, }", shape);
+    while ((10 + n + 1) % 64) h[n++] = ' ';
+    h[n++] = '\n';
+    FILE *f = fopen(p, "wb");
+    assert_non_null(f);
+    unsigned char pre[10] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, (unsigned char)(n & 0xff), (unsigned char)(n >> 8)};
+    fwrite(pre, 1, sizeof pre, f);
+    fwrite(h, 1, (size_t)n, f);
+    double one = 1.0;
+    for (size_t i = 0; i < count; ++i) fwrite(&one, sizeof one, 1, f);
+    fclose(f);
+}
+
+/* issue 15/20: a shape whose element count overflows the file, a scalar axis: errors naming that .npy file */
+static void npy_hostile(void **state) {
+    (void)state;
+    char dir[512], p[600];
+    rbl_tmp("npy_hostile", dir, sizeof dir);
+    mkdir(dir, 0755);
+    snprintf(p, sizeof p, "%s/v_list.npy", dir);
+    double *data = NULL;
+    size_t shape[4], nd;
+    rbl_error e;
+    char line[1400];
+    write_npy(p, "(2305843009213693953,)", 4);
+    assert_int_equal(rbl_npy_read(p, &data, shape, &nd, &e), RBL_ERR_FORMAT);
+    assert_null(data);
+    rbl_error_format(&e, line, sizeof line);
+    assert_non_null(strstr(line, "v_list.npy"));
+    write_npy(p, "(4611686018427387904, 4)", 4);
+    assert_int_equal(rbl_npy_read(p, &data, shape, &nd, &e), RBL_ERR_FORMAT);
+    /* a scalar reads as one value of 0 dimensions; as a table axis it is an error naming its own file */
+    write_npy(p, "()", 1);
+    assert_int_equal(rbl_npy_read(p, &data, shape, &nd, &e), RBL_OK);
+    assert_int_equal(nd, 0);
+    assert_true(data[0] == 1.0);
+    free(data);
+    rbl_gg_table t;
+    assert_int_equal(rbl_gg_table_load(dir, RBL_TABLE_DIAMOND, &t, &e), RBL_ERR_FORMAT);
+    rbl_error_format(&e, line, sizeof line);
+    assert_non_null(strstr(line, "v_list.npy: an array of 0 dimensions (a scalar)"));
+    rbl_gg_table_free(&t);
+}
+
 /* every validation message has a test: the error names the field and the value */
 static void yaml_errors(void **state) {
     (void)state;
@@ -375,6 +424,20 @@ static void yaml_errors(void **state) {
         {"  beta0_y: 32.559", "  beta0_y: -32.559", RBL_ERR_VALUE, "jerk.beta*_y"},
         {"kind: motorcycle", "kind: rocket", RBL_ERR_VALUE, "rocket"},
         {"  mu_x: 1.18 ", "  mu_x: .nan ", RBL_ERR_FORMAT, "mu_x"}, /* libcyaml rejects NaN */
+        /* issues 15 and 20: units, physical ranges at the key's line, first_gear an integer 1..10 */
+        {"  mass: 255 ", "  mass: 255 kg ", RBL_ERR_FORMAT, ":7: chassis.mass = '255 kg', expected a plain number in kg"},
+        {"  mass: 255 ", "  mass: 1e308 ", RBL_ERR_VALUE, ":7: chassis.mass = 1e+308, expected 20 <= chassis.mass <= 5000 kg"},
+        {"torque_scale: 1.0", "torque_scale: 1e-6", RBL_ERR_VALUE, ":23: engine.torque_scale = 1e-06, expected 0.05 <="},
+        {"primary_ratio: 2.07", "primary_ratio: 1e308", RBL_ERR_VALUE, ":26: transmission.primary_ratio = 1e+308"},
+        {"drag_area: 0.28", "drag_area: 1e308", RBL_ERR_VALUE, ":13: aero.drag_area = 1e+308"},
+        {"first_gear: 2", "first_gear: -5", RBL_ERR_VALUE, ":28: transmission.first_gear = -5, expected an integer"},
+        {"first_gear: 2", "first_gear: 1.5", RBL_ERR_VALUE, ":28: transmission.first_gear = 1.5"},
+        {"first_gear: 2", "first_gear: 2147483647", RBL_ERR_VALUE, ":28: transmission.first_gear = 2147483647"},
+        {"[30, 42, 45", "[30, 42 Nm, 45", RBL_ERR_FORMAT, ":22: engine.torque_nm[1] = '42 Nm', expected a plain number in N m"},
+        {"gravity: 9.81", "gravity: 9.81 m/s^2", RBL_ERR_FORMAT, ":5: gravity = '9.81 m/s^2', expected a plain number in m/s^2"},
+        /* a name may start with a number: it is text, not a number with a unit, so the error is the unknown key
+         * after it (not "name = '2024 supersport'") */
+        {"name: supersport", "name: 2024 supersport\nchassis_note: x", RBL_ERR_FORMAT, "chassis_note"},
     };
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; ++c) {
         const char *at = strstr(base, cases[c].from);
@@ -488,7 +551,7 @@ int main(void) {
         cmocka_unit_test(flat_circle),      cmocka_unit_test(banked_circle),   cmocka_unit_test(straight_acceleration),
         cmocka_unit_test(straight_braking), cmocka_unit_test(crest_and_valley), cmocka_unit_test(model_properties),
         cmocka_unit_test(polar_table),      cmocka_unit_test(jerk_limits),     cmocka_unit_test(yaml_supersport),
-        cmocka_unit_test(yaml_errors),      cmocka_unit_test(ggv_point_mass),  cmocka_unit_test(tum_table),
+        cmocka_unit_test(yaml_errors), cmocka_unit_test(npy_hostile),      cmocka_unit_test(ggv_point_mass),  cmocka_unit_test(tum_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

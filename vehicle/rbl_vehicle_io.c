@@ -504,8 +504,9 @@ static rbl_status missing(const char *file, const char *key, const char *kind, r
 /* A value written with a unit ("mass: 255 kg"): libcyaml would read the number and drop the unit, so a file in
  * other units than the documented SI ones would load silently wrong. */
 static rbl_status check_units(const char *path, rbl_error *err) {
+    static const char *const text_keys[] = {"name", "kind", "table.path", "table.form", NULL};
     rbl_yaml_scalar s;
-    if (!rbl_yaml_find_number_with_text(path, &s)) return RBL_OK;
+    if (!rbl_yaml_find_number_with_text(path, text_keys, &s)) return RBL_OK;
     const char *unit = strcmp(s.key, "gravity") == 0 ? "m/s^2" : rbl_vehicle_key_unit(s.key);
     char expected[160];
     if (unit[0] && strcmp(unit, "-") != 0)

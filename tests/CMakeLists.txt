@@ -59,6 +59,9 @@ if(RBL_BUILD_CLI)
   add_test(NAME hostile_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_inputs.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hostile_inputs)
   set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 1500)
+  if(RBL_SANITIZE)
+    set_tests_properties(hostile_inputs PROPERTIES ENVIRONMENT "RBL_HOSTILE_QUICK=1")
+  endif()
 endif()
 if(RBL_BUILD_CLI)
   add_test(NAME lap_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lap_cases.sh $<TARGET_FILE:ribbonlap_cli>

@@ -6,7 +6,10 @@
 # documented range (docs/input-ranges.md), units in YAML, crafted .npy headers, telemetry that does not go
 # anywhere, infeasible vehicles, stray arguments.
 # usage: hostile_inputs.sh RIBBONLAP SOURCE_DIR WORK_DIR
+# RBL_HOSTILE_QUICK=1 (the sanitizer build, where each run is 5-20 times slower) keeps one corrupt value per
+# column and key instead of all of them; every named case of the issues runs in both modes.
 set -u
+quick=${RBL_HOSTILE_QUICK:-0}
 rbl=$1; src=$2; work=$3
 rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 1
 pass=0; fail=0
@@ -40,11 +43,13 @@ data_row() { awk -v r="$1" -v c="$2" -v val="$3" -F, 'BEGIN{OFS=","} /^#/ || /^s
 # the columns a ribbon reader uses, by their index in the file (the derivative columns are recomputed, not read)
 for name in s_m x_m y_m z_m theta_rad mu_rad phi_rad w_tr_right_m w_tr_left_m; do
   c=$(head -3 road.csv | tail -1 | tr ',' '\n' | grep -nx "$name" | cut -d: -f1)
-  for val in 1e308 -1e308 nan abc; do
+  vals="1e308 -1e308 nan abc"; [ "$quick" = 1 ] && vals=1e308
+  for val in $vals; do
     [ "$name" = s_m ] && [ "$val" = "-1e308" ] && continue
     data_row 7 "$c" "$val" > bad_$c.csv
     line=10  # two comment lines, the header, then the 7th data row
     expect "ribbon $name=$val (road info)" none "bad_$c.csv:$line" -- "$rbl" road info bad_$c.csv
+    [ "$quick" = 1 ] && continue
     expect "ribbon $name=$val (lap)" ch.csv "bad_$c.csv:$line" -- "$rbl" lap --road bad_$c.csv --vehicle "$veh" -o ch.csv
   done
 done
@@ -177,12 +182,13 @@ set_key() {  # set_key SECTION KEY VALUE FILE: replace "  KEY: ..." (in SECTION;
 while read -r sec key lo hi unit; do
   [ "$sec" = "-" ] && sec=""
   full=${sec:+$sec.}$key
-  for val in "$lo" "$hi" nan; do
+  vals=("$lo" "$hi" nan); [ "$quick" = 1 ] && vals=("$hi")
+  for val in "${vals[@]}"; do
     set_key "$sec" "$key" "$val" "$veh" > v.yaml
     expect "vehicle $full = $val (envelope)" table.csv "$full" -- "$rbl" envelope --vehicle v.yaml -o table.csv
   done
   set_key "$sec" "$key" "$lo" "$veh" > v.yaml
-  expect "vehicle $full = $lo (lap)" ch.csv "v.yaml:" -- "$rbl" lap --road road.csv --vehicle v.yaml -o ch.csv
+  [ "$quick" = 1 ] || expect "vehicle $full = $lo (lap)" ch.csv "v.yaml:" -- "$rbl" lap --road road.csv --vehicle v.yaml -o ch.csv
   if [ "$unit" != "-" ]; then
     orig=$(awk -v sec="$sec" -v key="$key" '/^[a-z_]+:/ {cur=$1; sub(":","",cur)} (sec=="" || cur==sec) && $1==key":" {print $2; exit}' "$veh")
     set_key "$sec" "$key" "$orig $unit" "$veh" > v.yaml
@@ -260,7 +266,7 @@ for kv in "transmission.gear_ratios[0]=1e308" "tyres.mu_x=0" "aero.drag_area=1e3
 done
 set_key engine torque_scale 1e-6 "$veh" > ts_tiny.yaml
 expect "sensitivity, torque_scale 1e-6" sens.csv "engine.torque_scale" -- "$rbl" sensitivity --road road.csv --vehicle ts_tiny.yaml -o sens.csv
-expect "study, torque_scale 1e-6" study/study.csv "engine.torque_scale" -- "$rbl" study --road road.csv --vehicle ts_tiny.yaml -o study
+expect "study, torque_scale 1e-6" study/study.csv "engine.torque_scale" -- "$rbl" study --road road.csv --road road.csv --vehicle ts_tiny.yaml -o study
 expect "serve, torque_scale 1e-6" none "engine.torque_scale" -- "$rbl" serve --road road.csv --vehicle ts_tiny.yaml --port 0
 
 # ---- g-g-g tables: crafted .npy headers and values ----

@@ -21,7 +21,7 @@ extern "C" {
 #define RBL_RANGE_XY_M 1.0e7       /* |x|, |y| of ENU or projected (UTM) coordinates, m */
 #define RBL_RANGE_Z_M 1.0e4        /* |z| of ENU coordinates, m */
 #define RBL_RANGE_ELEV_MIN_M -500.0 /* elevation above the ellipsoid/sea level, m (Dead Sea -430 m) */
-#define RBL_RANGE_ELEV_MAX_M 9000.0
+#define RBL_RANGE_ELEV_MAX_M 9000.0 /* the highest elevation, m (Everest 8849 m) */
 #define RBL_RANGE_S_M 1.0e6        /* |s| of ribbon and path stations, m (a lap is at most 1000 km) */
 #define RBL_RANGE_YAW_RAD 1.0e4    /* |theta| (unwrapped yaw), rad */
 #define RBL_RANGE_PITCH_RAD 0.8    /* |mu|, rad (46 deg; the steepest paved roads are under 20 deg) */
@@ -31,8 +31,8 @@ extern "C" {
 /* Logs. */
 #define RBL_RANGE_TIME_S 1.0e7     /* |t| of log samples, s (re-based unix times; 115 days) */
 #define RBL_RANGE_SPEED_MPS 200.0  /* logged speed, m/s (720 km/h) */
-#define RBL_RANGE_LAT_DEG 90.0
-#define RBL_RANGE_LON_DEG 180.0
+#define RBL_RANGE_LAT_DEG 90.0    /* |latitude|, deg */
+#define RBL_RANGE_LON_DEG 180.0   /* |longitude|, deg */
 
 /* The check: min <= value <= max and finite, else RBL_ERR_VALUE naming file, line (< 0: none), name, value and
  * "min <= name <= max unit (docs/input-ranges.md)". unit may be NULL or "". */

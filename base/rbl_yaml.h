@@ -25,9 +25,9 @@ rbl_status rbl_yaml_load_as(const char *path, const cyaml_schema_value_t *schema
 /* One scalar value of a YAML file as written: its key path ("chassis.mass", "engine.torque_nm[3]"), its text and
  * its line (from 1). */
 typedef struct rbl_yaml_scalar {
-    char key[160];
-    char text[64];
-    long line;
+    char key[160]; /* key path, NUL-terminated (truncated) */
+    char text[64]; /* the value as written (plain scalars; "" for quoted ones), NUL-terminated (truncated) */
+    long line;     /* line in the file, from 1 */
 } rbl_yaml_scalar;
 
 /* Find the first value of path that starts like a number but has text after it ("255 kg", "1.5e3rpm"), except at

@@ -138,7 +138,7 @@ expect_fail bad_key "unknown vehicle key 'tyres.mu_z'" "$head
 axes:
   - key: tyres.mu_z
     values: [1]"
-expect_fail bad_value "tyres.mu_y = 7, expected 0 < mu_y < 5" "$head
+expect_fail bad_value "tyres.mu_y = 7, expected 0.1 <= tyres.mu_y <= 3" "$head
 axes:
   - key: tyres.mu_y
     values: [1.1, 7]"

@@ -140,6 +140,12 @@ static rbl_status finish(builder *b, const char *path, int absolute_time, rbl_lo
             builder_free(b);
             return st;
         }
+        if (!(fabs(b->t[i]) <= RBL_RANGE_TIME_S)) {
+            rbl_status st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "|t| <= 1e7 s from the first sample (docs/input-ranges.md)",
+                                          "sample %zu at t = %g s", i + 1, b->t[i]);
+            builder_free(b);
+            return st;
+        }
         if (i && !(b->t[i] > b->t[i - 1])) {
             rbl_status st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "increasing time", "sample %zu at t = %.3f s after %.3f s",
                                           i + 1, b->t[i], b->t[i - 1]);

@@ -357,6 +357,13 @@ for m in zero nullspeed negspeed hugespeed backtime backspeedtime hugex nullx; d
   fastf1 $m ff_$m.json
   expect "FastF1 $m" tele/telemetry.csv "ff_$m.json" -- "$rbl" telemetry --log ff_$m.json -o tele
 done
+# lat/lon CSV logs: a latitude beyond the pole, a negative speed, a time of 1e308, a clock running backwards
+awk 'BEGIN{print "time,lat,lon,speed_kph"; for(i=0;i<80;i++){a=2*3.14159265*i/80; printf "%g,%.7f,%.7f,100\n", i*0.5, 43.99+0.002*cos(a), 11.37+0.003*sin(a)}}' > ll_log.csv
+for spec in "2:95" "4:-5" "1:1e308" "1:0.1"; do
+  c=${spec%%:*}; val=${spec#*:}
+  awk -v c="$c" -v val="$val" -F, 'BEGIN{OFS=","} NR == 1 {print; next} {if (NR == 10) $c = val; print}' ll_log.csv > ll_bad.csv
+  expect "telemetry lat/lon log column $c = $val" tele/telemetry.csv "ll_bad.csv" -- "$rbl" telemetry --log ll_bad.csv --log ll_log.csv -o tele
+done
 # GPX logs: a non-numeric <ele> or <speed>
 for el in abc 1e308; do
   gpx log_bad.gpx "" "" "$el"

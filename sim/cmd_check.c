@@ -22,6 +22,7 @@ int rbl_cmd_check(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    if ((done = rbl_cli_no_positional(&a, "check")) >= 0) return done;
     /* every input and output registered, and the outputs checked, before any work */
     static const char *const io_in[] = {"road", "vehicle", "path", NULL}, *const io_out[] = {"summary", NULL}, *const io_dir[] = {NULL};
     static const rbl_cli_files io_files = {io_in, io_out, io_dir, 0};
@@ -42,7 +43,13 @@ int rbl_cmd_check(int argc, char **argv) {
     if (rbl_sim_load(&in, &run, &err)) return rbl_cli_fail(&err);
     const rbl_lap *lap = NULL;
     const char *evaluator;
-    if (rbl_sim_run_lap(&run, "check", stderr, &evaluator, &err) == RBL_OK) lap = rbl_profile_lap(run.profile);
+    /* a lap that fails numerically leaves the geometric check (no lean); a vehicle that cannot lap is an error */
+    rbl_status lst = rbl_sim_run_lap(&run, "check", stderr, &evaluator, &err);
+    if (lst == RBL_OK) lap = rbl_profile_lap(run.profile);
+    if (lst == RBL_ERR_INFEASIBLE) {
+        rbl_sim_free(&run);
+        return rbl_cli_fail(&err);
+    }
     rbl_boundary_report br;
     if (rbl_boundary_check(run.road, run.path, lap, run.vehicle, &br, &err)) {
         rbl_sim_free(&run);

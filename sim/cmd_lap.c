@@ -53,6 +53,7 @@ int rbl_cmd_lap(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    if ((done = rbl_cli_no_positional(&a, "lap")) >= 0) return done;
     /* every input and output registered, and the outputs checked, before any work */
     static const char *const io_in[] = {"road", "vehicle", "path", NULL}, *const io_out[] = {"o", "summary", "report", NULL}, *const io_dir[] = {"plot-dir", NULL};
     static const rbl_cli_files io_files = {io_in, io_out, io_dir, 0};

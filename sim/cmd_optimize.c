@@ -232,6 +232,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
+    if ((done = rbl_cli_no_positional(&a, "optimize")) >= 0) return done;
     /* every input and output registered, and the outputs checked, before any work */
     static const char *const io_in[] = {"road", "vehicle", "init", NULL}, *const io_out[] = {"o", "summary", "report", NULL}, *const io_dir[] = {"plot-dir", NULL};
     static const rbl_cli_files io_files = {io_in, io_out, io_dir, 0};
@@ -280,6 +281,16 @@ int rbl_cmd_optimize(int argc, char **argv) {
         rbl_sim_free(&run);
         return rbl_cli_fail(&err);
     }
+    /* a vehicle that cannot drive the start line cannot be optimised: say which key, before any work (one grid lap) */
+    rbl_profile_options start_po = run.inputs.profile;
+    start_po.integrator = RBL_INTEGRATOR_GRID;
+    rbl_profile_set_options(run.profile, &start_po);
+    if (rbl_sim_check_lap(&run, rbl_profile_run(run.profile, &err), &err)) {
+        free(init_n);
+        rbl_sim_free(&run);
+        return rbl_cli_fail(&err);
+    }
+    rbl_profile_set_options(run.profile, &run.inputs.profile);
     rbl_optimize_result res;
     rbl_status stt = rbl_optimize(run.road, run.vehicle, run.path, init_n, &oo, NULL, &res, &err);
     free(init_n);

@@ -269,6 +269,7 @@ int rbl_cmd_sensitivity(int argc, char **argv) {
     rbl_error err;
     int code = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (code >= 0) return code;
+    if ((code = rbl_cli_no_positional(&a, "sensitivity")) >= 0) return code;
     /* every input and output registered, and the outputs checked, before any work */
     static const char *const io_in[] = {"road", "vehicle", "path", NULL}, *const io_out[] = {"o", "plot", NULL}, *const io_dir[] = {NULL};
     static const rbl_cli_files io_files = {io_in, io_out, io_dir, 0};

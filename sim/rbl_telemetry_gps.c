@@ -13,6 +13,7 @@
 #include <strings.h>
 
 #include "rbl_csv.h"
+#include "rbl_range.h"
 #include "rbl_road_input.h"
 
 /* ---- small text helpers ---- */
@@ -136,6 +137,12 @@ static rbl_status finish(builder *b, const char *path, int absolute_time, rbl_lo
         if (!(fabs(b->lat[i]) <= 90.0) || !(fabs(b->lon[i]) <= 180.0)) {
             rbl_status st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "latitude in [-90, 90], longitude in [-180, 180] degrees",
                                           "sample %zu at lat %g, lon %g", i + 1, b->lat[i], b->lon[i]);
+            builder_free(b);
+            return st;
+        }
+        if (!(fabs(b->t[i]) <= RBL_RANGE_TIME_S)) {
+            rbl_status st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "|t| <= 1e7 s from the first sample (docs/input-ranges.md)",
+                                          "sample %zu at t = %g s", i + 1, b->t[i]);
             builder_free(b);
             return st;
         }
@@ -372,6 +379,9 @@ static rbl_status read_vbo(const char *path, char **lines, size_t nlines, rbl_lo
 /* ---- GPX through OGR ---- */
 
 static rbl_status read_gpx(const char *path, rbl_log *l, rbl_error *err) {
+    /* GDAL reads a non-numeric <ele> or <speed> as 0: check the numbers as text first */
+    rbl_status cst = rbl_gpx_check_numbers(path, err);
+    if (cst) return cst;
     GDALAllRegister();
     const char *opts[] = {"GPX_USE_EXTENSIONS=YES", NULL};
     GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_VECTOR | GDAL_OF_READONLY, NULL, opts, NULL);

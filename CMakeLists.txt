@@ -29,6 +29,10 @@ include(GNUInstallDirs)
 set(RBL_GENERATED_DIR ${PROJECT_BINARY_DIR}/generated)
 configure_file(cmake/rbl_version.h.in ${RBL_GENERATED_DIR}/rbl_version.h @ONLY)
 
+# ---- the one public header, <ribbonlap/ribbonlap.h>: the facade of sim/rbl_api.c, with the version macros ----
+set(RBL_PUBLIC_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+configure_file(sim/ribbonlap.h.in ${RBL_PUBLIC_INCLUDE_DIR}/ribbonlap/ribbonlap.h @ONLY)
+
 # ---- the modules, as layers: base <- road, vehicle <- profile <- sim ----
 add_subdirectory(base)
 add_subdirectory(road)
@@ -44,11 +48,15 @@ add_library(ribbonlap::ribbonlap ALIAS ribbonlap_lib)
 set_target_properties(ribbonlap_lib PROPERTIES OUTPUT_NAME ribbonlap VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR} EXPORT_NAME ribbonlap LINKER_LANGUAGE CXX)
 target_link_libraries(ribbonlap_lib PRIVATE rbl_deps_all)
-# consumers include <ribbonlap/...>: from the build tree's staged headers, or from the installed tree
-target_include_directories(ribbonlap_lib INTERFACE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+# only the facade is exported (cmake/ribbonlap.map): the modules' functions, and the C++ of Eigen and FCL
+# inside, stay internal, so the ABI is what <ribbonlap/ribbonlap.h> declares and nothing else
+target_link_options(ribbonlap_lib PRIVATE "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/ribbonlap.map")
+set_property(TARGET ribbonlap_lib APPEND PROPERTY LINK_DEPENDS ${PROJECT_SOURCE_DIR}/cmake/ribbonlap.map)
+# consumers include <ribbonlap/ribbonlap.h>: from the build tree, or from the installed tree
+target_include_directories(ribbonlap_lib INTERFACE $<BUILD_INTERFACE:${RBL_PUBLIC_INCLUDE_DIR}>
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-# ---- headers as <ribbonlap/...>, the installed tree, the CMake and pkg-config packages ----
+# ---- the installed tree, the CMake and pkg-config packages ----
 include(RibbonlapPackaging)
 include(RibbonlapDocs)
 

@@ -1,22 +1,11 @@
-# The library as others use it: every public header as <ribbonlap/NAME.h>, in the build tree and installed,
-# the umbrella <ribbonlap/ribbonlap.h>, the CMake package (find_package(ribbonlap)) and a pkg-config file.
-# Included from the root CMakeLists.txt after the modules (it needs their header lists and ribbonlap_lib).
+# The library as others use it: the public header <ribbonlap/ribbonlap.h>, in the build tree and installed,
+# the CMake package (find_package(ribbonlap)) and a pkg-config file.
+# Included from the root CMakeLists.txt after the modules (it needs ribbonlap_lib).
 
-# Build tree: <build>/include/ribbonlap/ holds the umbrella header and a symbolic link to every other public
-# header (each module's HEADERS, see rbl_module, and the generated version header), so that an in-tree
-# consumer of ribbonlap::ribbonlap includes <ribbonlap/...> exactly as an installed one does, while the
-# sources stay in their modules (and an edited header needs no re-configure). The modules themselves keep
-# including their own directories only, so the layering of the build is unchanged.
-set(RBL_STAGED_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include/ribbonlap)
-file(MAKE_DIRECTORY ${RBL_STAGED_INCLUDE_DIR})
-configure_file(${PROJECT_SOURCE_DIR}/cmake/ribbonlap.h.in ${RBL_STAGED_INCLUDE_DIR}/ribbonlap.h COPYONLY)
-get_property(RBL_PUBLIC_HEADERS GLOBAL PROPERTY RBL_PUBLIC_HEADERS_LIST)
-list(APPEND RBL_PUBLIC_HEADERS ${RBL_GENERATED_DIR}/rbl_version.h)
-foreach(h ${RBL_PUBLIC_HEADERS})
-  get_filename_component(name ${h} NAME)
-  file(CREATE_LINK ${h} ${RBL_STAGED_INCLUDE_DIR}/${name} SYMBOLIC)
-endforeach()
-set(RBL_ALL_PUBLIC_HEADERS ${RBL_PUBLIC_HEADERS} ${RBL_STAGED_INCLUDE_DIR}/ribbonlap.h)
+# Build tree: <build>/include/ribbonlap/ribbonlap.h, configured by the root CMakeLists.txt from
+# sim/ribbonlap.h.in, is the one public header; the modules' headers are internal and not installed.
+set(RBL_ALL_PUBLIC_HEADERS ${RBL_PUBLIC_INCLUDE_DIR}/ribbonlap/ribbonlap.h)
+set(RBL_STAGED_INCLUDE_DIR ${RBL_PUBLIC_INCLUDE_DIR}/ribbonlap)
 
 # Installed tree: lib/libribbonlap.so*, include/ribbonlap/*.h, lib/cmake/ribbonlap/, lib/pkgconfig/ribbonlap.pc.
 install(TARGETS ribbonlap_lib EXPORT ribbonlapTargets

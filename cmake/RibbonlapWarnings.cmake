@@ -13,14 +13,11 @@ if(RBL_SANITIZE)
 endif()
 
 # rbl_module(<name> SOURCES ... HEADERS ... DEPS ...): one static library per module; DEPS are the
-# modules below it and the third-party targets it may use. Headers are public and installed.
-set_property(GLOBAL PROPERTY RBL_PUBLIC_HEADERS_LIST "")
+# modules below it and the third-party targets it may use. The headers are the module's interface to the
+# other modules, internal to the library (the installed API is <ribbonlap/ribbonlap.h>, sim/ribbonlap.h.in).
 function(rbl_module name)
   cmake_parse_arguments(M "" "" "SOURCES;HEADERS;DEPS" ${ARGN})
   add_library(${name} STATIC ${M_SOURCES} ${M_HEADERS})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PUBLIC ${M_DEPS} PRIVATE rbl_flags)
-  foreach(h ${M_HEADERS})
-    set_property(GLOBAL APPEND PROPERTY RBL_PUBLIC_HEADERS_LIST ${CMAKE_CURRENT_SOURCE_DIR}/${h})
-  endforeach()
 endfunction()

@@ -172,6 +172,10 @@ size_t rbl_channel_count(void);
 /* Channel k (k < rbl_channel_count()), a static entry; NULL out of range. */
 const rbl_channel_info *rbl_channel(size_t k);
 
+/* The values of every channel (rbl_channel_count of them, in the dictionary's order and the file signs of
+ * MODEL.md §0.5) at station i of lap (from a profile on path) into row: one row of rbl_lap_write_channels. */
+void rbl_lap_channel_row(const rbl_lap *lap, const rbl_path *path, size_t i, double *row);
+
 /* Write all channels of lap (from a profile on path) at every station to file (atomic CSV, file signs of
  * MODEL.md §0.5; docs/channels.md lists the columns). RBL_ERR_IO when file cannot be written. */
 rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, const char *file, rbl_error *err);

@@ -42,8 +42,23 @@ size_t rbl_channel_count(void) { return sizeof channels / sizeof channels[0]; }
 const rbl_channel_info *rbl_channel(size_t k) { return k < rbl_channel_count() ? &channels[k] : NULL; }
 
 
-rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, const char *file, rbl_error *err) {
+void rbl_lap_channel_row(const rbl_lap *lap, const rbl_path *path, size_t i, double *row) {
     const rbl_path_stations *st = rbl_path_get(path);
+    double kg = st->kappa_g[i];
+    /* in the order of the dictionary, the lateral quantities turned to the file signs (+ left) */
+    double r[] = {
+        st->s[i],        st->sigma[i],      lap->t[i],         lap->v[i],      lap->v_lim[i],
+        lap->ax[i],      -lap->ay[i],       lap->ax_tilde[i],  -lap->ay_tilde[i], lap->g_tilde[i],
+        lap->n_front[i], lap->n_rear[i],    lap->n_front[i] + lap->n_rear[i], -lap->lean[i],
+        fabs(kg) > 1e-9 ? 1.0 / fabs(kg) : 1e9, lap->gear[i], lap->rpm[i], -st->n[i], -st->chi[i],
+        st->x[i],        st->y[i],          st->z[i],          (double)lap->limit[i], lap->jerk_x[i],
+        -lap->jerk_y[i], -st->dn[i],        -st->ddn[i],
+    };
+    _Static_assert(sizeof r / sizeof r[0] == sizeof channels / sizeof channels[0], "one value per channel");
+    memcpy(row, r, sizeof r);
+}
+
+rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, const char *file, rbl_error *err) {
     size_t nc = rbl_channel_count();
     const char *names[32];
     for (size_t k = 0; k < nc; ++k) names[k] = channels[k].name;
@@ -51,15 +66,8 @@ rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, cons
     rbl_status s = rbl_csv_writer_open(&w, file, names, nc, err);
     if (s) return s;
     for (size_t i = 0; i < lap->count; ++i) {
-        double kg = st->kappa_g[i];
-        double row[32] = {
-            st->s[i],        st->sigma[i],      lap->t[i],         lap->v[i],      lap->v_lim[i],
-            lap->ax[i],      -lap->ay[i],       lap->ax_tilde[i],  -lap->ay_tilde[i], lap->g_tilde[i],
-            lap->n_front[i], lap->n_rear[i],    lap->n_front[i] + lap->n_rear[i], -lap->lean[i],
-            fabs(kg) > 1e-9 ? 1.0 / fabs(kg) : 1e9, lap->gear[i], lap->rpm[i], -st->n[i], -st->chi[i],
-            st->x[i],        st->y[i],          st->z[i],          (double)lap->limit[i], lap->jerk_x[i],
-            -lap->jerk_y[i], -st->dn[i],        -st->ddn[i],
-        };
+        double row[32];
+        rbl_lap_channel_row(lap, path, i, row);
         rbl_csv_writer_row(&w, row, 0);
     }
     return rbl_csv_writer_commit(&w, err);

@@ -2,10 +2,12 @@ rbl_module(rbl_sim
   SOURCES rbl_plot.c rbl_plot_chart.c rbl_plot_map.c rbl_plot_internal.h rbl_corners.c rbl_lap_figures.c rbl_lap_report.c
           rbl_report.c rbl_sim.c rbl_optimize.c rbl_line.c rbl_mincurv.c rbl_descent.c rbl_boundary.c rbl_fcl.cpp
           rbl_telemetry.c rbl_telemetry_gps.c rbl_telemetry_check.c rbl_telemetry_compare.c
-          rbl_sweep.c rbl_sweep_spec.c rbl_sweep_run.c
+          rbl_sweep.c rbl_sweep_spec.c rbl_sweep_run.c rbl_api.c rbl_api_result.c rbl_api_internal.h
   HEADERS rbl_plot.h rbl_corners.h rbl_lap_figures.h rbl_report.h rbl_sim.h rbl_optimize.h rbl_fcl.h rbl_telemetry.h
           rbl_telemetry_gps.h rbl_telemetry_check.h rbl_telemetry_compare.h rbl_sweep.h
   DEPS rbl_profile PkgConfig::PLPLOT fcl Threads::Threads)
+# the facade (rbl_api.c) implements <ribbonlap/ribbonlap.h>, configured into the build tree
+target_include_directories(rbl_sim PRIVATE ${RBL_PUBLIC_INCLUDE_DIR}/ribbonlap)
 
 if(RBL_BUILD_CLI)
   # the preview server of `ribbonlap serve` (not part of the installed library): libmicrohttpd, Jansson, and

@@ -108,9 +108,7 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
         return rbl_error_set(err, RBL_ERR_USAGE, in->vehicle_path, -1, "kind: motorcycle (the CoG height h)",
                              "--cog-terms with a vehicle that has no CoG height");
     }
-    double cog_h = in->cog_terms ? def.cog_height : 0.0;
     run->vehicle = rbl_vehicle_create(&def);
-    double g = def.gravity;
     rbl_vehicle_def_free(&def);
     if (!run->vehicle) {
         rbl_sim_free(run);
@@ -124,39 +122,43 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
             rbl_sim_free(run);
             return st;
         }
-        /* the path must stay on the road, within one lap */
-        st = check_path_points(run, in->path_path, s, n, count, err);
     }
-    rbl_path_options po = in->path;
-    if (in->cog_terms) po.cog_height = cog_h;
-    po.gravity = g;
-    /* a file with n' and n'' (written by lap and optimize) is rebuilt exactly: quintic Hermite, the given
-     * values at coinciding stations; a file with n alone through a periodic cubic spline */
-    if (!st) st = rbl_path_create(run->road, s, n, dn ? 0 : count, &po, &run->path, err);
-    if (!st && dn) rbl_path_set_hermite(run->path, s, n, dn, ddn, count);
+    st = rbl_sim_make_path(run, s, n, dn, ddn, count, in->path_path, err);
     free(s);
     free(n);
     free(dn);
     free(ddn);
+    if (st) rbl_sim_free(run);
+    return st;
+}
+
+rbl_status rbl_sim_make_path(rbl_sim_run *run, const double *s, const double *n, const double *dn,
+                             const double *ddn, size_t count, const char *label, rbl_error *err) {
+    const rbl_sim_inputs *in = &run->inputs;
+    const rbl_vehicle_def *def = rbl_vehicle_get_def(run->vehicle);
+    rbl_status st = RBL_OK;
+    /* the path must stay on the road, within one lap */
+    if (count) st = check_path_points(run, label, s, n, count, err);
+    rbl_path_options po = in->path;
+    if (in->cog_terms) po.cog_height = def->cog_height;
+    po.gravity = def->gravity;
+    /* a file with n' and n'' (written by lap and optimize) is rebuilt exactly: quintic Hermite, the given
+     * values at coinciding stations; a file with n alone through a periodic cubic spline */
+    if (!st) st = rbl_path_create(run->road, s, n, dn ? 0 : count, &po, &run->path, err);
+    if (!st && dn) rbl_path_set_hermite(run->path, s, n, dn, ddn, count);
     if (st) {
-        if (err && !err->file[0] && in->path_path) snprintf(err->file, sizeof err->file, "%s", in->path_path);
-        rbl_sim_free(run);
+        if (err && !err->file[0] && label) snprintf(err->file, sizeof err->file, "%s", label);
         return st;
     }
-    if (in->path_path) {
-        st = check_path_stations(run, in->path_path, err);
-        if (st) {
-            rbl_sim_free(run);
-            return st;
-        }
+    if (count) {
+        st = check_path_stations(run, label, err);
+        if (st) return st;
     } else {
         run->off_road.first = run->off_road.worst = -1;
     }
     run->profile = rbl_profile_create(run->path, run->vehicle, &in->profile);
-    if (!run->profile) {
-        rbl_sim_free(run);
+    if (!run->profile)
         return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory for the profile workspace");
-    }
     return RBL_OK;
 }
 

@@ -59,6 +59,13 @@ const char *rbl_sim_jerk_name(rbl_jerk_level j);
 /* Load the road, the vehicle and the path (checked to lie inside the edges) and create the workspace, into
  * *run (overwritten). On failure run holds nothing (rbl_sim_free is harmless); errors name the file. */
 rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *err);
+/* The path and workspace of a run whose road, vehicle and inputs are set (rbl_sim_load's second half, for
+ * callers that hold the road and vehicle already): n(s) at count points in the internal frame (count 0: the
+ * centreline; dn, ddn may be NULL: a cubic spline through n), checked to lie on the road as inputs.off_road
+ * says; label names the path in errors (may be NULL). On failure run->path or run->profile may be set: the
+ * caller releases them. */
+rbl_status rbl_sim_make_path(rbl_sim_run *run, const double *s, const double *n, const double *dn,
+                             const double *ddn, size_t count, const char *label, rbl_error *err);
 /* Apply "key=value" changes to a loaded vehicle definition and validate it again (file names the vehicle). */
 rbl_status rbl_sim_apply_set(rbl_vehicle_def *def, const char *const *set, int count, const char *file, rbl_error *err);
 /* Destroy what run owns and zero it; safe on a zeroed run. run must not be NULL. */

@@ -56,6 +56,12 @@ if(RBL_BUILD_CLI)
   add_test(NAME lap_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lap_cases.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/lap_cases)
 endif()
+# the public API through the shared library (only the facade is exported), against the CLI's laps
+if(RBL_BUILD_CLI)
+  rbl_test(test_api test_api.c ribbonlap::ribbonlap ${RBL_MATH_LIB})
+  target_compile_definitions(test_api PRIVATE RBL_CLI="$<TARGET_FILE:ribbonlap_cli>")
+  add_dependencies(test_api ribbonlap_cli)
+endif()
 rbl_test(test_telemetry test_telemetry.c rbl_sim)
 rbl_test(test_sweep test_sweep.c rbl_sim)
 rbl_test(test_plots test_plots.c rbl_sim)

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The installed library as a downstream project sees it. cmake --install into a temporary prefix, then:
-#  1. every installed header compiles on its own as <ribbonlap/NAME.h>, in C11 and in C++17;
-#  2. every function the shared library exports has C linkage in C++ (a C++ program takes the address of
-#     each one through <ribbonlap/ribbonlap.h> and links: a header without extern "C" fails here);
+#  1. the one installed header, <ribbonlap/ribbonlap.h>, compiles on its own in C11 and in C++17, and no
+#     module header is installed;
+#  2. the shared library exports the facade and nothing else (cmake/ribbonlap.map), and every function it
+#     exports has C linkage in C++ (a C++ program takes the address of each one through
+#     <ribbonlap/ribbonlap.h> and links: a declaration without extern "C" fails here);
 #  3. tests/consumer's C and C++ programs build with CMake (find_package) and with pkg-config, and run: each
 #     builds the Mugello ribbon from the bundled edges and runs a Level-1 lap on its centreline; all four
 #     must print the same lap, and it must equal the installed CLI's lap on the ribbon the CLI builds.
@@ -36,12 +38,17 @@ for h in "$inc"/ribbonlap/*.h; do
 done
 [ "$header_failures" -eq 0 ] && ok "each of $(ls "$inc"/ribbonlap/*.h | wc -l) headers compiles alone in C11 and C++17" \
   || bad "$header_failures header compilations failed"
+[ "$(ls "$inc"/ribbonlap)" = "ribbonlap.h" ] && ok "the one public header is installed: include/ribbonlap/ribbonlap.h" \
+  || bad "headers installed beside the facade: $(ls "$inc"/ribbonlap | tr '\n' ' ')"
 
 # 2. C linkage of every exported function
-nm -D --defined-only "$libdir/libribbonlap.so" | awk '$2 == "T" && $3 ~ /^rbl_/ {print $3}' | sort > "$work/exports.txt"
+nm -D --defined-only "$libdir/libribbonlap.so" | awk '$2 != "A" {sub(/@.*/, "", $3); print $3}' | sort > "$work/symbols.txt"
+grep -E '^(ribbonlap_|rbl_version)' "$work/symbols.txt" > "$work/exports.txt" || true
+others=$(grep -vE '^(ribbonlap_|rbl_version$|rbl_version_number$)' "$work/symbols.txt" | head -n 5 | tr '\n' ' ' || true)
+[ -z "$others" ] && [ -s "$work/exports.txt" ] && ok "libribbonlap.so exports the facade only: $(wc -l < "$work/exports.txt") symbols" \
+  || bad "libribbonlap.so exports more than the facade: $others"
 {
   echo '#include <ribbonlap/ribbonlap.h>'
-  echo '#include <ribbonlap/rbl_yaml.h>'
   echo 'using any_function = void (*)();'
   echo 'any_function volatile sink;'
   echo 'int main() {'
@@ -52,7 +59,7 @@ nm -D --defined-only "$libdir/libribbonlap.so" | awk '$2 == "T" && $3 ~ /^rbl_/ 
 if c++ -std=c++17 -I"$inc" "$work/linkage.cpp" -o "$work/linkage" -L"$libdir" -lribbonlap 2> "$work/linkage.log"; then
   ok "all $(wc -l < "$work/exports.txt") exported functions have C linkage in C++"
 else
-  bad "C++ linkage: $(grep -o "undefined reference to [^ ]*" "$work/linkage.log" | sort -u | head -n 5 | tr '\n' ' ')"
+  bad "C++ linkage: $(grep -o "undefined reference to [^ ]*" "$work/linkage.log" | sort -u | head -n 5 | tr '\n' ' ' || true)"
   head -n 20 "$work/linkage.log"
 fi
 

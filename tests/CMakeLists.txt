@@ -82,6 +82,14 @@ if(NOT RBL_SANITIZE)
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_check)
 endif()
 
+# the Python package (python/): pip-installed into a venv against the installed library, its pytest suite
+# (not in the sanitizer build: Python itself is not instrumented)
+if(RBL_BUILD_CLI AND NOT RBL_SANITIZE)
+  add_test(NAME python_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_check.sh ${PROJECT_BINARY_DIR}
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python_package)
+  set_tests_properties(python_package PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
+
 # tests/consumer's programs built in-tree against ribbonlap::ribbonlap: <ribbonlap/...> from the build tree's
 # staged headers and the shared library, as a project that adds ribbonlap with add_subdirectory would. The
 # Mugello Level-1 centreline lap is the README's 136.56 s. (Not in the sanitizer build: the road build alone

@@ -56,6 +56,13 @@ set_property(TARGET ribbonlap_lib APPEND PROPERTY LINK_DEPENDS ${PROJECT_SOURCE_
 target_include_directories(ribbonlap_lib INTERFACE $<BUILD_INTERFACE:${RBL_PUBLIC_INCLUDE_DIR}>
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
+# the plugins (libribbonlap-<name>.so) come with the library and the CLI: built whenever they are
+get_property(RBL_PLUGIN_TARGETS GLOBAL PROPERTY RBL_PLUGINS)
+add_dependencies(ribbonlap_lib ${RBL_PLUGIN_TARGETS})
+if(TARGET ribbonlap_cli)
+  add_dependencies(ribbonlap_cli ${RBL_PLUGIN_TARGETS})
+endif()
+
 # ---- the installed tree, the CMake and pkg-config packages ----
 include(RibbonlapPackaging)
 include(RibbonlapDocs)

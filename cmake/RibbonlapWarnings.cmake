@@ -21,3 +21,17 @@ function(rbl_module name)
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PUBLIC ${M_DEPS} PRIVATE rbl_flags)
 endfunction()
+
+# rbl_plugin(<name> <sources...> <libraries...>): libribbonlap-<name>.so, a module opened with dlopen by
+# base/rbl_plugin.c, built beside libribbonlap.so (RBL_PLUGIN_OUTPUT_DIR) and installed with it. It links
+# the heavy libraries and nothing of ribbonlap's.
+set(RBL_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR})
+function(rbl_plugin name source)
+  add_library(ribbonlap_${name} MODULE ${source})
+  set_target_properties(ribbonlap_${name} PROPERTIES OUTPUT_NAME ribbonlap-${name} PREFIX lib
+                        LIBRARY_OUTPUT_DIRECTORY ${RBL_PLUGIN_OUTPUT_DIR})
+  target_include_directories(ribbonlap_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/base)
+  target_link_libraries(ribbonlap_${name} PRIVATE ${ARGN} rbl_flags)
+  install(TARGETS ribbonlap_${name} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  set_property(GLOBAL APPEND PROPERTY RBL_PLUGINS ribbonlap_${name})
+endfunction()

@@ -4,12 +4,9 @@
 #define _POSIX_C_SOURCE 200809L
 #include "rbl_road_input.h"
 
-#include <cpl_conv.h>
-#include <gdal.h>
 #include <math.h>
-#include <ogr_api.h>
-#include <ogr_srs_api.h>
-#include <proj.h>
+
+#include "rbl_geo.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <ctype.h>
@@ -37,26 +34,29 @@ int rbl_utm_epsg(double lat, double lon) {
 
 /* A PROJ transformation between two CRS definitions, normalised to x = lon/easting, y = lat/northing. */
 static PJ *make_transform(PJ_CONTEXT *ctx, const char *from, const char *to) {
-    PJ *p = proj_create_crs_to_crs(ctx, from, to, NULL);
+    PJ *p = RBL_GEO(proj_create_crs_to_crs)(ctx, from, to, NULL);
     if (!p) return NULL;
-    PJ *n = proj_normalize_for_visualization(ctx, p);
-    proj_destroy(p);
+    PJ *n = RBL_GEO(proj_normalize_for_visualization)(ctx, p);
+    RBL_GEO(proj_destroy)(p);
     return n;
 }
 
 static rbl_status transform_points(const char *from, const char *to, const double *x, const double *y, size_t n,
                                    double *ox, double *oy, rbl_error *err) {
-    PJ_CONTEXT *ctx = proj_context_create();
+    /* PROJ through the geo plugin, loaded here on first use */
+    rbl_status ld = rbl_geo_require(err);
+    if (ld) return ld;
+    PJ_CONTEXT *ctx = RBL_GEO(proj_context_create)();
     PJ *p = ctx ? make_transform(ctx, from, to) : NULL;
     if (!p) {
-        if (ctx) proj_context_destroy(ctx);
+        if (ctx) RBL_GEO(proj_context_destroy)(ctx);
         return rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, "a valid CRS pair", "PROJ cannot transform %s to %s", from,
                              to);
     }
     rbl_status st = RBL_OK;
     for (size_t i = 0; i < n; ++i) {
-        PJ_COORD c = proj_coord(x[i], y[i], 0.0, 0.0);
-        PJ_COORD r = proj_trans(p, PJ_FWD, c);
+        PJ_COORD c = RBL_GEO(proj_coord)(x[i], y[i], 0.0, 0.0);
+        PJ_COORD r = RBL_GEO(proj_trans)(p, PJ_FWD, c);
         if (!isfinite(r.xy.x) || !isfinite(r.xy.y) || r.xy.x == HUGE_VAL) {
             st = rbl_error_set(err, RBL_ERR_VALUE, NULL, -1, "a point PROJ can transform",
                                "point %zu (%.8f, %.8f) from %s to %s", i, x[i], y[i], from, to);
@@ -65,8 +65,8 @@ static rbl_status transform_points(const char *from, const char *to, const doubl
         ox[i] = r.xy.x;
         oy[i] = r.xy.y;
     }
-    proj_destroy(p);
-    proj_context_destroy(ctx);
+    RBL_GEO(proj_destroy)(p);
+    RBL_GEO(proj_context_destroy)(ctx);
     return st;
 }
 
@@ -112,54 +112,57 @@ static void dem_cell_m(const rbl_dem *d, double lat, double cell[2]) {
 
 rbl_status rbl_dem_open(const char *path, rbl_dem **out, rbl_error *err) {
     *out = NULL;
-    GDALAllRegister();
+    /* GDAL through the geo plugin, loaded here on first use */
+    rbl_status ld = rbl_geo_require(err);
+    if (ld) return ld;
+    RBL_GEO(GDALAllRegister)();
     FILE *probe = fopen(path, "rb");
     if (!probe) return rbl_error_set(err, RBL_ERR_IO, path, -1, "a readable DEM raster", "cannot open");
     fclose(probe);
-    CPLPushErrorHandler(CPLQuietErrorHandler);
-    GDALDatasetH ds = GDALOpen(path, GA_ReadOnly);
-    CPLPopErrorHandler();
+    RBL_GEO(CPLPushErrorHandler)(RBL_GEO(CPLQuietErrorHandler));
+    GDALDatasetH ds = RBL_GEO(GDALOpen)(path, GA_ReadOnly);
+    RBL_GEO(CPLPopErrorHandler)();
     if (!ds) return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a raster GDAL can read (GeoTIFF, SRTM .hgt)",
                                   "not a raster");
     rbl_dem *d = calloc(1, sizeof *d);
     if (!d) {
-        GDALClose(ds);
+        RBL_GEO(GDALClose)(ds);
         return rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
     }
     snprintf(d->path, sizeof d->path, "%s", path);
-    d->width = GDALGetRasterXSize(ds);
-    d->height = GDALGetRasterYSize(ds);
+    d->width = RBL_GEO(GDALGetRasterXSize)(ds);
+    d->height = RBL_GEO(GDALGetRasterYSize)(ds);
     rbl_status st = RBL_OK;
-    if (GDALGetGeoTransform(ds, d->gt) != CE_None || d->gt[2] != 0.0 || d->gt[4] != 0.0)
+    if (RBL_GEO(GDALGetGeoTransform)(ds, d->gt) != CE_None || d->gt[2] != 0.0 || d->gt[4] != 0.0)
         st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a north-up georeferenced raster", "no usable geotransform");
-    const char *wkt = GDALGetProjectionRef(ds);
+    const char *wkt = RBL_GEO(GDALGetProjectionRef)(ds);
     if (!st && (!wkt || !wkt[0]))
         st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a raster with a CRS", "the raster has no CRS");
     if (!st && (double)d->width * d->height > 2.0e8)
         st = rbl_error_set(err, RBL_ERR_VALUE, path, -1, "a raster of at most 2e8 pixels", "%d x %d pixels", d->width,
                            d->height);
     if (!st) {
-        OGRSpatialReferenceH srs = OSRNewSpatialReference(wkt);
-        d->geographic = srs && OSRIsGeographic(srs);
-        if (srs) OSRDestroySpatialReference(srs);
-        d->ctx = proj_context_create();
+        OGRSpatialReferenceH srs = RBL_GEO(OSRNewSpatialReference)(wkt);
+        d->geographic = srs && RBL_GEO(OSRIsGeographic)(srs);
+        if (srs) RBL_GEO(OSRDestroySpatialReference)(srs);
+        d->ctx = RBL_GEO(proj_context_create)();
         d->to_raster = make_transform(d->ctx, "EPSG:4326", wkt);
         if (!d->to_raster)
             st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a CRS PROJ understands", "cannot use the raster's CRS");
     }
     if (!st) {
-        GDALRasterBandH band = GDALGetRasterBand(ds, 1);
+        GDALRasterBandH band = RBL_GEO(GDALGetRasterBand)(ds, 1);
         int has = 0;
-        d->nodata = GDALGetRasterNoDataValue(band, &has);
+        d->nodata = RBL_GEO(GDALGetRasterNoDataValue)(band, &has);
         d->has_nodata = has;
         d->data = malloc((size_t)d->width * (size_t)d->height * sizeof(double));
         if (!d->data)
             st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory reading the raster");
-        else if (GDALRasterIO(band, GF_Read, 0, 0, d->width, d->height, d->data, d->width, d->height, GDT_Float64, 0,
+        else if (RBL_GEO(GDALRasterIO)(band, GF_Read, 0, 0, d->width, d->height, d->data, d->width, d->height, GDT_Float64, 0,
                               0) != CE_None)
             st = rbl_error_set(err, RBL_ERR_IO, path, -1, "a readable raster band", "read error");
     }
-    GDALClose(ds);
+    RBL_GEO(GDALClose)(ds);
     if (st) {
         rbl_dem_close(d);
         return st;
@@ -171,13 +174,13 @@ rbl_status rbl_dem_open(const char *path, rbl_dem **out, rbl_error *err) {
 void rbl_dem_close(rbl_dem *d) {
     if (!d) return;
     free(d->data);
-    if (d->to_raster) proj_destroy(d->to_raster);
-    if (d->ctx) proj_context_destroy(d->ctx);
+    if (d->to_raster) RBL_GEO(proj_destroy)(d->to_raster);
+    if (d->ctx) RBL_GEO(proj_context_destroy)(d->ctx);
     free(d);
 }
 
 rbl_status rbl_dem_sample(rbl_dem *d, double lat, double lon, const char *label, double *elev, rbl_error *err) {
-    PJ_COORD r = proj_trans(d->to_raster, PJ_FWD, proj_coord(lon, lat, 0.0, 0.0));
+    PJ_COORD r = RBL_GEO(proj_trans)(d->to_raster, PJ_FWD, RBL_GEO(proj_coord)(lon, lat, 0.0, 0.0));
     /* pixel coordinates of pixel centres: col = (x - gt0)/gt1 - 0.5 */
     double col = (r.xy.x - d->gt[0]) / d->gt[1] - 0.5, row = (r.xy.y - d->gt[3]) / d->gt[5] - 0.5;
     if (!(col >= 0.0 && row >= 0.0 && col <= d->width - 1 && row <= d->height - 1))
@@ -292,68 +295,70 @@ static poly *feature_add_part(line_feature *it, size_t points) {
 
 /* Copy an OGR LineString into a new part (z kept when the geometry is 3D). */
 static int add_ogr_line(line_feature *it, OGRGeometryH g) {
-    int n = OGR_G_GetPointCount(g);
+    int n = RBL_GEO(OGR_G_GetPointCount)(g);
     poly *p = feature_add_part(it, n > 0 ? (size_t)n : 1);
     if (!p) return -1;
     p->count = n > 0 ? (size_t)n : 0;
-    p->has_z = OGR_G_Is3D(g);
-    for (int i = 0; i < n; ++i) OGR_G_GetPoint(g, i, &p->x[i], &p->y[i], &p->z[i]);
+    p->has_z = RBL_GEO(OGR_G_Is3D)(g);
+    for (int i = 0; i < n; ++i) RBL_GEO(OGR_G_GetPoint)(g, i, &p->x[i], &p->y[i], &p->z[i]);
     return 0;
 }
 
 static const char *feature_name(OGRFeatureH f) {
-    int fi = OGR_F_GetFieldIndex(f, "Name");
-    if (fi < 0) fi = OGR_F_GetFieldIndex(f, "name");
-    return fi >= 0 && OGR_F_IsFieldSetAndNotNull(f, fi) ? OGR_F_GetFieldAsString(f, fi) : "";
+    int fi = RBL_GEO(OGR_F_GetFieldIndex)(f, "Name");
+    if (fi < 0) fi = RBL_GEO(OGR_F_GetFieldIndex)(f, "name");
+    return fi >= 0 && RBL_GEO(OGR_F_IsFieldSetAndNotNull)(f, fi) ? RBL_GEO(OGR_F_GetFieldAsString)(f, fi) : "";
 }
 
 /* Every line feature of an OGR dataset (layer: only that layer, else all). */
 static rbl_status ogr_candidates(const char *path, const char *layer, line_features *lf, rbl_error *err) {
-    GDALAllRegister();
-    CPLSetConfigOption("GPX_ELE_AS_25D", "YES");
-    CPLPushErrorHandler(CPLQuietErrorHandler);
-    GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_VECTOR | GDAL_OF_READONLY, NULL, NULL, NULL);
-    CPLPopErrorHandler();
+    rbl_status ld = rbl_geo_require(err);
+    if (ld) return ld;
+    RBL_GEO(GDALAllRegister)();
+    RBL_GEO(CPLSetConfigOption)("GPX_ELE_AS_25D", "YES");
+    RBL_GEO(CPLPushErrorHandler)(RBL_GEO(CPLQuietErrorHandler));
+    GDALDatasetH ds = RBL_GEO(GDALOpenEx)(path, GDAL_OF_VECTOR | GDAL_OF_READONLY, NULL, NULL, NULL);
+    RBL_GEO(CPLPopErrorHandler)();
     if (!ds) return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "KML, GPX or GeoJSON with a LineString",
                                   "GDAL cannot read it as vector data");
     rbl_status st = RBL_OK;
-    int layers = GDALDatasetGetLayerCount(ds), layer_found = 0;
+    int layers = RBL_GEO(GDALDatasetGetLayerCount)(ds), layer_found = 0;
     char names[256] = "";
     for (int li = 0; li < layers && !st; ++li) {
-        OGRLayerH L = GDALDatasetGetLayer(ds, li);
-        const char *lname = OGR_L_GetName(L);
+        OGRLayerH L = RBL_GEO(GDALDatasetGetLayer)(ds, li);
+        const char *lname = RBL_GEO(OGR_L_GetName)(L);
         size_t k = strlen(names);
         if (k + strlen(lname) + 4 < sizeof names) snprintf(names + k, sizeof names - k, "%s'%s'", k ? ", " : "", lname);
         if (layer && strcmp(layer, lname) != 0) continue;
         layer_found = 1;
-        OGRSpatialReferenceH srs = OGR_L_GetSpatialRef(L);
-        OGR_L_ResetReading(L);
+        OGRSpatialReferenceH srs = RBL_GEO(OGR_L_GetSpatialRef)(L);
+        RBL_GEO(OGR_L_ResetReading)(L);
         OGRFeatureH f;
-        while (!st && (f = OGR_L_GetNextFeature(L)) != NULL) {
-            OGRGeometryH g = OGR_F_GetGeometryRef(f);
-            OGRwkbGeometryType type = g ? wkbFlatten(OGR_G_GetGeometryType(g)) : wkbUnknown;
+        while (!st && (f = RBL_GEO(OGR_L_GetNextFeature)(L)) != NULL) {
+            OGRGeometryH g = RBL_GEO(OGR_F_GetGeometryRef)(f);
+            OGRwkbGeometryType type = g ? RBL_GEO(OGR_GT_Flatten)(RBL_GEO(OGR_G_GetGeometryType)(g)) : wkbUnknown;
             if (type == wkbLineString || type == wkbMultiLineString || type == wkbGeometryCollection) {
-                if (srs && !OSRIsGeographic(srs))
+                if (srs && !RBL_GEO(OSRIsGeographic)(srs))
                     st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "WGS84 coordinates",
                                        "layer '%s' is in a projected CRS", lname);
                 line_feature *it = st ? NULL : features_add(lf, lname, feature_name(f));
                 if (!st && !it) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
                 if (!st && type == wkbLineString) {
                     if (add_ogr_line(it, g)) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
-                    lf->empty_lines += OGR_G_GetPointCount(g) == 0;
+                    lf->empty_lines += RBL_GEO(OGR_G_GetPointCount)(g) == 0;
                 } else {
-                    for (int k2 = 0; k2 < OGR_G_GetGeometryCount(g) && !st; ++k2) {
-                        OGRGeometryH part = OGR_G_GetGeometryRef(g, k2);
-                        if (wkbFlatten(OGR_G_GetGeometryType(part)) != wkbLineString) continue;
+                    for (int k2 = 0; k2 < RBL_GEO(OGR_G_GetGeometryCount)(g) && !st; ++k2) {
+                        OGRGeometryH part = RBL_GEO(OGR_G_GetGeometryRef)(g, k2);
+                        if (RBL_GEO(OGR_GT_Flatten)(RBL_GEO(OGR_G_GetGeometryType)(part)) != wkbLineString) continue;
                         if (add_ogr_line(it, part)) st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
-                        lf->empty_lines += OGR_G_GetPointCount(part) == 0;
+                        lf->empty_lines += RBL_GEO(OGR_G_GetPointCount)(part) == 0;
                     }
                 }
             }
-            OGR_F_Destroy(f);
+            RBL_GEO(OGR_F_Destroy)(f);
         }
     }
-    GDALClose(ds);
+    RBL_GEO(GDALClose)(ds);
     if (!st && layer && !layer_found)
         st = rbl_error_set(err, RBL_ERR_USAGE, path, -1, "a layer that exists", "no layer '%s' (layers: %s)", layer, names);
     return st;

@@ -4,9 +4,9 @@
 #include "rbl_telemetry_gps.h"
 
 #include <ctype.h>
-#include <gdal/gdal.h>
-#include <gdal/ogr_api.h>
 #include <math.h>
+
+#include "rbl_geo.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -372,50 +372,53 @@ static rbl_status read_vbo(const char *path, char **lines, size_t nlines, rbl_lo
 /* ---- GPX through OGR ---- */
 
 static rbl_status read_gpx(const char *path, rbl_log *l, rbl_error *err) {
-    GDALAllRegister();
+    /* GDAL through the geo plugin, loaded here on first use */
+    rbl_status ld = rbl_geo_require(err);
+    if (ld) return ld;
+    RBL_GEO(GDALAllRegister)();
     const char *opts[] = {"GPX_USE_EXTENSIONS=YES", NULL};
-    GDALDatasetH ds = GDALOpenEx(path, GDAL_OF_VECTOR | GDAL_OF_READONLY, NULL, opts, NULL);
+    GDALDatasetH ds = RBL_GEO(GDALOpenEx)(path, GDAL_OF_VECTOR | GDAL_OF_READONLY, NULL, opts, NULL);
     if (!ds) return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a GPX file GDAL can read", "cannot open it as GPX");
-    OGRLayerH layer = GDALDatasetGetLayerByName(ds, "track_points");
+    OGRLayerH layer = RBL_GEO(GDALDatasetGetLayerByName)(ds, "track_points");
     if (!layer) {
-        GDALClose(ds);
+        RBL_GEO(GDALClose)(ds);
         return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a GPX track (<trk><trkseg><trkpt>)", "no track points");
     }
-    OGRFeatureDefnH def = OGR_L_GetLayerDefn(layer);
-    int itime = OGR_FD_GetFieldIndex(def, "time"), ispeed = OGR_FD_GetFieldIndex(def, "speed");
-    for (int k = 0; ispeed < 0 && k < OGR_FD_GetFieldCount(def); ++k) /* extensions: <...:speed> */
-        if (ends_with(OGR_Fld_GetNameRef(OGR_FD_GetFieldDefn(def, k)), "speed")) ispeed = k;
+    OGRFeatureDefnH def = RBL_GEO(OGR_L_GetLayerDefn)(layer);
+    int itime = RBL_GEO(OGR_FD_GetFieldIndex)(def, "time"), ispeed = RBL_GEO(OGR_FD_GetFieldIndex)(def, "speed");
+    for (int k = 0; ispeed < 0 && k < RBL_GEO(OGR_FD_GetFieldCount)(def); ++k) /* extensions: <...:speed> */
+        if (ends_with(RBL_GEO(OGR_Fld_GetNameRef)(RBL_GEO(OGR_FD_GetFieldDefn)(def, k)), "speed")) ispeed = k;
     if (itime < 0) {
-        GDALClose(ds);
+        RBL_GEO(GDALClose)(ds);
         return rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "track points with <time>", "no time field");
     }
     builder b;
     memset(&b, 0, sizeof b);
     b.has_speed = ispeed >= 0;
-    OGR_L_ResetReading(layer);
+    RBL_GEO(OGR_L_ResetReading)(layer);
     OGRFeatureH f;
     rbl_status st = RBL_OK;
     long k = 0;
-    while (!st && (f = OGR_L_GetNextFeature(layer)) != NULL) {
+    while (!st && (f = RBL_GEO(OGR_L_GetNextFeature)(layer)) != NULL) {
         ++k;
-        OGRGeometryH g = OGR_F_GetGeometryRef(f);
+        OGRGeometryH g = RBL_GEO(OGR_F_GetGeometryRef)(f);
         int y, mo, d, h, mi, tz;
         float sec;
-        if (!g || !OGR_F_IsFieldSetAndNotNull(f, itime) ||
-            !OGR_F_GetFieldAsDateTimeEx(f, itime, &y, &mo, &d, &h, &mi, &sec, &tz)) {
+        if (!g || !RBL_GEO(OGR_F_IsFieldSetAndNotNull)(f, itime) ||
+            !RBL_GEO(OGR_F_GetFieldAsDateTimeEx)(f, itime, &y, &mo, &d, &h, &mi, &sec, &tz)) {
             st = rbl_error_set(err, RBL_ERR_FORMAT, path, -1, "a position and a <time> on every track point",
                                "track point %ld has none", k);
         } else {
             double t = days_from_civil(y, mo, d) * 86400.0 + h * 3600.0 + mi * 60.0 + sec;
             if (tz > 1) t -= (tz - 100) * 900.0; /* OGR: 100 = UTC, steps of 15 minutes */
-            double v = ispeed >= 0 ? OGR_F_GetFieldAsDouble(f, ispeed) : 0.0;
-            if (b.has_speed && !OGR_F_IsFieldSetAndNotNull(f, ispeed)) b.has_speed = 0;
-            if (push(&b, t, OGR_G_GetY(g, 0), OGR_G_GetX(g, 0), v))
+            double v = ispeed >= 0 ? RBL_GEO(OGR_F_GetFieldAsDouble)(f, ispeed) : 0.0;
+            if (b.has_speed && !RBL_GEO(OGR_F_IsFieldSetAndNotNull)(f, ispeed)) b.has_speed = 0;
+            if (push(&b, t, RBL_GEO(OGR_G_GetY)(g, 0), RBL_GEO(OGR_G_GetX)(g, 0), v))
                 st = rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory");
         }
-        OGR_F_Destroy(f);
+        RBL_GEO(OGR_F_Destroy)(f);
     }
-    GDALClose(ds);
+    RBL_GEO(GDALClose)(ds);
     if (st) {
         builder_free(&b);
         return st;

@@ -23,7 +23,7 @@ endfunction()
 rbl_test(test_base test_base.c rbl_base)
 rbl_test(test_vehicle test_vehicle.c rbl_vehicle)
 rbl_test(test_road test_road.c rbl_road)
-rbl_test(test_road_data test_road_data.c rbl_road)
+rbl_test(test_road_data test_road_data.c rbl_road GDAL::GDAL)
 rbl_test(test_profile test_profile.c rbl_profile)
 rbl_test(test_sim test_sim.c rbl_sim)
 

@@ -35,10 +35,15 @@ endif()
 
 add_library(rbl_deps_all INTERFACE)
 target_link_libraries(rbl_deps_all INTERFACE ${RBL_CVODE} ${RBL_NVECSERIAL} Eigen3::Eigen fcl
-                      PkgConfig::CYAML PkgConfig::PLPLOT Threads::Threads ${RBL_MATH_LIB} ${CMAKE_DL_LIBS})
+                      PkgConfig::CYAML Threads::Threads ${RBL_MATH_LIB} ${CMAKE_DL_LIBS})
 
 # GDAL's and PROJ's headers without their libraries: the core is compiled against them (road/rbl_geo.h) and
 # reaches them only through the plugin libribbonlap-geo.so
 add_library(rbl_geo_headers INTERFACE)
 target_include_directories(rbl_geo_headers SYSTEM INTERFACE $<TARGET_PROPERTY:GDAL::GDAL,INTERFACE_INCLUDE_DIRECTORIES>
                            $<TARGET_PROPERTY:PROJ::proj,INTERFACE_INCLUDE_DIRECTORIES>)
+
+# PLplot's headers without its library: the plot code (sim/rbl_plplot.h) reaches it through the plugin
+# libribbonlap-plot.so
+add_library(rbl_plplot_headers INTERFACE)
+target_include_directories(rbl_plplot_headers SYSTEM INTERFACE $<TARGET_PROPERTY:PkgConfig::PLPLOT,INTERFACE_INCLUDE_DIRECTORIES>)

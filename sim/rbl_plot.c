@@ -3,7 +3,7 @@
 #include "rbl_plot.h"
 
 #include <math.h>
-#include <plplot/plplot.h>
+#include "rbl_plplot.h"
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -125,6 +125,9 @@ void rbl_plot_set_rgb(int index, const int rgb[3]) { plscol0(index, rgb[0], rgb[
 
 rbl_status rbl_page_begin(rbl_page *p, const char *path, const rbl_plot_options *o, rbl_error *err) {
     memset(p, 0, sizeof *p);
+    /* PLplot through the plot plugin, loaded on the first page */
+    rbl_status ld = rbl_plplot_require(err);
+    if (ld) return ld;
     p->options = o ? *o : rbl_plot_options_default();
     if (strlen(path) >= sizeof p->path)
         return rbl_error_set(err, RBL_ERR_USAGE, path, -1, "a shorter file name", "plot path too long");

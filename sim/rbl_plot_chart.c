@@ -1,7 +1,7 @@
 /* Plots: line charts (lines, points, steps, bars; markers; legends outside the box), stacks of charts over a
  * categorical band, and text tables. */
 #include <math.h>
-#include <plplot/plplot.h>
+#include "rbl_plplot.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

@@ -2,7 +2,7 @@
 #ifndef RBL_PLOT_INTERNAL_H
 #define RBL_PLOT_INTERNAL_H
 
-#include <plplot/plplot.h>
+#include "rbl_plplot.h"
 
 #include "rbl_plot.h"
 

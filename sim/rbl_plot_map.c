@@ -1,7 +1,7 @@
 /* Plots: the track map (ENU metres, equal scales): both edges, the line coloured by a value or a category,
  * the start line, the direction of travel and labels (corner numbers). */
 #include <math.h>
-#include <plplot/plplot.h>
+#include "rbl_plplot.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

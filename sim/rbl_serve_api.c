@@ -1,12 +1,12 @@
 /* The preview server's API: routing, request bodies (JSON, parsed by Jansson, checked field by field before
  * anything changes) and error answers. */
-#include <jansson.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "rbl_serve_assets.h"
+#include "rbl_serve_lib.h"
 #include "rbl_serve_session.h"
 #include "rbl_sim.h"
 #include "rbl_vehicle_param.h"
@@ -360,6 +360,12 @@ static void (*post_handler(const char *url))(rbl_serve *, const char *, size_t, 
 void rbl_serve_handle(rbl_serve *s, const char *method, const char *url, const char *body, size_t length,
                       rbl_serve_reply *r) {
     memset(r, 0, sizeof *r);
+    /* Jansson through the serve plugin (loaded by rbl_http_start; here for callers without a daemon) */
+    rbl_error lerr;
+    if (rbl_serve_lib_require(&lerr)) {
+        error_reply(500, NULL, lerr.what, r);
+        return;
+    }
     int get = strcmp(method, "GET") == 0 || strcmp(method, "HEAD") == 0;
     int post = strcmp(method, "POST") == 0;
     const char *type = NULL;

@@ -1,9 +1,9 @@
 #define _POSIX_C_SOURCE 200809L
 #include "rbl_serve_http.h"
+#include "rbl_serve_lib.h"
 
 #include <arpa/inet.h>
 #include <errno.h>
-#include <microhttpd.h>
 #include <netinet/in.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -249,6 +249,9 @@ static int listen_on(struct sockaddr_in *addr, unsigned *port) {
 
 rbl_status rbl_http_start(rbl_serve *s, const rbl_http_options *options, rbl_http **out, rbl_error *err) {
     *out = NULL;
+    /* libmicrohttpd and Jansson through the serve plugin, loaded before anything listens */
+    rbl_status ld = rbl_serve_lib_require(err);
+    if (ld) return ld;
     rbl_http_options o = options ? *options : rbl_http_options_default();
     if (!o.host) o.host = "127.0.0.1";
     if (o.port > 65535) return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "a port 0..65535", "--port %u", o.port);

@@ -28,7 +28,7 @@ rbl_test(test_profile test_profile.c rbl_profile)
 rbl_test(test_sim test_sim.c rbl_sim)
 
 if(RBL_BUILD_CLI)
-  rbl_test(test_serve test_serve.c rbl_serve)
+  rbl_test(test_serve test_serve.c rbl_serve PkgConfig::JANSSON)
   # `ribbonlap serve` over HTTP (hostile requests) and in Debian's headless Chromium, with Debian's Python
   # (python3-selenium, python3-pil); both use the Mugello ribbons that serve_ribbons builds once
   find_program(RBL_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)

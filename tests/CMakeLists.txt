@@ -62,6 +62,11 @@ if(RBL_BUILD_CLI)
   target_compile_definitions(test_api PRIVATE RBL_CLI="$<TARGET_FILE:ribbonlap_cli>")
   add_dependencies(test_api ribbonlap_cli)
 endif()
+# the plugins: loaded only by what needs them, a missing one a one-line error with exit 2
+if(RBL_BUILD_CLI)
+  add_test(NAME plugin_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugin_check.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plugin_check)
+endif()
 rbl_test(test_telemetry test_telemetry.c rbl_sim)
 rbl_test(test_sweep test_sweep.c rbl_sim)
 rbl_test(test_plots test_plots.c rbl_sim)

@@ -171,6 +171,23 @@ def test_optimize_short(road, bike):
     assert res.summary["iterations"] <= 2
 
 
+def test_core_imports_without_gdal(ribbon):
+    """import and a lap on a ribbon map no GDAL, PROJ or plugin; building from KML then loads the geo plugin."""
+    code = (
+        "import ribbonlap as rl, sys\n"
+        "maps = lambda: open('/proc/self/maps').read()\n"
+        f"rl.lap(rl.Road.read({str(ribbon)!r}), rl.Vehicle.load({BIKE!r}), integrator='grid')\n"
+        "before = maps()\n"
+        f"rl.Road.build({EDGES!r}, flat=True)\n"
+        "after = maps()\n"
+        "print(*[int(k in before) for k in ('libgdal', 'libproj', 'libribbonlap-geo', 'libplplot')],"
+        " int('libribbonlap-geo' in after), int('libgdal' in after))\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == ["0", "0", "0", "0", "1", "1"]
+
+
 def test_example_script(work):
     out = work / "speed_delta.png"
     script = os.path.join(SRC, "python/examples/lap_plot.py")

@@ -1,0 +1,56 @@
+/* The C side of python/bench.py: REPS laps through ribbonlap_lap (the call the Python package makes), each
+ * timed, and the median seconds per call. usage: bench_lap RIBBON.csv VEHICLE.yaml JERK(0-2) INTEGRATOR(0-1) REPS */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include <ribbonlap/ribbonlap.h>
+
+static double now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+int main(int argc, char **argv) {
+    if (argc != 6) {
+        fprintf(stderr, "usage: %s RIBBON.csv VEHICLE.yaml JERK INTEGRATOR REPS\n", argv[0]);
+        return 2;
+    }
+    ribbonlap_error e;
+    ribbonlap_road *road = NULL;
+    ribbonlap_vehicle *veh = NULL;
+    if (ribbonlap_road_read(argv[1], &road, &e) || ribbonlap_vehicle_load(argv[2], NULL, 0, &veh, &e)) {
+        fprintf(stderr, "bench_lap: %s\n", e.message);
+        return e.exit_code;
+    }
+    ribbonlap_lap_options o = ribbonlap_lap_options_default();
+    o.jerk = (ribbonlap_jerk)atoi(argv[3]);
+    o.integrator = (ribbonlap_integrator)atoi(argv[4]);
+    int reps = atoi(argv[5]);
+    double *t = malloc((size_t)(reps > 0 ? reps : 1) * sizeof *t), lap_time = 0.0;
+    for (int k = 0; k < reps; ++k) {
+        /* the same work as one Python call: the lap, its result, and freeing it */
+        double t0 = now();
+        ribbonlap_result *r = NULL;
+        if (ribbonlap_lap(road, veh, NULL, &o, &r, &e)) {
+            fprintf(stderr, "bench_lap: %s\n", e.message);
+            return e.exit_code;
+        }
+        lap_time = ribbonlap_result_lap_time(r);
+        ribbonlap_result_destroy(r);
+        t[k] = now() - t0;
+    }
+    qsort(t, (size_t)reps, sizeof *t, cmp);
+    printf("%.9f %.9f\n", t[reps / 2], lap_time);
+    free(t);
+    ribbonlap_vehicle_destroy(veh);
+    ribbonlap_road_destroy(road);
+    return 0;
+}

@@ -34,7 +34,7 @@ else()
 endif()
 
 add_library(rbl_deps_all INTERFACE)
-target_link_libraries(rbl_deps_all INTERFACE ${RBL_CVODE} ${RBL_NVECSERIAL} Eigen3::Eigen fcl
+target_link_libraries(rbl_deps_all INTERFACE ${RBL_CVODE} ${RBL_NVECSERIAL} Eigen3::Eigen
                       PkgConfig::CYAML Threads::Threads ${RBL_MATH_LIB} ${CMAKE_DL_LIBS})
 
 # GDAL's and PROJ's headers without their libraries: the core is compiled against them (road/rbl_geo.h) and

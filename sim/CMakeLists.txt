@@ -1,14 +1,18 @@
 rbl_module(rbl_sim
   SOURCES rbl_plot.c rbl_plplot.c rbl_plot_chart.c rbl_plot_map.c rbl_plot_internal.h rbl_corners.c rbl_lap_figures.c rbl_lap_report.c
-          rbl_report.c rbl_sim.c rbl_optimize.c rbl_line.c rbl_mincurv.c rbl_descent.c rbl_boundary.c rbl_fcl.cpp
+          rbl_report.c rbl_sim.c rbl_optimize.c rbl_line.c rbl_mincurv.c rbl_descent.c rbl_boundary.c rbl_fcl_load.c
           rbl_telemetry.c rbl_telemetry_gps.c rbl_telemetry_check.c rbl_telemetry_compare.c
           rbl_sweep.c rbl_sweep_spec.c rbl_sweep_run.c rbl_api.c rbl_api_result.c rbl_api_internal.h
   HEADERS rbl_plot.h rbl_plplot.h rbl_corners.h rbl_lap_figures.h rbl_report.h rbl_sim.h rbl_optimize.h rbl_fcl.h rbl_telemetry.h
           rbl_telemetry_gps.h rbl_telemetry_check.h rbl_telemetry_compare.h rbl_sweep.h
-  DEPS rbl_profile rbl_plplot_headers fcl Threads::Threads)
+  DEPS rbl_profile rbl_plplot_headers Threads::Threads)
 
 # libribbonlap-plot.so: PLplot, opened by rbl_plplot.c on the first page of a plot or report
 rbl_plugin(plot rbl_plplot_plugin.c PkgConfig::PLPLOT)
+# libribbonlap-fcl.so: FCL (with octomap and libccd), opened by rbl_fcl_load.c on the first boundary check
+rbl_plugin(fcl rbl_fcl.cpp fcl)
+target_include_directories(ribbonlap_fcl PRIVATE ${PROJECT_SOURCE_DIR}/road ${PROJECT_SOURCE_DIR}/vehicle
+                           ${PROJECT_SOURCE_DIR}/profile)
 # the facade (rbl_api.c) implements <ribbonlap/ribbonlap.h>, configured into the build tree
 target_include_directories(rbl_sim PRIVATE ${RBL_PUBLIC_INCLUDE_DIR}/ribbonlap)
 

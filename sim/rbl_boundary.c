@@ -83,6 +83,8 @@ struct rbl_boundary_walls {
 };
 
 rbl_boundary_walls *rbl_boundary_walls_create(const rbl_road *road, const rbl_path *path) {
+    /* FCL through its plugin (rbl_boundary_check reports why it would not load) */
+    if (rbl_fcl_require(NULL)) return NULL;
     rbl_boundary_walls *w = calloc(1, sizeof *w);
     if (!w) return NULL;
     const rbl_path_stations *st = rbl_path_get(path);
@@ -104,6 +106,8 @@ void rbl_boundary_walls_destroy(rbl_boundary_walls *w) {
 
 rbl_status rbl_boundary_check(const rbl_road *road, const rbl_path *path, const rbl_lap *lap, const rbl_vehicle *veh,
                               rbl_boundary_report *rep, rbl_error *err) {
+    rbl_status ld = rbl_fcl_require(err);
+    if (ld) return ld;
     rbl_boundary_walls *walls = rbl_boundary_walls_create(road, path);
     if (!walls) return rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, NULL, "cannot build the FCL wall meshes");
     rbl_status stt = rbl_boundary_check_walls(walls, road, path, lap, veh, rep, err);

@@ -1,4 +1,7 @@
-// FCL adapter behind rbl_fcl.h: BVH triangle meshes, box distance and collision, swept boxes.
+// libribbonlap-fcl.so: the FCL adapter behind rbl_fcl.h (BVH triangle meshes, box distance and collision,
+// swept boxes), a plugin opened by sim/rbl_fcl_load.c when a boundary check first runs, so that a lap,
+// which needs no collision geometry, starts without FCL, octomap and libccd (2/3 of the dynamic loader's
+// relocation work at start-up). It exports rbl_fcl_plugin alone and needs nothing from ribbonlap.
 #include "rbl_fcl.h"
 
 #include <exception>
@@ -21,7 +24,7 @@ static fcl::Transform3d pose(const double R[9], const double t[3]) {
     return tf;
 }
 
-extern "C" rbl_fcl_mesh *rbl_fcl_mesh_create(const double *v, size_t nv, const int *tri, size_t nt) {
+static rbl_fcl_mesh *mesh_create(const double *v, size_t nv, const int *tri, size_t nt) {
     try {
         auto mesh = new rbl_fcl_mesh();
         mesh->model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
@@ -40,9 +43,9 @@ extern "C" rbl_fcl_mesh *rbl_fcl_mesh_create(const double *v, size_t nv, const i
     }
 }
 
-extern "C" void rbl_fcl_mesh_destroy(rbl_fcl_mesh *mesh) { delete mesh; }
+static void mesh_destroy(rbl_fcl_mesh *mesh) { delete mesh; }
 
-extern "C" int rbl_fcl_box_distance(const rbl_fcl_mesh *mesh, const double size[3], const double R[9],
+static int box_distance(const rbl_fcl_mesh *mesh, const double size[3], const double R[9],
                                     const double t[3], double *distance, int *collide) {
     try {
         auto box = std::make_shared<fcl::Boxd>(size[0], size[1], size[2]);
@@ -70,7 +73,7 @@ extern "C" int rbl_fcl_box_distance(const rbl_fcl_mesh *mesh, const double size[
  * quaternion slerp), 6 intervals as FCL's naive CCD would take. FCL 0.7's continuousCollide on a BVH model
  * refits that model's bounding volumes as it goes (its "Jacobi transform" warnings), which degraded every
  * later query on the same walls: an optimiser's second boundary check took 7 s instead of 0.1 s. */
-extern "C" int rbl_fcl_box_sweep(const rbl_fcl_mesh *mesh, const double size[3], const double R0[9],
+static int box_sweep(const rbl_fcl_mesh *mesh, const double size[3], const double R0[9],
                                  const double t0[3], const double R1[9], const double t1[3], int *collide,
                                  double *toc) {
     try {
@@ -99,4 +102,11 @@ extern "C" int rbl_fcl_box_sweep(const rbl_fcl_mesh *mesh, const double size[3],
     } catch (...) {
         return -1;
     }
+}
+
+// The entry point the core looks up (rbl_plugin_table).
+extern "C" const rbl_fcl_api *rbl_fcl_plugin(void);
+extern "C" const rbl_fcl_api *rbl_fcl_plugin(void) {
+    static const rbl_fcl_api api = {RBL_FCL_ABI, mesh_create, mesh_destroy, box_distance, box_sweep};
+    return &api;
 }

@@ -33,6 +33,21 @@ int rbl_fcl_box_distance(const rbl_fcl_mesh *mesh, const double size[3], const d
 int rbl_fcl_box_sweep(const rbl_fcl_mesh *mesh, const double size[3], const double R0[9], const double t0[3],
                       const double R1[9], const double t1[3], int *collide, double *time_of_contact);
 
+/* The adapter's functions as the plugin libribbonlap-fcl.so returns them (rbl_fcl.cpp); the four functions
+ * above call through it once rbl_fcl_require has loaded the plugin. */
+#define RBL_FCL_ABI 1
+typedef struct rbl_fcl_api {
+    int abi; /* RBL_FCL_ABI */
+    rbl_fcl_mesh *(*mesh_create)(const double *, size_t, const int *, size_t); /* rbl_fcl_mesh_create */
+    void (*mesh_destroy)(rbl_fcl_mesh *);                                       /* rbl_fcl_mesh_destroy */
+    int (*box_distance)(const rbl_fcl_mesh *, const double *, const double *, const double *, double *,
+                        int *);                                                 /* rbl_fcl_box_distance */
+    int (*box_sweep)(const rbl_fcl_mesh *, const double *, const double *, const double *, const double *,
+                     const double *, int *, double *);                         /* rbl_fcl_box_sweep */
+} rbl_fcl_api;
+/* Load the plugin (once per process); RBL_ERR_USAGE with a one-line error naming it when it is missing. */
+rbl_status rbl_fcl_require(rbl_error *err);
+
 /* ---- the check ---- */
 #include "rbl_path.h"
 #include "rbl_profile.h"

@@ -183,7 +183,11 @@ static rbl_status check_line(opt_work *w, rbl_integrator integ, rbl_boundary_rep
                              rbl_error *err) {
     rbl_status stt = checked_lap(w, integ, res, err);
     if (stt) return stt;
-    if (!w->walls) w->walls = rbl_boundary_walls_create(w->road, w->path);
+    if (!w->walls) {
+        rbl_status ld = rbl_fcl_require(err); /* the plugin, with its reason when it will not load */
+        if (ld) return ld;
+        w->walls = rbl_boundary_walls_create(w->road, w->path);
+    }
     if (!w->walls) return rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, NULL, "cannot build the FCL wall meshes");
     return rbl_boundary_check_walls(w->walls, w->road, w->path, rbl_profile_lap(w->prof), w->veh, br, err);
 }

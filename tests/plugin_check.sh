@@ -18,11 +18,12 @@ vehicle=$src/examples/vehicles/supersport.yaml
 # a fixed-path lap on a ribbon: no plugin, and the libraries the dynamic loader initialises are counted
 LD_DEBUG=libs "$cli" lap --road "$work/road.csv" --vehicle "$vehicle" --integrator grid > "$work/lap.out" 2> "$work/lap.libs"
 inits=$(grep -c "calling init:" "$work/lap.libs")
-plugins=$(grep "calling init:" "$work/lap.libs" | grep -c -E "libribbonlap-|libgdal|libproj|libplplot|libmicrohttpd|libjansson" || true)
-[ "$plugins" -eq 0 ] && [ "$inits" -le 25 ] && grep -q "^lap time" "$work/lap.out" \
-  && ok "lap on a ribbon: $inits libraries initialised, no plugin, no GDAL/PROJ/PLplot/libmicrohttpd" \
+plugins=$(grep "calling init:" "$work/lap.libs" | grep -c -E "libribbonlap-|libgdal|libproj|libplplot|libmicrohttpd|libjansson|libfcl|liboctomap" || true)
+[ "$plugins" -eq 0 ] && [ "$inits" -le 20 ] && grep -q "^lap time" "$work/lap.out" \
+  && ok "lap on a ribbon: $inits libraries initialised, no plugin, no GDAL/PROJ/PLplot/FCL/libmicrohttpd" \
   || bad "lap on a ribbon initialised $inits libraries, $plugins of them plugins or their libraries"
 
+printf 's_m,n_m\n0,0.5\n1000,0.5\n2000,0.5\n3000,0.5\n' > "$work/line.csv"
 # RIBBONLAP_PLUGIN_DIR=empty: each plugin-needing command stops with one line naming the plugin, exit 2
 expect_missing() { # NAME PLUGIN OUTPUT COMMAND...
   local name=$1 plugin=$2 output=$3; shift 3
@@ -39,6 +40,8 @@ expect_missing "road build (KML)" libribbonlap-geo.so "$work/x.csv" \
   "$cli" road build "$data/mugello_left_3d.kml" "$data/mugello_right_3d.kml" -o "$work/x.csv"
 expect_missing "lap --plot-dir" libribbonlap-plot.so "$work/plots/lap_speed.png" \
   "$cli" lap --road "$work/road.csv" --vehicle "$vehicle" --integrator grid --plot-dir "$work/plots"
+expect_missing "check" libribbonlap-fcl.so "" \
+  "$cli" check --road "$work/road.csv" --vehicle "$vehicle" --path "$work/line.csv"
 expect_missing "serve" libribbonlap-serve.so "" \
   "$cli" serve --road "$work/road.csv" --vehicle "$vehicle" --port 0
 # and the lap itself needs none

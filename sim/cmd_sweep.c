@@ -402,7 +402,7 @@ int rbl_cmd_sweep(int argc, char **argv) {
     if (code >= 0) return code;
 #ifdef RBL_HAVE_MPI
     int mpi = rbl_mpi_launched();
-    if (mpi && rbl_mpi_start(&o.rank, &o.size) != 0) return rbl_cli_usage("sweep", "MPI_Init failed");
+    if (mpi && rbl_mpi_start(&o.rank, &o.size, &err)) return rbl_cli_fail(&err);
     if (o.rank > 0) o.quiet = 1;
 #else
     if (rbl_mpi_launched() && getenv("OMPI_COMM_WORLD_SIZE") && strcmp(getenv("OMPI_COMM_WORLD_SIZE"), "1") != 0) {

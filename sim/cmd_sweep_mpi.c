@@ -1,37 +1,50 @@
-/* The MPI mode of 'ribbonlap sweep' (rbl_sweep_mpi.h). Only the main thread of each rank calls MPI. */
+/* The MPI mode of 'ribbonlap sweep' (rbl_sweep_mpi.h), through the plugin libribbonlap-mpi.so. Only the main
+ * thread of each rank calls MPI. */
 #define _POSIX_C_SOURCE 200809L
-#include <mpi.h>
+#include <assert.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "rbl_plugin.h"
 #include "rbl_sweep_mpi.h"
 
 enum { TAG_REQUEST = 1, TAG_IDS = 2 };
 #define CHUNK_MAX 64
 
-int rbl_mpi_start(int *rank, int *size) {
-    int provided;
-    if (MPI_Init_thread(NULL, NULL, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) return -1;
-    MPI_Comm_rank(MPI_COMM_WORLD, rank);
-    MPI_Comm_size(MPI_COMM_WORLD, size);
-    return 0;
+/* The plugin's table and this rank's place, set by rbl_mpi_start. */
+static const rbl_mpi_api *mpi;
+static int my_rank, world_size;
+
+static const rbl_mpi_api *M(void) {
+    assert(mpi && "rbl_mpi_start first");
+    return mpi;
 }
 
-void rbl_mpi_stop(void) { MPI_Finalize(); }
-void rbl_mpi_abort(int code) { MPI_Abort(MPI_COMM_WORLD, code); }
-void rbl_mpi_bcast_int(int *v) { MPI_Bcast(v, 1, MPI_INT, 0, MPI_COMM_WORLD); }
+rbl_status rbl_mpi_start(int *rank, int *size, rbl_error *err) {
+    const void *table = NULL;
+    rbl_status st = rbl_plugin_table("mpi", "rbl_mpi_plugin", RBL_MPI_ABI, "the MPI mode of 'sweep' (OpenMPI)", &table, err);
+    if (st) return st;
+    mpi = table;
+    if (mpi->start(rank, size) != 0) return rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, NULL, "MPI_Init failed");
+    my_rank = *rank;
+    world_size = *size;
+    return RBL_OK;
+}
+
+void rbl_mpi_stop(void) { M()->stop(); }
+void rbl_mpi_abort(int code) { M()->abort(code); }
+void rbl_mpi_bcast_int(int *v) { M()->bcast(v, sizeof *v, 0); }
 
 int rbl_mpi_bcast_ids(size_t **ids, size_t *count) {
-    int rank;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    int rank = my_rank;
     uint64_t n = *count;
-    MPI_Bcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+    M()->bcast(&n, sizeof n, 0);
     uint64_t *buf = malloc((n ? n : 1) * sizeof *buf);
     if (!buf) return -1;
     if (rank == 0)
         for (uint64_t k = 0; k < n; ++k) buf[k] = (*ids)[k];
-    MPI_Bcast(buf, (int)n, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+    M()->bcast(buf, n * sizeof *buf, 0);
     if (rank != 0) {
         size_t *out = malloc((n ? n : 1) * sizeof *out);
         if (!out) {
@@ -47,18 +60,15 @@ int rbl_mpi_bcast_ids(size_t **ids, size_t *count) {
 }
 
 rbl_status rbl_mpi_share_bases(rbl_sweep *sw, const size_t *bases, size_t count, int jobs, rbl_error *err) {
-    int rank, size;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    int rank = my_rank, size = world_size;
     /* this rank's share: base lines rank, rank + size, ... of the list */
-    size_t *mine = malloc((count ? count : 1) * sizeof *mine), n = 0;
+    size_t *mine = calloc(count ? count : 1, sizeof *mine), n = 0;
     if (!mine) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
     for (size_t k = (size_t)rank; k < count; k += (size_t)size) mine[n++] = bases[k];
     rbl_status st = rbl_sweep_bases(sw, mine, n, jobs, err);
     free(mine);
     /* every rank learns whether all succeeded before the lines are broadcast */
-    int ok = st == RBL_OK, all_ok = 0;
-    MPI_Allreduce(&ok, &all_ok, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+    int all_ok = M()->all_true(st == RBL_OK);
     if (!all_ok)
         return st ? st : rbl_error_set(err, RBL_ERR_NUMERIC, NULL, -1, NULL, "a base line failed on another rank");
     for (size_t k = 0; k < count; ++k) {
@@ -67,7 +77,7 @@ rbl_status rbl_mpi_share_bases(rbl_sweep *sw, const size_t *bases, size_t count,
         double *buf = malloc((m ? m : 1) * sizeof *buf);
         if (!buf) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
         if (rank == owner) memcpy(buf, rbl_sweep_base_line(sw, bases[k]), m * sizeof *buf);
-        MPI_Bcast(buf, (int)m, MPI_DOUBLE, owner, MPI_COMM_WORLD);
+        M()->bcast(buf, m * sizeof *buf, owner);
         if (rank != owner) st = rbl_sweep_base_set(sw, bases[k], buf, err);
         free(buf);
         if (st) return st;
@@ -88,15 +98,11 @@ static void take_rows(rbl_mpi_dispatch *d, char *text) {
 
 int rbl_mpi_dispatch_poll(rbl_mpi_dispatch *d, rbl_sweep_queue *q) {
     for (;;) {
-        int flag = 0;
-        MPI_Status status;
-        MPI_Iprobe(MPI_ANY_SOURCE, TAG_REQUEST, MPI_COMM_WORLD, &flag, &status);
-        if (!flag) break;
-        int len = 0;
-        MPI_Get_count(&status, MPI_CHAR, &len);
+        int source = 0, len = 0;
+        if (!M()->probe(TAG_REQUEST, &source, &len)) break;
         char *text = malloc((size_t)len + 1);
         if (!text) rbl_mpi_abort(1);
-        MPI_Recv(text, len, MPI_CHAR, status.MPI_SOURCE, TAG_REQUEST, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        len = M()->recv(text, len, source, TAG_REQUEST);
         text[len] = '\0';
         take_rows(d, text);
         free(text);
@@ -108,7 +114,7 @@ int rbl_mpi_dispatch_poll(rbl_mpi_dispatch *d, rbl_sweep_queue *q) {
         size_t n = d->stopping ? 0 : rbl_sweep_queue_take(q, want, ids);
         uint64_t out[CHUNK_MAX];
         for (size_t k = 0; k < n; ++k) out[k] = ids[k];
-        MPI_Send(out, (int)n, MPI_UINT64_T, status.MPI_SOURCE, TAG_IDS, MPI_COMM_WORLD);
+        M()->send(out, (int)(n * sizeof *out), source, TAG_IDS);
         if (n == 0) d->active--;
     }
     return d->active > 0 ? 1 : 0;
@@ -123,14 +129,11 @@ rbl_status rbl_mpi_work(const rbl_sweep *sw, const char *lines_dir, rbl_error *e
     rbl_status st = RBL_OK;
     for (;;) {
         /* the rows of the last chunk go with the request for the next */
-        MPI_Send(rows.data, (int)rows.length, MPI_CHAR, 0, TAG_REQUEST, MPI_COMM_WORLD);
+        M()->send(rows.data, (int)rows.length, 0, TAG_REQUEST);
         rows.length = 0;
         rows.data[0] = '\0';
         uint64_t ids[CHUNK_MAX];
-        MPI_Status status;
-        int n = 0;
-        MPI_Recv(ids, CHUNK_MAX, MPI_UINT64_T, 0, TAG_IDS, MPI_COMM_WORLD, &status);
-        MPI_Get_count(&status, MPI_UINT64_T, &n);
+        int n = M()->recv(ids, (int)sizeof ids, 0, TAG_IDS) / (int)sizeof ids[0];
         if (n == 0) break;
         for (int k = 0; k < n && !st; ++k) {
             rbl_sweep_result res;

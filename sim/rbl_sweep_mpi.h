@@ -10,14 +10,16 @@
 
 #include <stddef.h>
 
+#include "rbl_mpi_api.h"
 #include "rbl_sweep.h"
 
 /* 1 when this process was started by mpirun/mpiexec (OpenMPI's or a PMI launcher's environment). */
 int rbl_mpi_launched(void);
 
 #ifdef RBL_HAVE_MPI
-/* MPI_Init_thread (funnelled: only the calling thread talks MPI); rank and size of the world. */
-int rbl_mpi_start(int *rank, int *size);
+/* Load the MPI plugin and MPI_Init_thread (funnelled: only the calling thread talks MPI); rank and size of
+ * the world. A missing plugin is an RBL_ERR_USAGE naming it; a failed MPI_Init an RBL_ERR_INTERNAL. */
+rbl_status rbl_mpi_start(int *rank, int *size, rbl_error *err);
 void rbl_mpi_stop(void);
 void rbl_mpi_abort(int code);
 /* Rank 0's value of *v on every rank. */

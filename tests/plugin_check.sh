@@ -44,6 +44,9 @@ expect_missing "check" libribbonlap-fcl.so "" \
   "$cli" check --road "$work/road.csv" --vehicle "$vehicle" --path "$work/line.csv"
 expect_missing "serve" libribbonlap-serve.so "" \
   "$cli" serve --road "$work/road.csv" --vehicle "$vehicle" --port 0
+# (the MPI mode only where it was built: the plugin beside the others)
+[ -e "$(dirname "$cli")/../libribbonlap-mpi.so" ] && expect_missing "sweep under mpirun" libribbonlap-mpi.so "$work/sweep.csv" \
+  env OMPI_COMM_WORLD_SIZE=1 OMPI_COMM_WORLD_RANK=0 "$cli" sweep "$src/examples/sweep/mugello_level1.yaml" -o "$work/sweep.csv"
 # and the lap itself needs none
 RIBBONLAP_PLUGIN_DIR=$work/empty "$cli" lap --road "$work/road.csv" --vehicle "$vehicle" --integrator grid > /dev/null 2>&1 \
   && ok "lap on a ribbon without any plugin" || bad "lap on a ribbon without plugins failed"

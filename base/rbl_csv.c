@@ -1,6 +1,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "rbl_csv.h"
 
+#include "rbl_provenance.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -331,6 +333,9 @@ rbl_status rbl_csv_writer_open(rbl_csv_writer *w, const char *path, const char *
         return st;
     }
     w->column_count = column_count;
+    /* a table's provenance above its header (rbl_provenance.h) */
+    const char *prov = column_count ? rbl_provenance_csv_comment() : NULL;
+    if (prov) fputs(prov, w->file);
     for (size_t c = 0; c < column_count; ++c) fprintf(w->file, "%s%s", c ? "," : "", names[c]);
     if (column_count) fputc('\n', w->file);
     return RBL_OK;

@@ -1,5 +1,7 @@
 #include "rbl_json.h"
 
+#include "rbl_provenance.h"
+
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -115,5 +117,18 @@ void rbl_json_numbers(rbl_text *t, const char *key, const double *values, size_t
 
 rbl_status rbl_text_write(const rbl_text *t, const char *path, rbl_error *err) {
     if (t->failed) return rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory building output");
+    /* a JSON object gets the provenance (rbl_provenance.h) as its first member */
+    const char *prov = rbl_provenance_json();
+    if (prov && t->data && t->data[0] == '{') {
+        const char *rest = t->data + 1;
+        while (*rest == ' ' || *rest == '\n') ++rest;
+        rbl_text o;
+        rbl_text_init(&o);
+        rbl_text_printf(&o, "{\n  \"provenance\": %s%s%s", prov, *rest == '}' ? "\n" : ",\n  ", rest);
+        rbl_status st = o.failed ? rbl_error_set(err, RBL_ERR_NOMEM, path, -1, NULL, "out of memory building output")
+                                 : rbl_write_file_atomic(path, o.data, o.length, err);
+        rbl_text_free(&o);
+        return st;
+    }
     return rbl_write_file_atomic(path, t->data ? t->data : "", t->length, err);
 }

@@ -12,7 +12,7 @@ mkdir -p "$out"
 "$rbl" lap --road "$out/mugello.csv" --vehicle "$here/vehicles/supersport.yaml" -o "$out/simulated.csv" > "$out/lap.txt"
 # the logger: 4 Hz samples of t, speed (km/h) and x/y with noise (deterministic seed)
 awk -F, 'BEGIN { srand(7); OFS = ","; print "time_s,speed_kph,x_m,y_m"; next_t = 0.1 }
-  NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+  /^#/ { next } !h++ { for (i = 1; i <= NF; ++i) col[$i] = i; next }
   { t = $col["t_s"]; if (t >= next_t) {
       g1 = (rand() + rand() + rand() - 1.5) * 0.58; g2 = (rand() + rand() + rand() - 1.5) * 0.58; g3 = (rand() + rand() + rand() - 1.5) * 1.16
       print t, $col["v_mps"] * 3.6 + g3, $col["x_m"] + g1, $col["y_m"] + g2; next_t += 0.25 } }' \

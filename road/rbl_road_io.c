@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "rbl_csv.h"
+#include "rbl_provenance.h"
 #include "rbl_json.h"
 #include "rbl_math.h"
 #include "rbl_road.h"
@@ -183,6 +184,9 @@ rbl_status rbl_road_write(const rbl_road *road, const char *path, double step, r
                  g->lat, g->lon, g->height, g->epsg, g->easting, g->northing);
         rbl_csv_writer_line(&w, line);
     }
+    /* the provenance (rbl_provenance.h), after the lines the reader parses */
+    const char *prov = rbl_provenance_csv_comment();
+    if (prov) fputs(prov, w.file);
     {
         size_t k = 0;
         for (int c = 0; c < RIBBON_COLUMNS; ++c) k += (size_t)snprintf(line + k, sizeof line - k, "%s%s", c ? "," : "", ribbon_columns[c]);

@@ -1,11 +1,13 @@
 /* ribbonlap study: the same vehicle on several road models of one track, aligned by elapsed distance. */
 #define _POSIX_C_SOURCE 200809L
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "rbl_cli.h"
+#include "rbl_provenance.h"
 #include "rbl_corners.h"
 #include "rbl_csv.h"
 #include "rbl_json.h"
@@ -181,16 +183,39 @@ static void free_study(study *S) {
     free(S->grid);
 }
 
+/* A road's label as a column suffix: without a folder or ".csv", other characters than letters, digits, '-'
+ * and '.' as '_' ("2D" -> "2D", "out/road 3d.csv" -> "road_3d"); the road's index when labels repeat. */
+static void column_suffix(const study *S, int k, char *out, size_t size) {
+    const char *lab = S->L[k].label, *slash = strrchr(lab, '/');
+    if (slash && slash[1]) lab = slash + 1;
+    size_t n = strlen(lab);
+    if (n > 4 && strcmp(lab + n - 4, ".csv") == 0) n -= 4;
+    if (n >= size) n = size - 1;
+    for (size_t i = 0; i < n; ++i) {
+        char c = lab[i];
+        out[i] = isalnum((unsigned char)c) || c == '-' || c == '.' ? c : '_';
+    }
+    out[n] = '\0';
+    for (int j = 0; j < S->nr; ++j)
+        if (j != k && strcmp(S->L[j].label, S->L[k].label) == 0) snprintf(out, size, "%d", k);
+}
+
 static rbl_status write_csv(const study *S, const char *path, rbl_error *err) {
     char header[8192];
     size_t hl = (size_t)snprintf(header, sizeof header, "distance_m");
+    /* each road's columns named by its label (v_mps_2D, dt_s_3D, ...) */
     for (int k = 0; k < S->nr; ++k) {
-        for (int q = 0; q < Q; ++q) hl += (size_t)snprintf(header + hl, sizeof header - hl, ",%s_%d", qn[q], k);
-        hl += (size_t)snprintf(header + hl, sizeof header - hl, ",dt_s_%d", k);
+        char suffix[64];
+        column_suffix(S, k, suffix, sizeof suffix);
+        for (int q = 0; q < Q; ++q) hl += (size_t)snprintf(header + hl, sizeof header - hl, ",%s_%s", qn[q], suffix);
+        hl += (size_t)snprintf(header + hl, sizeof header - hl, ",dt_s_%s", suffix);
     }
     rbl_csv_writer w;
     rbl_status st = rbl_csv_writer_open(&w, path, NULL, 0, err);
     if (st) return st;
+    /* the provenance above the header (rbl_provenance.h) */
+    const char *prov = rbl_provenance_csv_comment();
+    if (prov) fputs(prov, w.file);
     rbl_csv_writer_line(&w, header);
     w.column_count = 1 + (size_t)S->nr * (Q + 1);
     double *row = malloc(w.column_count * sizeof *row);

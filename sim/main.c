@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "rbl_cli.h"
+#include "rbl_provenance.h"
 
 #ifndef RBL_VERSION
 #define RBL_VERSION "0.0.0"
@@ -62,6 +63,9 @@ int main(int argc, char **argv) {
         printf("ribbonlap %s\n", RBL_VERSION);
         return 0;
     }
+    /* every output of the command names the version, this command line and its input files */
+    static const char *const outputs[] = {"-o", "--summary", "--report", "--plot-dir", "--plot", "--lines", NULL};
+    rbl_provenance_set(argc, argv, outputs);
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
         if (strcmp(argv[1], commands[i].name) == 0) return commands[i].run(argc - 2, argv + 2);
     fprintf(stderr, "ribbonlap: unknown command '%s', expected one of the commands in 'ribbonlap --help'\n", argv[1]);

@@ -67,6 +67,11 @@ if(RBL_BUILD_CLI)
   add_test(NAME plugin_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugin_check.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plugin_check)
 endif()
+# provenance: version, command line and input hashes in every output; study.csv columns by label
+if(RBL_BUILD_CLI)
+  add_test(NAME provenance_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/provenance_check.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/provenance_check)
+endif()
 rbl_test(test_telemetry test_telemetry.c rbl_sim)
 rbl_test(test_sweep test_sweep.c rbl_sim)
 rbl_test(test_plots test_plots.c rbl_sim)

@@ -136,7 +136,7 @@ expect_fail "envelope units" table.csv "units" -- "$rbl" envelope --vehicle "$ve
 
 # telemetry: a logged lap generated from a simulated one (4 Hz), then inputs that do not belong together
 "$rbl" lap --road road.csv --vehicle "$veh" -o sim.csv > /dev/null
-awk -F, 'BEGIN { OFS = ","; print "time_s,speed_kph,x_m,y_m" } NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+awk -F, 'BEGIN { OFS = ","; print "time_s,speed_kph,x_m,y_m" } /^#/ { next } !h++ { for (i = 1; i <= NF; ++i) c[$i] = i; next }
   { t = $c["t_s"]; if (t >= nt) { print t, $c["v_mps"] * 3.6, $c["x_m"], $c["y_m"]; nt += 0.25 } }' sim.csv > logged.csv
 awk -F, 'BEGIN { OFS = "," } NR == 1 { print; next } { $3 += 10000; print }' logged.csv > far.csv
 awk -F, 'BEGIN { OFS = "," } NR == 1 { print; next } { x = $3; $3 = -$4; $4 = x; print }' logged.csv > rotated.csv

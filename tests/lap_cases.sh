@@ -78,7 +78,7 @@ code=$?
 grep -q '"dv_rms_mps": 0,\|"dv_rms_mps": [0-9.]*e-[0-9]*,' cc.json && grep -q '"stations_above": 0,' cc.json \
   && grep -q '"stations_below": 0,' cc.json
 check crosscheck_self "$(( code != 0 || $? ))" "exit $code: $(head -3 cc.txt err.txt)"
-awk -F, 'NR == 1 {for (k = 1; k <= NF; ++k) if ($k == "v_mps") c = k; print; next}
+awk -F, '/^#/ {print; next} !h++ {for (k = 1; k <= NF; ++k) if ($k == "v_mps") c = k; print; next}
          {if ($1 >= 3000 && $1 < 3200) $c += 1.0; print}' OFS=, own.csv > faster.csv
 "$rbl" crosscheck --road closed.csv --ocp faster.csv --vehicle "$veh" --summary cc2.json -o cc2.csv --plot-dir ccp \
   > cc2.txt 2> err.txt

@@ -21,11 +21,11 @@ for f in plots/*.svg; do
 done
 # speed of road 0 in study.csv against lap2d.csv (distance_m, v_mps), interpolated at each metre; both files
 # carry 9 significant digits, so they agree to 1e-5 m/s
-awk -F, 'NR == FNR { if (FNR == 1) { for (i = 1; i <= NF; ++i) c[$i] = i; next } d[n] = $c["distance_m"]; v[n] = $c["v_mps"]; n++; next }
-         FNR == 1 { for (i = 1; i <= NF; ++i) k[$i] = i; next }
+awk -F, '/^#/ { next } NR == FNR { if (!h1++) { for (i = 1; i <= NF; ++i) c[$i] = i; next } d[n] = $c["distance_m"]; v[n] = $c["v_mps"]; n++; next }
+         !h2++ { for (i = 1; i <= NF; ++i) k[$i] = i; next }
          { x = $k["distance_m"] * scale; while (j + 1 < n && d[j + 1] < x) j++;
            if (j + 1 >= n) next; f = (x - d[j]) / (d[j + 1] - d[j]); ref = v[j] + f * (v[j + 1] - v[j]);
-           diff = $k["v_mps_0"] - ref; if (diff < 0) diff = -diff; if (diff > worst) worst = diff; m++ }
+           diff = $k["v_mps_2d"] - ref; if (diff < 0) diff = -diff; if (diff > worst) worst = diff; m++ }
          END { printf "study.csv speed against the lap channels: %d points, largest difference %.3g m/s\n", m, worst;
                exit (m > 1000 && worst < 1e-5) ? 0 : 1 }' scale=1 lap2d.csv study/study.csv && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL study.csv values"; }
 echo "$pass passed, $fail failed"

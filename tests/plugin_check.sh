@@ -17,7 +17,7 @@ vehicle=$src/examples/vehicles/supersport.yaml
 
 # a fixed-path lap on a ribbon: no plugin, and the libraries the dynamic loader initialises are counted
 LD_DEBUG=libs "$cli" lap --road "$work/road.csv" --vehicle "$vehicle" --integrator grid > "$work/lap.out" 2> "$work/lap.libs"
-inits=$(grep -c "calling init:" "$work/lap.libs")
+inits=$(grep "calling init:" "$work/lap.libs" | grep -v -c -E "libasan|libubsan|liblsan")  # (not the sanitizers' runtimes)
 plugins=$(grep "calling init:" "$work/lap.libs" | grep -c -E "libribbonlap-|libgdal|libproj|libplplot|libmicrohttpd|libjansson|libfcl|liboctomap" || true)
 [ "$plugins" -eq 0 ] && [ "$inits" -le 20 ] && grep -q "^lap time" "$work/lap.out" \
   && ok "lap on a ribbon: $inits libraries initialised, no plugin, no GDAL/PROJ/PLplot/FCL/libmicrohttpd" \

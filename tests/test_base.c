@@ -9,6 +9,7 @@
 #include "rbl_json.h"
 #include "rbl_math.h"
 #include "rbl_spline.h"
+#include "rbl_sha256.h"
 #include "rbl_status.h"
 
 static void status_names_complete(void **state) {
@@ -269,6 +270,39 @@ static void json_text(void **state) {
     rbl_text_free(&t);
 }
 
+/* SHA-256 against FIPS 180-4's examples (one block, two blocks, empty) and a file fed in pieces. */
+static void sha256_vectors(void **state) {
+    (void)state;
+    static const struct {
+        const char *text, *hex;
+    } v[] = {
+        {"abc", "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"},
+        {"abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq",
+         "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1"},
+        {"", "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"},
+    };
+    for (size_t k = 0; k < sizeof v / sizeof v[0]; ++k) {
+        rbl_sha256 s;
+        char hex[65];
+        rbl_sha256_init(&s);
+        rbl_sha256_update(&s, v[k].text, strlen(v[k].text));
+        rbl_sha256_final(&s, hex);
+        assert_string_equal(hex, v[k].hex);
+    }
+    /* a million 'a' from a file (FIPS 180-4's long example), read in 64 KiB blocks */
+    char path[512], hex[65];
+    snprintf(path, sizeof path, "%s/sha256_a.txt", RBL_TEST_TMP);
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    for (int i = 0; i < 1000000; ++i) fputc('a', f);
+    fclose(f);
+    long long size = 0;
+    assert_int_equal(rbl_sha256_file(path, hex, &size), 0);
+    assert_true(size == 1000000);
+    assert_string_equal(hex, "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+    assert_int_equal(rbl_sha256_file("/nonexistent/file", hex, &size), -1);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(status_names_complete), cmocka_unit_test(error_line),
@@ -276,6 +310,7 @@ int main(void) {
         cmocka_unit_test(atomic_writes), cmocka_unit_test(spline_periodic_sin),
         cmocka_unit_test(spline_clamped_exp), cmocka_unit_test(table_interpolation),
         cmocka_unit_test(arena_allocates_aligned), cmocka_unit_test(json_text),
+        cmocka_unit_test(sha256_vectors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -47,8 +47,8 @@ def cli_lap(work, ribbon, *args):
     summary, channels = work / "cli.json", work / "cli.csv"
     subprocess.run([CLI, "lap", "--road", str(ribbon), "--vehicle", BIKE, *args, "--summary", str(summary),
                     "-o", str(channels)], check=True, capture_output=True)
-    with open(channels) as f:
-        header = f.readline().strip().split(",")
+    with open(channels) as f:  # the header below the provenance comments
+        header = next(line for line in f if not line.startswith("#")).strip().split(",")
     return json.loads(summary.read_text()), header
 
 

@@ -142,8 +142,8 @@ static PyObject *road_read(PyObject *mod, PyObject *args) {
     ribbonlap_road *road = NULL;
     ribbonlap_error e;
     ribbonlap_status st;
-    Py_BEGIN_ALLOW_THREADS
-    st = ribbonlap_road_read(file, &road, &e);
+    Py_BEGIN_ALLOW_THREADS /* the lap, fit or check runs without the GIL */
+        st = ribbonlap_road_read(file, &road, &e);
     Py_END_ALLOW_THREADS
     if (st) return raise_error(&e);
     return wrap_road(road);
@@ -180,8 +180,8 @@ static PyObject *road_build(PyObject *mod, PyObject *args, PyObject *kw) {
     ribbonlap_road *road = NULL;
     ribbonlap_error e;
     ribbonlap_status st;
-    Py_BEGIN_ALLOW_THREADS
-    st = ribbonlap_road_build(names, (size_t)n, &o, &road, &e);
+    Py_BEGIN_ALLOW_THREADS /* the lap, fit or check runs without the GIL */
+        st = ribbonlap_road_build(names, (size_t)n, &o, &road, &e);
     Py_END_ALLOW_THREADS
     Py_DECREF(seq);
     if (st) return raise_error(&e);
@@ -361,8 +361,8 @@ static PyObject *lap(PyObject *mod, PyObject *args, PyObject *kw) {
         ribbonlap_result *res = NULL;
         ribbonlap_error e;
         ribbonlap_status st;
-        Py_BEGIN_ALLOW_THREADS
-    st = ribbonlap_lap(r->road, v->vehicle, path.count ? &path : NULL, &o, &res, &e);
+        Py_BEGIN_ALLOW_THREADS /* the lap, fit or check runs without the GIL */
+            st = ribbonlap_lap(r->road, v->vehicle, path.count ? &path : NULL, &o, &res, &e);
         Py_END_ALLOW_THREADS
         out = st ? raise_error(&e) : result_tuple(res);
     }
@@ -385,8 +385,8 @@ static PyObject *check(PyObject *mod, PyObject *args, PyObject *kw) {
         ribbonlap_check_report rep;
         ribbonlap_error e;
         ribbonlap_status st;
-        Py_BEGIN_ALLOW_THREADS
-    st = ribbonlap_check(r->road, v->vehicle, path.count ? &path : NULL, &o, &rep, &e);
+        Py_BEGIN_ALLOW_THREADS /* the lap, fit or check runs without the GIL */
+            st = ribbonlap_check(r->road, v->vehicle, path.count ? &path : NULL, &o, &rep, &e);
         Py_END_ALLOW_THREADS
         if (st) out = raise_error(&e);
         else out = Py_BuildValue("{s:n,s:d,s:d,s:n,s:d,s:d,s:s}", "stations", (Py_ssize_t)rep.stations,
@@ -421,8 +421,8 @@ static PyObject *optimize(PyObject *mod, PyObject *args, PyObject *kw) {
         ribbonlap_result *res = NULL;
         ribbonlap_error e;
         ribbonlap_status st;
-        Py_BEGIN_ALLOW_THREADS
-    st = ribbonlap_optimize(r->road, v->vehicle, &o, path.count ? &path : NULL, &res, &e);
+        Py_BEGIN_ALLOW_THREADS /* the lap, fit or check runs without the GIL */
+            st = ribbonlap_optimize(r->road, v->vehicle, &o, path.count ? &path : NULL, &res, &e);
         Py_END_ALLOW_THREADS
         out = st ? raise_error(&e) : result_tuple(res);
     }
@@ -446,8 +446,8 @@ static PyObject *crosscheck(PyObject *mod, PyObject *args, PyObject *kw) {
         ribbonlap_result *res = NULL;
         ribbonlap_error e;
         ribbonlap_status st;
-        Py_BEGIN_ALLOW_THREADS
-    st = ribbonlap_crosscheck(r->road, v->vehicle, &ocp, &o, &res, &e);
+        Py_BEGIN_ALLOW_THREADS /* the lap, fit or check runs without the GIL */
+            st = ribbonlap_crosscheck(r->road, v->vehicle, &ocp, &o, &res, &e);
         Py_END_ALLOW_THREADS
         out = st ? raise_error(&e) : result_tuple(res);
     }

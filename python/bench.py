@@ -2,12 +2,21 @@
 
     python bench.py RIBBON.csv VEHICLE.yaml [--jerk long] [--integrator grid] [--reps 30] [--rounds 5]
 
-Builds python/bench_lap.c against the installed library (pkg-config, as the package itself is built), then
-in alternating rounds times REPS laps from C and REPS laps through the package (a result with every
-channel as numpy arrays and the summary parsed into a dict), and prints the median seconds per call of
-each, and their ratio per round and overall. Both run one lap at a time, in one process each.
+Two comparisons, each in alternating rounds, with the median seconds per call and the ratio Python/C:
+
+1. in this process: ribbonlap.lap (a result with every channel as numpy arrays and the summary parsed into
+   a dict) against ribbonlap_lap + ribbonlap_result_destroy called on the same library, road file and
+   vehicle file through ctypes, call for call (in alternating order), so that both see the same heap and
+   caches: the overhead of the package itself;
+2. against a C program: python/bench_lap.c, built against the installed library (pkg-config, as the
+   package is built), REPS laps per round in its own process.
+
+Once numpy is imported, glibc returns each lap's workspace to the kernel after the call, so the next lap
+pays ~1,000 page faults that the C program does not: run with MALLOC_TOP_PAD_=67108864 to compare the
+calls themselves (README, "Call overhead").
 """
 import argparse
+import ctypes
 import os
 import shlex
 import statistics
@@ -32,6 +41,60 @@ def build_c(here):
     return exe
 
 
+class _LapOptions(ctypes.Structure):
+    """ribbonlap_lap_options, as <ribbonlap/ribbonlap.h> lays it out."""
+    _fields_ = [("jerk", ctypes.c_int), ("integrator", ctypes.c_int), ("step", ctypes.c_double),
+                ("v_start", ctypes.c_double), ("cog_terms", ctypes.c_int), ("exact_geometry", ctypes.c_int),
+                ("no_wdot", ctypes.c_int), ("omega_rate_nodes", ctypes.c_int), ("off_road_warn", ctypes.c_int)]
+
+
+def c_in_process(ribbon, vehicle, jerk, integrator):
+    """A function running one lap through the C API of the library this process loaded (ctypes)."""
+    path = next(line.split()[-1] for line in open("/proc/self/maps") if "libribbonlap.so" in line)
+    lib = ctypes.CDLL(path)
+    vp = ctypes.c_void_p
+    for name, args in (("ribbonlap_road_read", [ctypes.c_char_p, ctypes.POINTER(vp), ctypes.c_char_p]),
+                       ("ribbonlap_vehicle_load", [ctypes.c_char_p, vp, ctypes.c_size_t, ctypes.POINTER(vp), ctypes.c_char_p]),
+                       ("ribbonlap_lap", [vp, vp, vp, ctypes.POINTER(_LapOptions), ctypes.POINTER(vp), ctypes.c_char_p]),
+                       ("ribbonlap_result_destroy", [vp])):
+        getattr(lib, name).argtypes = args
+    err = ctypes.create_string_buffer(1500)
+    road, veh, res = vp(), vp(), vp()
+    if lib.ribbonlap_road_read(ribbon.encode(), ctypes.byref(road), err) or \
+            lib.ribbonlap_vehicle_load(vehicle.encode(), None, 0, ctypes.byref(veh), err):
+        sys.exit("bench: the C API refused the inputs")
+    opts = _LapOptions(jerk, integrator, 1.0, -1.0, 0, 0, 0, 0, 0)
+
+    def one():
+        if lib.ribbonlap_lap(road, veh, None, ctypes.byref(opts), ctypes.byref(res), err):
+            sys.exit("bench: ribbonlap_lap failed")
+        lib.ribbonlap_result_destroy(res)
+
+    return one
+
+
+def in_process_rounds(road, bike, a, jerk_code, integ_code):
+    """Comparison 1: call for call in this process."""
+    c_lap = c_in_process(a.ribbon, a.vehicle, jerk_code, integ_code)
+    ratios = []
+    print(f"in this process, call for call ({a.reps} of each per round):")
+    for k in range(a.rounds):
+        tc, tp = [], []
+        for i in range(a.reps):
+            # C then Python, Python then C: neither gains from going second
+            for which in ((0, 1) if i % 2 == 0 else (1, 0)):
+                t0 = time.perf_counter()
+                if which == 0:
+                    c_lap()
+                else:
+                    rl.lap(road, bike, jerk=a.jerk, integrator=a.integrator)
+                (tc if which == 0 else tp).append(time.perf_counter() - t0)
+        c, p = statistics.median(tc), statistics.median(tp)
+        ratios.append(p / c)
+        print(f"  round {k + 1}: C {1e3 * c:8.3f} ms  Python {1e3 * p:8.3f} ms  ratio {p / c:.4f}")
+    print(f"  median ratio Python/C {statistics.median(ratios):.4f}")
+
+
 def python_median(road, bike, jerk, integrator, reps):
     times, lap_time = [], 0.0
     for _ in range(reps):
@@ -54,8 +117,10 @@ def main():
     exe = build_c(os.path.dirname(os.path.abspath(__file__)))
     road, bike = rl.Road.read(a.ribbon), rl.Vehicle.load(a.vehicle)
     jerk_code, integ_code = {"none": 0, "long": 1, "full": 2}[a.jerk], {"cvode": 0, "grid": 1}[a.integrator]
+    print(f"ribbonlap {rl.version()}: {a.jerk} / {a.integrator}, median per call")
+    in_process_rounds(road, bike, a, jerk_code, integ_code)
     ratios, py_all, c_all = [], [], []
-    print(f"ribbonlap {rl.version()}: {a.jerk} / {a.integrator}, {a.reps} laps per round, median per call")
+    print(f"against the C program ({a.reps} laps per round in each process):")
     for k in range(a.rounds):
         out = subprocess.run([exe, a.ribbon, a.vehicle, str(jerk_code), str(integ_code), str(a.reps)], check=True,
                              capture_output=True, text=True).stdout.split()

@@ -1,8 +1,8 @@
 /* ribbonlap._core: the CPython extension over libribbonlap's public API (<ribbonlap/ribbonlap.h>).
  *
- * A thin layer: handles for roads and vehicles, one function per call of the facade, channels returned as
- * one bytes block of doubles (channel-major) that ribbonlap/__init__.py views as numpy arrays without a
- * copy, and the facade's errors raised as the Python class registered by _register_error. Every call that
+ * A thin layer: handles for roads and vehicles, one function per call of the facade, a result's channels
+ * handed over in place (a Channels object owning the result, whose block of doubles ribbonlap/__init__.py
+ * views as numpy arrays without a copy), and the facade's errors raised as the Python class registered by _register_error. Every call that
  * runs a lap, an optimisation or a road fit releases the GIL: roads and vehicles are immutable and the
  * library is reentrant, so threads run laps in parallel. Only the stable C API of CPython is used (no numpy
  * headers): arrays come in through the buffer protocol as contiguous doubles. */
@@ -109,27 +109,82 @@ static const double *data_of(const dbuf *b) { return b->held ? (const double *)b
 
 /* ---- results out ---- */
 
-/* (names, units, bytes of channel-major doubles, station count, summary JSON, lap time) of a result, which
- * is destroyed. */
+/* The channels of a result without a copy: an object that owns the ribbonlap_result and exposes its
+ * channel-major block of doubles through the buffer protocol (read-only), which numpy views; the result is
+ * destroyed when the last view is gone. */
+typedef struct {
+    PyObject_HEAD
+    ribbonlap_result *result;
+    const double *data; /* channel_count x station_count doubles, channel k at data + k * station_count */
+    Py_ssize_t bytes;
+    Py_ssize_t exports; /* live buffer views */
+} ChannelsObject;
+
+static int channels_getbuffer(ChannelsObject *self, Py_buffer *view, int flags) {
+    if (PyBuffer_FillInfo(view, (PyObject *)self, (void *)self->data, self->bytes, 1, flags) < 0) return -1;
+    view->format = (flags & PyBUF_FORMAT) ? "B" : NULL;
+    self->exports++;
+    return 0;
+}
+
+static void channels_releasebuffer(ChannelsObject *self, Py_buffer *view) {
+    (void)view;
+    self->exports--;
+}
+
+static void channels_dealloc(ChannelsObject *self) {
+    ribbonlap_result_destroy(self->result);
+    Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+static PyBufferProcs channels_buffer = {(getbufferproc)channels_getbuffer, (releasebufferproc)channels_releasebuffer};
+
+static PyTypeObject ChannelsType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "ribbonlap._core.Channels",
+    .tp_basicsize = sizeof(ChannelsObject),
+    .tp_dealloc = (destructor)channels_dealloc,
+    .tp_as_buffer = &channels_buffer,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "The channel block of a lap result (libribbonlap's ribbonlap_result), viewed by numpy.",
+};
+
+/* (names, units, channel block, station count, summary JSON, lap time) of a result, which the block owns
+ * from here on (the block is a Channels object, or bytes when the library's channels are not one block). */
 static PyObject *result_tuple(ribbonlap_result *r) {
     size_t nc = ribbonlap_result_channel_count(r), N = ribbonlap_result_station_count(r);
-    PyObject *names = PyTuple_New((Py_ssize_t)nc), *units = PyTuple_New((Py_ssize_t)nc);
-    PyObject *data = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(nc * N * sizeof(double)));
-    PyObject *out = NULL;
-    if (names && units && data) {
-        char *dst = PyBytes_AS_STRING(data);
+    PyObject *names = PyTuple_New((Py_ssize_t)nc), *units = PyTuple_New((Py_ssize_t)nc), *block = NULL, *out = NULL;
+    /* the channels in one block, as libribbonlap lays them out: viewed in place */
+    const double *base = ribbonlap_result_channel(r, 0);
+    int contiguous = base != NULL;
+    for (size_t k = 0; k < nc && contiguous; ++k) contiguous = ribbonlap_result_channel(r, k) == base + k * N;
+    if (contiguous) {
+        ChannelsObject *c = PyObject_New(ChannelsObject, &ChannelsType);
+        if (c) {
+            c->result = NULL;
+            c->data = base;
+            c->bytes = (Py_ssize_t)(nc * N * sizeof(double));
+            c->exports = 0;
+        }
+        block = (PyObject *)c;
+    } else {
+        block = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(nc * N * sizeof(double)));
+        for (size_t k = 0; block && k < nc; ++k)
+            memcpy(PyBytes_AS_STRING(block) + k * N * sizeof(double), ribbonlap_result_channel(r, k), N * sizeof(double));
+    }
+    if (names && units && block) {
         for (size_t k = 0; k < nc; ++k) {
             PyTuple_SET_ITEM(names, (Py_ssize_t)k, PyUnicode_FromString(ribbonlap_result_channel_name(r, k)));
             PyTuple_SET_ITEM(units, (Py_ssize_t)k, PyUnicode_FromString(ribbonlap_result_channel_unit(r, k)));
-            memcpy(dst + k * N * sizeof(double), ribbonlap_result_channel(r, k), N * sizeof(double));
         }
-        out = Py_BuildValue("(OOOnsd)", names, units, data, (Py_ssize_t)N, ribbonlap_result_summary_json(r),
+        out = Py_BuildValue("(OOOnsd)", names, units, block, (Py_ssize_t)N, ribbonlap_result_summary_json(r),
                             ribbonlap_result_lap_time(r));
     }
+    /* the result now belongs to the block (or, copied, is freed here) */
+    if (block && contiguous) ((ChannelsObject *)block)->result = r;
+    else ribbonlap_result_destroy(r);
     Py_XDECREF(names);
     Py_XDECREF(units);
-    Py_XDECREF(data);
-    ribbonlap_result_destroy(r);
+    Py_XDECREF(block);
     return out;
 }
 
@@ -498,7 +553,7 @@ static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "ribbonlap._core",
                                     NULL, NULL, NULL, NULL};
 
 PyMODINIT_FUNC PyInit__core(void) {
-    if (PyType_Ready(&RoadType) < 0 || PyType_Ready(&VehicleType) < 0) return NULL;
+    if (PyType_Ready(&RoadType) < 0 || PyType_Ready(&VehicleType) < 0 || PyType_Ready(&ChannelsType) < 0) return NULL;
     PyObject *m = PyModule_Create(&module);
     if (!m) return NULL;
     Py_INCREF(&RoadType);

@@ -20,14 +20,25 @@ elseif(RBL_SANITIZE)
 endif()
 
 # rbl_module(<name> SOURCES ... HEADERS ... DEPS ...): one static library per module; DEPS are the
-# modules below it and the third-party targets it may use. Headers are public and installed.
-set_property(GLOBAL PROPERTY RBL_PUBLIC_HEADERS_LIST "")
+# modules below it and the third-party targets it may use. The headers are the module's interface to the
+# other modules, internal to the library (the installed API is <ribbonlap/ribbonlap.h>, sim/ribbonlap.h.in).
 function(rbl_module name)
   cmake_parse_arguments(M "" "" "SOURCES;HEADERS;DEPS" ${ARGN})
   add_library(${name} STATIC ${M_SOURCES} ${M_HEADERS})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PUBLIC ${M_DEPS} PRIVATE rbl_flags)
-  foreach(h ${M_HEADERS})
-    set_property(GLOBAL APPEND PROPERTY RBL_PUBLIC_HEADERS_LIST ${CMAKE_CURRENT_SOURCE_DIR}/${h})
-  endforeach()
+endfunction()
+
+# rbl_plugin(<name> <sources...> <libraries...>): libribbonlap-<name>.so, a module opened with dlopen by
+# base/rbl_plugin.c, built beside libribbonlap.so (RBL_PLUGIN_OUTPUT_DIR) and installed with it. It links
+# the heavy libraries and nothing of ribbonlap's.
+set(RBL_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR})
+function(rbl_plugin name source)
+  add_library(ribbonlap_${name} MODULE ${source})
+  set_target_properties(ribbonlap_${name} PROPERTIES OUTPUT_NAME ribbonlap-${name} PREFIX lib
+                        LIBRARY_OUTPUT_DIRECTORY ${RBL_PLUGIN_OUTPUT_DIR})
+  target_include_directories(ribbonlap_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/base)
+  target_link_libraries(ribbonlap_${name} PRIVATE ${ARGN} rbl_flags)
+  install(TARGETS ribbonlap_${name} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  set_property(GLOBAL APPEND PROPERTY RBL_PLUGINS ribbonlap_${name})
 endfunction()

@@ -24,12 +24,12 @@ rbl_test(test_base test_base.c rbl_base)
 rbl_test(test_output test_output.c rbl_base)
 rbl_test(test_vehicle test_vehicle.c rbl_vehicle)
 rbl_test(test_road test_road.c rbl_road)
-rbl_test(test_road_data test_road_data.c rbl_road)
+rbl_test(test_road_data test_road_data.c rbl_road GDAL::GDAL)
 rbl_test(test_profile test_profile.c rbl_profile)
 rbl_test(test_sim test_sim.c rbl_sim)
 
 if(RBL_BUILD_CLI)
-  rbl_test(test_serve test_serve.c rbl_serve)
+  rbl_test(test_serve test_serve.c rbl_serve PkgConfig::JANSSON)
   # `ribbonlap serve` over HTTP (hostile requests) and in Debian's headless Chromium, with Debian's Python
   # (python3-selenium, python3-pil); both use the Mugello ribbons that serve_ribbons builds once
   find_program(RBL_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -83,6 +83,22 @@ if(RBL_BUILD_CLI)
   add_test(NAME lap_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lap_cases.sh $<TARGET_FILE:ribbonlap_cli>
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/lap_cases)
 endif()
+# the public API through the shared library (only the facade is exported), against the CLI's laps
+if(RBL_BUILD_CLI)
+  rbl_test(test_api test_api.c ribbonlap::ribbonlap ${RBL_MATH_LIB})
+  target_compile_definitions(test_api PRIVATE RBL_CLI="$<TARGET_FILE:ribbonlap_cli>")
+  add_dependencies(test_api ribbonlap_cli)
+endif()
+# the plugins: loaded only by what needs them, a missing one a one-line error with exit 2
+if(RBL_BUILD_CLI)
+  add_test(NAME plugin_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plugin_check.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plugin_check)
+endif()
+# provenance: version, command line and input hashes in every output; study.csv columns by label
+if(RBL_BUILD_CLI)
+  add_test(NAME provenance_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/provenance_check.sh $<TARGET_FILE:ribbonlap_cli>
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/provenance_check)
+endif()
 rbl_test(test_telemetry test_telemetry.c rbl_sim)
 rbl_test(test_sweep test_sweep.c rbl_sim)
 rbl_test(test_plots test_plots.c rbl_sim)
@@ -101,6 +117,14 @@ endif()
 if(NOT RBL_SANITIZE)
   add_test(NAME install_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${PROJECT_BINARY_DIR}
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_check)
+endif()
+
+# the Python package (python/): pip-installed into a venv against the installed library, its pytest suite
+# (not in the sanitizer build: Python itself is not instrumented)
+if(RBL_BUILD_CLI AND NOT RBL_SANITIZE)
+  add_test(NAME python_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_check.sh ${PROJECT_BINARY_DIR}
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python_package)
+  set_tests_properties(python_package PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
 
 # tests/consumer's programs built in-tree against ribbonlap::ribbonlap: <ribbonlap/...> from the build tree's

@@ -1,0 +1,140 @@
+"""The Python call overhead of a lap: ribbonlap.lap against the same ribbonlap_lap called from C.
+
+    python bench.py RIBBON.csv VEHICLE.yaml [--jerk long] [--integrator grid] [--reps 30] [--rounds 5]
+
+Two comparisons, each in alternating rounds, with the median seconds per call and the ratio Python/C:
+
+1. in this process: ribbonlap.lap (a result with every channel as numpy arrays and the summary parsed into
+   a dict) against ribbonlap_lap + ribbonlap_result_destroy called on the same library, road file and
+   vehicle file through ctypes, call for call (in alternating order), so that both see the same heap and
+   caches: the overhead of the package itself;
+2. against a C program: python/bench_lap.c, built against the installed library (pkg-config, as the
+   package is built), REPS laps per round in its own process.
+
+Once numpy is imported, glibc returns each lap's workspace to the kernel after the call, so the next lap
+pays ~1,000 page faults that the C program does not: run with MALLOC_TOP_PAD_=67108864 to compare the
+calls themselves (README, "Call overhead").
+"""
+import argparse
+import ctypes
+import os
+import shlex
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+# the installed package, not the source folder this script sits in
+sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
+import ribbonlap as rl  # noqa: E402
+
+
+def build_c(here):
+    """bench_lap.c compiled against the installed libribbonlap, into a temporary folder."""
+    flags = shlex.split(subprocess.run(["pkg-config", "--cflags", "--libs", "ribbonlap"], check=True,
+                                       capture_output=True, text=True).stdout)
+    libdirs = [f[2:] for f in flags if f.startswith("-L")]
+    exe = os.path.join(tempfile.mkdtemp(prefix="ribbonlap-bench-"), "bench_lap")
+    subprocess.run(["cc", "-O2", "-std=c11", os.path.join(here, "bench_lap.c"), "-o", exe, *flags,
+                    *[f"-Wl,-rpath,{d}" for d in libdirs]], check=True)
+    return exe
+
+
+class _LapOptions(ctypes.Structure):
+    """ribbonlap_lap_options, as <ribbonlap/ribbonlap.h> lays it out."""
+    _fields_ = [("jerk", ctypes.c_int), ("integrator", ctypes.c_int), ("step", ctypes.c_double),
+                ("v_start", ctypes.c_double), ("cog_terms", ctypes.c_int), ("exact_geometry", ctypes.c_int),
+                ("no_wdot", ctypes.c_int), ("omega_rate_nodes", ctypes.c_int), ("off_road_warn", ctypes.c_int)]
+
+
+def c_in_process(ribbon, vehicle, jerk, integrator):
+    """A function running one lap through the C API of the library this process loaded (ctypes)."""
+    path = next(line.split()[-1] for line in open("/proc/self/maps") if "libribbonlap.so" in line)
+    lib = ctypes.CDLL(path)
+    vp = ctypes.c_void_p
+    for name, args in (("ribbonlap_road_read", [ctypes.c_char_p, ctypes.POINTER(vp), ctypes.c_char_p]),
+                       ("ribbonlap_vehicle_load", [ctypes.c_char_p, vp, ctypes.c_size_t, ctypes.POINTER(vp), ctypes.c_char_p]),
+                       ("ribbonlap_lap", [vp, vp, vp, ctypes.POINTER(_LapOptions), ctypes.POINTER(vp), ctypes.c_char_p]),
+                       ("ribbonlap_result_destroy", [vp])):
+        getattr(lib, name).argtypes = args
+    err = ctypes.create_string_buffer(1500)
+    road, veh, res = vp(), vp(), vp()
+    if lib.ribbonlap_road_read(ribbon.encode(), ctypes.byref(road), err) or \
+            lib.ribbonlap_vehicle_load(vehicle.encode(), None, 0, ctypes.byref(veh), err):
+        sys.exit("bench: the C API refused the inputs")
+    opts = _LapOptions(jerk, integrator, 1.0, -1.0, 0, 0, 0, 0, 0)
+
+    def one():
+        if lib.ribbonlap_lap(road, veh, None, ctypes.byref(opts), ctypes.byref(res), err):
+            sys.exit("bench: ribbonlap_lap failed")
+        lib.ribbonlap_result_destroy(res)
+
+    return one
+
+
+def in_process_rounds(road, bike, a, jerk_code, integ_code):
+    """Comparison 1: call for call in this process."""
+    c_lap = c_in_process(a.ribbon, a.vehicle, jerk_code, integ_code)
+    ratios = []
+    print(f"in this process, call for call ({a.reps} of each per round):")
+    for k in range(a.rounds):
+        tc, tp = [], []
+        for i in range(a.reps):
+            # C then Python, Python then C: neither gains from going second
+            for which in ((0, 1) if i % 2 == 0 else (1, 0)):
+                t0 = time.perf_counter()
+                if which == 0:
+                    c_lap()
+                else:
+                    rl.lap(road, bike, jerk=a.jerk, integrator=a.integrator)
+                (tc if which == 0 else tp).append(time.perf_counter() - t0)
+        c, p = statistics.median(tc), statistics.median(tp)
+        ratios.append(p / c)
+        print(f"  round {k + 1}: C {1e3 * c:8.3f} ms  Python {1e3 * p:8.3f} ms  ratio {p / c:.4f}")
+    print(f"  median ratio Python/C {statistics.median(ratios):.4f}")
+
+
+def python_median(road, bike, jerk, integrator, reps):
+    times, lap_time = [], 0.0
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        res = rl.lap(road, bike, jerk=jerk, integrator=integrator)
+        times.append(time.perf_counter() - t0)
+        lap_time = res.lap_time
+    return statistics.median(times), lap_time
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("ribbon")
+    ap.add_argument("vehicle")
+    ap.add_argument("--jerk", default="long", choices=["none", "long", "full"])
+    ap.add_argument("--integrator", default="grid", choices=["cvode", "grid"])
+    ap.add_argument("--reps", type=int, default=30)
+    ap.add_argument("--rounds", type=int, default=5)
+    a = ap.parse_args()
+    exe = build_c(os.path.dirname(os.path.abspath(__file__)))
+    road, bike = rl.Road.read(a.ribbon), rl.Vehicle.load(a.vehicle)
+    jerk_code, integ_code = {"none": 0, "long": 1, "full": 2}[a.jerk], {"cvode": 0, "grid": 1}[a.integrator]
+    print(f"ribbonlap {rl.version()}: {a.jerk} / {a.integrator}, median per call")
+    in_process_rounds(road, bike, a, jerk_code, integ_code)
+    ratios, py_all, c_all = [], [], []
+    print(f"against the C program ({a.reps} laps per round in each process):")
+    for k in range(a.rounds):
+        out = subprocess.run([exe, a.ribbon, a.vehicle, str(jerk_code), str(integ_code), str(a.reps)], check=True,
+                             capture_output=True, text=True).stdout.split()
+        t_c, lap_c = float(out[0]), float(out[1])
+        t_py, lap_py = python_median(road, bike, a.jerk, a.integrator, a.reps)
+        if abs(lap_c - lap_py) > 1e-9 * lap_c:
+            sys.exit(f"bench: the laps differ: C {lap_c!r} s, Python {lap_py!r} s")
+        ratios.append(t_py / t_c)
+        py_all.append(t_py)
+        c_all.append(t_c)
+        print(f"  round {k + 1}: C {1e3 * t_c:8.3f} ms  Python {1e3 * t_py:8.3f} ms  ratio {t_py / t_c:.4f}")
+    print(f"median: C {1e3 * statistics.median(c_all):.3f} ms, Python {1e3 * statistics.median(py_all):.3f} ms, "
+          f"Python/C {statistics.median(ratios):.4f} (lap {lap_py:.6f} s)")
+
+
+if __name__ == "__main__":
+    main()

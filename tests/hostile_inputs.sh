@@ -40,14 +40,16 @@ expect() {
 
 # ---- ribbons: every column corrupt (1e308, 1e300 in the last s_m, nan, text), banking of 1000 rad ----
 data_row() { awk -v r="$1" -v c="$2" -v val="$3" -F, 'BEGIN{OFS=","} /^#/ || /^s_m/ {print; next} {n++; if (n == r) $c = val; print}' road.csv; }
+# the ribbon's leading comment lines (georeference and provenance): the header follows them
+ncomment=$(awk '!/^#/ {print NR - 1; exit}' road.csv)
 # the columns a ribbon reader uses, by their index in the file (the derivative columns are recomputed, not read)
 for name in s_m x_m y_m z_m theta_rad mu_rad phi_rad w_tr_right_m w_tr_left_m; do
-  c=$(head -3 road.csv | tail -1 | tr ',' '\n' | grep -nx "$name" | cut -d: -f1)
+  c=$(grep -v '^#' road.csv | head -1 | tr ',' '\n' | grep -nx "$name" | cut -d: -f1)
   vals="1e308 -1e308 nan abc"; [ "$quick" = 1 ] && vals=1e308
   for val in $vals; do
     [ "$name" = s_m ] && [ "$val" = "-1e308" ] && continue
     data_row 7 "$c" "$val" > bad_$c.csv
-    line=10  # two comment lines, the header, then the 7th data row
+    line=$((ncomment + 1 + 7))  # the comment lines (georeference, provenance), the header, then the 7th data row
     expect "ribbon $name=$val (road info)" none "bad_$c.csv:$line" -- "$rbl" road info bad_$c.csv
     [ "$quick" = 1 ] && continue
     expect "ribbon $name=$val (lap)" ch.csv "bad_$c.csv:$line" -- "$rbl" lap --road bad_$c.csv --vehicle "$veh" -o ch.csv
@@ -62,7 +64,9 @@ data_row 5 7 1000 > bank1000.csv
 expect "ribbon banking 1000 rad" ch.csv "phi_rad = 1000" -- "$rbl" lap --road bank1000.csv --vehicle "$veh" -o ch.csv
 expect "ribbon banking 1000 rad (road info)" none "bank1000.csv" -- "$rbl" road info bank1000.csv
 # the row number counts comments and blank lines: the bad value is on the file's line 9
-{ echo "# a comment"; echo; head -3 road.csv | tail -1; sed -n '4,6p' road.csv; echo; echo "# another"; sed -n '7p' road.csv | awk -F, 'BEGIN{OFS=","}{$2="1e308"; print}'; sed -n '8,$p' road.csv; } > lines.csv
+h=$((ncomment + 1))
+{ echo "# a comment"; echo; sed -n "${h}p" road.csv; sed -n "$((h + 1)),$((h + 3))p" road.csv; echo; echo "# another";
+  sed -n "$((h + 4))p" road.csv | awk -F, 'BEGIN{OFS=","}{$2="1e308"; print}'; sed -n "$((h + 5)),\$p" road.csv; } > lines.csv
 expect "ribbon row number after comments" none "lines.csv:9:" -- "$rbl" road info lines.csv
 
 # ---- edges: CSV centrelines, TUM bounds, lat/lon CSV, KML, GPX, GeoJSON ----
@@ -159,7 +163,7 @@ done
 "$rbl" lap --road road.csv --vehicle "$veh" -o sim_ch.csv > /dev/null 2>&1
 for spec in "s:1e308" "v:1e308" "v:-3" "t:1e308"; do
   k=${spec%%:*}; val=${spec#*:}
-  awk -F, 'BEGIN{print "s,n,v,t"} NR == 1 {for (i = 1; i <= NF; ++i) c[$i] = i; next} NR % 20 == 2 {print $c["s_m"] "," $c["n_m"] "," $c["v_mps"] "," $c["t_s"]}' sim_ch.csv |
+  awk -F, 'BEGIN{print "s,n,v,t"} /^#/ {next} !h {for (i = 1; i <= NF; ++i) c[$i] = i; h = 1; next} ++r % 20 == 1 {print $c["s_m"] "," $c["n_m"] "," $c["v_mps"] "," $c["t_s"]}' sim_ch.csv |
     awk -v k="$k" -v val="$val" -F, 'BEGIN{OFS=","; col["s"]=1; col["n"]=2; col["v"]=3; col["t"]=4} NR == 5 {$col[k] = val} {print}' > ocp_bad.csv
   expect "crosscheck OCP $k = $val" cc/crosscheck.csv "ocp_bad.csv:5:" -- "$rbl" crosscheck --road road.csv --vehicle "$veh" --ocp ocp_bad.csv --plot-dir cc
 done

@@ -42,7 +42,7 @@ python3 -c 'import os, sys
 for p in range(int(sys.argv[1]), int(sys.argv[1]) + 400):
     for n in ("planted.json", "planted.csv"): os.symlink(sys.argv[2], "%s.tmp.%d" % (n, p))' "$((next + 2))" "$work/victim"
 if lap --summary planted.json -o planted.csv > out.txt 2> err.txt && [ "$(cat victim)" = "secret" ] && \
-   [ "$(stat -c %a victim)" = 600 ] && grep -q '"lap_time_s"' planted.json && head -1 planted.csv | grep -q '^s_m'
+   [ "$(stat -c %a victim)" = 600 ] && grep -q '"lap_time_s"' planted.json && grep -v '^#' planted.csv | head -1 | grep -q '^s_m'
 then ok; else bad "symlinks planted at temporary names not followed"; fi
 rm -f planted.*.tmp.*
 if no_temporaries; then ok; else bad "temporary files left: $(find . -name '.rbl-*' -o -name '*.tmp.*' | head -3)"; fi
@@ -95,7 +95,8 @@ if lap --plot-dir existing > out.txt 2> err.txt && [ -s existing/lap_speed.png ]
 then ok; else bad "--plot-dir into an existing folder"; fi
 "$rbl" lap --road road.csv --vehicle "$veh" -o sim.csv > /dev/null 2>&1
 awk -F, 'BEGIN { OFS = ","; print "time_s,speed_kph,x_m,y_m"; next_t = 0.1 }
-  NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
+  /^#/ { next }
+  !have { for (i = 1; i <= NF; ++i) col[$i] = i; have = 1; next }
   { t = $col["t_s"]; if (t >= next_t) { print t, $col["v_mps"] * 3.6, $col["x_m"], $col["y_m"]; next_t += 0.25 } }' sim.csv > logged.csv
 if "$rbl" telemetry --road road.csv --log logged.csv --against sim.csv -o tele --report tele/report.html > out.txt 2> err.txt \
    && [ -s tele/report.html ] && no_temporaries

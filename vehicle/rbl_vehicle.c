@@ -448,6 +448,32 @@ static double table_vg(const rbl_gg_table *t, const double *val, double v, doubl
     return r;
 }
 
+/* The four diamond tables (p, ax_max, ax_min, ay_max) at (v, g) from one pair of axis look-ups: each value
+ * bitwise what table_vg gives (p unpadded, the others padded toward 1e-3 below the first g~), at a quarter of
+ * the searches (the envelope is most of a table vehicle's lap). *clamped as table_vg's for ax_max. */
+static void diamond_vg(const rbl_gg_table *t, double v, double g, double out[4], int *clamped) {
+    const double *val[4] = {t->exponent, t->ax_max, t->ax_min, t->ay_max};
+    double g0 = t->g[0];
+    size_t i, j, nx = t->v_count, ny = t->g_count;
+    double fa, fb;
+    /* below the first g~ the look-up clamps there (i = 0, frac = 0), as rbl_interp2 at g does */
+    rbl_axis_locate(t->v, nx, v, &i, &fa);
+    rbl_axis_locate(t->g, ny, g < g0 ? g0 : g, &j, &fb);
+    size_t i1 = nx > 1 ? i + 1 : i, j1 = ny > 1 ? j + 1 : j;
+    for (int k = 0; k < 4; ++k) {
+        const double *tv = val[k];
+        double v00 = tv[i * ny + j], v01 = tv[i * ny + j1], v10 = tv[i1 * ny + j], v11 = tv[i1 * ny + j1];
+        out[k] = (1 - fa) * ((1 - fb) * v00 + fb * v01) + fa * ((1 - fb) * v10 + fb * v11);
+    }
+    if (g < g0) {
+        double f = g <= 0.0 ? 0.0 : g / g0;
+        for (int k = 1; k < 4; ++k) out[k] = 1e-3 + f * (out[k] - 1e-3);
+        *clamped = 1;
+    } else {
+        *clamped = v > t->v[nx - 1];
+    }
+}
+
 /* Polar form: the boundary point at angle alpha is (ax, ay) = rho (sin alpha, cos alpha). For a given ay~,
  * the accelerating bound lies at alpha in [0, pi/2] (ay >= 0) where rho cos(alpha) = ay~; bisection on
  * alpha, rho trilinear in (V, g~, alpha). */
@@ -477,10 +503,12 @@ static void bounds_table(const rbl_vehicle *veh, double v, double gt, double ay,
     int cl = 0;
     o->limit_max = o->limit_min = RBL_LIMIT_GRIP;
     if (t->form == RBL_TABLE_DIAMOND) {
-        double p = table_vg(t, t->exponent, v, gt, -1.0, NULL);
-        double axmax = scale * table_vg(t, t->ax_max, v, gt, 1e-3, &cl);
-        double axmin = scale * fabs(table_vg(t, t->ax_min, v, gt, 1e-3, NULL));
-        double aymax = scale * table_vg(t, t->ay_max, v, gt, 1e-3, NULL);
+        double tv[4];
+        diamond_vg(t, v, gt, tv, &cl);
+        double p = tv[0];
+        double axmax = scale * tv[1];
+        double axmin = scale * fabs(tv[2]);
+        double aymax = scale * tv[3];
         o->clamped = cl;
         if (gt <= 0.0 || fabs(ay) > aymax) {
             o->feasible = 0;
@@ -594,6 +622,15 @@ static double path_margin(const rbl_vehicle *veh, const rbl_path_point *pt, doub
 /* Feasibility of a path point at speed v (tables, ggv): a non-empty ax interval. */
 static int path_feasible(const rbl_vehicle *veh, const rbl_path_point *pt, double v) {
     double u = v * v;
+    const rbl_vehicle_def *d = &veh->def;
+    if (d->kind == RBL_VEHICLE_GG_TABLE && d->table.form == RBL_TABLE_DIAMOND) {
+        /* the diamond's feasibility is its lateral limit alone (bounds_table's test, without the ax side's
+         * two pow calls: the speed limit's search asks it at every step) */
+        double g = pt->g_nu + u * pt->kappa_n, ay = u * pt->kappa_g - pt->g_b;
+        const rbl_gg_table *t = &d->table;
+        double aymax = (1.0 - d->table_margin) * table_vg(t, t->ay_max, v, g, 1e-3, NULL);
+        return !(g <= 0.0 || fabs(ay) > aymax);
+    }
     rbl_bounds b;
     rbl_vehicle_bounds(veh, v, pt->g_nu + u * pt->kappa_n, u * pt->kappa_g - pt->g_b, &b);
     return b.feasible;

@@ -31,8 +31,8 @@ static const char *const help =
     "  --max-iter N           iteration cap (default 200); --tol T relative improvement to stop (1e-5)\n"
     "  --adaptive-knots       control points 1.5x denser in corners and where the curvature changes fast\n"
     "                         (default: evenly spaced)\n"
-    "  --coarse-to-fine       first with control points twice as far apart (half the iterations), then from that\n"
-    "                         line at --knots\n"
+    "  --single-stage         one optimisation at --knots (default: first with control points twice as far apart,\n"
+    "                         half the iterations, then from that line at --knots; --coarse-to-fine: the default)\n"
     "  --hessian-every N      iterations between banded-Hessian estimates for the Newton candidate (default 5;\n"
     "                         0: diagonal steps with momentum only)\n"
     "  --lbfgs M              L-BFGS pairs (default 10): the descent takes the adjoint gradient of the Level-0\n"
@@ -223,7 +223,7 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
     oo->hessian_every = (int)hev;
     oo->lbfgs_memory = (int)lbm;
     oo->adaptive_knots = rbl_args_flag(a, "adaptive-knots");
-    oo->coarse_to_fine = rbl_args_flag(a, "coarse-to-fine");
+    oo->coarse_to_fine = !rbl_args_flag(a, "single-stage");
     const char *init = rbl_args_get(a, "init");
     *init_path = NULL;
     if (!init || strcmp(init, "mincurv") == 0) {
@@ -281,7 +281,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
                                        "hessian-every", "lbfgs", "o", "summary", "plot-dir", "plot-format", "set",
                                        "units", "sectors", "report", NULL};
-    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", NULL};
+    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);

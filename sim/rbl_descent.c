@@ -12,11 +12,11 @@
 
 /* control point j at the lower (upper) bound where it peaks */
 static int at_lo(const opt_work *w, size_t j) {
-    const line_constraint *k = &w->cons[2 * j];
+    const line_constraint *k = &w->cons[(size_t)w->cons_per * j];
     return line_constraint_value(&w->line, k) <= k->lo + 1e-9;
 }
 static int at_hi(const opt_work *w, size_t j) {
-    const line_constraint *k = &w->cons[2 * j];
+    const line_constraint *k = &w->cons[(size_t)w->cons_per * j];
     return line_constraint_value(&w->line, k) >= k->hi - 1e-9;
 }
 

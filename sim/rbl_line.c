@@ -101,12 +101,13 @@ double line_constraint_value(const rbl_line *L, const line_constraint *k) {
 }
 
 /* Constraint 2 j at control point j's peak, 2 j + 1 half-way to the next peak. */
-void line_constraints_build(const rbl_line *L, const rbl_path_stations *st, const rbl_road *road, line_constraint *k) {
+void line_constraints_build(const rbl_line *L, const rbl_path_stations *st, const rbl_road *road, int per,
+                            line_constraint *k) {
     size_t K = L->knot_count;
     double off = L->degree == 4 ? 0.5 : 0.0;
-    for (size_t p = 0; p < 2 * K; ++p) {
+    for (size_t p = 0; p < (size_t)per * K; ++p) {
         line_constraint *c = &k[p];
-        double x = fmod(0.5 * (double)p + off, (double)K), t, d1[5], d2[5];
+        double x = fmod((double)p / (double)per + off, (double)K), t, d1[5], d2[5];
         line_locate_u(L, x, c->idx, &t);
         line_basis(L->degree, t, c->w, d1, d2);
         c->w2 = 0.0;

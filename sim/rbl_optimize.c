@@ -31,6 +31,7 @@ rbl_optimize_options rbl_optimize_options_default(void) {
     o.hessian_every = 5;
     o.degree = 0;
     o.clearance = 0.05;
+    o.coarse_to_fine = 1;
     o.lbfgs_memory = 10;
     o.gradient = RBL_GRADIENT_ADJOINT;
     return o;
@@ -102,7 +103,7 @@ static double lean_at(const opt_work *w, const rbl_path_stations *st, const rbl_
 double opt_update_bounds(opt_work *w) {
     const rbl_path_stations *st = rbl_path_get(w->path);
     const rbl_lap *lap = rbl_profile_lap(w->prof);
-    long half = (long)ceil(0.25 * w->line.spacing / st->ds), N = (long)w->N;
+    long half = (long)ceil(0.5 * w->line.spacing / (double)w->cons_per / st->ds), N = (long)w->N;
     double worst = 0.0;
     for (size_t p = 0; p < w->cons_count; ++p) {
         line_constraint *k = &w->cons[p];
@@ -124,8 +125,8 @@ double opt_update_bounds(opt_work *w) {
     }
     /* the minimum-curvature QP boxes the control points with the bounds at their peaks */
     for (size_t j = 0; j < w->line.knot_count; ++j) {
-        w->line.lo[j] = w->cons[2 * j].lo;
-        w->line.hi[j] = w->cons[2 * j].hi;
+        w->line.lo[j] = w->cons[(size_t)w->cons_per * j].lo;
+        w->line.hi[j] = w->cons[(size_t)w->cons_per * j].hi;
     }
     return worst;
 }
@@ -141,8 +142,8 @@ static rbl_status margin_bounds(opt_work *w, rbl_error *err) {
                                  "the track is narrower than 2 x %.2f m near s = %.0f m", w->margin, k->s);
     }
     for (size_t j = 0; j < w->line.knot_count; ++j) {
-        w->line.lo[j] = w->cons[2 * j].lo;
-        w->line.hi[j] = w->cons[2 * j].hi;
+        w->line.lo[j] = w->cons[(size_t)w->cons_per * j].lo;
+        w->line.hi[j] = w->cons[(size_t)w->cons_per * j].hi;
     }
     return RBL_OK;
 }
@@ -226,8 +227,9 @@ static void work_free(opt_work *w) {
 }
 
 static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehicle *veh, rbl_path *path,
-                              const rbl_optimize_options *o, rbl_error *err) {
+                              const rbl_optimize_options *o, int cons_per, rbl_error *err) {
     memset(w, 0, sizeof *w);
+    w->cons_per = cons_per;
     const rbl_path_stations *st = rbl_path_get(path);
     const rbl_vehicle_def *vd = rbl_vehicle_get_def(veh);
     w->road = road;
@@ -255,13 +257,13 @@ static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehic
     w->line.knot_count = K;
     w->line.degree = o->degree ? o->degree : (o->jerk == RBL_JERK_NONE ? 3 : 4);
     w->line.spacing = st->length / (double)K;
-    /* every array in two blocks: 6 N station arrays, 16 K + 7 K (Hessian) + 7 K (sparse values) + 4 K
+    /* every array in two blocks: 6 N station arrays, 16 K + 7 K (Hessian) + 7 K (sparse values) + 2 cons_per K
      * (tightening) + (2 m + 2) K + m (L-BFGS) doubles; 2 x 7 K + 2 K ints */
     size_t m = o->lbfgs_memory > 0 ? (size_t)o->lbfgs_memory : 0;
-    size_t nd = 6 * N + 34 * K + (2 * m + 2) * K + m, ni = 16 * K;
+    size_t nd = 6 * N + 30 * K + 2 * (size_t)cons_per * K + (2 * m + 2) * K + m, ni = 16 * K;
     w->block = calloc(nd, sizeof(double));
     w->iblock = calloc(ni, sizeof(int));
-    w->cons_count = 2 * K;
+    w->cons_count = (size_t)cons_per * K;
     w->cons = calloc(w->cons_count, sizeof *w->cons);
     w->solver = rbl_sparse_create();
     rbl_profile_options po = rbl_profile_options_default();
@@ -282,7 +284,7 @@ static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehic
     w->H = b + 2 * K;
     w->val = b + 9 * K;
     w->tight = b + 16 * K; /* 2 per constraint point: left, right */
-    b += 20 * K;
+    b += 16 * K + 2 * w->cons_count;
     w->lb_s = b;
     w->lb_y = b + m * K;
     w->g_last = b + 2 * m * K;
@@ -292,7 +294,7 @@ static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehic
     w->ci = w->iblock + 7 * K;
     w->map = w->iblock + 14 * K;
     w->freev = w->iblock + 15 * K;
-    line_constraints_build(&w->line, st, road, w->cons);
+    line_constraints_build(&w->line, st, road, cons_per, w->cons);
     return margin_bounds(w, err);
 }
 
@@ -416,9 +418,10 @@ static rbl_status choose_result(opt_work *w, double T, int passed, double T_best
     return RBL_OK;
 }
 
-/* One optimisation at the options' spacing. */
+/* One optimisation at the options' spacing; coarse: a first stage (4 constraint points per control point: the
+ * fine stage's, so that its line is feasible there). */
 static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
-                              const rbl_optimize_options *opt_in, double *n_out, rbl_optimize_result *res,
+                              const rbl_optimize_options *opt_in, int coarse, double *n_out, rbl_optimize_result *res,
                               rbl_error *err) {
     rbl_optimize_options o = *opt_in;
     memset(res, 0, sizeof *res);
@@ -435,7 +438,7 @@ static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_
     if (o.init == RBL_INIT_GIVEN && !init_n)
         return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "the offsets of the given start", "init_n is NULL");
     opt_work w;
-    rbl_status stt = work_create(&w, road, veh, path, &o, err);
+    rbl_status stt = work_create(&w, road, veh, path, &o, coarse ? 4 : 2, err);
     res->margin = w.margin;
     res->knot_count = w.line.knot_count;
     res->spline_degree = w.line.degree;
@@ -460,18 +463,20 @@ static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_
  * rough in the line (its lateral-jerk coupling switches bounds along the whole lap), so its descent stalls
  * early: on Catalunya it stopped at 125.594 s while the Level-1 line ran at Level 2 in 125.165 s. */
 static rbl_status two_stages(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
-                             const rbl_optimize_options *first, const rbl_optimize_options *second, double *n_out,
-                             rbl_optimize_result *res, rbl_error *err) {
+                             const rbl_optimize_options *first, int coarse, const rbl_optimize_options *second,
+                             double *n_out, rbl_optimize_result *res, rbl_error *err) {
     double t0 = rbl_seconds();
     const rbl_path_stations *st = rbl_path_get(path);
     double *line = malloc(st->count * sizeof *line);
     if (!line) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
     rbl_optimize_result r1;
-    rbl_status stt = optimize_at(road, veh, path, init_n, first, line, &r1, err);
+    /* (Level 2's first stage is a whole Level-1 optimisation, coarse to fine itself) */
+    rbl_status stt = coarse ? optimize_at(road, veh, path, init_n, first, 1, line, &r1, err)
+                            : rbl_optimize(road, veh, path, init_n, first, line, &r1, err);
     if (!stt) {
         rbl_optimize_options o2 = *second;
         o2.init = RBL_INIT_GIVEN;
-        stt = optimize_at(road, veh, path, line, &o2, n_out, res, err);
+        stt = optimize_at(road, veh, path, line, &o2, 0, n_out, res, err);
         res->first_stage_iterations = r1.iterations;
         res->first_stage_lap_time = r1.lap_time;
         res->laps_evaluated += r1.laps_evaluated;
@@ -488,19 +493,24 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
                         rbl_error *err) {
     rbl_optimize_options o = opt_in ? *opt_in : rbl_optimize_options_default();
     const rbl_path_stations *st = rbl_path_get(path);
-    if (!st->closed) return optimize_at(road, veh, path, init_n, &o, n_out, res, err);
+    if (!st->closed) return optimize_at(road, veh, path, init_n, &o, 0, n_out, res, err);
     if (o.jerk == RBL_JERK_FULL) {
         rbl_optimize_options o1 = o;
         o1.jerk = RBL_JERK_LONG;
         o1.degree = o.degree ? o.degree : 4; /* the Level-2 line's degree, so that the start is its own line */
-        return two_stages(road, veh, path, init_n, &o1, &o, n_out, res, err);
+        return two_stages(road, veh, path, init_n, &o1, 0, &o, n_out, res, err);
     }
-    if (o.coarse_to_fine && 2.0 * o.knot_spacing <= 100.0) {
+    if (o.coarse_to_fine && 2.0 * o.knot_spacing <= 100.0 && o.knot_spacing >= 2.2 * st->ds) {
+        /* nested knots (the fine stage has exactly twice the control points), so that the coarse line is one of
+         * the fine stage's lines: the fit is exact and it starts where the coarse stage ended */
         rbl_optimize_options oc = o;
-        oc.knot_spacing = 2.0 * o.knot_spacing;
+        long Kc = lround(st->length / (2.0 * o.knot_spacing));
+        if (Kc < 8) Kc = 8;
+        oc.knot_spacing = st->length / (double)Kc;
+        o.knot_spacing = st->length / (double)(2 * Kc);
         oc.max_iterations = o.max_iterations / 2;
-        oc.tolerance = 4.0 * o.tolerance;
-        return two_stages(road, veh, path, init_n, &oc, &o, n_out, res, err);
+        oc.tolerance = o.tolerance;
+        return two_stages(road, veh, path, init_n, &oc, 1, &o, n_out, res, err);
     }
-    return optimize_at(road, veh, path, init_n, &o, n_out, res, err);
+    return optimize_at(road, veh, path, init_n, &o, 0, n_out, res, err);
 }

@@ -62,10 +62,12 @@ typedef struct rbl_optimize_options {
     rbl_gradient gradient; /* default RBL_GRADIENT_ADJOINT (used with lbfgs_memory > 0) */
     int degree;            /* 3 (cubic, C2) or 4 (quartic, C3); 0 (default): 3 at Level 0, 4 at the jerk Levels */
     double clearance;      /* m kept between the leaned body and each edge on top of its reach (default 0.05) */
-    int coarse_to_fine;    /* 1: first the whole optimisation with control points twice as far apart (half the
-                            * iterations), then from its line at the given spacing (default 0: on Berlin it
-                            * gained 0.6 s, on Mugello at Level 1 it lost 0.57 s). At Level 2 the first stage
-                            * is always the optimisation at Level 1 instead. */
+    int coarse_to_fine;    /* 1 (default): first the whole optimisation with control points twice as far apart (half
+                            * the iterations; nested knots, the fine stage's constraint points), then from its line
+                            * at the given spacing; 0: one stage. The coarse line's landscape is smoother: Bathurst
+                            * (AV-21 table, Level 0) 125.62 -> 124.76 s, Mugello Level 0 127.96 -> 126.41 s,
+                            * Level 1 129.37 -> 128.43 s. At Level 2 the first stage is the optimisation at Level 1
+                            * (itself in two stages). */
     /* progress: called with iteration 0 at the start of the descent, then after every accepted iteration, when
      * non-NULL (lap_time at the objective's Level on
      * the station grid, step = the largest control-point move in m, seconds since the start) */

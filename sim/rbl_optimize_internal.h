@@ -43,8 +43,10 @@ double line_s_of_u(const rbl_line *L, const rbl_path_stations *st, double x);
 double line_peak_s(const rbl_line *L, const rbl_path_stations *st, size_t j);
 /* the line's value at a constraint point */
 double line_constraint_value(const rbl_line *L, const line_constraint *k);
-/* the 2 K constraint points of the line (positions, weights, half-widths; bounds left to the caller) */
-void line_constraints_build(const rbl_line *L, const rbl_path_stations *st, const rbl_road *road, line_constraint *k);
+/* the per K constraint points of the line, per per control point (where it peaks, then evenly to the next one;
+ * positions, weights, half-widths; bounds left to the caller) */
+void line_constraints_build(const rbl_line *L, const rbl_path_stations *st, const rbl_road *road, int per,
+                            line_constraint *k);
 /* Move the control points, by the minimal-norm correction of one violated constraint at a time
  * (Gauss-Seidel sweeps, i.e. alternating projections onto the half-spaces), until every constraint holds
  * to 1e-10 m; returns the worst violation left. */
@@ -64,8 +66,10 @@ typedef struct opt_work {
     rbl_optimize_options o;
     rbl_line line;
     size_t N;                /* stations */
-    line_constraint *cons;   /* 2 K */
+    line_constraint *cons;   /* cons_per K */
     size_t cons_count;
+    int cons_per;            /* constraint points per control point: 2, or 4 in a coarse first stage (the points of
+                              * the fine stage's band, so that its line stays feasible there) */
     double margin;           /* m, the user's distance from each edge */
     double body[3];          /* m, length, width, height of the body box */
     int leans;               /* 1: a motorcycle (the body leans) */

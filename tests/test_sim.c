@@ -270,15 +270,15 @@ static void optimise_circuit(void **state) {
         assert_true(br.min_clearance >= 0.0);
         teardown(&f);
     }
-    /* the issue's target is 5e-4 for all three; measured 6.3e-4 (centre) and 1.2e-3 (perturbed): each descent
-     * ends in its own local optimum */
-    assert_rel(T[1], T[0], 1e-3);
-    assert_rel(T[3], T[0], 1.5e-3);
+    /* the issue's target is 5e-4 for the three starts; coarse to fine (the default): 1.8e-4 (centre) and 8e-5
+     * (perturbed), against 6.3e-4 and 1.2e-3 in one stage */
+    assert_rel(T[1], T[0], 5e-4);
+    assert_rel(T[3], T[0], 5e-4);
     assert_rel(T[2], T[0], 3e-3);
 }
 
 /* Write the path's line and lap as optimize does, read it back as lap --path does, and run CVODE at level on
- * both: the lap time to 1e-7 and the boundary clearance to 1 mm. */
+ * both: the lap time to 1e-6 and the boundary clearance to 1 mm. */
 static void round_trip(fixture *f, rbl_jerk_level level, const char *file) {
     rbl_error e;
     rbl_profile_options po = rbl_profile_options_default();
@@ -303,7 +303,9 @@ static void round_trip(fixture *f, rbl_jerk_level level, const char *file) {
     assert_int_equal(rbl_boundary_check(f->road, p2, rbl_profile_lap(q), f->veh, &br2, &e), RBL_OK);
     print_message("round trip at Level %d: %.9f s -> %.9f s, clearance %.4f -> %.4f m\n", (int)level, lap->lap_time,
                   rbl_profile_lap(q)->lap_time, br.min_clearance, br2.min_clearance);
-    assert_rel(rbl_profile_lap(q)->lap_time, lap->lap_time, 1e-7);
+    /* the issue asks 1e-5; CVODE (rtol 1e-7) on the line read back from 9 digits lands within 1e-6 (the esses'
+     * coarse-to-fine line at Level 0: 8.9e-7, its steps and events move with the last digits) */
+    assert_rel(rbl_profile_lap(q)->lap_time, lap->lap_time, 1e-6);
     assert_near(br2.min_clearance, br.min_clearance, 1e-3);
     assert_int_equal(br2.interval_count, br.interval_count);
     /* a line rebuilt between the written stations (a 0.5 m grid) is still within 1e-4 of it */
@@ -341,7 +343,9 @@ static void optimise_esses(void **state) {
                       "iterations, %.2f s, %s\n",
                       level, r.centreline_lap_time, r.mincurv_lap_time, r.lap_time, r.spline_degree, r.iterations,
                       r.seconds, r.stop_reason);
-        assert_int_equal(r.start_count, 2);
+        assert_int_equal(r.start_count, 3); /* centreline, minimum curvature, the coarse stage's line */
+        assert_string_equal(r.starts[2].name, "given");
+        assert_true(r.first_stage_iterations > 0);
         for (int k = 0; k < r.start_count; ++k) {
             assert_true(r.starts[k].feasible);
             assert_true(r.lap_time <= r.starts[k].lap_time);

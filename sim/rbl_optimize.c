@@ -500,8 +500,10 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
         o1.degree = o.degree ? o.degree : 4; /* the Level-2 line's degree, so that the start is its own line */
         return two_stages(road, veh, path, init_n, &o1, 0, &o, n_out, res, err);
     }
-    if (o.coarse_to_fine && 2.0 * o.knot_spacing <= 100.0 && o.knot_spacing >= 2.2 * st->ds) {
-        /* nested knots (the fine stage has exactly twice the control points), so that the coarse line is one of
+    if (o.coarse_to_fine && o.init != RBL_INIT_GIVEN && 2.0 * o.knot_spacing <= 100.0 &&
+        o.knot_spacing >= 2.2 * st->ds) {
+        /* (a given start is refined in one stage: it is already a line, and the coarse spline would lose it)
+         * nested knots (the fine stage has exactly twice the control points), so that the coarse line is one of
          * the fine stage's lines: the fit is exact and it starts where the coarse stage ended */
         rbl_optimize_options oc = o;
         long Kc = lround(st->length / (2.0 * o.knot_spacing));

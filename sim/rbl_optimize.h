@@ -64,7 +64,8 @@ typedef struct rbl_optimize_options {
     double clearance;      /* m kept between the leaned body and each edge on top of its reach (default 0.05) */
     int coarse_to_fine;    /* 1 (default): first the whole optimisation with control points twice as far apart (half
                             * the iterations; nested knots, the fine stage's constraint points), then from its line
-                            * at the given spacing; 0: one stage. The coarse line's landscape is smoother: Bathurst
+                            * at the given spacing; 0: one stage. A given start (RBL_INIT_GIVEN) is refined in one
+                            * stage (a warm start; the coarse spline would lose it). The coarse line's landscape is smoother: Bathurst
                             * (AV-21 table, Level 0) 125.62 -> 124.76 s, Mugello Level 0 127.96 -> 126.41 s,
                             * Level 1 129.37 -> 128.43 s. At Level 2 the first stage is the optimisation at Level 1
                             * (itself in two stages). */

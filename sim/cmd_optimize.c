@@ -210,13 +210,14 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
     rbl_error err;
     if (rbl_sim_parse_jerk(rbl_args_get(a, "jerk"), &oo->jerk) != 0)
         return rbl_cli_usage("optimize", "--jerk %s: expected none, long or full", rbl_args_get(a, "jerk"));
-    double maxit, hev, lbm;
+    double maxit, hev, lbm, coarse;
     if (rbl_args_double(a, "margin", -1.0, 0.0, 50.0, &oo->margin, &err) ||
         rbl_args_double(a, "knots", 12.0, 2.0, 100.0, &oo->knot_spacing, &err) ||
         rbl_args_double(a, "max-iter", 200, 0, 100000, &maxit, &err) ||
         rbl_args_double(a, "tol", 1e-5, 0.0, 1.0, &oo->tolerance, &err) ||
         rbl_args_double(a, "hessian-every", 5, 0, 1000, &hev, &err) ||
         rbl_args_double(a, "lbfgs", 10, 0, 64, &lbm, &err) ||
+        rbl_args_double(a, "coarse-stages", rbl_optimize_options_default().coarse_to_fine, 0, 4, &coarse, &err) ||
         rbl_args_double(a, "step", 1.0, 0.1, 10.0, &in->path.step, &err))
         return rbl_cli_fail(&err);
     if (!rbl_args_get(a, "margin")) oo->margin = -1.0;
@@ -224,7 +225,7 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
     oo->hessian_every = (int)hev;
     oo->lbfgs_memory = (int)lbm;
     oo->adaptive_knots = rbl_args_flag(a, "adaptive-knots");
-    oo->coarse_to_fine = !rbl_args_flag(a, "single-stage");
+    oo->coarse_to_fine = rbl_args_flag(a, "single-stage") ? 0 : (int)coarse;
     const char *init = rbl_args_get(a, "init");
     *init_path = NULL;
     if (!init || strcmp(init, "mincurv") == 0) {
@@ -280,7 +281,7 @@ static rbl_status write_report(const char *report, const rbl_sim_run *run, const
 
 int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
-                                       "hessian-every", "lbfgs", "o", "summary", "plot-dir", "plot-format", "set",
+                                       "hessian-every", "lbfgs", "coarse-stages", "o", "summary", "plot-dir", "plot-format", "set",
                                        "units", "sectors", "report", NULL};
     static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", NULL};
     rbl_args a;

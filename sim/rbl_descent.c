@@ -542,8 +542,10 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
             o->message(o->progress_ctx, text);
         }
         if (o->jerk != RBL_JERK_NONE) {
-            /* phase 2 at the jerk Level; where it ends without a descent step, phase 1 and 2 again from its line
-             * (the surrogate's landscape leads elsewhere), keeping the fastest line at the Level */
+            /* phase 2 at the jerk Level; where it ends (its tolerance, or no descent step), phase 1 and 2 again
+             * from its line while a round gains more than the tolerance, up to 5 rounds (the surrogate's
+             * landscape leads elsewhere: restarting from the line it returned gained 0.08 s on Mugello at Level 1
+             * when it stopped at the first converged round), keeping the fastest line at the Level */
             if (round > 0 && *T >= T_best) {
                 memcpy(w->line.c, w->c_round, w->line.knot_count * sizeof(double));
                 opt_apply_line(w);
@@ -557,7 +559,7 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
                 T_best = *T;
                 memcpy(w->c_round, w->line.c, w->line.knot_count * sizeof(double));
             }
-            if (!gained || res->converged || round >= 2 || *iterations >= o->max_iterations) {
+            if (!gained || round >= 4 || *iterations >= o->max_iterations) {
                 if (*T > T_best) {
                     memcpy(w->line.c, w->c_round, w->line.knot_count * sizeof(double));
                     opt_apply_line(w);

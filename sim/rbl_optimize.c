@@ -31,7 +31,7 @@ rbl_optimize_options rbl_optimize_options_default(void) {
     o.hessian_every = 5;
     o.degree = 0;
     o.clearance = 0.05;
-    o.coarse_to_fine = 1;
+    o.coarse_to_fine = 2;
     o.lbfgs_memory = 10;
     o.gradient = RBL_GRADIENT_ADJOINT;
     return o;
@@ -337,6 +337,9 @@ static rbl_status run_starts(opt_work *w, const double *init_n, rbl_optimize_res
             if (!init_n) break;
             stt = line_fit(&w->line, st, init_n, err);
         }
+        /* into the margin's band first, not the band the previous start's lean left: that one moved a given
+         * line that fits its own lean (a coarse stage's or a written line: 0.08 s on Mugello) */
+        if (!stt) stt = margin_bounds(w, err);
         if (!stt) stt = settle(w, &Ts[k], err);
         if (!stt) stt = record_start(w, k == 0 ? "centreline" : (k == 1 ? "mincurv" : "given"), Ts[k], res, err);
         if (stt) return stt;
@@ -418,11 +421,11 @@ static rbl_status choose_result(opt_work *w, double T, int passed, double T_best
     return RBL_OK;
 }
 
-/* One optimisation at the options' spacing; coarse: a first stage (4 constraint points per control point: the
- * fine stage's, so that its line is feasible there). */
+/* One optimisation at the options' spacing with cons_per constraint points per control point (2; a coarse
+ * stage has the finest stage's, so that its line is feasible there). */
 static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
-                              const rbl_optimize_options *opt_in, int coarse, double *n_out, rbl_optimize_result *res,
-                              rbl_error *err) {
+                              const rbl_optimize_options *opt_in, int cons_per, double *n_out,
+                              rbl_optimize_result *res, rbl_error *err) {
     rbl_optimize_options o = *opt_in;
     memset(res, 0, sizeof *res);
     const rbl_path_stations *st = rbl_path_get(path);
@@ -438,7 +441,7 @@ static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_
     if (o.init == RBL_INIT_GIVEN && !init_n)
         return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "the offsets of the given start", "init_n is NULL");
     opt_work w;
-    rbl_status stt = work_create(&w, road, veh, path, &o, coarse ? 4 : 2, err);
+    rbl_status stt = work_create(&w, road, veh, path, &o, cons_per, err);
     res->margin = w.margin;
     res->knot_count = w.line.knot_count;
     res->spline_degree = w.line.degree;
@@ -458,26 +461,55 @@ static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_
 }
 
 /* Two stages, the first one's line the second one's given start (the second still tries the centreline and
- * the minimum-curvature line, so the result is never slower than those): coarse to fine (control points
- * twice as far apart, half the iterations, first), and at Level 2 always Level 1 first. Level 2's lap time is
+ * the minimum-curvature line, so the result is never slower than those): at Level 2 always Level 1 first. Level 2's lap time is
  * rough in the line (its lateral-jerk coupling switches bounds along the whole lap), so its descent stalls
  * early: on Catalunya it stopped at 125.594 s while the Level-1 line ran at Level 2 in 125.165 s. */
 static rbl_status two_stages(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
-                             const rbl_optimize_options *first, int coarse, const rbl_optimize_options *second,
-                             double *n_out, rbl_optimize_result *res, rbl_error *err) {
+                             const rbl_optimize_options *first, const rbl_optimize_options *second, double *n_out,
+                             rbl_optimize_result *res, rbl_error *err) {
     double t0 = rbl_seconds();
     const rbl_path_stations *st = rbl_path_get(path);
     double *line = malloc(st->count * sizeof *line);
     if (!line) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
     rbl_optimize_result r1;
-    /* (Level 2's first stage is a whole Level-1 optimisation, coarse to fine itself) */
-    rbl_status stt = coarse ? optimize_at(road, veh, path, init_n, first, 1, line, &r1, err)
-                            : rbl_optimize(road, veh, path, init_n, first, line, &r1, err);
+    /* (a whole optimisation, coarse to fine itself) */
+    rbl_status stt = rbl_optimize(road, veh, path, init_n, first, line, &r1, err);
     if (!stt) {
         rbl_optimize_options o2 = *second;
         o2.init = RBL_INIT_GIVEN;
-        stt = optimize_at(road, veh, path, line, &o2, 0, n_out, res, err);
+        stt = optimize_at(road, veh, path, line, &o2, 2, n_out, res, err);
         res->first_stage_iterations = r1.iterations;
+        res->first_stage_lap_time = r1.lap_time;
+        res->laps_evaluated += r1.laps_evaluated;
+        res->local_evaluations += r1.local_evaluations;
+        res->adjoint_gradients += r1.adjoint_gradients;
+        res->seconds = rbl_seconds() - t0;
+    }
+    free(line);
+    return stt;
+}
+
+/* Coarse to fine: the optimisation at o's spacing (cons_per constraint points per control point) from the
+ * line of the same chain at twice the spacing (half the iterations, twice the constraint points per control
+ * point) while levels remain. o's spacing is length / K with K divisible by 2^(levels - 1): nested knots. */
+static rbl_status chain(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
+                        const rbl_optimize_options *o, int cons_per, int levels, double *n_out,
+                        rbl_optimize_result *res, rbl_error *err) {
+    if (levels <= 1) return optimize_at(road, veh, path, init_n, o, cons_per, n_out, res, err);
+    double t0 = rbl_seconds();
+    const rbl_path_stations *st = rbl_path_get(path);
+    double *line = malloc(st->count * sizeof *line);
+    if (!line) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    rbl_optimize_options oc = *o;
+    oc.knot_spacing = 2.0 * o->knot_spacing;
+    oc.max_iterations = o->max_iterations / 2;
+    rbl_optimize_result r1;
+    rbl_status stt = chain(road, veh, path, init_n, &oc, 2 * cons_per, levels - 1, line, &r1, err);
+    if (!stt) {
+        rbl_optimize_options o2 = *o;
+        o2.init = RBL_INIT_GIVEN;
+        stt = optimize_at(road, veh, path, line, &o2, cons_per, n_out, res, err);
+        res->first_stage_iterations = r1.iterations + r1.first_stage_iterations;
         res->first_stage_lap_time = r1.lap_time;
         res->laps_evaluated += r1.laps_evaluated;
         res->local_evaluations += r1.local_evaluations;
@@ -493,26 +525,28 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
                         rbl_error *err) {
     rbl_optimize_options o = opt_in ? *opt_in : rbl_optimize_options_default();
     const rbl_path_stations *st = rbl_path_get(path);
-    if (!st->closed) return optimize_at(road, veh, path, init_n, &o, 0, n_out, res, err);
+    if (!st->closed) return optimize_at(road, veh, path, init_n, &o, 2, n_out, res, err);
+    /* Coarse to fine: up to coarse_to_fine + 1 stages, the coarsest at most 100 m apart and at least 8 control
+     * points, with nested knots (each stage has exactly twice the control points of the one before, spacing
+     * length / K), so that a coarse line is one of the next stage's lines: the fit is exact and the stage starts
+     * where the coarse one ended. The knot count follows that rule whatever the start, so that a written line
+     * given back as the start (a restart, Level 2's Level-1 stage) is fitted exactly too. */
+    int levels = 1;
+    if (o.coarse_to_fine > 0 && o.knot_spacing >= 2.2 * st->ds) {
+        while (levels <= o.coarse_to_fine && ldexp(o.knot_spacing, levels) <= 100.0 &&
+               st->length / ldexp(o.knot_spacing, levels) >= 8.0)
+            ++levels;
+        long Kc = lround(st->length / ldexp(o.knot_spacing, levels - 1));
+        if (Kc < 8) Kc = 8;
+        o.knot_spacing = st->length / (double)(Kc << (levels - 1));
+    }
     if (o.jerk == RBL_JERK_FULL) {
         rbl_optimize_options o1 = o;
         o1.jerk = RBL_JERK_LONG;
         o1.degree = o.degree ? o.degree : 4; /* the Level-2 line's degree, so that the start is its own line */
-        return two_stages(road, veh, path, init_n, &o1, 0, &o, n_out, res, err);
+        return two_stages(road, veh, path, init_n, &o1, &o, n_out, res, err);
     }
-    if (o.coarse_to_fine && o.init != RBL_INIT_GIVEN && 2.0 * o.knot_spacing <= 100.0 &&
-        o.knot_spacing >= 2.2 * st->ds) {
-        /* (a given start is refined in one stage: it is already a line, and the coarse spline would lose it)
-         * nested knots (the fine stage has exactly twice the control points), so that the coarse line is one of
-         * the fine stage's lines: the fit is exact and it starts where the coarse stage ended */
-        rbl_optimize_options oc = o;
-        long Kc = lround(st->length / (2.0 * o.knot_spacing));
-        if (Kc < 8) Kc = 8;
-        oc.knot_spacing = st->length / (double)Kc;
-        o.knot_spacing = st->length / (double)(2 * Kc);
-        oc.max_iterations = o.max_iterations / 2;
-        oc.tolerance = o.tolerance;
-        return two_stages(road, veh, path, init_n, &oc, 1, &o, n_out, res, err);
-    }
-    return optimize_at(road, veh, path, init_n, &o, 0, n_out, res, err);
+    /* a given start is refined in one stage: it is already a line, and a coarse spline would lose it */
+    if (levels > 1 && o.init != RBL_INIT_GIVEN) return chain(road, veh, path, init_n, &o, 2, levels, n_out, res, err);
+    return optimize_at(road, veh, path, init_n, &o, 2, n_out, res, err);
 }

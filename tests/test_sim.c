@@ -270,8 +270,9 @@ static void optimise_circuit(void **state) {
         assert_true(br.min_clearance >= 0.0);
         teardown(&f);
     }
-    /* the issue's target is 5e-4 for the three starts; coarse to fine (the default): 1.8e-4 (centre) and 8e-5
-     * (perturbed), against 6.3e-4 and 1.2e-3 in one stage */
+    /* the issue's target is 5e-4 for the three starts; coarse to fine (the default; a given start, here the
+     * perturbed one, is refined in one stage): 3e-6 (centre) and 4.8e-4 (perturbed), against 6.3e-4 and 1.2e-3
+     * before */
     assert_rel(T[1], T[0], 5e-4);
     assert_rel(T[3], T[0], 5e-4);
     assert_rel(T[2], T[0], 3e-3);

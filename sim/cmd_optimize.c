@@ -17,8 +17,8 @@
 
 static const char *const help =
     "usage: ribbonlap optimize --road ROAD.csv --vehicle V.yaml -o PATH.csv [options]\n\n"
-    "Optimise the racing line n(s) (a periodic B-spline over the ribbon: cubic at Level 0, quartic at the jerk\n"
-    "Levels) for the minimum lap time of the inner stage. Every start (centreline, minimum curvature, --init) and\n"
+    "Optimise the racing line n(s) (a periodic quartic B-spline over the ribbon, in three stages from coarse to\n"
+    "fine) for the minimum lap time of the inner stage. Every start (centreline, minimum curvature, --init) and\n"
     "every iterate keeps the vehicle's leaned body clear of the walls (the clearance model of 'check'); the\n"
     "result is never slower than the fastest such start. The lap time reported is the one 'lap --path PATH.csv'\n"
     "gives on the written line at the same options (CVODE at the chosen Level); the optimiser's own objective\n"
@@ -31,9 +31,10 @@ static const char *const help =
     "  --max-iter N           iteration cap (default 200); --tol T relative improvement to stop (1e-5)\n"
     "  --adaptive-knots       control points 1.5x denser in corners and where the curvature changes fast\n"
     "                         (default: evenly spaced)\n"
-    "  --single-stage         one optimisation at --knots (default: first with control points twice as far apart,\n"
-    "                         half the iterations, then from that line at --knots; --coarse-to-fine: the default;\n"
-    "                         an --init line is refined in one stage)\n"
+    "  --degree 3|4           the line's B-spline degree (default 4: quartic, C3, at every Level)\n"
+    "  --coarse-stages N      coarse stages before the one at --knots (default 2: control points 4x, then 2x as far\n"
+    "                         apart, half the iterations each, each stage from the line of the one before; an --init\n"
+    "                         line is refined in one stage); --single-stage: 0; --coarse-to-fine: the default\n"
     "  --hessian-every N      iterations between banded-Hessian estimates for the Newton candidate (default 5;\n"
     "                         0: diagonal steps with momentum only)\n"
     "  --lbfgs M              L-BFGS pairs (default 10): the descent takes the adjoint gradient of the Level-0\n"
@@ -210,13 +211,14 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
     rbl_error err;
     if (rbl_sim_parse_jerk(rbl_args_get(a, "jerk"), &oo->jerk) != 0)
         return rbl_cli_usage("optimize", "--jerk %s: expected none, long or full", rbl_args_get(a, "jerk"));
-    double maxit, hev, lbm, coarse;
+    double maxit, hev, lbm, coarse, degree;
     if (rbl_args_double(a, "margin", -1.0, 0.0, 50.0, &oo->margin, &err) ||
         rbl_args_double(a, "knots", 12.0, 2.0, 100.0, &oo->knot_spacing, &err) ||
         rbl_args_double(a, "max-iter", 200, 0, 100000, &maxit, &err) ||
         rbl_args_double(a, "tol", 1e-5, 0.0, 1.0, &oo->tolerance, &err) ||
         rbl_args_double(a, "hessian-every", 5, 0, 1000, &hev, &err) ||
         rbl_args_double(a, "lbfgs", 10, 0, 64, &lbm, &err) ||
+        rbl_args_double(a, "degree", 0, 0, 4, &degree, &err) ||
         rbl_args_double(a, "coarse-stages", rbl_optimize_options_default().coarse_to_fine, 0, 4, &coarse, &err) ||
         rbl_args_double(a, "step", 1.0, 0.1, 10.0, &in->path.step, &err))
         return rbl_cli_fail(&err);
@@ -226,6 +228,9 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
     oo->lbfgs_memory = (int)lbm;
     oo->adaptive_knots = rbl_args_flag(a, "adaptive-knots");
     oo->coarse_to_fine = rbl_args_flag(a, "single-stage") ? 0 : (int)coarse;
+    oo->degree = (int)degree;
+    if (oo->degree != 0 && oo->degree != 3 && oo->degree != 4)
+        return rbl_cli_usage("optimize", "--degree %s: expected 3 (cubic) or 4 (quartic)", rbl_args_get(a, "degree"));
     const char *init = rbl_args_get(a, "init");
     *init_path = NULL;
     if (!init || strcmp(init, "mincurv") == 0) {
@@ -281,7 +286,7 @@ static rbl_status write_report(const char *report, const rbl_sim_run *run, const
 
 int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
-                                       "hessian-every", "lbfgs", "coarse-stages", "o", "summary", "plot-dir", "plot-format", "set",
+                                       "hessian-every", "lbfgs", "coarse-stages", "degree", "o", "summary", "plot-dir", "plot-format", "set",
                                        "units", "sectors", "report", NULL};
     static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", NULL};
     rbl_args a;

@@ -543,14 +543,12 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
         }
         if (o->jerk != RBL_JERK_NONE) {
             /* phase 2 at the jerk Level; where it ends (its tolerance, or no descent step), phase 1 and 2 again
-             * from its line while a round gains more than the tolerance, up to 5 rounds (the surrogate's
+             * from its line while a round gains more than the tolerance, up to 20 rounds (the surrogate's
              * landscape leads elsewhere: restarting from the line it returned gained 0.08 s on Mugello at Level 1
-             * when it stopped at the first converged round), keeping the fastest line at the Level */
-            if (round > 0 && *T >= T_best) {
-                memcpy(w->line.c, w->c_round, w->line.knot_count * sizeof(double));
-                opt_apply_line(w);
-                *T = T_best;
-            }
+             * when it stopped at the first converged round), keeping the fastest line at the Level; phase 2
+             * goes on from phase 1's line even where that is slower at the Level for now (going back to the
+             * best line there made the next round repeat the last one: the test circuit's Level-1 line stopped
+             * 2.5 ms above the Level-2 line's time at Level 1) */
             phase_init(&ds, w, o->jerk, 0);
             stt = phase(w, &ds, T, iterations, res, err);
             if (stt) return stt;
@@ -559,7 +557,7 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
                 T_best = *T;
                 memcpy(w->c_round, w->line.c, w->line.knot_count * sizeof(double));
             }
-            if (!gained || round >= 4 || *iterations >= o->max_iterations) {
+            if (!gained || round >= 19 || *iterations >= o->max_iterations) {
                 if (*T > T_best) {
                     memcpy(w->line.c, w->c_round, w->line.knot_count * sizeof(double));
                     opt_apply_line(w);

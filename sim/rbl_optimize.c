@@ -255,7 +255,7 @@ static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehic
         w->line.ddu = w->umap + 2 * N;
     }
     w->line.knot_count = K;
-    w->line.degree = o->degree ? o->degree : (o->jerk == RBL_JERK_NONE ? 3 : 4);
+    w->line.degree = o->degree ? o->degree : 4;
     w->line.spacing = st->length / (double)K;
     /* every array in two blocks: 6 N station arrays, 16 K + 7 K (Hessian) + 7 K (sparse values) + 2 cons_per K
      * (tightening) + (2 m + 2) K + m (L-BFGS) doubles; 2 x 7 K + 2 K ints */
@@ -435,7 +435,7 @@ static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_
         return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "a knot spacing of at least two stations, at most 100 m",
                              "knot spacing %g m", o.knot_spacing);
     if (o.degree != 0 && o.degree != 3 && o.degree != 4)
-        return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "degree 3 or 4 (0: by Level)", "degree %d", o.degree);
+        return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "degree 3 or 4 (0: 4)", "degree %d", o.degree);
     if (o.lbfgs_memory < 0 || o.lbfgs_memory > 64)
         return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "0 to 64 L-BFGS pairs", "lbfgs_memory %d", o.lbfgs_memory);
     if (o.init == RBL_INIT_GIVEN && !init_n)
@@ -543,7 +543,6 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     if (o.jerk == RBL_JERK_FULL) {
         rbl_optimize_options o1 = o;
         o1.jerk = RBL_JERK_LONG;
-        o1.degree = o.degree ? o.degree : 4; /* the Level-2 line's degree, so that the start is its own line */
         return two_stages(road, veh, path, init_n, &o1, &o, n_out, res, err);
     }
     /* a given start is refined in one stage: it is already a line, and a coarse spline would lose it */

@@ -1,7 +1,8 @@
 /* sim/: the racing line n(s) over the ribbon (MODEL.md §5.8), the outer stage of the two-stage design.
  *
- * n(s) is a periodic uniform B-spline with control points every knot_spacing metres: cubic (C2) at Level 0,
- * quartic (C3) at the jerk Levels, whose lateral-jerk cap and coupling use kappa_g' (a cubic line makes it
+ * n(s) is a periodic uniform B-spline with control points every knot_spacing metres: quartic (C3) at every
+ * Level (the same lines at every Level, so that the line optimised at one Level competes with the others'
+ * on the same ground), whose lateral-jerk cap and coupling use kappa_g' (a cubic line makes it
  * jump at every knot). The line stays in the band at two points per control point (where it peaks and
  * half-way to the next), inside each edge by the larger of the margin and the reach of the body's leaned
  * footprint there (the clearance model of the boundary check, at the lean of the current lap), so every
@@ -60,7 +61,10 @@ typedef struct rbl_optimize_options {
     int lbfgs_memory;      /* > 0: the first candidate is a projected L-BFGS step with this many pairs instead of
                             * the banded Newton step; with the adjoint gradient it is the only one */
     rbl_gradient gradient; /* default RBL_GRADIENT_ADJOINT (used with lbfgs_memory > 0) */
-    int degree;            /* 3 (cubic, C2) or 4 (quartic, C3); 0 (default): 3 at Level 0, 4 at the jerk Levels */
+    int degree;            /* 3 (cubic, C2) or 4 (quartic, C3); 0 (default): 4 (at Level 0 the quartic was faster
+                            * than the cubic: Bathurst 124.575 against 124.721 s, Mugello 126.020 against
+                            * 126.130 s, the test circuit 31.536 against 31.561 s, where the cubic Level-0 line
+                            * was slower at Level 0 than the quartic Level-1 line) */
     double clearance;      /* m kept between the leaned body and each edge on top of its reach (default 0.05) */
     int coarse_to_fine;    /* 1 (default): first the whole optimisation with control points twice as far apart (half
                             * the iterations; nested knots, the fine stage's constraint points), then from its line
@@ -107,7 +111,7 @@ typedef struct rbl_optimize_result {
     char stop_reason[96];  /* why it stopped, in words */
     double seconds;        /* wall-clock time */
     size_t knot_count;     /* control points of the line */
-    int spline_degree;     /* 3 (C2), or 4 (C3) at the jerk Levels */
+    int spline_degree;     /* 4 (C3), or 3 (C2) when asked for */
     /* the first of two stages (coarse_to_fine; Level 2 always optimises at Level 1 first) */
     int first_stage_iterations;  /* its iterations; 0 without a first stage */
     double first_stage_lap_time; /* s, its lap time on the grid at its own Level; 0 without one */

@@ -352,12 +352,58 @@ static void optimise_esses(void **state) {
             assert_true(r.lap_time <= r.starts[k].lap_time);
         }
         assert_int_equal(r.boundary_rounds, 0);
-        assert_int_equal(r.spline_degree, level ? 4 : 3);
+        assert_int_equal(r.spline_degree, 4);
         char file[512];
         snprintf(file, sizeof file, "%s/esses_line_%d.csv", RBL_TEST_TMP, level);
         round_trip(&f, o.jerk, file);
         teardown(&f);
     }
+}
+
+/* The line optimised at Level k is, at Level k, at least as fast as the lines optimised at the other Levels
+ * (on the test circuit, every lap on the station grid, the optimiser's objective), and restarting the
+ * optimisation from its own line gains less than 1e-4 of the lap (measured 4e-5 at Level 0, 3e-7 at Level 1). */
+static void level_k_best_at_k(void **state) {
+    (void)state;
+    double T[3][3]; /* T[line's Level][evaluated at] */
+    for (int level = 0; level < 3; ++level) {
+        fixture f;
+        setup(&f, 2.0);
+        rbl_optimize_options o = rbl_optimize_options_default();
+        o.knot_spacing = 20.0;
+        o.jerk = (rbl_jerk_level)level;
+        rbl_optimize_result r;
+        rbl_error e;
+        size_t N = rbl_path_get(f.path)->count;
+        double *line = malloc(N * sizeof *line);
+        assert_int_equal(rbl_optimize(f.road, f.veh, f.path, NULL, &o, line, &r, &e), RBL_OK);
+        for (int at = 0; at < 3; ++at) {
+            rbl_profile_options po = rbl_profile_options_default();
+            po.integrator = RBL_INTEGRATOR_GRID;
+            po.jerk = (rbl_jerk_level)at;
+            rbl_profile_set_options(f.prof, &po);
+            assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+            T[level][at] = rbl_profile_lap(f.prof)->lap_time;
+        }
+        assert_rel(T[level][level], r.lap_time, 1e-12);
+        /* the restart from the written offsets (n only: refitted to the same knots) */
+        rbl_optimize_options o2 = o;
+        o2.init = RBL_INIT_GIVEN;
+        rbl_optimize_result r2;
+        assert_int_equal(rbl_optimize(f.road, f.veh, f.path, line, &o2, NULL, &r2, &e), RBL_OK);
+        print_message("Level %d line: %.5f / %.5f / %.5f s at Levels 0 / 1 / 2 (%d iterations, %s); restarted %.5f s "
+                      "(%d iterations)\n", level, T[level][0], T[level][1], T[level][2], r.iterations, r.stop_reason,
+                      r2.lap_time, r2.iterations);
+        assert_true(r2.lap_time <= r.lap_time * (1.0 + 1e-9));
+        assert_true(r.lap_time - r2.lap_time < 1e-4 * r.lap_time);
+        free(line);
+        teardown(&f);
+    }
+    /* to the stopping tolerance (1e-5): measured 3e-7 (the Level-2 line, one step past the Level-1 line, at Level
+     * 1); before, the cubic Level-0 line lost 8e-4 at Level 0 to the quartic Level-1 line, and the Level-1
+     * line, stopped after 5 rounds, 7.9e-5 to the Level-2 line */
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j) assert_true(T[k][k] <= T[j][k] * (1.0 + 1e-5));
 }
 
 /* FCL: a path 1 m past the right edge on s in [600, 700] m is reported on exactly that interval */
@@ -396,6 +442,7 @@ int main(void) {
         cmocka_unit_test(adjoint_check),
         cmocka_unit_test(optimise_circuit),
         cmocka_unit_test(optimise_esses),
+        cmocka_unit_test(level_k_best_at_k),
         cmocka_unit_test(boundary_known_interval),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

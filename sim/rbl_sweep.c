@@ -21,6 +21,7 @@
 typedef struct circuit_data {
     rbl_road *road[2];
     double *path_s, *path_n;
+    double *path_dn, *path_ddn; /* n', n'' when the file has them (lap and optimize write them), else NULL */
     size_t path_count;
 } circuit_data;
 
@@ -235,6 +236,10 @@ static rbl_status compute_hash(rbl_sweep *sw, rbl_error *err) {
         }
         hash_bytes(&h, sw->circuits[c].path_s, sw->circuits[c].path_count * sizeof(double));
         hash_bytes(&h, sw->circuits[c].path_n, sw->circuits[c].path_count * sizeof(double));
+        if (sw->circuits[c].path_dn) {
+            hash_bytes(&h, sw->circuits[c].path_dn, sw->circuits[c].path_count * sizeof(double));
+            hash_bytes(&h, sw->circuits[c].path_ddn, sw->circuits[c].path_count * sizeof(double));
+        }
         hash_bytes(&h, d->circuits[c].sectors, d->circuits[c].sector_count * sizeof(double));
     }
     for (size_t v = 0; v < d->vehicle_count; ++v) {
@@ -367,7 +372,8 @@ static rbl_status prepare_circuits(rbl_sweep *sw, rbl_error *err) {
                                      d->models[m] == RBL_ROAD_2D ? "2D" : "3D", L);
         }
         if (ci->path[0]) {
-            rbl_status st = rbl_path_read(ci->path, &cd->path_s, &cd->path_n, &cd->path_count, err);
+            rbl_status st = rbl_path_read_derivatives(ci->path, &cd->path_s, &cd->path_n, &cd->path_dn, &cd->path_ddn,
+                                                      &cd->path_count, err);
             if (st) return st;
             for (size_t k = 0; k < cd->path_count; ++k) {
                 rbl_road_point p;
@@ -430,6 +436,8 @@ void rbl_sweep_destroy(rbl_sweep *sw) {
         rbl_road_destroy(sw->circuits[c].road[1]);
         free(sw->circuits[c].path_s);
         free(sw->circuits[c].path_n);
+        free(sw->circuits[c].path_dn);
+        free(sw->circuits[c].path_ddn);
     }
     for (size_t v = 0; v < sw->vehicles_loaded; ++v) rbl_vehicle_def_free(&sw->vehicles[v]);
     for (size_t k = 0; k < sw->base_count && sw->bases; ++k) free(sw->bases[k].n);
@@ -487,6 +495,13 @@ static rbl_status make_path(const rbl_sweep *sw, size_t circuit, size_t model, s
     po.step = sw->def.step;
     po.gravity = sw->vehicles[vehicle].gravity;
     size_t n = fixed_line ? cd->path_count : 0;
+    /* a file with n' and n'' is rebuilt exactly, as lap --path does (through a spline of n alone the optimised
+     * Mugello line ran 0.06 s slower than optimize reported) */
+    if (n && cd->path_dn) {
+        rbl_status st = rbl_path_create(cd->road[model], NULL, NULL, 0, &po, out, err);
+        if (!st) rbl_path_set_hermite(*out, cd->path_s, cd->path_n, cd->path_dn, cd->path_ddn, n);
+        return st;
+    }
     return rbl_path_create(cd->road[model], n ? cd->path_s : NULL, n ? cd->path_n : NULL, n, &po, out, err);
 }
 

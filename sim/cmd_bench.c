@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "rbl_cli.h"
 #include "rbl_fcl.h"
@@ -22,9 +23,53 @@ static const char *const help =
     "Times, on the bundled Mugello KML edges and the Supersport bike: the road build (2 m grid), one envelope\n"
     "bounds evaluation, the default polar table, one lap per Level at 1 m stations with each integrator (the\n"
     "station grid, and CVODE with its step and event counts), the FCL boundary check,\n"
-    "and with --optimize the racing-line optimisation at Levels 0 and 1 to convergence. --sweep instead times a sweep of\n"
+    "and with --optimize the racing-line optimisation at Levels 0 and 1 to convergence (and on TUM's Bathurst ribbon\n"
+    "with the AV-21 table at Level 0, when ../shared is next to the examples). --sweep instead times a sweep of\n"
     "400 Level-1 cases (a vehicle each) on 1 and on 2 workers, interleaved: laps per second per core on a 4 km\n"
     "lap and the speed-up, with the load average around the runs.\n";
+
+/* The optimiser on TUM's Bathurst ribbon with the AV-21 table at Level 0 from the default start (their
+ * margin, 1.465 m), when ../shared is next to the examples; 0, or 1 after an error. */
+static int bench_bathurst(const char *ex) {
+    char road_p[1100], veh_p[1100];
+    snprintf(road_p, sizeof road_p, "%s/../../shared/data/tumrt-sampling-3d/track_data_smoothed/mpcb_3d_smoothed.csv",
+             ex);
+    snprintf(veh_p, sizeof veh_p, "%s/vehicles/av21_ggg.yaml", ex);
+    if (access(road_p, R_OK) != 0) {
+        printf("%-44s %12s  ../shared not found next to %s\n", "optimisation Level 0, Bathurst (AV-21)", "skipped", ex);
+        return 0;
+    }
+    rbl_error err;
+    rbl_road *road = NULL;
+    rbl_vehicle_def def;
+    if (rbl_road_read(road_p, -1, &road, &err) || rbl_vehicle_def_load(veh_p, &def, &err)) {
+        rbl_road_destroy(road);
+        return rbl_cli_fail(&err);
+    }
+    rbl_vehicle *veh = rbl_vehicle_create(&def);
+    rbl_vehicle_def_free(&def);
+    rbl_path *path = NULL;
+    rbl_path_options po = rbl_path_options_default();
+    int code = 0;
+    if (!veh || rbl_path_create(road, NULL, NULL, 0, &po, &path, &err)) {
+        code = rbl_cli_fail(&err);
+    } else {
+        rbl_optimize_options o = rbl_optimize_options_default();
+        rbl_optimize_result r;
+        if (rbl_optimize(road, veh, path, NULL, &o, NULL, &r, &err)) {
+            code = rbl_cli_fail(&err);
+        } else {
+            printf("%-44s %10.2f s  %d iterations, %ld laps + %ld local + %ld adjoint, %.3f s (grid; minimum curvature "
+                   "%.3f s), %s\n",
+                   "optimisation Level 0, Bathurst (AV-21)", r.seconds, r.iterations, r.laps_evaluated,
+                   r.local_evaluations, r.adjoint_gradients, r.lap_time, r.mincurv_lap_time, r.stop_reason);
+        }
+    }
+    rbl_path_destroy(path);
+    rbl_vehicle_destroy(veh);
+    rbl_road_destroy(road);
+    return code;
+}
 
 int rbl_cmd_bench(int argc, char **argv) {
     static const char *const vals[] = {"examples", "repeat", NULL};
@@ -136,6 +181,7 @@ int rbl_cmd_bench(int argc, char **argv) {
                r.laps_evaluated, r.local_evaluations, r.adjoint_gradients, r.lap_time, r.centreline_lap_time,
                r.stop_reason);
     }
+    if (rbl_args_flag(&a, "optimize") && bench_bathurst(ex)) return 1;
     rbl_path_destroy(path);
     rbl_vehicle_destroy(veh);
     rbl_road_destroy(road);

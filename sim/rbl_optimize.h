@@ -66,13 +66,16 @@ typedef struct rbl_optimize_options {
                             * 126.130 s, the test circuit 31.536 against 31.561 s, where the cubic Level-0 line
                             * was slower at Level 0 than the quartic Level-1 line) */
     double clearance;      /* m kept between the leaned body and each edge on top of its reach (default 0.05) */
-    int coarse_to_fine;    /* 1 (default): first the whole optimisation with control points twice as far apart (half
-                            * the iterations; nested knots, the fine stage's constraint points), then from its line
-                            * at the given spacing; 0: one stage. A given start (RBL_INIT_GIVEN) is refined in one
-                            * stage (a warm start; the coarse spline would lose it). The coarse line's landscape is smoother: Bathurst
-                            * (AV-21 table, Level 0) 125.62 -> 124.76 s, Mugello Level 0 127.96 -> 126.41 s,
-                            * Level 1 129.37 -> 128.43 s. At Level 2 the first stage is the optimisation at Level 1
-                            * (itself in two stages). */
+    int coarse_to_fine;    /* coarse stages before the one at knot_spacing (default 2; 0: one stage): each stage
+                            * the whole optimisation with control points twice as far apart as the next (half its
+                            * iterations), the next one starting from its line; nested knots (K, 2K, 4K: the spacing
+                            * becomes length / K whatever the start, so a written line given back fits exactly) and
+                            * the finest stage's constraint points in every stage. A given start (RBL_INIT_GIVEN) is
+                            * refined in one stage (a warm start; the coarse spline would lose it). On a coarse
+                            * spline the lap time has fewer kinks: from the minimum-curvature start Bathurst (AV-21
+                            * table, Level 0) 124.58 s against 125.62 s in one cubic stage, Mugello Level 0 126.02
+                            * against 127.96 s, Level 1 126.86 against 129.37 s. At Level 2 the first stage is the
+                            * whole optimisation at Level 1. */
     /* progress: called with iteration 0 at the start of the descent, then after every accepted iteration, when
      * non-NULL (lap_time at the objective's Level on
      * the station grid, step = the largest control-point move in m, seconds since the start) */
@@ -82,8 +85,8 @@ typedef struct rbl_optimize_options {
     void *progress_ctx;    /* passed to both as ctx (borrowed) */
 } rbl_optimize_options;
 
-/* Knots every 12 m (uniform), the vehicle's own margin, a minimum-curvature start, Level 0, at most 200
- * iterations, tolerance 1e-5. */
+/* Knots every 12 m (uniform; the spacing is adjusted to nest the 48 m and 24 m coarse stages), the quartic line,
+ * the vehicle's own margin, a minimum-curvature start, Level 0, at most 200 iterations, tolerance 1e-5. */
 rbl_optimize_options rbl_optimize_options_default(void);
 
 /* One start of the descent, evaluated at the objective's Level on the station grid and checked against the

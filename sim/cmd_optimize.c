@@ -31,6 +31,8 @@ static const char *const help =
     "  --max-iter N           iteration cap (default 200); --tol T relative improvement to stop (1e-5)\n"
     "  --adaptive-knots       control points 1.5x denser in corners and where the curvature changes fast\n"
     "                         (default: evenly spaced)\n"
+    "  --polish               at Level 0, local-difference iterations also after the adjoint L-BFGS phase met its\n"
+    "                         tolerance (default: only across a kink where it stalls; slower, a few 0.01 s faster)\n"
     "  --degree 3|4           the line's B-spline degree (default 4: quartic, C3, at every Level)\n"
     "  --coarse-stages N      coarse stages before the one at --knots (default 2: control points 4x, then 2x as far\n"
     "                         apart, half the iterations each, each stage from the line of the one before; an --init\n"
@@ -227,6 +229,7 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
     oo->hessian_every = (int)hev;
     oo->lbfgs_memory = (int)lbm;
     oo->adaptive_knots = rbl_args_flag(a, "adaptive-knots");
+    oo->polish = rbl_args_flag(a, "polish");
     oo->coarse_to_fine = rbl_args_flag(a, "single-stage") ? 0 : (int)coarse;
     oo->degree = (int)degree;
     if (oo->degree != 0 && oo->degree != 3 && oo->degree != 4)
@@ -288,7 +291,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
                                        "hessian-every", "lbfgs", "coarse-stages", "degree", "o", "summary", "plot-dir", "plot-format", "set",
                                        "units", "sectors", "report", NULL};
-    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", NULL};
+    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", "polish", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);

@@ -76,6 +76,10 @@ typedef struct rbl_optimize_options {
                             * table, Level 0) 124.58 s against 125.62 s in one cubic stage, Mugello Level 0 126.02
                             * against 127.96 s, Level 1 126.86 against 129.37 s. At Level 2 the first stage is the
                             * whole optimisation at Level 1. */
+    int polish;            /* 1: at Level 0, local-difference iterations also after the adjoint phase met its
+                            * tolerance, and its rounds while they gain (default 0: only across a kink where the
+                            * adjoint phase stalled; Bathurst 124.948 s in 17 s of CPU, polished 124.575 s in
+                            * 100 s; Mugello 126.046 s in 2.6 s, polished 126.020 s in 5.5 s) */
     /* progress: called with iteration 0 at the start of the descent, then after every accepted iteration, when
      * non-NULL (lap_time at the objective's Level on
      * the station grid, step = the largest control-point move in m, seconds since the start) */

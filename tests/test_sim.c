@@ -271,8 +271,8 @@ static void optimise_circuit(void **state) {
         teardown(&f);
     }
     /* the issue's target is 5e-4 for the three starts; coarse to fine (the default; a given start, here the
-     * perturbed one, is refined in one stage): 3e-6 (centre) and 4.8e-4 (perturbed), against 6.3e-4 and 1.2e-3
-     * before */
+     * perturbed one, is refined in one stage): -1.0e-4 (centre) and 4.9e-4 (perturbed), against 6.3e-4 and
+     * 1.2e-3 before */
     assert_rel(T[1], T[0], 5e-4);
     assert_rel(T[3], T[0], 5e-4);
     assert_rel(T[2], T[0], 3e-3);
@@ -362,7 +362,7 @@ static void optimise_esses(void **state) {
 
 /* The line optimised at Level k is, at Level k, at least as fast as the lines optimised at the other Levels
  * (on the test circuit, every lap on the station grid, the optimiser's objective), and restarting the
- * optimisation from its own line gains less than 1e-4 of the lap (measured 4e-5 at Level 0, 3e-7 at Level 1). */
+ * optimisation from its own line gains less than 1e-4 of the lap (measured 6.6e-5 at Level 0, 3e-7 at Level 1). */
 static void level_k_best_at_k(void **state) {
     (void)state;
     double T[3][3]; /* T[line's Level][evaluated at] */

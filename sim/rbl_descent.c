@@ -12,11 +12,11 @@
 
 /* control point j at the lower (upper) bound where it peaks */
 static int at_lo(const opt_work *w, size_t j) {
-    const line_constraint *k = &w->cons[2 * j];
+    const line_constraint *k = &w->cons[(size_t)w->cons_per * j];
     return line_constraint_value(&w->line, k) <= k->lo + 1e-9;
 }
 static int at_hi(const opt_work *w, size_t j) {
-    const line_constraint *k = &w->cons[2 * j];
+    const line_constraint *k = &w->cons[(size_t)w->cons_per * j];
     return line_constraint_value(&w->line, k) >= k->hi - 1e-9;
 }
 
@@ -511,9 +511,10 @@ static int stalled(const rbl_optimize_result *res) { return strstr(res->stop_rea
  * see the same function); then phase 2, local differences (banded Newton and diagonal candidates) at the
  * objective's Level from its line: they step across the kinks of the lap time (a curve meeting V_lim, the
  * governing curve changing) where the exact gradient stalls, and see the jerk Levels. At a jerk Level phase 2
- * runs to the stopping rule. At Level 0 it runs for at most 10 iterations after a stall on a kink, 5 after
- * phase 1 met its tolerance (one costs about 2K local re-evaluations: 3 s on Bathurst's table vehicle), and
- * phase 1 resumes after it while it gains, up to 20 times. Without the adjoint, phase 2 alone. */
+ * runs in rounds with phase 1 while they gain. At Level 0 it runs only after a stall on a kink, for at most 10
+ * iterations (with polish also 5 after phase 1 met its tolerance; one costs about 2K local re-evaluations: 3 s
+ * on Bathurst's table vehicle), and phase 1 resumes after it while it gains, up to 20 times. Without the
+ * adjoint, phase 2 alone. */
 rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_result *res, rbl_error *err) {
     const rbl_optimize_options *o = &w->o;
     descent ds;
@@ -542,13 +543,13 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
             o->message(o->progress_ctx, text);
         }
         if (o->jerk != RBL_JERK_NONE) {
-            /* phase 2 at the jerk Level; where it ends without a descent step, phase 1 and 2 again from its line
-             * (the surrogate's landscape leads elsewhere), keeping the fastest line at the Level */
-            if (round > 0 && *T >= T_best) {
-                memcpy(w->line.c, w->c_round, w->line.knot_count * sizeof(double));
-                opt_apply_line(w);
-                *T = T_best;
-            }
+            /* phase 2 at the jerk Level; where it ends (its tolerance, or no descent step), phase 1 and 2 again
+             * from its line while a round gains more than the tolerance, up to 20 rounds (the surrogate's
+             * landscape leads elsewhere: restarting from the line it returned gained 0.08 s on Mugello at Level 1
+             * when it stopped at the first converged round), keeping the fastest line at the Level; phase 2
+             * goes on from phase 1's line even where that is slower at the Level for now (going back to the
+             * best line there made the next round repeat the last one: the test circuit's Level-1 line stopped
+             * 2.5 ms above the Level-2 line's time at Level 1) */
             phase_init(&ds, w, o->jerk, 0);
             stt = phase(w, &ds, T, iterations, res, err);
             if (stt) return stt;
@@ -557,7 +558,7 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
                 T_best = *T;
                 memcpy(w->c_round, w->line.c, w->line.knot_count * sizeof(double));
             }
-            if (!gained || res->converged || round >= 2 || *iterations >= o->max_iterations) {
+            if (!gained || round >= 19 || *iterations >= o->max_iterations) {
                 if (*T > T_best) {
                     memcpy(w->line.c, w->c_round, w->line.knot_count * sizeof(double));
                     opt_apply_line(w);
@@ -569,6 +570,9 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
             continue;
         }
         if (*iterations >= o->max_iterations) break;
+        /* phase 1 met its tolerance (not a kink): done, unless asked to polish (the local differences gain
+         * little for much: Bathurst 124.948 s in 17 s of CPU, polished 124.575 s in 100 s) */
+        if (!stalled(res) && !o->polish) break;
         /* Level 0: a few iterations of local differences (across the kink where phase 1 stalled, or out of the
          * slow region where its steps became too small to count), then phase 1 again while they gain */
         phase_init(&ds, w, RBL_JERK_NONE, 0);

@@ -1,7 +1,8 @@
 /* sim/: the racing line n(s) over the ribbon (docs/model.md §5.8), the outer stage of the two-stage design.
  *
- * n(s) is a periodic uniform B-spline with control points every knot_spacing metres: cubic (C2) at Level 0,
- * quartic (C3) at the jerk Levels, whose lateral-jerk cap and coupling use kappa_g' (a cubic line makes it
+ * n(s) is a periodic uniform B-spline with control points every knot_spacing metres: quartic (C3) at every
+ * Level (the same lines at every Level, so that the line optimised at one Level competes with the others'
+ * on the same ground), whose lateral-jerk cap and coupling use kappa_g' (a cubic line makes it
  * jump at every knot). The line stays in the band at two points per control point (where it peaks and
  * half-way to the next), inside each edge by the larger of the margin and the reach of the body's leaned
  * footprint there (the clearance model of the boundary check, at the lean of the current lap), so every
@@ -60,12 +61,25 @@ typedef struct rbl_optimize_options {
     int lbfgs_memory;      /* > 0: the first candidate is a projected L-BFGS step with this many pairs instead of
                             * the banded Newton step; with the adjoint gradient it is the only one */
     rbl_gradient gradient; /* default RBL_GRADIENT_ADJOINT (used with lbfgs_memory > 0) */
-    int degree;            /* 3 (cubic, C2) or 4 (quartic, C3); 0 (default): 3 at Level 0, 4 at the jerk Levels */
+    int degree;            /* 3 (cubic, C2) or 4 (quartic, C3); 0 (default): 4 (at Level 0 the quartic was faster
+                            * than the cubic: Bathurst 124.575 against 124.721 s, Mugello 126.020 against
+                            * 126.130 s, the test circuit 31.536 against 31.561 s, where the cubic Level-0 line
+                            * was slower at Level 0 than the quartic Level-1 line) */
     double clearance;      /* m kept between the leaned body and each edge on top of its reach (default 0.05) */
-    int coarse_to_fine;    /* 1: first the whole optimisation with control points twice as far apart (half the
-                            * iterations), then from its line at the given spacing (default 0: on Berlin it
-                            * gained 0.6 s, on Mugello at Level 1 it lost 0.57 s). At Level 2 the first stage
-                            * is always the optimisation at Level 1 instead. */
+    int coarse_to_fine;    /* coarse stages before the one at knot_spacing (default 2; 0: one stage): each stage
+                            * the whole optimisation with control points twice as far apart as the next (half its
+                            * iterations), the next one starting from its line; nested knots (K, 2K, 4K: the spacing
+                            * becomes length / K whatever the start, so a written line given back fits exactly) and
+                            * the finest stage's constraint points in every stage. A given start (RBL_INIT_GIVEN) is
+                            * refined in one stage (a warm start; the coarse spline would lose it). On a coarse
+                            * spline the lap time has fewer kinks: from the minimum-curvature start Bathurst (AV-21
+                            * table, Level 0) 124.58 s against 125.62 s in one cubic stage, Mugello Level 0 126.02
+                            * against 127.96 s, Level 1 126.86 against 129.37 s. At Level 2 the first stage is the
+                            * whole optimisation at Level 1. */
+    int polish;            /* 1: at Level 0, local-difference iterations also after the adjoint phase met its
+                            * tolerance, and its rounds while they gain (default 0: only across a kink where the
+                            * adjoint phase stalled; Bathurst 124.948 s in 17 s of CPU, polished 124.575 s in
+                            * 100 s; Mugello 126.046 s in 2.6 s, polished 126.020 s in 5.5 s) */
     /* progress: called with iteration 0 at the start of the descent, then after every accepted iteration, when
      * non-NULL (lap_time at the objective's Level on
      * the station grid, step = the largest control-point move in m, seconds since the start) */
@@ -75,8 +89,8 @@ typedef struct rbl_optimize_options {
     void *progress_ctx;    /* passed to both as ctx (borrowed) */
 } rbl_optimize_options;
 
-/* Knots every 12 m (uniform), the vehicle's own margin, a minimum-curvature start, Level 0, at most 200
- * iterations, tolerance 1e-5. */
+/* Knots every 12 m (uniform; the spacing is adjusted to nest the 48 m and 24 m coarse stages), the quartic line,
+ * the vehicle's own margin, a minimum-curvature start, Level 0, at most 200 iterations, tolerance 1e-5. */
 rbl_optimize_options rbl_optimize_options_default(void);
 
 /* One start of the descent, evaluated at the objective's Level on the station grid and checked against the
@@ -104,7 +118,7 @@ typedef struct rbl_optimize_result {
     char stop_reason[96];  /* why it stopped, in words */
     double seconds;        /* wall-clock time */
     size_t knot_count;     /* control points of the line */
-    int spline_degree;     /* 3 (C2), or 4 (C3) at the jerk Levels */
+    int spline_degree;     /* 4 (C3), or 3 (C2) when asked for */
     /* the first of two stages (coarse_to_fine; Level 2 always optimises at Level 1 first) */
     int first_stage_iterations;  /* its iterations; 0 without a first stage */
     double first_stage_lap_time; /* s, its lap time on the grid at its own Level; 0 without one */

@@ -417,6 +417,22 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
     return RBL_OK;
 }
 
+rbl_status rbl_path_set_line(rbl_path *p, const double *n_s, const double *n_val, size_t n_count, rbl_error *err) {
+    rbl_path_stations *s = &p->st;
+    /* the offsets as rbl_path_create forms them (its zeroed block for the centreline), then every station:
+     * finish() reads nothing but the cached road, n, n' and n'', so the path equals a new one bit for bit */
+    if (n_count > 0) {
+        rbl_status st = sample_offsets(p, n_s, n_val, n_count, err);
+        if (st) return st;
+    } else {
+        memset(s->n, 0, s->count * sizeof *s->n);
+        memset(s->dn, 0, s->count * sizeof *s->dn);
+        memset(s->ddn, 0, s->count * sizeof *s->ddn);
+    }
+    finish(p);
+    return RBL_OK;
+}
+
 long rbl_path_file_line(const char *path, size_t k) {
     rbl_csv csv;
     if (rbl_csv_read(path, &csv, NULL) != RBL_OK) return -1;

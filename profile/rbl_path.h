@@ -87,6 +87,12 @@ typedef struct rbl_path rbl_path;
  * the caller destroys; on failure NULL. */
 rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double *n_val, size_t n_count,
                            const rbl_path_options *options, rbl_path **out, rbl_error *err);
+/* Replace the path's n(s) by the one rbl_path_create builds from the same points (n_count 0: the
+ * centreline), keeping its stations and road cache: afterwards the path equals, bit for bit, a new path on
+ * the same road with the same options and points, whatever line it held before (a workspace reused for many
+ * lines). The errors of rbl_path_create for points (RBL_ERR_VALUE); on failure the offsets are unchanged or
+ * partly rewritten, and the next successful call rewrites them all. No allocation but the spline's. */
+rbl_status rbl_path_set_line(rbl_path *path, const double *n_s, const double *n_val, size_t n_count, rbl_error *err);
 /* Free a path; path may be NULL. Profiles on it must be destroyed first. */
 void rbl_path_destroy(rbl_path *path);
 

@@ -190,7 +190,7 @@ void ribbonlap_envelope_query(const ribbonlap_vehicle *vehicle, double v, double
     out->n_rear = b.n_rear;
 }
 
-/* ---- runs: a road and vehicle held by the caller, a path and workspace of the call's own ---- */
+/* ---- runs: a road and vehicle held by the caller, a path and workspace of the call's (or session's) own ---- */
 
 ribbonlap_lap_options ribbonlap_lap_options_default(void) {
     ribbonlap_lap_options o;
@@ -241,19 +241,20 @@ static void run_release(rbl_sim_run *run) {
     run->path = NULL;
 }
 
-/* The run of road and vehicle along path (NULL or count 0: the centreline), n turned to the model's sign. */
-static rbl_status run_make(const ribbonlap_road *road, const ribbonlap_vehicle *vehicle, const ribbonlap_path *path,
-                           const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *err) {
-    memset(run, 0, sizeof *run);
-    run->road = road->road;
-    run->vehicle = vehicle->vehicle;
-    run->inputs = *in;
+/* The path (NULL or count 0: the centreline) on run, n, n' and n'' turned to the model's sign in *buf (grown to
+ * 3 count doubles as needed, *cap its size): a new path and workspace, or, when run holds them (a session's),
+ * the same ones with the new line (rbl_sim_make_path). */
+static rbl_status run_path(rbl_sim_run *run, const ribbonlap_path *path, double **buf, size_t *cap, rbl_error *err) {
     size_t N = path ? path->count : 0;
     if (!N) return rbl_sim_make_path(run, NULL, NULL, NULL, NULL, 0, NULL, err);
+    if (3 * N > *cap) {
+        double *b = realloc(*buf, 3 * N * sizeof *b);
+        if (!b) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+        *buf = b;
+        *cap = 3 * N;
+    }
     /* n, n', n'' from "+ left" to the model's "+ right" */
-    double *buf = malloc(3 * N * sizeof *buf);
-    if (!buf) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
-    double *n = buf, *dn = path->dn ? buf + N : NULL, *ddn = path->dn ? buf + 2 * N : NULL;
+    double *n = *buf, *dn = path->dn ? *buf + N : NULL, *ddn = path->dn ? *buf + 2 * N : NULL;
     for (size_t i = 0; i < N; ++i) {
         n[i] = -path->n[i];
         if (dn) {
@@ -261,7 +262,25 @@ static rbl_status run_make(const ribbonlap_road *road, const ribbonlap_vehicle *
             ddn[i] = path->ddn ? -path->ddn[i] : 0.0;
         }
     }
-    rbl_status st = rbl_sim_make_path(run, path->s, n, dn, ddn, N, "path", err);
+    return rbl_sim_make_path(run, path->s, n, dn, ddn, N, "path", err);
+}
+
+/* A run of road and vehicle with inputs, without a path yet. */
+static void run_init(const ribbonlap_road *road, const ribbonlap_vehicle *vehicle, const rbl_sim_inputs *in,
+                     rbl_sim_run *run) {
+    memset(run, 0, sizeof *run);
+    run->road = road->road;
+    run->vehicle = vehicle->vehicle;
+    run->inputs = *in;
+}
+
+/* The run of road and vehicle along path (NULL or count 0: the centreline), with a path and workspace of its own. */
+static rbl_status run_make(const ribbonlap_road *road, const ribbonlap_vehicle *vehicle, const ribbonlap_path *path,
+                           const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *err) {
+    run_init(road, vehicle, in, run);
+    double *buf = NULL;
+    size_t cap = 0;
+    rbl_status st = run_path(run, path, &buf, &cap, err);
     free(buf);
     if (st) run_release(run);
     return st;
@@ -288,32 +307,72 @@ static ribbonlap_status finish(const rbl_sim_run *run, rbl_text *t, size_t extra
     return *out ? RIBBONLAP_OK : fail_nomem(e);
 }
 
-ribbonlap_status ribbonlap_lap(const ribbonlap_road *road, const ribbonlap_vehicle *vehicle,
-                               const ribbonlap_path *path, const ribbonlap_lap_options *options,
-                               ribbonlap_result **out, ribbonlap_error *e) {
+/* ---- sessions: one workspace for many laps ---- */
+
+/* A session: the run of its road, vehicle and inputs, whose path and workspace (NULL until the first lap)
+ * every lap reuses, and the buffer of a path's offsets in the model's sign. */
+struct ribbonlap_session {
+    rbl_sim_run run; /* road and vehicle borrowed; path and profile owned */
+    double *buf;     /* cap doubles: n, n', n'' of the last path */
+    size_t cap;
+};
+
+ribbonlap_status ribbonlap_session_create(const ribbonlap_road *road, const ribbonlap_vehicle *vehicle,
+                                          const ribbonlap_lap_options *options, ribbonlap_session **out,
+                                          ribbonlap_error *e) {
     *out = NULL;
     clear(e);
     ribbonlap_lap_options o = options ? *options : ribbonlap_lap_options_default();
     rbl_error err;
     rbl_sim_inputs in;
-    rbl_sim_run run;
-    if (lap_inputs(road, vehicle, &o, &in, &err) || run_make(road, vehicle, path, &in, &run, &err))
+    if (lap_inputs(road, vehicle, &o, &in, &err)) return rbl_api_fail(e, &err);
+    ribbonlap_session *s = calloc(1, sizeof *s);
+    if (!s) return fail_nomem(e);
+    /* the workspace is built by the first lap, on its path (a one-shot lap builds it once, as before) */
+    run_init(road, vehicle, &in, &s->run);
+    *out = s;
+    return RIBBONLAP_OK;
+}
+
+void ribbonlap_session_destroy(ribbonlap_session *s) {
+    if (!s) return;
+    run_release(&s->run);
+    free(s->buf);
+    free(s);
+}
+
+ribbonlap_status ribbonlap_session_lap(ribbonlap_session *s, const ribbonlap_path *path, ribbonlap_result **out,
+                                       ribbonlap_error *e) {
+    *out = NULL;
+    clear(e);
+    rbl_error err;
+    rbl_sim_run *run = &s->run;
+    if (run_path(run, path, &s->buf, &s->cap, &err)) {
+        /* a path made without its workspace is not kept (the next lap makes both) */
+        if (!run->profile) run_release(run);
         return rbl_api_fail(e, &err);
+    }
     /* the lap with the CLI's fallback where CVODE fails, silently (the evaluator is in the summary) */
     double t0 = rbl_seconds();
     const char *evaluator;
-    rbl_status st = rbl_sim_run_lap(&run, "lap", NULL, &evaluator, &err);
+    rbl_status st = rbl_sim_run_lap(run, "lap", NULL, &evaluator, &err);
     double sec = rbl_seconds() - t0;
-    ribbonlap_status rs;
-    if (st) {
-        rs = rbl_api_fail(e, &err);
-    } else {
-        rbl_text t;
-        rbl_text_init(&t);
-        lap_summary(&t, &run, rbl_profile_lap(run.profile), evaluator, sec);
-        rs = finish(&run, &t, 0, NULL, NULL, NULL, out, e);
-    }
-    run_release(&run);
+    if (st) return rbl_api_fail(e, &err);
+    rbl_text t;
+    rbl_text_init(&t);
+    lap_summary(&t, run, rbl_profile_lap(run->profile), evaluator, sec);
+    return finish(run, &t, 0, NULL, NULL, NULL, out, e);
+}
+
+ribbonlap_status ribbonlap_lap(const ribbonlap_road *road, const ribbonlap_vehicle *vehicle,
+                               const ribbonlap_path *path, const ribbonlap_lap_options *options,
+                               ribbonlap_result **out, ribbonlap_error *e) {
+    /* a session of one lap: the same code path as every session's lap */
+    ribbonlap_session *s = NULL;
+    *out = NULL;
+    ribbonlap_status rs = ribbonlap_session_create(road, vehicle, options, &s, e);
+    if (!rs) rs = ribbonlap_session_lap(s, path, out, e);
+    ribbonlap_session_destroy(s);
     return rs;
 }
 

@@ -144,8 +144,11 @@ rbl_status rbl_sim_make_path(rbl_sim_run *run, const double *s, const double *n,
     if (in->cog_terms) po.cog_height = def->cog_height;
     po.gravity = def->gravity;
     /* a file with n' and n'' (written by lap and optimize) is rebuilt exactly: quintic Hermite, the given
-     * values at coinciding stations; a file with n alone through a periodic cubic spline */
-    if (!st) st = rbl_path_create(run->road, s, n, dn ? 0 : count, &po, &run->path, err);
+     * values at coinciding stations; a file with n alone through a periodic cubic spline. A run that holds
+     * a path and workspace already (a session's) keeps them: the new line replaces the old one in place */
+    int reuse = run->path && run->profile;
+    if (!st && reuse && !dn) st = rbl_path_set_line(run->path, s, n, count, err);
+    if (!st && !reuse) st = rbl_path_create(run->road, s, n, dn ? 0 : count, &po, &run->path, err);
     if (!st && dn) rbl_path_set_hermite(run->path, s, n, dn, ddn, count);
     if (st) {
         if (err && !err->file[0] && label) snprintf(err->file, sizeof err->file, "%s", label);
@@ -155,8 +158,11 @@ rbl_status rbl_sim_make_path(rbl_sim_run *run, const double *s, const double *n,
         st = check_path_stations(run, label, err);
         if (st) return st;
     } else {
+        run->off_road.count = 0;
         run->off_road.first = run->off_road.worst = -1;
+        run->off_road.distance = 0.0;
     }
+    if (reuse) return RBL_OK;
     run->profile = rbl_profile_create(run->path, run->vehicle, &in->profile);
     if (!run->profile)
         return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory for the profile workspace");

@@ -64,7 +64,9 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
  * callers that hold the road and vehicle already): n(s) at count points in the internal frame (count 0: the
  * centreline; dn, ddn may be NULL: a cubic spline through n), checked to lie on the road as inputs.off_road
  * says; label names the path in errors (may be NULL). On failure run->path or run->profile may be set: the
- * caller releases them. */
+ * caller releases them. A run that holds a path and profile already (from an earlier rbl_sim_make_path with the
+ * same inputs) keeps both: the new line replaces the path's in place (rbl_path_set_line) and the workspace is
+ * reused, with the same checks and stations, bit for bit, as a new path. */
 rbl_status rbl_sim_make_path(rbl_sim_run *run, const double *s, const double *n, const double *dn,
                              const double *ddn, size_t count, const char *label, rbl_error *err);
 /* Apply "key=value" changes to a loaded vehicle definition and validate it again (file names the vehicle). */

@@ -272,12 +272,99 @@ static void test_crosscheck(void **state) {
     ribbonlap_result_destroy(c);
 }
 
+/* Two results equal bit for bit: lap time, channel names and values, and the summary but its run_seconds. */
+static void assert_same_result(const ribbonlap_result *a, const ribbonlap_result *b) {
+    double ta = ribbonlap_result_lap_time(a), tb = ribbonlap_result_lap_time(b);
+    assert_memory_equal(&ta, &tb, sizeof ta);
+    size_t N = ribbonlap_result_station_count(a), nc = ribbonlap_result_channel_count(a);
+    assert_int_equal(ribbonlap_result_station_count(b), N);
+    assert_int_equal(ribbonlap_result_channel_count(b), nc);
+    for (size_t k = 0; k < nc; ++k) {
+        assert_string_equal(ribbonlap_result_channel_name(a, k), ribbonlap_result_channel_name(b, k));
+        assert_memory_equal(ribbonlap_result_channel(a, k), ribbonlap_result_channel(b, k), N * sizeof(double));
+    }
+    /* the summaries with the run time cut out (the only member that differs between two runs) */
+    char sa[8192], sb[8192];
+    const char *src[2] = {ribbonlap_result_summary_json(a), ribbonlap_result_summary_json(b)};
+    char *dst[2] = {sa, sb};
+    for (int k = 0; k < 2; ++k) {
+        const char *at = strstr(src[k], "\"run_seconds\": ");
+        assert_non_null(at);
+        const char *end = at + strcspn(at, ",}");
+        assert_true(strlen(src[k]) < sizeof sa);
+        snprintf(dst[k], sizeof sa, "%.*s%s", (int)(at - src[k]), src[k], end);
+    }
+    assert_string_equal(sa, sb);
+}
+
+/* A session's laps are the one-shot laps bit for bit, in any order of paths (centreline, a spline line, a
+ * Hermite line, a line off the road, the centreline again), at Levels 0-2, CVODE and the grid, flying and from
+ * a standing start; a failed lap leaves the session usable; bad options fail at creation as ribbonlap_lap. */
+static void test_session(void **state) {
+    fixture *f = *state;
+    enum { P = 90 };
+    double s[P], n[P], dn[P], ddn[P], off[P], L = ribbonlap_road_length(f->road);
+    for (int i = 0; i < P; ++i) {
+        /* n = 2 sin(3 s / R) m: the curvature swings between the ring's and its neighbours' */
+        s[i] = L * i / P;
+        n[i] = 2.0 * sin(3.0 * s[i] / RING_R);
+        dn[i] = 6.0 / RING_R * cos(3.0 * s[i] / RING_R);
+        ddn[i] = -18.0 / (RING_R * RING_R) * sin(3.0 * s[i] / RING_R);
+        off[i] = 5.5;
+    }
+    const ribbonlap_path spline = {s, n, NULL, NULL, P}, hermite = {s, n, dn, ddn, P}, off_road = {s, off, NULL, NULL, P};
+    const ribbonlap_path *order[] = {NULL, &spline, &hermite, &off_road, NULL, &hermite, &spline};
+    enum { O = 5 };
+    ribbonlap_lap_options opts[O];
+    for (int k = 0; k < O; ++k) opts[k] = ribbonlap_lap_options_default();
+    opts[1].jerk = RIBBONLAP_JERK_LONG;
+    opts[1].integrator = RIBBONLAP_INTEGRATOR_GRID;
+    opts[2].jerk = RIBBONLAP_JERK_FULL;
+    opts[3].jerk = RIBBONLAP_JERK_LONG;
+    opts[3].v_start = 10.0;
+    opts[4].off_road_warn = 1;
+    opts[4].integrator = RIBBONLAP_INTEGRATOR_GRID;
+    for (int k = 0; k < O; ++k) {
+        ribbonlap_session *ses = NULL;
+        ribbonlap_error e, e1;
+        assert_int_equal(ribbonlap_session_create(f->road, f->vehicle, &opts[k], &ses, &e), RIBBONLAP_OK);
+        for (size_t j = 0; j < sizeof order / sizeof order[0]; ++j) {
+            ribbonlap_result *one = NULL, *again = NULL;
+            ribbonlap_status st1 = ribbonlap_lap(f->road, f->vehicle, order[j], &opts[k], &one, &e1);
+            ribbonlap_status st = ribbonlap_session_lap(ses, order[j], &again, &e);
+            assert_int_equal(st, st1);
+            if (order[j] == &off_road) {
+                /* points off the road fail (with --off-road warn too): the one-shot lap's error, no result */
+                assert_int_equal(st, RIBBONLAP_ERR_GEOMETRY);
+                assert_string_equal(e.message, e1.message);
+                assert_null(again);
+                continue;
+            }
+            assert_int_equal(st, RIBBONLAP_OK);
+            assert_same_result(one, again);
+            ribbonlap_result_destroy(one);
+            ribbonlap_result_destroy(again);
+        }
+        ribbonlap_session_destroy(ses);
+    }
+    /* options are checked when the session is made */
+    ribbonlap_lap_options bad = ribbonlap_lap_options_default();
+    bad.step = 0.0;
+    ribbonlap_session *ses = (ribbonlap_session *)1;
+    ribbonlap_error e;
+    assert_int_equal(ribbonlap_session_create(f->road, f->vehicle, &bad, &ses, &e), RIBBONLAP_ERR_USAGE);
+    assert_null(ses);
+    assert_non_null(strstr(e.message, "step"));
+    ribbonlap_session_destroy(NULL);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_version),          cmocka_unit_test(test_road),
         cmocka_unit_test(test_left_offset),      cmocka_unit_test(test_channels_round_trip),
         cmocka_unit_test(test_errors),           cmocka_unit_test(test_envelope),
         cmocka_unit_test(test_check),            cmocka_unit_test(test_crosscheck),
+        cmocka_unit_test(test_session),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -20,13 +20,14 @@ from __future__ import annotations
 import csv
 import json
 import os
+import threading
 from typing import Any, Dict, Iterable, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _core
 
-__all__ = ["Road", "Vehicle", "Result", "RibbonlapError", "lap", "optimize", "check", "crosscheck",
+__all__ = ["Road", "Vehicle", "Result", "RibbonlapError", "Session", "lap", "optimize", "check", "crosscheck",
            "version", "__version__"]
 
 
@@ -262,6 +263,51 @@ def _lap_options(jerk: Union[str, int], integrator: str, step: float, v_start: O
                 off_road_warn=off_road == "warn")
 
 
+class Session:
+    """Repeated laps of one vehicle on one road at fixed options, in one reused workspace.
+
+    ``Session(road, vehicle, jerk="long", ...)`` takes the options of :func:`lap`; ``session.lap(path)`` gives
+    what ``lap(road, vehicle, path, ...)`` gives, bit for bit, without allocating the lap's path and profile
+    arrays again (libribbonlap's ``ribbonlap_session``). The session keeps its road and vehicle alive. One lap
+    at a time: a second thread calling the same session during a lap gets a RuntimeError; give each thread its
+    own (:func:`lap` does). Releases the GIL during the lap.
+    """
+
+    __slots__ = ("_h", "road", "vehicle", "options")
+
+    def __init__(self, road: Road, vehicle: Vehicle, *, jerk: Union[str, int] = "none", integrator: str = "cvode",
+                 step: float = 1.0, v_start: Optional[float] = None, cog_terms: bool = False, geometry: str = "paper",
+                 no_wdot: bool = False, omega_rate: str = "spline", off_road: str = "error"):
+        self.options = _lap_options(jerk, integrator, step, v_start, cog_terms, geometry, no_wdot, omega_rate, off_road)
+        self._h = _core.SessionHandle(road._h, vehicle._h, **self.options)
+        self.road = road
+        self.vehicle = vehicle
+
+    def lap(self, path: PathLike = None) -> Result:
+        """The lap along path (any form :func:`lap` takes; None: the centreline)."""
+        return Result(self._h.lap(*_path_arrays(path)))
+
+    def __repr__(self) -> str:
+        return f"Session({self.road!r}, {self.vehicle!r}, {self.options!r})"
+
+
+# the session of this thread's last lap(): (road, vehicle, options, Session)
+_sessions = threading.local()
+
+
+def _session(road: Road, vehicle: Vehicle, opts: Dict[str, Any]) -> "Session":
+    """This thread's session for (road, vehicle, options): the last one when they match, else a new one."""
+    last = getattr(_sessions, "last", None)
+    if last is not None and last[0] is road and last[1] is vehicle and last[2] == opts:
+        return last[3]
+    ses = Session.__new__(Session)
+    ses.options = opts
+    ses._h = _core.SessionHandle(road._h, vehicle._h, **opts)
+    ses.road, ses.vehicle = road, vehicle
+    _sessions.last = (road, vehicle, opts, ses)
+    return ses
+
+
 def lap(road: Road, vehicle: Vehicle, path: PathLike = None, *, jerk: Union[str, int] = "none",
         integrator: str = "cvode", step: float = 1.0, v_start: Optional[float] = None, cog_terms: bool = False,
         geometry: str = "paper", no_wdot: bool = False, omega_rate: str = "spline", off_road: str = "error") -> Result:
@@ -270,9 +316,13 @@ def lap(road: Road, vehicle: Vehicle, path: PathLike = None, *, jerk: Union[str,
     path: None (the centreline), a Result (its line), (s, n) or (s, n, dn, ddn) arrays with n + left, a
     mapping/DataFrame with s_m, n_m (and dn_ds, ddn_ds2), or a path CSV file. jerk: "none", "long",
     "full" (Levels 0-2); v_start: None for a flying lap, else the speed at s = 0. Releases the GIL.
+
+    Each thread keeps the :class:`Session` of its last call: repeated laps with the same road, vehicle and
+    options reuse one workspace (and keep that road and vehicle alive until the thread's next call with others,
+    or its end). The result is the same, bit for bit, as a fresh one's.
     """
     opts = _lap_options(jerk, integrator, step, v_start, cog_terms, geometry, no_wdot, omega_rate, off_road)
-    return Result(_core.lap(road._h, vehicle._h, *_path_arrays(path), **opts))
+    return _session(road, vehicle, opts).lap(path)
 
 
 def check(road: Road, vehicle: Vehicle, path: PathLike = None, *, jerk: Union[str, int] = "none",

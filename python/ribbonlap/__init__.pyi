@@ -59,6 +59,15 @@ class Result:
 
 PathLike = Union[None, Result, Tuple[_Array, ...], Mapping[str, _Array], _File]
 
+class Session:
+    road: Road
+    vehicle: Vehicle
+    options: Dict[str, Any]
+    def __init__(self, road: Road, vehicle: Vehicle, *, jerk: Union[str, int] = ..., integrator: str = ...,
+                 step: float = ..., v_start: Optional[float] = ..., cog_terms: bool = ..., geometry: str = ...,
+                 no_wdot: bool = ..., omega_rate: str = ..., off_road: str = ...) -> None: ...
+    def lap(self, path: PathLike = ...) -> Result: ...
+
 def lap(road: Road, vehicle: Vehicle, path: PathLike = ..., *, jerk: Union[str, int] = ..., integrator: str = ...,
         step: float = ..., v_start: Optional[float] = ..., cog_terms: bool = ..., geometry: str = ...,
         no_wdot: bool = ..., omega_rate: str = ..., off_road: str = ...) -> Result: ...

@@ -1,6 +1,6 @@
 /* ribbonlap._core: the CPython extension over libribbonlap's public API (<ribbonlap/ribbonlap.h>).
  *
- * A thin layer: handles for roads and vehicles, one function per call of the facade, a result's channels
+ * A thin layer: handles for roads, vehicles and lap sessions, one function per call of the facade, a result's channels
  * handed over in place (a Channels object owning the result, whose block of doubles ribbonlap/__init__.py
  * views as numpy arrays without a copy), and the facade's errors raised as the Python class registered by _register_error. Every call that
  * runs a lap, an optimisation or a road fit releases the GIL: roads and vehicles are immutable and the
@@ -425,6 +425,87 @@ static PyObject *lap(PyObject *mod, PyObject *args, PyObject *kw) {
     return out;
 }
 
+/* ---- sessions: one lap workspace reused by many laps ---- */
+
+/* A ribbonlap_session with references to the road and vehicle handles it borrows (so that they outlive it),
+ * and a flag that keeps it to one lap at a time: the lap runs without the GIL, and a second thread calling the
+ * same session meanwhile gets an exception instead of sharing the workspace. */
+typedef struct {
+    PyObject_HEAD
+    ribbonlap_session *session;
+    PyObject *road;    /* RoadObject, owned reference */
+    PyObject *vehicle; /* VehicleObject, owned reference */
+    int busy;          /* a lap is running (read and set under the GIL) */
+} SessionObject;
+
+static void session_dealloc(SessionObject *self) {
+    ribbonlap_session_destroy(self->session);
+    Py_XDECREF(self->road);
+    Py_XDECREF(self->vehicle);
+    Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+static PyObject *session_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
+    RoadObject *r;
+    VehicleObject *v;
+    if (!PyArg_ParseTuple(args, "O!O!", &RoadType, &r, &VehicleType, &v)) return NULL;
+    ribbonlap_lap_options o;
+    if (lap_options(kw, &o) < 0) return NULL;
+    ribbonlap_session *ses = NULL;
+    ribbonlap_error e;
+    if (ribbonlap_session_create(r->road, v->vehicle, &o, &ses, &e)) return raise_error(&e);
+    SessionObject *self = (SessionObject *)type->tp_alloc(type, 0);
+    if (!self) {
+        ribbonlap_session_destroy(ses);
+        return NULL;
+    }
+    self->session = ses;
+    Py_INCREF(r);
+    Py_INCREF(v);
+    self->road = (PyObject *)r;
+    self->vehicle = (PyObject *)v;
+    self->busy = 0;
+    return (PyObject *)self;
+}
+
+static PyObject *session_lap(SessionObject *self, PyObject *args) {
+    PyObject *obj[4];
+    if (!PyArg_ParseTuple(args, "OOOO", &obj[0], &obj[1], &obj[2], &obj[3])) return NULL;
+    if (self->busy)
+        return PyErr_Format(PyExc_RuntimeError, "a ribbonlap Session runs one lap at a time: give each thread its own");
+    dbuf b[4];
+    ribbonlap_path path;
+    PyObject *out = NULL;
+    if (get_path(obj, b, &path) == 0) {
+        ribbonlap_result *res = NULL;
+        ribbonlap_error e;
+        ribbonlap_status st;
+        self->busy = 1;
+        Py_BEGIN_ALLOW_THREADS /* the lap runs without the GIL */
+            st = ribbonlap_session_lap(self->session, path.count ? &path : NULL, &res, &e);
+        Py_END_ALLOW_THREADS
+        self->busy = 0;
+        out = st ? raise_error(&e) : result_tuple(res);
+    }
+    for (int k = 0; k < 4; ++k) release(&b[k]);
+    return out;
+}
+
+static PyMethodDef session_methods[] = {
+    {"lap", (PyCFunction)session_lap, METH_VARARGS, "lap(s, n, dn, ddn) -> result tuple"},
+    {NULL, NULL, 0, NULL},
+};
+
+static PyTypeObject SessionType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "ribbonlap._core.SessionHandle",
+    .tp_basicsize = sizeof(SessionObject),
+    .tp_dealloc = (destructor)session_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_new = session_new,
+    .tp_methods = session_methods,
+    .tp_doc = "SessionHandle(road, vehicle, **lap options): libribbonlap's ribbonlap_session, one lap at a time.",
+};
+
 static PyObject *check(PyObject *mod, PyObject *args, PyObject *kw) {
     (void)mod;
     RoadObject *r;
@@ -553,13 +634,17 @@ static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "ribbonlap._core",
                                     NULL, NULL, NULL, NULL};
 
 PyMODINIT_FUNC PyInit__core(void) {
-    if (PyType_Ready(&RoadType) < 0 || PyType_Ready(&VehicleType) < 0 || PyType_Ready(&ChannelsType) < 0) return NULL;
+    if (PyType_Ready(&RoadType) < 0 || PyType_Ready(&VehicleType) < 0 || PyType_Ready(&ChannelsType) < 0 ||
+        PyType_Ready(&SessionType) < 0)
+        return NULL;
     PyObject *m = PyModule_Create(&module);
     if (!m) return NULL;
     Py_INCREF(&RoadType);
     Py_INCREF(&VehicleType);
     PyModule_AddObject(m, "RoadHandle", (PyObject *)&RoadType);
     PyModule_AddObject(m, "VehicleHandle", (PyObject *)&VehicleType);
+    Py_INCREF(&SessionType);
+    PyModule_AddObject(m, "SessionHandle", (PyObject *)&SessionType);
     PyModule_AddStringConstant(m, "HEADER_VERSION", RBL_VERSION_STRING);
     return m;
 }

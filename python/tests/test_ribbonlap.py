@@ -163,6 +163,34 @@ def test_threads_run_laps_in_parallel(road, bike):
     assert ticks > 1000
 
 
+def _same(a, b):
+    """Two results equal bit for bit: lap time, channels, summary but its run_seconds."""
+    assert a.lap_time == b.lap_time and a.names == b.names
+    for k in a.names:
+        assert a[k].tobytes() == b[k].tobytes(), k
+    assert {k: v for k, v in a.summary.items() if k != "run_seconds"} == \
+        {k: v for k, v in b.summary.items() if k != "run_seconds"}
+
+
+def test_session_is_the_one_shot_lap(road, bike):
+    """A Session's laps and lap()'s (which reuses this thread's session) equal the library's one-shot
+    ribbonlap_lap bit for bit, whatever line the workspace held before; bad options fail at creation."""
+    s = np.linspace(0.0, road.length, 150, endpoint=False)
+    line = (s, 1.5 * np.sin(6.0 * np.pi * s / road.length))
+    for kw in (dict(jerk="long", integrator="grid"), dict(jerk="full"), dict(v_start=20.0)):
+        ses = rl.Session(road, bike, **kw)
+        for path in (None, line, None, line):
+            one = rl.Result(rl._core.lap(road._h, bike._h, *rl._path_arrays(path), **ses.options))
+            _same(one, ses.lap(path))
+            _same(one, rl.lap(road, bike, path, **kw))
+        last = rl._sessions.last[3]
+        rl.lap(road, bike, **kw)
+        assert rl._sessions.last[3] is last  # reused, not rebuilt
+    with pytest.raises(rl.RibbonlapError) as e:
+        rl.Session(road, bike, step=0.0)
+    assert e.value.exit_code == 2 and "step" in str(e.value)
+
+
 def test_optimize_short(road, bike):
     res = rl.optimize(road, bike, max_iterations=2, step=2.0)
     assert res.lap_time < rl.lap(road, bike, step=2.0).lap_time

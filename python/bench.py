@@ -1,19 +1,20 @@
-"""The Python call overhead of a lap: ribbonlap.lap against the same ribbonlap_lap called from C.
+"""The Python call overhead of a lap: ribbonlap.lap against the same lap called from C.
 
     python bench.py RIBBON.csv VEHICLE.yaml [--jerk long] [--integrator grid] [--reps 30] [--rounds 5]
 
-Two comparisons, each in alternating rounds, with the median seconds per call and the ratio Python/C:
+ribbonlap.lap runs its laps in a ribbonlap_session (one workspace per thread, road, vehicle and options), so
+the C call it is compared with is ribbonlap_session_lap on one session. Two comparisons, each in alternating
+rounds, with the median seconds per call and the ratio Python/C:
 
 1. in this process: ribbonlap.lap (a result with every channel as numpy arrays and the summary parsed into
-   a dict) against ribbonlap_lap + ribbonlap_result_destroy called on the same library, road file and
+   a dict) against ribbonlap_session_lap + ribbonlap_result_destroy called on the same library, road file and
    vehicle file through ctypes, call for call (in alternating order), so that both see the same heap and
    caches: the overhead of the package itself;
 2. against a C program: python/bench_lap.c, built against the installed library (pkg-config, as the
-   package is built), REPS laps per round in its own process.
+   package is built), REPS laps per round in its own process, through one session (the same work) and, for
+   comparison, through the one-shot ribbonlap_lap (a new workspace per lap).
 
-Once numpy is imported, glibc returns each lap's workspace to the kernel after the call, so the next lap
-pays ~1,000 page faults that the C program does not: run with MALLOC_TOP_PAD_=67108864 to compare the
-calls themselves (README, "Call overhead").
+The load average is printed before and after (the figures are medians on a shared machine).
 """
 import argparse
 import ctypes
@@ -55,19 +56,21 @@ def c_in_process(ribbon, vehicle, jerk, integrator):
     vp = ctypes.c_void_p
     for name, args in (("ribbonlap_road_read", [ctypes.c_char_p, ctypes.POINTER(vp), ctypes.c_char_p]),
                        ("ribbonlap_vehicle_load", [ctypes.c_char_p, vp, ctypes.c_size_t, ctypes.POINTER(vp), ctypes.c_char_p]),
-                       ("ribbonlap_lap", [vp, vp, vp, ctypes.POINTER(_LapOptions), ctypes.POINTER(vp), ctypes.c_char_p]),
+                       ("ribbonlap_session_create", [vp, vp, ctypes.POINTER(_LapOptions), ctypes.POINTER(vp), ctypes.c_char_p]),
+                       ("ribbonlap_session_lap", [vp, vp, ctypes.POINTER(vp), ctypes.c_char_p]),
                        ("ribbonlap_result_destroy", [vp])):
         getattr(lib, name).argtypes = args
     err = ctypes.create_string_buffer(1500)
-    road, veh, res = vp(), vp(), vp()
-    if lib.ribbonlap_road_read(ribbon.encode(), ctypes.byref(road), err) or \
-            lib.ribbonlap_vehicle_load(vehicle.encode(), None, 0, ctypes.byref(veh), err):
-        sys.exit("bench: the C API refused the inputs")
+    road, veh, ses, res = vp(), vp(), vp(), vp()
     opts = _LapOptions(jerk, integrator, 1.0, -1.0, 0, 0, 0, 0, 0)
+    if lib.ribbonlap_road_read(ribbon.encode(), ctypes.byref(road), err) or \
+            lib.ribbonlap_vehicle_load(vehicle.encode(), None, 0, ctypes.byref(veh), err) or \
+            lib.ribbonlap_session_create(road, veh, ctypes.byref(opts), ctypes.byref(ses), err):
+        sys.exit("bench: the C API refused the inputs")
 
     def one():
-        if lib.ribbonlap_lap(road, veh, None, ctypes.byref(opts), ctypes.byref(res), err):
-            sys.exit("bench: ribbonlap_lap failed")
+        if lib.ribbonlap_session_lap(ses, None, ctypes.byref(res), err):
+            sys.exit("bench: ribbonlap_session_lap failed")
         lib.ribbonlap_result_destroy(res)
 
     return one
@@ -77,7 +80,7 @@ def in_process_rounds(road, bike, a, jerk_code, integ_code):
     """Comparison 1: call for call in this process."""
     c_lap = c_in_process(a.ribbon, a.vehicle, jerk_code, integ_code)
     ratios = []
-    print(f"in this process, call for call ({a.reps} of each per round):")
+    print(f"in this process, call for call with ribbonlap_session_lap ({a.reps} of each per round):")
     for k in range(a.rounds):
         tc, tp = [], []
         for i in range(a.reps):
@@ -117,23 +120,39 @@ def main():
     exe = build_c(os.path.dirname(os.path.abspath(__file__)))
     road, bike = rl.Road.read(a.ribbon), rl.Vehicle.load(a.vehicle)
     jerk_code, integ_code = {"none": 0, "long": 1, "full": 2}[a.jerk], {"cvode": 0, "grid": 1}[a.integrator]
-    print(f"ribbonlap {rl.version()}: {a.jerk} / {a.integrator}, median per call")
+    print(f"ribbonlap {rl.version()}: {a.jerk} / {a.integrator}, median per call; load average %.2f %.2f %.2f"
+          % os.getloadavg())
     in_process_rounds(road, bike, a, jerk_code, integ_code)
-    ratios, py_all, c_all = [], [], []
+    program_rounds(road, bike, a, exe, jerk_code, integ_code)
+    print("load average after: %.2f %.2f %.2f" % os.getloadavg())
+
+
+def program_rounds(road, bike, a, exe, jerk_code, integ_code):
+    """Comparison 2: rounds of the C program (through a session, then one-shot) and of Python, alternating."""
+    ratios, ratios_once, py_all, c_all, once_all = [], [], [], [], []
     print(f"against the C program ({a.reps} laps per round in each process):")
     for k in range(a.rounds):
-        out = subprocess.run([exe, a.ribbon, a.vehicle, str(jerk_code), str(integ_code), str(a.reps)], check=True,
-                             capture_output=True, text=True).stdout.split()
-        t_c, lap_c = float(out[0]), float(out[1])
+        c = {}
+        for mode in ("session", "lap"):
+            out = subprocess.run([exe, a.ribbon, a.vehicle, str(jerk_code), str(integ_code), str(a.reps), mode],
+                                 check=True, capture_output=True, text=True).stdout.split()
+            c[mode] = (float(out[0]), float(out[1]))
         t_py, lap_py = python_median(road, bike, a.jerk, a.integrator, a.reps)
-        if abs(lap_c - lap_py) > 1e-9 * lap_c:
-            sys.exit(f"bench: the laps differ: C {lap_c!r} s, Python {lap_py!r} s")
+        for mode, (_, lap_c) in c.items():
+            if abs(lap_c - lap_py) > 1e-9 * lap_c:
+                sys.exit(f"bench: the laps differ: C ({mode}) {lap_c!r} s, Python {lap_py!r} s")
+        t_c, t_once = c["session"][0], c["lap"][0]
         ratios.append(t_py / t_c)
+        ratios_once.append(t_py / t_once)
         py_all.append(t_py)
         c_all.append(t_c)
-        print(f"  round {k + 1}: C {1e3 * t_c:8.3f} ms  Python {1e3 * t_py:8.3f} ms  ratio {t_py / t_c:.4f}")
-    print(f"median: C {1e3 * statistics.median(c_all):.3f} ms, Python {1e3 * statistics.median(py_all):.3f} ms, "
-          f"Python/C {statistics.median(ratios):.4f} (lap {lap_py:.6f} s)")
+        once_all.append(t_once)
+        print(f"  round {k + 1}: C session {1e3 * t_c:8.3f} ms  C one-shot {1e3 * t_once:8.3f} ms  Python "
+              f"{1e3 * t_py:8.3f} ms  Python/C session {t_py / t_c:.4f}  Python/C one-shot {t_py / t_once:.4f}")
+    med = statistics.median
+    print(f"median: C session {1e3 * med(c_all):.3f} ms, C one-shot {1e3 * med(once_all):.3f} ms, Python "
+          f"{1e3 * med(py_all):.3f} ms; Python/C session {med(ratios):.4f} ({min(ratios):.3f}-{max(ratios):.3f}), "
+          f"Python/C one-shot {med(ratios_once):.4f} (lap {lap_py:.6f} s)")
 
 
 if __name__ == "__main__":

@@ -1,8 +1,11 @@
-/* The C side of python/bench.py: REPS laps through ribbonlap_lap (the call the Python package makes), each
- * timed, and the median seconds per call. usage: bench_lap RIBBON.csv VEHICLE.yaml JERK(0-2) INTEGRATOR(0-1) REPS */
+/* The C side of python/bench.py: REPS laps, each timed, and the median seconds per call, either through one
+ * ribbonlap_session (MODE "session": the call the Python package makes, one workspace for every lap) or
+ * through the one-shot ribbonlap_lap (MODE "lap": a workspace per lap).
+ * usage: bench_lap RIBBON.csv VEHICLE.yaml JERK(0-2) INTEGRATOR(0-1) REPS session|lap */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include <ribbonlap/ribbonlap.h>
@@ -19,8 +22,8 @@ static int cmp(const void *a, const void *b) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 6) {
-        fprintf(stderr, "usage: %s RIBBON.csv VEHICLE.yaml JERK INTEGRATOR REPS\n", argv[0]);
+    if (argc != 7 || (strcmp(argv[6], "session") != 0 && strcmp(argv[6], "lap") != 0)) {
+        fprintf(stderr, "usage: %s RIBBON.csv VEHICLE.yaml JERK INTEGRATOR REPS session|lap\n", argv[0]);
         return 2;
     }
     ribbonlap_error e;
@@ -33,13 +36,18 @@ int main(int argc, char **argv) {
     ribbonlap_lap_options o = ribbonlap_lap_options_default();
     o.jerk = (ribbonlap_jerk)atoi(argv[3]);
     o.integrator = (ribbonlap_integrator)atoi(argv[4]);
-    int reps = atoi(argv[5]);
+    int reps = atoi(argv[5]), session = strcmp(argv[6], "session") == 0;
+    ribbonlap_session *ses = NULL;
+    if (session && ribbonlap_session_create(road, veh, &o, &ses, &e)) {
+        fprintf(stderr, "bench_lap: %s\n", e.message);
+        return e.exit_code;
+    }
     double *t = malloc((size_t)(reps > 0 ? reps : 1) * sizeof *t), lap_time = 0.0;
     for (int k = 0; k < reps; ++k) {
         /* the same work as one Python call: the lap, its result, and freeing it */
         double t0 = now();
         ribbonlap_result *r = NULL;
-        if (ribbonlap_lap(road, veh, NULL, &o, &r, &e)) {
+        if (session ? ribbonlap_session_lap(ses, NULL, &r, &e) : ribbonlap_lap(road, veh, NULL, &o, &r, &e)) {
             fprintf(stderr, "bench_lap: %s\n", e.message);
             return e.exit_code;
         }
@@ -50,6 +58,7 @@ int main(int argc, char **argv) {
     qsort(t, (size_t)reps, sizeof *t, cmp);
     printf("%.9f %.9f\n", t[reps / 2], lap_time);
     free(t);
+    ribbonlap_session_destroy(ses);
     ribbonlap_vehicle_destroy(veh);
     ribbonlap_road_destroy(road);
     return 0;

@@ -11,8 +11,10 @@ rounds, with the median seconds per call and the ratio Python/C:
    vehicle file through ctypes, call for call (in alternating order), so that both see the same heap and
    caches: the overhead of the package itself;
 2. against a C program: python/bench_lap.c, built against the installed library (pkg-config, as the
-   package is built), REPS laps per round in its own process, through one session (the same work) and, for
-   comparison, through the one-shot ribbonlap_lap (a new workspace per lap).
+   package is built), REPS laps per round in its own process, through one session (the same work), each
+   result destroyed before the next lap (Python drops its result before the call) or held during it (as
+   'res = ribbonlap.lap(...)' in a loop does: two results of ~1.2 MB alternate, which costs both languages
+   the same cache misses), and, for comparison, the one-shot ribbonlap_lap (a new workspace per lap).
 
 The load average is printed before and after (the figures are medians on a shared machine).
 """
@@ -98,9 +100,13 @@ def in_process_rounds(road, bike, a, jerk_code, integ_code):
     print(f"  median ratio Python/C {statistics.median(ratios):.4f}")
 
 
-def python_median(road, bike, jerk, integrator, reps):
-    times, lap_time = [], 0.0
+def python_median(road, bike, jerk, integrator, reps, hold):
+    """The median seconds of REPS calls; hold: each result kept while the next call runs (a loop's
+    'res = ribbonlap.lap(...)'), else dropped before it (as the C program destroys its result)."""
+    times, lap_time, res = [], 0.0, None
     for _ in range(reps):
+        if not hold:
+            res = None
         t0 = time.perf_counter()
         res = rl.lap(road, bike, jerk=jerk, integrator=integrator)
         times.append(time.perf_counter() - t0)
@@ -128,31 +134,38 @@ def main():
 
 
 def program_rounds(road, bike, a, exe, jerk_code, integ_code):
-    """Comparison 2: rounds of the C program (through a session, then one-shot) and of Python, alternating."""
-    ratios, ratios_once, py_all, c_all, once_all = [], [], [], [], []
+    """Comparison 2: rounds of the C program and of Python, alternating: through a session with each result
+    destroyed before the next lap (C 'session', Python dropping its result), with the previous result held
+    during the next lap (C 'session-hold', Python 'res = ribbonlap.lap(...)'), and C's one-shot ribbonlap_lap."""
+    cases = (("session", False), ("session-hold", True), ("lap", None))
+    t = {m: [] for m, _ in cases}
+    py = {False: [], True: []}
+    ratio = {m: [] for m, _ in cases}
     print(f"against the C program ({a.reps} laps per round in each process):")
     for k in range(a.rounds):
-        c = {}
-        for mode in ("session", "lap"):
+        line = []
+        for mode, hold in cases:
             out = subprocess.run([exe, a.ribbon, a.vehicle, str(jerk_code), str(integ_code), str(a.reps), mode],
                                  check=True, capture_output=True, text=True).stdout.split()
-            c[mode] = (float(out[0]), float(out[1]))
-        t_py, lap_py = python_median(road, bike, a.jerk, a.integrator, a.reps)
-        for mode, (_, lap_c) in c.items():
+            t_c, lap_c = float(out[0]), float(out[1])
+            t[mode].append(t_c)
+            if hold is not None:
+                t_py, lap_py = python_median(road, bike, a.jerk, a.integrator, a.reps, hold)
+                py[hold].append(t_py)
+            else:
+                t_py = py[False][-1]
             if abs(lap_c - lap_py) > 1e-9 * lap_c:
                 sys.exit(f"bench: the laps differ: C ({mode}) {lap_c!r} s, Python {lap_py!r} s")
-        t_c, t_once = c["session"][0], c["lap"][0]
-        ratios.append(t_py / t_c)
-        ratios_once.append(t_py / t_once)
-        py_all.append(t_py)
-        c_all.append(t_c)
-        once_all.append(t_once)
-        print(f"  round {k + 1}: C session {1e3 * t_c:8.3f} ms  C one-shot {1e3 * t_once:8.3f} ms  Python "
-              f"{1e3 * t_py:8.3f} ms  Python/C session {t_py / t_c:.4f}  Python/C one-shot {t_py / t_once:.4f}")
+            ratio[mode].append(t_py / t_c)
+            line.append(f"{mode} C {1e3 * t_c:6.3f} Py {1e3 * t_py:6.3f} ms {t_py / t_c:.3f}")
+        print(f"  round {k + 1}: " + "; ".join(line))
     med = statistics.median
-    print(f"median: C session {1e3 * med(c_all):.3f} ms, C one-shot {1e3 * med(once_all):.3f} ms, Python "
-          f"{1e3 * med(py_all):.3f} ms; Python/C session {med(ratios):.4f} ({min(ratios):.3f}-{max(ratios):.3f}), "
-          f"Python/C one-shot {med(ratios_once):.4f} (lap {lap_py:.6f} s)")
+    for mode, hold in cases:
+        r = ratio[mode]
+        who = "Python (result dropped)" if hold is not True else "Python (result held)"
+        print(f"median {mode:12s}: C {1e3 * med(t[mode]):.3f} ms, {who} {1e3 * med(py[bool(hold)]):.3f} ms, "
+              f"Python/C {med(r):.4f} ({min(r):.3f}-{max(r):.3f})")
+    print(f"(lap {lap_py:.6f} s in every process)")
 
 
 if __name__ == "__main__":

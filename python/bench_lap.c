@@ -1,7 +1,9 @@
 /* The C side of python/bench.py: REPS laps, each timed, and the median seconds per call, either through one
  * ribbonlap_session (MODE "session": the call the Python package makes, one workspace for every lap) or
- * through the one-shot ribbonlap_lap (MODE "lap": a workspace per lap).
- * usage: bench_lap RIBBON.csv VEHICLE.yaml JERK(0-2) INTEGRATOR(0-1) REPS session|lap */
+ * through the one-shot ribbonlap_lap (MODE "lap": a workspace per lap). Each result is destroyed before the next
+ * lap, except with MODE "session-hold": one session, each result destroyed after the next lap is made (as
+ * 'res = ribbonlap.lap(...)' in a Python loop holds the previous result during the call).
+ * usage: bench_lap RIBBON.csv VEHICLE.yaml JERK(0-2) INTEGRATOR(0-1) REPS session|session-hold|lap */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,8 +24,9 @@ static int cmp(const void *a, const void *b) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 7 || (strcmp(argv[6], "session") != 0 && strcmp(argv[6], "lap") != 0)) {
-        fprintf(stderr, "usage: %s RIBBON.csv VEHICLE.yaml JERK INTEGRATOR REPS session|lap\n", argv[0]);
+    if (argc != 7 || (strcmp(argv[6], "session") != 0 && strcmp(argv[6], "session-hold") != 0 &&
+                      strcmp(argv[6], "lap") != 0)) {
+        fprintf(stderr, "usage: %s RIBBON.csv VEHICLE.yaml JERK INTEGRATOR REPS session|session-hold|lap\n", argv[0]);
         return 2;
     }
     ribbonlap_error e;
@@ -36,7 +39,8 @@ int main(int argc, char **argv) {
     ribbonlap_lap_options o = ribbonlap_lap_options_default();
     o.jerk = (ribbonlap_jerk)atoi(argv[3]);
     o.integrator = (ribbonlap_integrator)atoi(argv[4]);
-    int reps = atoi(argv[5]), session = strcmp(argv[6], "session") == 0;
+    int reps = atoi(argv[5]), session = strcmp(argv[6], "lap") != 0, hold = strcmp(argv[6], "session-hold") == 0;
+    ribbonlap_result *held = NULL;
     ribbonlap_session *ses = NULL;
     if (session && ribbonlap_session_create(road, veh, &o, &ses, &e)) {
         fprintf(stderr, "bench_lap: %s\n", e.message);
@@ -52,12 +56,19 @@ int main(int argc, char **argv) {
             return e.exit_code;
         }
         lap_time = ribbonlap_result_lap_time(r);
-        ribbonlap_result_destroy(r);
+        if (hold) {
+            /* the previous result goes once the new one exists */
+            ribbonlap_result_destroy(held);
+            held = r;
+        } else {
+            ribbonlap_result_destroy(r);
+        }
         t[k] = now() - t0;
     }
     qsort(t, (size_t)reps, sizeof *t, cmp);
     printf("%.9f %.9f\n", t[reps / 2], lap_time);
     free(t);
+    ribbonlap_result_destroy(held);
     ribbonlap_session_destroy(ses);
     ribbonlap_vehicle_destroy(veh);
     ribbonlap_road_destroy(road);

@@ -1,6 +1,6 @@
 """The Python call overhead of a lap: ribbonlap.lap against the same lap called from C.
 
-    python bench.py RIBBON.csv VEHICLE.yaml [--jerk long] [--integrator grid] [--reps 30] [--rounds 5]
+    python bench.py RIBBON.csv VEHICLE.yaml [--jerk long] [--integrator grid] [--reps 30] [--rounds 5] [--clock cpu]
 
 ribbonlap.lap runs its laps in a ribbonlap_session (one workspace per thread, road, vehicle and options), so
 the C call it is compared with is ribbonlap_session_lap on one session. Two comparisons, each in alternating
@@ -16,7 +16,9 @@ rounds, with the median seconds per call and the ratio Python/C:
    'res = ribbonlap.lap(...)' in a loop does: two results of ~1.2 MB alternate, which costs both languages
    the same cache misses), and, for comparison, the one-shot ribbonlap_lap (a new workspace per lap).
 
-The load average is printed before and after (the figures are medians on a shared machine).
+Every call is timed in wall-clock time, or with --clock cpu in the calling thread's CPU time (the same
+calls, without the time other processes of a loaded machine take from them). The load average is printed
+before and after (the figures are medians on a shared machine).
 """
 import argparse
 import ctypes
@@ -27,6 +29,8 @@ import subprocess
 import sys
 import tempfile
 import time
+
+CLOCK = time.perf_counter  # or time.thread_time (--clock cpu)
 
 # the installed package, not the source folder this script sits in
 sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
@@ -88,12 +92,12 @@ def in_process_rounds(road, bike, a, jerk_code, integ_code):
         for i in range(a.reps):
             # C then Python, Python then C: neither gains from going second
             for which in ((0, 1) if i % 2 == 0 else (1, 0)):
-                t0 = time.perf_counter()
+                t0 = CLOCK()
                 if which == 0:
                     c_lap()
                 else:
                     rl.lap(road, bike, jerk=a.jerk, integrator=a.integrator)
-                (tc if which == 0 else tp).append(time.perf_counter() - t0)
+                (tc if which == 0 else tp).append(CLOCK() - t0)
         c, p = statistics.median(tc), statistics.median(tp)
         ratios.append(p / c)
         print(f"  round {k + 1}: C {1e3 * c:8.3f} ms  Python {1e3 * p:8.3f} ms  ratio {p / c:.4f}")
@@ -107,9 +111,9 @@ def python_median(road, bike, jerk, integrator, reps, hold):
     for _ in range(reps):
         if not hold:
             res = None
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         res = rl.lap(road, bike, jerk=jerk, integrator=integrator)
-        times.append(time.perf_counter() - t0)
+        times.append(CLOCK() - t0)
         lap_time = res.lap_time
     return statistics.median(times), lap_time
 
@@ -122,12 +126,15 @@ def main():
     ap.add_argument("--integrator", default="grid", choices=["cvode", "grid"])
     ap.add_argument("--reps", type=int, default=30)
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--clock", default="wall", choices=["wall", "cpu"])
     a = ap.parse_args()
+    global CLOCK
+    CLOCK = time.thread_time if a.clock == "cpu" else time.perf_counter
     exe = build_c(os.path.dirname(os.path.abspath(__file__)))
     road, bike = rl.Road.read(a.ribbon), rl.Vehicle.load(a.vehicle)
     jerk_code, integ_code = {"none": 0, "long": 1, "full": 2}[a.jerk], {"cvode": 0, "grid": 1}[a.integrator]
-    print(f"ribbonlap {rl.version()}: {a.jerk} / {a.integrator}, median per call; load average %.2f %.2f %.2f"
-          % os.getloadavg())
+    print(f"ribbonlap {rl.version()}: {a.jerk} / {a.integrator}, median per call, {a.clock} clock; load average "
+          "%.2f %.2f %.2f" % os.getloadavg())
     in_process_rounds(road, bike, a, jerk_code, integ_code)
     program_rounds(road, bike, a, exe, jerk_code, integ_code)
     print("load average after: %.2f %.2f %.2f" % os.getloadavg())
@@ -145,7 +152,7 @@ def program_rounds(road, bike, a, exe, jerk_code, integ_code):
     for k in range(a.rounds):
         line = []
         for mode, hold in cases:
-            out = subprocess.run([exe, a.ribbon, a.vehicle, str(jerk_code), str(integ_code), str(a.reps), mode],
+            out = subprocess.run([exe, a.ribbon, a.vehicle, str(jerk_code), str(integ_code), str(a.reps), mode, a.clock],
                                  check=True, capture_output=True, text=True).stdout.split()
             t_c, lap_c = float(out[0]), float(out[1])
             t[mode].append(t_c)

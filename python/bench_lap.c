@@ -3,7 +3,9 @@
  * through the one-shot ribbonlap_lap (MODE "lap": a workspace per lap). Each result is destroyed before the next
  * lap, except with MODE "session-hold": one session, each result destroyed after the next lap is made (as
  * 'res = ribbonlap.lap(...)' in a Python loop holds the previous result during the call).
- * usage: bench_lap RIBBON.csv VEHICLE.yaml JERK(0-2) INTEGRATOR(0-1) REPS session|session-hold|lap */
+ * CLOCK "cpu" times each lap in the thread's CPU time (not counting the time other processes of a loaded machine
+ * take from it), else in wall-clock time.
+ * usage: bench_lap RIBBON.csv VEHICLE.yaml JERK(0-2) INTEGRATOR(0-1) REPS session|session-hold|lap [wall|cpu] */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,9 +14,11 @@
 
 #include <ribbonlap/ribbonlap.h>
 
+static clockid_t clock_id = CLOCK_MONOTONIC;
+
 static double now(void) {
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(clock_id, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
@@ -24,11 +28,13 @@ static int cmp(const void *a, const void *b) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 7 || (strcmp(argv[6], "session") != 0 && strcmp(argv[6], "session-hold") != 0 &&
+    if ((argc != 7 && argc != 8) || (strcmp(argv[6], "session") != 0 && strcmp(argv[6], "session-hold") != 0 &&
                       strcmp(argv[6], "lap") != 0)) {
-        fprintf(stderr, "usage: %s RIBBON.csv VEHICLE.yaml JERK INTEGRATOR REPS session|session-hold|lap\n", argv[0]);
+        fprintf(stderr, "usage: %s RIBBON.csv VEHICLE.yaml JERK INTEGRATOR REPS session|session-hold|lap [wall|cpu]\n",
+                argv[0]);
         return 2;
     }
+    if (argc == 8 && strcmp(argv[7], "cpu") == 0) clock_id = CLOCK_THREAD_CPUTIME_ID;
     ribbonlap_error e;
     ribbonlap_road *road = NULL;
     ribbonlap_vehicle *veh = NULL;

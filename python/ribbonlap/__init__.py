@@ -14,6 +14,7 @@ left. Results carry every channel of the CLI's channel CSV as a numpy array unde
 
 Errors raise :class:`RibbonlapError`, whose text is the CLI's one-line message. Laps, optimisations and
 road fits release the GIL: roads and vehicles are immutable, so threads run laps on them in parallel.
+Laps run in a :class:`Session` (one reused workspace; :func:`lap` keeps one per thread).
 """
 from __future__ import annotations
 

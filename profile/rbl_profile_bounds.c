@@ -303,24 +303,27 @@ double prof_speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out
     return prof_speed_limit_coef(p, &c, lim, lo_out, hi_out);
 }
 
-double prof_speed_limit_coef(const rbl_profile *p, const coef *cp, rbl_limit *lim, double *lo_out, double *hi_out) {
-    const coef c = *cp;
+double prof_speed_limit_coef(const rbl_profile *p, const coef *c, rbl_limit *lim, double *lo_out, double *hi_out) {
     double cap = p->opt.v_cap;
-    double A = c.gt;
+    double A = c->gt;
     double V = cap;
     rbl_limit l = RBL_LIMIT_NONE;
-    for (int it = 0; it < (c.cax != 0.0 ? 4 : 1); ++it) {
-        rbl_path_point pt = {c.ayu, c.kn, c.gb, c.gnu + c.cax * A};
+    /* (c is read in place: a copy of the coefficients station_coef has just stored field by field stalled on
+     * the store forwarding of its wide loads, a third of this function's own time) */
+    for (int it = 0, iters = c->cax != 0.0 ? 4 : 1; it < iters; ++it) {
+        rbl_path_point pt = {c->ayu, c->kn, c->gb, c->gnu + c->cax * A};
         V = rbl_vehicle_speed_limit(p->veh, &pt, cap, &l);
-        /* the coasting point at V, with the g~ it sees itself (rolling resistance, ẇ) */
-        A = (c.gt + V * V * c.axu - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn + c.cax * A)) / c.axa;
+        /* the coasting point at V, with the g~ it sees itself (rolling resistance, ẇ), for the next iteration */
+        if (it + 1 < iters)
+            A = (c->gt + V * V * c->axu - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn + c->cax * A)) /
+                c->axa;
     }
     if (p->opt.jerk != RBL_JERK_NONE || p->opt.lateral_cap) {
         /* V_jy, the Level-1 cap (§5.5), solves f(V) = |kappa_g'| V^2 - J_y(V) = 0 with f increasing: where f(V) is
          * clearly negative at the grip limit, V_jy lies above it and the cap cannot bind (the closed form's
          * cubic, its Newton step and its feasible side are within 1e-12 of the root, far inside the 1e-6 margin:
          * the same V as solving it) */
-        double jy, a = fabs(c.dkg);
+        double jy, a = fabs(c->dkg);
         rbl_vehicle_jerk(p->veh, V, NULL, NULL, &jy);
         if (!(a * V * V <= jy * (1.0 - 1e-6))) {
             double vj = rbl_vehicle_lateral_jerk_speed(p->veh, a, cap);
@@ -333,16 +336,16 @@ double prof_speed_limit_coef(const rbl_profile *p, const coef *cp, rbl_limit *li
     /* any kind of envelope: make sure the interval is non-empty at V (tables, Level 2, wdot); for the
      * motorcycle without the ẇ coupling and the lateral-jerk bound the closed form is exact */
     int feas = 1;
-    int check = c.cax != 0.0 || c.aya != 0.0 || c.axa != 1.0 || c.axu != 0.0 || p->opt.jerk == RBL_JERK_FULL ||
+    int check = c->cax != 0.0 || c->aya != 0.0 || c->axa != 1.0 || c->axu != 0.0 || p->opt.jerk == RBL_JERK_FULL ||
                 rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
     /* (1e-12 below the closed form: at V_lim the envelope is a single point, which round-off can miss); the
      * bounds at V_lim are kept for prof_vlim_state where they are computed here (else NaN: when needed) */
     if (check) V *= 1.0 - 1e-12;
     *lo_out = *hi_out = NAN;
-    if (check) prof_apex_bounds(p, &c, V, lo_out, hi_out, &feas);
+    if (check) prof_apex_bounds(p, c, V, lo_out, hi_out, &feas);
     if (!feas) {
-        V = feasible_below(p, &c, V);
-        prof_apex_bounds(p, &c, V, lo_out, hi_out, NULL);
+        V = feasible_below(p, c, V);
+        prof_apex_bounds(p, c, V, lo_out, hi_out, NULL);
         if (p->opt.jerk == RBL_JERK_FULL) l = RBL_LIMIT_JERK;
     }
     if (l == RBL_LIMIT_NONE) l = RBL_LIMIT_TOP_SPEED;

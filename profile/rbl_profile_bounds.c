@@ -152,6 +152,14 @@ static inline int coupling_window(const rbl_profile *p, const coef *c, double V,
     return 0;
 }
 
+/* 1 where the envelope's bounds at one state are ordered, A_lo <= A_hi, by construction, so that A_lo alone
+ * decides the coupling's clip where J_lo does not bind: the motorcycle (moto_sides keeps ax_max >= ax_min)
+ * with both bounds from the same state (no A inside g~ or ay~ to iterate on) and A increasing in ax~. */
+static inline int lo_alone_exact(const rbl_profile *p, const coef *c) {
+    return c->cax == 0.0 && c->aya == 0.0 && c->axa > 0.0 &&
+           rbl_vehicle_get_def(p->veh)->kind == RBL_VEHICLE_MOTORCYCLE;
+}
+
 /* The bounds on A at (coefficients, V), §5.1: the envelope through the apparent accelerations, plus at Level 2
  * the lateral-jerk coupling, clipped to the envelope where it cannot be met. */
 void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
@@ -167,6 +175,24 @@ void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, 
             env_bounds(p, c, V, guess, &lo_s, NULL, NULL, NULL, &feas, &cl);
             *hi = rbl_max(jh, lo_s);
             if (lhi) *lhi = RBL_LIMIT_JERK;
+        }
+        return;
+    }
+    if (p->opt.jerk == RBL_JERK_FULL && lo && !hi && !feasible && !clamped && lo_alone_exact(p, c)) {
+        /* A_lo alone (the backward pass, the braking onsets): the envelope's A_hi is needed only where the
+         * coupling's lower side binds, max(A_lo, J_lo) = J_lo. Elsewhere the result below is A_lo itself: its
+         * last clip, A_lo <= A_hi', holds since A_hi' = max(J_hi, A_lo) or A_hi >= A_lo (the motorcycle's
+         * sides are ordered at one state). The two one-sided evaluations give the numbers of the two-sided one. */
+        int feas, cl, ok;
+        double jl, jh;
+        env_bounds(p, c, V, guess, lo, NULL, NULL, llo, &feas, &cl);
+        if (coupling_window(p, c, V, &jl, &jh, &ok) && jl > *lo) {
+            double env_lo = *lo, env_hi;
+            env_bounds(p, c, V, guess, NULL, &env_hi, NULL, NULL, &feas, &cl);
+            double ah = jh < env_hi ? rbl_max(jh, env_lo) : env_hi, al = rbl_min(jl, env_hi);
+            if (llo) *llo = RBL_LIMIT_JERK;
+            if (al > ah) al = ah;
+            *lo = al;
         }
         return;
     }

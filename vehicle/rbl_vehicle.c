@@ -696,15 +696,19 @@ double rbl_vehicle_speed_limit(const rbl_vehicle *veh, const rbl_path_point *pt,
 void rbl_vehicle_jerk(const rbl_vehicle *veh, double v, double *j_xa, double *j_xd, double *j_y) {
     const rbl_vehicle_def *d = &veh->def;
     double ve = v > d->jerk_v_min ? v : d->jerk_v_min;
-    double xa = d->jerk_beta0_xa / ve + d->jerk_beta1_xa;
-    double xd = d->jerk_beta0_xd / ve + d->jerk_beta1_xd;
-    double y = d->jerk_beta0_y / ve + d->jerk_beta1_y;
-    if (xa < d->jerk_floor) xa = d->jerk_floor;
-    if (xd > -d->jerk_floor) xd = -d->jerk_floor;
-    if (y < d->jerk_floor) y = d->jerk_floor;
-    if (j_xa) *j_xa = xa;
-    if (j_xd) *j_xd = xd;
-    if (j_y) *j_y = y;
+    /* only the limits asked for (the profile asks one at a time, several times per station: a division each) */
+    if (j_xa) {
+        double xa = d->jerk_beta0_xa / ve + d->jerk_beta1_xa;
+        *j_xa = xa < d->jerk_floor ? d->jerk_floor : xa;
+    }
+    if (j_xd) {
+        double xd = d->jerk_beta0_xd / ve + d->jerk_beta1_xd;
+        *j_xd = xd > -d->jerk_floor ? -d->jerk_floor : xd;
+    }
+    if (j_y) {
+        double y = d->jerk_beta0_y / ve + d->jerk_beta1_y;
+        *j_y = y < d->jerk_floor ? d->jerk_floor : y;
+    }
 }
 /* The speed where V^2 a = J_y(V), a = |kappa_g'| > 0. J_y = max(b0 / max(V, v_min) + b1, floor) does not rise
  * with V, so f(V) = a V^2 - J_y(V) increases and has one root: on the hyperbolic branch it solves the cubic

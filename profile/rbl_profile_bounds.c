@@ -233,6 +233,13 @@ void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, 
 /* The bound a curve of direction dir follows: A_hi forward, A_lo backward. */
 double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
     double A;
+    if (p->opt.jerk != RBL_JERK_FULL) {
+        /* without Level 2's coupling the bound is the envelope's own side (prof_a_bounds' path, inlined) */
+        int feas, cl;
+        env_bounds(p, c, V, guess, dir > 0 ? NULL : &A, dir > 0 ? &A : NULL, dir > 0 ? lim : NULL,
+                   dir > 0 ? NULL : lim, &feas, &cl);
+        return A;
+    }
     if (dir > 0)
         prof_a_bounds(p, c, V, guess, NULL, &A, lim, NULL, NULL, NULL);
     else

@@ -22,19 +22,19 @@ static size_t onset_ramp(rbl_profile *p, size_t k, double theta, const double *s
     for (size_t steps = 1; steps < 4000; ++steps) {
         if ((!st->closed || p->launching) && m + 1 >= N) return 0;
         size_t m1 = next_station(st, m);
-        coef cm, cm1;
-        station_coef(st, m, &cm);
+        coef cm1;
         station_coef(st, m1, &cm1);
+        double lam_m = st->lambda[m];
         double V = sqrt(rbl_max(uu, 1e-6)), jxd, lo, h = steps == 1 ? (1.0 - theta) * ds : ds;
         rbl_vehicle_jerk(p->veh, V, NULL, &jxd, NULL);
         double A1 = AA + jxd * h;
-        double u1 = uu + h * (cm.lam * AA + cm1.lam * A1);
+        double u1 = uu + h * (lam_m * AA + cm1.lam * A1);
         if (u1 <= 1e-6) return 0;
         prof_a_bounds(p, &cm1, sqrt(u1), A1, &lo, NULL, NULL, NULL, NULL, NULL);
         int r2 = A1 <= lo;
         if (r2) {
             A1 = lo;
-            u1 = uu + h * (cm.lam * AA + cm1.lam * A1);
+            u1 = uu + h * (lam_m * AA + cm1.lam * A1);
         }
         int r1 = A1 <= ta[m1];
         double ph = u1 - tu[m1];
@@ -174,6 +174,8 @@ void prof_onset_merge(rbl_profile *p, double *u, double *a, int *lim) {
      * ramp that lands on the profile itself */
     for (size_t c = 0; c < limit_n; ++c) {
         size_t c1 = next_station(st, c);
+        /* (J_xd < 0: where A does not fall the test below holds whatever J_xd is, so it is not evaluated) */
+        if (a[c1] >= a[c]) continue;
         double jxd;
         rbl_vehicle_jerk(p->veh, sqrt(rbl_max(u[c], 1e-6)), NULL, &jxd, NULL);
         if (a[c1] >= a[c] + 1.02 * jxd * st->ds - 1e-6) continue;

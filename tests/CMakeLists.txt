@@ -25,6 +25,7 @@ rbl_test(test_vehicle test_vehicle.c rbl_vehicle)
 rbl_test(test_road test_road.c rbl_road)
 rbl_test(test_road_data test_road_data.c rbl_road)
 rbl_test(test_profile test_profile.c rbl_profile)
+rbl_test(test_profile_golden test_profile_golden.c rbl_profile)
 rbl_test(test_sim test_sim.c rbl_sim)
 
 if(RBL_BUILD_CLI)

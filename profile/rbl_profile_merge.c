@@ -30,7 +30,7 @@ static size_t onset_ramp(rbl_profile *p, size_t k, double theta, const double *s
         double A1 = AA + jxd * h;
         double u1 = uu + h * (lam_m * AA + cm1.lam * A1);
         if (u1 <= 1e-6) return 0;
-        prof_a_bounds(p, &cm1, sqrt(u1), A1, &lo, NULL, NULL, NULL, NULL, NULL);
+        lo = prof_a_side(p, &cm1, sqrt(u1), A1, -1, NULL);
         int r2 = A1 <= lo;
         if (r2) {
             A1 = lo;
@@ -84,15 +84,17 @@ static int onset_splice(rbl_profile *p, size_t c, const double *su, const double
     if (landed && phi <= 0.0) return 0;
     /* bracket: back_lo does not land at or below the target, back_hi does */
     size_t lo = 0, hi = 0;
-    double phi_hi = NAN;
+    double phi_hi = NAN, phi_lo = landed ? phi : NAN; /* Phi at back_lo where it landed (above the target) */
     for (size_t b = 1; b < MAX_BACK; b = b * 2 < MAX_BACK ? b * 2 : MAX_BACK - 1) {
         double ph;
-        if (onset_try(p, c, b, su, sa, tu, ta, past_c, &ph) && ph <= 0.0) {
+        int l = onset_try(p, c, b, su, sa, tu, ta, past_c, &ph);
+        if (l && ph <= 0.0) {
             hi = b;
             phi_hi = ph;
             break;
         }
         lo = b;
+        phi_lo = l ? ph : NAN;
         if (b == MAX_BACK - 1) break;
         long ks = (long)c - (long)b;
         if ((!st->closed || p->launching) && ks <= 0) break;
@@ -101,17 +103,19 @@ static int onset_splice(rbl_profile *p, size_t c, const double *su, const double
     while (hi - lo > 1) {
         size_t mid = lo + (hi - lo) / 2;
         double ph;
-        if (onset_try(p, c, mid, su, sa, tu, ta, past_c, &ph) && ph <= 0.0) {
+        int l = onset_try(p, c, mid, su, sa, tu, ta, past_c, &ph);
+        if (l && ph <= 0.0) {
             hi = mid;
             phi_hi = ph;
         } else {
             lo = mid;
+            phi_lo = l ? ph : NAN;
         }
     }
     size_t back = hi, land;
     size_t k = (size_t)((((long)c - (long)back) % (long)N + (long)N) % (long)N), min_steps = past_c ? back + 1 : 1;
-    double phi_next = NAN; /* Phi of the onset one station later (> 0), when it landed */
-    if (!onset_try(p, c, back - 1, su, sa, tu, ta, past_c, &phi_next)) phi_next = NAN;
+    /* Phi of the onset one station later (> 0), when it landed: back - 1 = back_lo, tried above */
+    double phi_next = phi_lo;
     /* Phi(k) <= 0 < Phi(k + 1): the onset between the two stations where the ramp lands on the target
      * (Phi = 0, regula falsi on the fraction theta, Illinois), so that the profile has no step there */
     double t0 = 0.0, f0 = phi_hi, t1 = 1.0, f1 = phi_next, th = 0.0;

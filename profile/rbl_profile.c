@@ -50,7 +50,8 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     enum { D = 32, I = 9 };
     p->block = calloc(D * n, sizeof(double));
     p->iblock = calloc(I * n, sizeof(int));
-    if (!p->block || !p->iblock) {
+    p->coefs = calloc(n, sizeof(coef));
+    if (!p->block || !p->iblock || !p->coefs) {
         rbl_profile_destroy(p);
         return NULL;
     }
@@ -85,6 +86,7 @@ void rbl_profile_destroy(rbl_profile *p) {
     prof_cv_free(p);
     free(p->block);
     free(p->iblock);
+    free(p->coefs);
     free(p);
 }
 
@@ -284,15 +286,9 @@ static void speeds_and_time(rbl_profile *p, const double *u) {
     lap->distance = sigma;
 }
 
-rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
+/* The lap's stages, with the station coefficients gathered (rbl_profile_run). */
+static rbl_status run_stages(rbl_profile *p, rbl_error *err) {
     const rbl_path_stations *st = rbl_path_get(p->path);
-    if (p->opt.integrator == RBL_INTEGRATOR_EXPLICIT && p->opt.jerk != RBL_JERK_NONE)
-        return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "Level 0 (--jerk none)",
-                             "the explicit integrator is for Level 0 only");
-    if (p->opt.integrator == RBL_INTEGRATOR_CVODE && !(p->opt.rtol >= 1e-14 && p->opt.rtol < 1.0))
-        return rbl_error_set(err, RBL_ERR_VALUE, NULL, -1, "1e-14 <= rtol < 1", "CVODE's relative tolerance rtol = %g",
-                             p->opt.rtol);
-    reset_run(p);
     /* speed limit, then the forward and backward curves from its minimum */
     size_t imin = 0;
     rbl_status s = speed_limits(p, &imin, err);
@@ -324,4 +320,21 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
     p->base_valid = p->opt.jerk == RBL_JERK_NONE && p->opt.integrator == RBL_INTEGRATOR_GRID && p->opt.v_start < 0.0;
     if (p->opt.channels) prof_fill_channels(p);
     return RBL_OK;
+}
+
+rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
+    const rbl_path_stations *st = rbl_path_get(p->path);
+    if (p->opt.integrator == RBL_INTEGRATOR_EXPLICIT && p->opt.jerk != RBL_JERK_NONE)
+        return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "Level 0 (--jerk none)",
+                             "the explicit integrator is for Level 0 only");
+    if (p->opt.integrator == RBL_INTEGRATOR_CVODE && !(p->opt.rtol >= 1e-14 && p->opt.rtol < 1.0))
+        return rbl_error_set(err, RBL_ERR_VALUE, NULL, -1, "1e-14 <= rtol < 1", "CVODE's relative tolerance rtol = %g",
+                             p->opt.rtol);
+    reset_run(p);
+    /* the station coefficients, gathered once for the run (the path does not change while it runs) */
+    for (size_t i = 0; i < st->count; ++i) station_coef(st, i, &p->coefs[i]);
+    p->coefs_live = 1;
+    rbl_status s = run_stages(p, err);
+    p->coefs_live = 0;
+    return s;
 }

@@ -331,9 +331,8 @@ static double feasible_below(const rbl_profile *p, const coef *c, double V) {
  * iterated; Level 1 caps by V_jy; where the interval of A is empty there (tables, ẇ, Level 2's coupling),
  * the largest speed below it where it is not. The bounds at V_lim go to lo_out, hi_out when computed here. */
 double prof_speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out, double *hi_out) {
-    coef c;
-    station_coef(rbl_path_get(p->path), i, &c);
-    return prof_speed_limit_coef(p, &c, lim, lo_out, hi_out);
+    coef tmp;
+    return prof_speed_limit_coef(p, prof_coef(p, rbl_path_get(p->path), i, &tmp), lim, lo_out, hi_out);
 }
 
 double prof_speed_limit_coef(const rbl_profile *p, const coef *c, rbl_limit *lim, double *lo_out, double *hi_out) {
@@ -402,10 +401,11 @@ double prof_speed_limit_coef(const rbl_profile *p, const coef *c, rbl_limit *lim
 double prof_vlim_state(rbl_profile *p, size_t i, int dir) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     double V2 = p->u_lim[i];
+    coef tmp;
+    const coef *cp = NULL;
     if (isnan(p->a_vlo[i])) {
-        coef c;
-        station_coef(st, i, &c);
-        prof_apex_bounds(p, &c, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
+        cp = prof_coef(p, st, i, &tmp);
+        prof_apex_bounds(p, cp, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
     }
     double lo = p->a_vlo[i], hi = p->a_vhi[i];
     /* at the jerk Levels, on the motorcycle's closed-form grip limit (no A inside g~ or ay~), the envelope is
@@ -414,11 +414,10 @@ double prof_vlim_state(rbl_profile *p, size_t i, int dir) {
      * state, and every curve leaving it, differed between Levels 1 and 2 by that round-off (Sepang: Level 2
      * 1.6 us faster) */
     if (p->opt.jerk != RBL_JERK_NONE && p->lim_v[i] == RBL_LIMIT_GRIP && rbl_vehicle_get_def(p->veh)->kind == RBL_VEHICLE_MOTORCYCLE) {
-        coef c;
-        station_coef(st, i, &c);
-        if (c.cax == 0.0 && c.aya == 0.0 && c.axa == 1.0 && c.axu == 0.0) {
+        if (!cp) cp = prof_coef(p, st, i, &tmp);
+        if (cp->cax == 0.0 && cp->aya == 0.0 && cp->axa == 1.0 && cp->axu == 0.0) {
             double V = sqrt(V2);
-            return c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V2 * c.kn);
+            return cp->gt - rbl_vehicle_resistance(p->veh, V, cp->gnu + V2 * cp->kn);
         }
     }
     /* the envelope's own limit: a single point, up to the 1e-12 V below the closed form that round-off needs */

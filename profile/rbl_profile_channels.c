@@ -77,8 +77,8 @@ void prof_fill_channels(rbl_profile *p) {
     for (size_t i = 0; i < N; ++i) {
         /* Level 0: A is algebraic on the governing curve: A_hi forward-limited, A_lo backward-limited, the
          * apex point on V_lim (§5.4); the active limit likewise */
-        coef c;
-        station_coef(st, i, &c);
+        coef tmp;
+        const coef *c = prof_coef(p, st, i, &tmp);
         double V = sqrt(u[i]);
         rbl_limit lh, ll;
         int on_lim = u[i] >= p->u_lim[i] * (1.0 - 1e-9);
@@ -88,7 +88,7 @@ void prof_fill_channels(rbl_profile *p) {
             if (on_lim)
                 A = prof_vlim_state(p, i, 0);
             else
-                A = prof_a_side(p, &c, V, fwd ? p->af[i] : p->ab[i], fwd ? 1 : -1, fwd ? &lh : &ll);
+                A = prof_a_side(p, c, V, fwd ? p->af[i] : p->ab[i], fwd ? 1 : -1, fwd ? &lh : &ll);
             lap->ax[i] = A;
             lap->limit[i] = on_lim ? p->lim_v[i] : (int)(fwd ? lh : ll);
         } else if (lap->limit[i] != RBL_LIMIT_JERK) {
@@ -96,19 +96,19 @@ void prof_fill_channels(rbl_profile *p) {
             if (on_lim) {
                 lap->limit[i] = p->lim_v[i];
             } else {
-                prof_a_side(p, &c, V, lap->ax[i], fwd ? 1 : -1, fwd ? &lh : &ll);
+                prof_a_side(p, c, V, lap->ax[i], fwd ? 1 : -1, fwd ? &lh : &ll);
                 lap->limit[i] = (int)(fwd ? lh : ll);
             }
         }
     }
     for (size_t i = 0; i < N; ++i) {
-        coef c;
-        station_coef(st, i, &c);
+        coef tmp;
+        const coef *c = prof_coef(p, st, i, &tmp);
         double V = lap->v[i], uu = V * V, A = lap->ax[i];
-        lap->ay[i] = uu * c.kg;
-        lap->ax_tilde[i] = c.axa * A - c.gt - uu * c.axu;
-        lap->ay_tilde[i] = uu * c.ayu + c.aya * A - c.gb;
-        lap->g_tilde[i] = c.gnu + uu * c.kn + c.cax * A;
+        lap->ay[i] = uu * c->kg;
+        lap->ax_tilde[i] = c->axa * A - c->gt - uu * c->axu;
+        lap->ay_tilde[i] = uu * c->ayu + c->aya * A - c->gb;
+        lap->g_tilde[i] = c->gnu + uu * c->kn + c->cax * A;
         rbl_vehicle_loads(p->veh, V, lap->g_tilde[i], lap->ax_tilde[i], lap->ay_tilde[i], &lap->n_front[i],
                           &lap->n_rear[i]);
         lap->lean[i] = atan2(lap->ay_tilde[i], lap->g_tilde[i]);
@@ -120,7 +120,7 @@ void prof_fill_channels(rbl_profile *p) {
         if (rbl_vehicle_get_def(p->veh)->kind == RBL_VEHICLE_GG_TABLE) {
             int cl = 0;
             double lo, hi;
-            prof_a_bounds(p, &c, V, A, &lo, &hi, NULL, NULL, NULL, &cl);
+            prof_a_bounds(p, c, V, A, &lo, &hi, NULL, NULL, NULL, &cl);
             if (cl) prof_warn_at(lap, RBL_WARN_TABLE_CLAMP, i, V, +1);
         }
         if (lap->g_tilde[i] < p->opt.low_load) prof_warn_at(lap, RBL_WARN_LOW_LOAD, i, lap->g_tilde[i], -1);

@@ -12,8 +12,8 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
                              double *a_out, int *lim_out) {
     double ds = st->ds;
     int jerk = p->opt.jerk != RBL_JERK_NONE;
-    coef cj;
-    station_coef(st, j, &cj);
+    coef tmp;
+    const coef *cj = prof_coef(p, st, j, &tmp);
     /* A at i: at Levels 1-2 the curve's state; at Level 0 the bound evaluated at the end of the previous
      * step (at its predicted speed; the apex point on V_lim): the predictor-corrector in PEC mode, second
      * order like Heun's PECE with one envelope evaluation per step instead of two */
@@ -38,7 +38,7 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
          * (Road Atlanta, 2D centreline: 0.13 s slower than CVODE); the corrected step is clipped to V_lim anyway.
          * (Level 0 keeps the predictor itself: its A is algebraic, and the adjoint differentiates that step) */
         if (jerk && up > p->u_lim[j]) up = p->u_lim[j];
-        Aj = prof_a_side(p, &cj, sqrt(rbl_max(up, 1e-6)), Ai, dir, &lj);
+        Aj = prof_a_side(p, cj, sqrt(rbl_max(up, 1e-6)), Ai, dir, &lj);
         if (jerk) {
             double jxa;
             rbl_vehicle_jerk(p->veh, sqrt(rbl_max(ui, 1e-6)), &jxa, NULL, NULL);
@@ -52,7 +52,7 @@ static inline void grid_step(rbl_profile *p, const rbl_path_stations *st, int di
                 lj = RBL_LIMIT_JERK;
             }
         }
-        uj = ui + dir * ds * (lam_i * Ai + cj.lam * Aj);
+        uj = ui + dir * ds * (lam_i * Ai + cj->lam * Aj);
     }
     if (uj >= p->u_lim[j]) {
         /* on V_lim the envelope is the single apex point (§7 item 10): the curve restarts from the

@@ -54,6 +54,13 @@ struct rbl_profile {
     int base_valid;
     double *block;
     int *iblock;
+    /* Design: the coefficients of every station, gathered from the path's arrays once at the start of a run
+     * (coefs_live while it runs): the passes, merges and channels read a station's coefficients several times
+     * per run (about seven times at Level 0, at every step of a braking ramp at Levels 1-2), and each gather
+     * was 13 loads and stores. Outside a run (local re-evaluations, the gradient) the path is read, since the
+     * caller may have changed it since. */
+    coef *coefs;
+    int coefs_live;
     /* CVODE */
     SUNContext sun;
     void *cv;
@@ -97,6 +104,13 @@ static inline void station_coef(const rbl_path_stations *st, size_t i, coef *c) 
     } else {
         coef_no_cog(c);
     }
+}
+
+/* The coefficients of station i: the run's gathered copy while it runs, else gathered into tmp. */
+static inline const coef *prof_coef(const rbl_profile *p, const rbl_path_stations *st, size_t i, coef *tmp) {
+    if (p->coefs_live) return p->coefs + i;
+    station_coef(st, i, tmp);
+    return tmp;
 }
 
 /* the next and previous station (closed: periodic; open: held at the ends), without integer division */

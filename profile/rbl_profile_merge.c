@@ -22,19 +22,19 @@ static size_t onset_ramp(rbl_profile *p, size_t k, double theta, const double *s
     for (size_t steps = 1; steps < 4000; ++steps) {
         if ((!st->closed || p->launching) && m + 1 >= N) return 0;
         size_t m1 = next_station(st, m);
-        coef cm1;
-        station_coef(st, m1, &cm1);
+        coef tmp;
+        const coef *cm1 = prof_coef(p, st, m1, &tmp);
         double lam_m = st->lambda[m];
         double V = sqrt(rbl_max(uu, 1e-6)), jxd, lo, h = steps == 1 ? (1.0 - theta) * ds : ds;
         rbl_vehicle_jerk(p->veh, V, NULL, &jxd, NULL);
         double A1 = AA + jxd * h;
-        double u1 = uu + h * (lam_m * AA + cm1.lam * A1);
+        double u1 = uu + h * (lam_m * AA + cm1->lam * A1);
         if (u1 <= 1e-6) return 0;
-        lo = prof_a_side(p, &cm1, sqrt(u1), A1, -1, NULL);
+        lo = prof_a_side(p, cm1, sqrt(u1), A1, -1, NULL);
         int r2 = A1 <= lo;
         if (r2) {
             A1 = lo;
-            u1 = uu + h * (lam_m * AA + cm1.lam * A1);
+            u1 = uu + h * (lam_m * AA + cm1->lam * A1);
         }
         int r1 = A1 <= ta[m1];
         double ph = u1 - tu[m1];

@@ -152,6 +152,14 @@ static inline int coupling_window(const rbl_profile *p, const coef *c, double V,
     return 0;
 }
 
+/* 1 where the envelope's bounds at one state are ordered, A_lo <= A_hi, by construction, so that A_lo alone
+ * decides the coupling's clip where J_lo does not bind: the motorcycle (moto_sides keeps ax_max >= ax_min)
+ * with both bounds from the same state (no A inside g~ or ay~ to iterate on) and A increasing in ax~. */
+static inline int lo_alone_exact(const rbl_profile *p, const coef *c) {
+    return c->cax == 0.0 && c->aya == 0.0 && c->axa > 0.0 &&
+           rbl_vehicle_get_def(p->veh)->kind == RBL_VEHICLE_MOTORCYCLE;
+}
+
 /* The bounds on A at (coefficients, V), §5.1: the envelope through the apparent accelerations, plus at Level 2
  * the lateral-jerk coupling, clipped to the envelope where it cannot be met. */
 void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
@@ -167,6 +175,24 @@ void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, 
             env_bounds(p, c, V, guess, &lo_s, NULL, NULL, NULL, &feas, &cl);
             *hi = rbl_max(jh, lo_s);
             if (lhi) *lhi = RBL_LIMIT_JERK;
+        }
+        return;
+    }
+    if (p->opt.jerk == RBL_JERK_FULL && lo && !hi && !feasible && !clamped && lo_alone_exact(p, c)) {
+        /* A_lo alone (the backward pass, the braking onsets): the envelope's A_hi is needed only where the
+         * coupling's lower side binds, max(A_lo, J_lo) = J_lo. Elsewhere the result below is A_lo itself: its
+         * last clip, A_lo <= A_hi', holds since A_hi' = max(J_hi, A_lo) or A_hi >= A_lo (the motorcycle's
+         * sides are ordered at one state). The two one-sided evaluations give the numbers of the two-sided one. */
+        int feas, cl, ok;
+        double jl, jh;
+        env_bounds(p, c, V, guess, lo, NULL, NULL, llo, &feas, &cl);
+        if (coupling_window(p, c, V, &jl, &jh, &ok) && jl > *lo) {
+            double env_lo = *lo, env_hi;
+            env_bounds(p, c, V, guess, NULL, &env_hi, NULL, NULL, &feas, &cl);
+            double ah = jh < env_hi ? rbl_max(jh, env_lo) : env_hi, al = rbl_min(jl, env_hi);
+            if (llo) *llo = RBL_LIMIT_JERK;
+            if (al > ah) al = ah;
+            *lo = al;
         }
         return;
     }
@@ -207,6 +233,13 @@ void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, 
 /* The bound a curve of direction dir follows: A_hi forward, A_lo backward. */
 double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
     double A;
+    if (p->opt.jerk != RBL_JERK_FULL) {
+        /* without Level 2's coupling the bound is the envelope's own side (prof_a_bounds' path, inlined) */
+        int feas, cl;
+        env_bounds(p, c, V, guess, dir > 0 ? NULL : &A, dir > 0 ? &A : NULL, dir > 0 ? lim : NULL,
+                   dir > 0 ? NULL : lim, &feas, &cl);
+        return A;
+    }
     if (dir > 0)
         prof_a_bounds(p, c, V, guess, NULL, &A, lim, NULL, NULL, NULL);
     else
@@ -298,29 +331,31 @@ static double feasible_below(const rbl_profile *p, const coef *c, double V) {
  * iterated; Level 1 caps by V_jy; where the interval of A is empty there (tables, ẇ, Level 2's coupling),
  * the largest speed below it where it is not. The bounds at V_lim go to lo_out, hi_out when computed here. */
 double prof_speed_limit(rbl_profile *p, size_t i, rbl_limit *lim, double *lo_out, double *hi_out) {
-    coef c;
-    station_coef(rbl_path_get(p->path), i, &c);
-    return prof_speed_limit_coef(p, &c, lim, lo_out, hi_out);
+    coef tmp;
+    return prof_speed_limit_coef(p, prof_coef(p, rbl_path_get(p->path), i, &tmp), lim, lo_out, hi_out);
 }
 
-double prof_speed_limit_coef(const rbl_profile *p, const coef *cp, rbl_limit *lim, double *lo_out, double *hi_out) {
-    const coef c = *cp;
+double prof_speed_limit_coef(const rbl_profile *p, const coef *c, rbl_limit *lim, double *lo_out, double *hi_out) {
     double cap = p->opt.v_cap;
-    double A = c.gt;
+    double A = c->gt;
     double V = cap;
     rbl_limit l = RBL_LIMIT_NONE;
-    for (int it = 0; it < (c.cax != 0.0 ? 4 : 1); ++it) {
-        rbl_path_point pt = {c.ayu, c.kn, c.gb, c.gnu + c.cax * A};
+    /* (c is read in place: a copy of the coefficients station_coef has just stored field by field stalled on
+     * the store forwarding of its wide loads, a third of this function's own time) */
+    for (int it = 0, iters = c->cax != 0.0 ? 4 : 1; it < iters; ++it) {
+        rbl_path_point pt = {c->ayu, c->kn, c->gb, c->gnu + c->cax * A};
         V = rbl_vehicle_speed_limit(p->veh, &pt, cap, &l);
-        /* the coasting point at V, with the g~ it sees itself (rolling resistance, ẇ) */
-        A = (c.gt + V * V * c.axu - rbl_vehicle_resistance(p->veh, V, c.gnu + V * V * c.kn + c.cax * A)) / c.axa;
+        /* the coasting point at V, with the g~ it sees itself (rolling resistance, ẇ), for the next iteration */
+        if (it + 1 < iters)
+            A = (c->gt + V * V * c->axu - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn + c->cax * A)) /
+                c->axa;
     }
     if (p->opt.jerk != RBL_JERK_NONE || p->opt.lateral_cap) {
         /* V_jy, the Level-1 cap (§5.5), solves f(V) = |kappa_g'| V^2 - J_y(V) = 0 with f increasing: where f(V) is
          * clearly negative at the grip limit, V_jy lies above it and the cap cannot bind (the closed form's
          * cubic, its Newton step and its feasible side are within 1e-12 of the root, far inside the 1e-6 margin:
          * the same V as solving it) */
-        double jy, a = fabs(c.dkg);
+        double jy, a = fabs(c->dkg);
         rbl_vehicle_jerk(p->veh, V, NULL, NULL, &jy);
         if (!(a * V * V <= jy * (1.0 - 1e-6))) {
             double vj = rbl_vehicle_lateral_jerk_speed(p->veh, a, cap);
@@ -333,16 +368,16 @@ double prof_speed_limit_coef(const rbl_profile *p, const coef *cp, rbl_limit *li
     /* any kind of envelope: make sure the interval is non-empty at V (tables, Level 2, wdot); for the
      * motorcycle without the ẇ coupling and the lateral-jerk bound the closed form is exact */
     int feas = 1;
-    int check = c.cax != 0.0 || c.aya != 0.0 || c.axa != 1.0 || c.axu != 0.0 || p->opt.jerk == RBL_JERK_FULL ||
+    int check = c->cax != 0.0 || c->aya != 0.0 || c->axa != 1.0 || c->axu != 0.0 || p->opt.jerk == RBL_JERK_FULL ||
                 rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
     /* (1e-12 below the closed form: at V_lim the envelope is a single point, which round-off can miss); the
      * bounds at V_lim are kept for prof_vlim_state where they are computed here (else NaN: when needed) */
     if (check) V *= 1.0 - 1e-12;
     *lo_out = *hi_out = NAN;
-    if (check) prof_apex_bounds(p, &c, V, lo_out, hi_out, &feas);
+    if (check) prof_apex_bounds(p, c, V, lo_out, hi_out, &feas);
     if (!feas) {
-        V = feasible_below(p, &c, V);
-        prof_apex_bounds(p, &c, V, lo_out, hi_out, NULL);
+        V = feasible_below(p, c, V);
+        prof_apex_bounds(p, c, V, lo_out, hi_out, NULL);
         if (p->opt.jerk == RBL_JERK_FULL) l = RBL_LIMIT_JERK;
     }
     if (l == RBL_LIMIT_NONE) l = RBL_LIMIT_TOP_SPEED;
@@ -366,10 +401,11 @@ double prof_speed_limit_coef(const rbl_profile *p, const coef *cp, rbl_limit *li
 double prof_vlim_state(rbl_profile *p, size_t i, int dir) {
     const rbl_path_stations *st = rbl_path_get(p->path);
     double V2 = p->u_lim[i];
+    coef tmp;
+    const coef *cp = NULL;
     if (isnan(p->a_vlo[i])) {
-        coef c;
-        station_coef(st, i, &c);
-        prof_apex_bounds(p, &c, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
+        cp = prof_coef(p, st, i, &tmp);
+        prof_apex_bounds(p, cp, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
     }
     double lo = p->a_vlo[i], hi = p->a_vhi[i];
     /* at the jerk Levels, on the motorcycle's closed-form grip limit (no A inside g~ or ay~), the envelope is
@@ -378,11 +414,10 @@ double prof_vlim_state(rbl_profile *p, size_t i, int dir) {
      * state, and every curve leaving it, differed between Levels 1 and 2 by that round-off (Sepang: Level 2
      * 1.6 us faster) */
     if (p->opt.jerk != RBL_JERK_NONE && p->lim_v[i] == RBL_LIMIT_GRIP && rbl_vehicle_get_def(p->veh)->kind == RBL_VEHICLE_MOTORCYCLE) {
-        coef c;
-        station_coef(st, i, &c);
-        if (c.cax == 0.0 && c.aya == 0.0 && c.axa == 1.0 && c.axu == 0.0) {
+        if (!cp) cp = prof_coef(p, st, i, &tmp);
+        if (cp->cax == 0.0 && cp->aya == 0.0 && cp->axa == 1.0 && cp->axu == 0.0) {
             double V = sqrt(V2);
-            return c.gt - rbl_vehicle_resistance(p->veh, V, c.gnu + V2 * c.kn);
+            return cp->gt - rbl_vehicle_resistance(p->veh, V, cp->gnu + V2 * cp->kn);
         }
     }
     /* the envelope's own limit: a single point, up to the 1e-12 V below the closed form that round-off needs */

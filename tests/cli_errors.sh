@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Bad input across all commands: a missing file, an empty file, a file of the wrong kind, a NaN and a value
 # out of range each exit with code 2 and one line "ribbonlap: <file>...: <what>, expected <what>" on stderr,
-# and leave no output file behind. Also --help/--version and the malformed-CSV row number.
+# and leave no output file (nor a temporary .rbl-* one) behind. Also --help/--version and the malformed-CSV
+# row number.
 # usage: cli_errors.sh RIBBONLAP SOURCE_DIR WORK_DIR
 set -u
 rbl=$1; src=$2; work=$3
@@ -21,7 +22,7 @@ expect_fail() {
   local code=$?
   local lines; lines=$(wc -l < stderr.txt)
   if [ "$code" -eq 2 ] && [ "$lines" -eq 1 ] && grep -q "^ribbonlap" stderr.txt && grep -q -- "$pat" stderr.txt \
-     && [ ! -e "$out" ] && ! ls "$out".tmp.* > /dev/null 2>&1; then
+     && [ ! -e "$out" ] && ! compgen -G "$out.tmp.*" > /dev/null && ! compgen -G ".rbl-*" > /dev/null; then
     pass=$((pass + 1))
   else
     fail=$((fail + 1))
@@ -116,11 +117,11 @@ expect_fail "optimize hessian-every" out.csv "hessian-every" -- "$rbl" optimize 
 expect_fail "optimize knots range" out.csv "knots" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --knots 0.5
 # optimize checks every output before the work starts: a missing folder, a folder for a file, an input as output
 expect_fail "optimize -o missing folder" nodir/out.csv "does not exist" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o nodir/out.csv
-expect_fail "optimize -o a folder" out.csv "is a folder" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o .
+expect_fail "optimize -o a folder" out.csv "names a folder" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o .
 expect_fail "optimize --summary missing folder" out.csv "does not exist" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --summary nodir/s.json
 expect_fail "optimize --plot-dir under a file" out.csv "not a folder" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --plot-dir road.csv/plots
 cp road.csv road_copy.csv
-expect_fail "optimize -o its road" none "input of this run" -- "$rbl" optimize --road road_copy.csv --vehicle "$veh" -o ./road_copy.csv
+expect_fail "optimize -o its road" none "names the input of --road" -- "$rbl" optimize --road road_copy.csv --vehicle "$veh" -o ./road_copy.csv
 if cmp -s road.csv road_copy.csv; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL optimize -o its road: the road was changed"; fi
 expect_fail "check jerk value" none "jerk" -- "$rbl" check --road road.csv --vehicle "$veh" --path far_path.csv --jerk half
 expect_fail "unknown command" none "unknown command" -- "$rbl" fly

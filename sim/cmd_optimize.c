@@ -36,7 +36,10 @@ static const char *const help =
     "  --degree 3|4           the line's B-spline degree (default 4: quartic, C3, at every Level)\n"
     "  --coarse-stages N      coarse stages before the one at --knots (default 2: control points 4x, then 2x as far\n"
     "                         apart, half the iterations each, each stage from the line of the one before; an --init\n"
-    "                         line is refined in one stage); --single-stage: 0; --coarse-to-fine: the default\n"
+    "                         line goes through them too unless it is a line of the finest spline, e.g. one written\n"
+    "                         at the same options, which is refined in one stage); --single-stage: 0;\n"
+    "                         --coarse-to-fine: the default\n"
+    "  --init-stages          an --init line through the coarse stages always; --init-warm: never (one stage)\n"
     "  --hessian-every N      iterations between banded-Hessian estimates for the Newton candidate (default 5;\n"
     "                         0: diagonal steps with momentum only)\n"
     "  --lbfgs M              L-BFGS pairs (default 10): the descent takes the adjoint gradient of the Level-0\n"
@@ -176,6 +179,9 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
     oo->lbfgs_memory = (int)lbm;
     oo->adaptive_knots = rbl_args_flag(a, "adaptive-knots");
     oo->polish = rbl_args_flag(a, "polish");
+    if (rbl_args_flag(a, "init-stages") && rbl_args_flag(a, "init-warm"))
+        return rbl_cli_usage("optimize", "--init-stages and --init-warm: expected one of them, not both");
+    oo->init_stages = rbl_args_flag(a, "init-stages") ? 1 : (rbl_args_flag(a, "init-warm") ? -1 : 0);
     oo->coarse_to_fine = rbl_args_flag(a, "single-stage") ? 0 : (int)coarse;
     oo->degree = (int)degree;
     if (oo->degree != 0 && oo->degree != 3 && oo->degree != 4)
@@ -237,7 +243,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
                                        "hessian-every", "lbfgs", "coarse-stages", "degree", "o", "summary", "plot-dir", "plot-format", "set",
                                        "units", "sectors", "report", NULL};
-    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", "polish", NULL};
+    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", "polish", "init-stages", "init-warm", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);

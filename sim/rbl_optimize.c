@@ -15,6 +15,9 @@
 #include "rbl_sparse.h"
 #include "rbl_time.h"
 
+/* m: a given line farther than this from its fit by the finest stage's spline is not one of its lines */
+#define RBL_SPLINE_GAP 1e-5
+
 rbl_optimize_options rbl_optimize_options_default(void) {
     rbl_optimize_options o;
     memset(&o, 0, sizeof o);
@@ -322,30 +325,36 @@ static rbl_status record_start(opt_work *w, const char *name, double T, rbl_opti
 /* The centreline, the minimum-curvature line and the given line, each settled into the band at its own
  * lean, evaluated and checked; the line is left at the start the options chose, c_best at the fastest
  * feasible start (*T_best, or INFINITY if none is). */
-static rbl_status run_starts(opt_work *w, const double *init_n, rbl_optimize_result *res, double *T,
-                             double *T_best, rbl_error *err) {
+static rbl_status run_starts(opt_work *w, const double *init_n, const double *extra_n, rbl_optimize_result *res,
+                             double *T, double *T_best, rbl_error *err) {
     size_t K = w->line.knot_count;
     const rbl_path_stations *st = rbl_path_get(w->path);
     double *c_start = w->c_try; /* the chosen start, parked */
-    double Ts[3];
+    double Ts[4];
     int chosen = -1;
     *T_best = INFINITY;
-    for (int k = 0; k < 3; ++k) {
+    static const char *const names[4] = {"centreline", "mincurv", "given", "init"};
+    for (int k = 0; k < 4; ++k) {
         rbl_status stt = RBL_OK;
         if (k == 0) {
             memset(w->line.c, 0, K * sizeof(double));
         } else if (k == 1) {
             memset(w->line.c, 0, K * sizeof(double)); /* from the centreline's band */
             stt = opt_mincurv(w, w->o.mincurv_passes, err);
-        } else {
+        } else if (k == 2) {
             if (!init_n) break;
             stt = line_fit(&w->line, st, init_n, err);
+        } else {
+            /* the user's start itself, when it went through the coarse stages (init_n is then their line): a
+             * candidate, so that the result is never slower than it */
+            if (!extra_n) break;
+            stt = line_fit(&w->line, st, extra_n, err);
         }
         /* into the margin's band first, not the band the previous start's lean left: that one moved a given
          * line that fits its own lean (a coarse stage's or a written line: 0.08 s on Mugello) */
         if (!stt) stt = margin_bounds(w, err);
         if (!stt) stt = settle(w, &Ts[k], err);
-        if (!stt) stt = record_start(w, k == 0 ? "centreline" : (k == 1 ? "mincurv" : "given"), Ts[k], res, err);
+        if (!stt) stt = record_start(w, names[k], Ts[k], res, err);
         if (stt) return stt;
         int want = (k == 0 && w->o.init == RBL_INIT_CENTRE) || (k == 1 && w->o.init == RBL_INIT_MINCURV) ||
                    (k == 2 && w->o.init == RBL_INIT_GIVEN);
@@ -428,7 +437,7 @@ static rbl_status choose_result(opt_work *w, double T, int passed, double T_best
 /* One optimisation at the options' spacing with cons_per constraint points per control point (2; a coarse
  * stage has the finest stage's, so that its line is feasible there). */
 static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
-                              const rbl_optimize_options *opt_in, int cons_per, double *n_out,
+                              const double *extra_n, const rbl_optimize_options *opt_in, int cons_per, double *n_out,
                               rbl_optimize_result *res, rbl_error *err) {
     rbl_optimize_options o = *opt_in;
     memset(res, 0, sizeof *res);
@@ -452,7 +461,7 @@ static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_
     res->line_spacing = w.line.spacing;
     double T = 0.0, T_best = INFINITY;
     int passed = 0;
-    if (!stt) stt = run_starts(&w, init_n, res, &T, &T_best, err);
+    if (!stt) stt = run_starts(&w, init_n, extra_n, res, &T, &T_best, err);
     if (!stt) stt = descend_and_check(&w, &T, res, &passed, err);
     if (!stt) stt = choose_result(&w, T, passed, T_best, res, err);
     if (!stt && n_out) memcpy(n_out, w.n, w.N * sizeof(double));
@@ -481,7 +490,7 @@ static rbl_status two_stages(const rbl_road *road, const rbl_vehicle *veh, rbl_p
     if (!stt) {
         rbl_optimize_options o2 = *second;
         o2.init = RBL_INIT_GIVEN;
-        stt = optimize_at(road, veh, path, line, &o2, 2, n_out, res, err);
+        stt = optimize_at(road, veh, path, line, NULL, &o2, 2, n_out, res, err);
         res->first_stage_iterations = r1.iterations;
         res->first_stage_lap_time = r1.lap_time;
         res->laps_evaluated += r1.laps_evaluated;
@@ -495,11 +504,13 @@ static rbl_status two_stages(const rbl_road *road, const rbl_vehicle *veh, rbl_p
 
 /* Coarse to fine: the optimisation at o's spacing (cons_per constraint points per control point) from the
  * line of the same chain at twice the spacing (half the iterations, twice the constraint points per control
- * point) while levels remain. o's spacing is length / K with K divisible by 2^(levels - 1): nested knots. */
+ * point) while levels remain. o's spacing is length / K with K divisible by 2^(levels - 1): nested knots.
+ * extra_n (or NULL): a line that the last stage also tries as a start (the user's, when init_n went through
+ * the coarse stages). */
 static rbl_status chain(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
-                        const rbl_optimize_options *o, int cons_per, int levels, double *n_out,
-                        rbl_optimize_result *res, rbl_error *err) {
-    if (levels <= 1) return optimize_at(road, veh, path, init_n, o, cons_per, n_out, res, err);
+                        const double *extra_n, const rbl_optimize_options *o, int cons_per, int levels,
+                        double *n_out, rbl_optimize_result *res, rbl_error *err) {
+    if (levels <= 1) return optimize_at(road, veh, path, init_n, extra_n, o, cons_per, n_out, res, err);
     double t0 = rbl_seconds();
     const rbl_path_stations *st = rbl_path_get(path);
     double *line = malloc(st->count * sizeof *line);
@@ -508,11 +519,11 @@ static rbl_status chain(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     oc.knot_spacing = 2.0 * o->knot_spacing;
     oc.max_iterations = o->max_iterations / 2;
     rbl_optimize_result r1;
-    rbl_status stt = chain(road, veh, path, init_n, &oc, 2 * cons_per, levels - 1, line, &r1, err);
+    rbl_status stt = chain(road, veh, path, init_n, NULL, &oc, 2 * cons_per, levels - 1, line, &r1, err);
     if (!stt) {
         rbl_optimize_options o2 = *o;
         o2.init = RBL_INIT_GIVEN;
-        stt = optimize_at(road, veh, path, line, &o2, cons_per, n_out, res, err);
+        stt = optimize_at(road, veh, path, line, extra_n, &o2, cons_per, n_out, res, err);
         res->first_stage_iterations = r1.iterations + r1.first_stage_iterations;
         res->first_stage_lap_time = r1.lap_time;
         res->laps_evaluated += r1.laps_evaluated;
@@ -524,12 +535,45 @@ static rbl_status chain(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     return stt;
 }
 
+/* The largest distance (m) between the given offsets and their fit by the spline of o (its spacing, degree
+ * and knot density), in *gap: 0 for a line this optimiser wrote at these options. */
+static rbl_status spline_gap(const rbl_path_stations *st, const rbl_optimize_options *o, const double *init_n,
+                             double *gap, rbl_error *err) {
+    size_t N = st->count, K = (size_t)lround(st->length / o->knot_spacing);
+    rbl_line L;
+    memset(&L, 0, sizeof L);
+    L.degree = o->degree ? o->degree : 4;
+    double *umap = o->adaptive_knots ? malloc(4 * N * sizeof *umap) : NULL;
+    if (o->adaptive_knots && umap) {
+        K = line_knot_map(st, o->knot_spacing, umap, umap + N, umap + 2 * N, umap + 3 * N);
+        L.u = umap;
+        L.du = umap + N;
+        L.ddu = umap + 2 * N;
+    }
+    if (K < 8) K = 8;
+    L.knot_count = K;
+    L.spacing = st->length / (double)K;
+    L.c = malloc(K * sizeof *L.c);
+    rbl_status stt = (!L.c || (o->adaptive_knots && !umap))
+                         ? rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory")
+                         : line_fit(&L, st, init_n, err);
+    *gap = 0.0;
+    for (size_t i = 0; i < N && !stt; ++i) {
+        double n, dn, ddn;
+        rbl_line_eval(&L, st, i, &n, &dn, &ddn);
+        *gap = rbl_max(*gap, fabs(n - init_n[i]));
+    }
+    free(L.c);
+    free(umap);
+    return stt;
+}
+
 rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
                         const rbl_optimize_options *opt_in, double *n_out, rbl_optimize_result *res,
                         rbl_error *err) {
     rbl_optimize_options o = opt_in ? *opt_in : rbl_optimize_options_default();
     const rbl_path_stations *st = rbl_path_get(path);
-    if (!st->closed) return optimize_at(road, veh, path, init_n, &o, 2, n_out, res, err);
+    if (!st->closed) return optimize_at(road, veh, path, init_n, NULL, &o, 2, n_out, res, err);
     /* Coarse to fine: up to coarse_to_fine + 1 stages, the coarsest at most 100 m apart and at least 8 control
      * points, with nested knots (each stage has exactly twice the control points of the one before, spacing
      * length / K), so that a coarse line is one of the next stage's lines: the fit is exact and the stage starts
@@ -549,7 +593,30 @@ rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
         o1.jerk = RBL_JERK_LONG;
         return two_stages(road, veh, path, init_n, &o1, &o, n_out, res, err);
     }
-    /* a given start is refined in one stage: it is already a line, and a coarse spline would lose it */
-    if (levels > 1 && o.init != RBL_INIT_GIVEN) return chain(road, veh, path, init_n, &o, 2, levels, n_out, res, err);
-    return optimize_at(road, veh, path, init_n, &o, 2, n_out, res, err);
+    /* A given start goes through the coarse stages too (fitted to the coarsest spline; the last stage tries it
+     * as it is as well) when asked, or, by default, when it is not a line of the finest stage's spline (a
+     * perturbed or foreign line): coarse stages have fewer kinks to stall on. A line of that spline (one this
+     * optimiser wrote at these options: a restart) is refined in one stage, a warm start. */
+    int through = o.init != RBL_INIT_GIVEN;
+    if (levels > 1 && !through && init_n && o.init_stages >= 0) {
+        double gap = 0.0;
+        if (o.init_stages == 0) {
+            rbl_status sg = spline_gap(st, &o, init_n, &gap, err);
+            if (sg) return sg;
+        }
+        through = o.init_stages > 0 || gap > RBL_SPLINE_GAP;
+        if (o.message) {
+            char text[160];
+            if (o.init_stages > 0)
+                snprintf(text, sizeof text, "given start: through the coarse stages (asked)");
+            else
+                snprintf(text, sizeof text, "given start: %.2g m from its fit by the finest spline: %s", gap,
+                         through ? "through the coarse stages" : "refined in one stage");
+            o.message(o.progress_ctx, text);
+        }
+    }
+    if (levels > 1 && through)
+        return chain(road, veh, path, init_n, o.init == RBL_INIT_GIVEN ? init_n : NULL, &o, 2, levels, n_out, res,
+                     err);
+    return optimize_at(road, veh, path, init_n, NULL, &o, 2, n_out, res, err);
 }

@@ -70,12 +70,17 @@ typedef struct rbl_optimize_options {
                             * the whole optimisation with control points twice as far apart as the next (half its
                             * iterations), the next one starting from its line; nested knots (K, 2K, 4K: the spacing
                             * becomes length / K whatever the start, so a written line given back fits exactly) and
-                            * the finest stage's constraint points in every stage. A given start (RBL_INIT_GIVEN) is
-                            * refined in one stage (a warm start; the coarse spline would lose it). On a coarse
+                            * the finest stage's constraint points in every stage. A given start (RBL_INIT_GIVEN) goes
+                            * through them as init_stages says. On a coarse
                             * spline the lap time has fewer kinks: from the minimum-curvature start Bathurst (AV-21
                             * table, Level 0) 124.58 s against 125.62 s in one cubic stage, Mugello Level 0 126.02
                             * against 127.96 s, Level 1 126.86 against 129.37 s. At Level 2 the first stage is the
                             * whole optimisation at Level 1. */
+    int init_stages;       /* a given start (RBL_INIT_GIVEN) through the coarse stages too (fitted to the coarsest
+                            * spline; the last stage also tries it as it is, so the result is never slower): 1
+                            * always, -1 never (refined in one stage, a warm start), 0 (default) when it is not a
+                            * line of the finest stage's spline (farther than 1 mm from its fit: a perturbed or
+                            * foreign line; a line written at the same options is refined in one stage) */
     int polish;            /* 1: at Level 0, local-difference iterations also after the adjoint phase met its
                             * tolerance, and its rounds while they gain (default 0: only across a kink where the
                             * adjoint phase stalled; Bathurst 124.948 s in 17 s of CPU, polished 124.575 s in
@@ -96,7 +101,7 @@ rbl_optimize_options rbl_optimize_options_default(void);
 /* One start of the descent, evaluated at the objective's Level on the station grid and checked against the
  * walls (FCL) at the lean of that lap. */
 typedef struct rbl_optimize_start {
-    char name[16];          /* "centreline", "mincurv", "given" */
+    char name[16];          /* "centreline", "mincurv", "given", "init" */
     double lap_time;        /* s */
     double min_clearance;   /* m */
     int feasible;           /* 1: the body stays clear of both walls */
@@ -106,8 +111,9 @@ typedef struct rbl_optimize_start {
 typedef struct rbl_optimize_result {
     /* s, at the chosen Level on the station grid (the optimiser's objective); lap_time is the returned line's */
     double lap_time, centreline_lap_time, mincurv_lap_time, init_lap_time;
-    rbl_optimize_start starts[3]; /* the starts tried, in the order tried */
-    int start_count;       /* entries of starts in use (1 to 3) */
+    rbl_optimize_start starts[4]; /* the starts tried, in the order tried ("init": the given line as it is, when
+                                   * "given" is the coarse stages' line from it) */
+    int start_count;       /* entries of starts in use (2 to 4) */
     int start_index;       /* the start the descent began from */
     int returned_start;    /* -1: the descent's line; else the start returned (descent did not beat it) */
     int iterations;        /* descent iterations */

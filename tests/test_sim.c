@@ -224,13 +224,14 @@ static void adjoint_check(void **state) {
 }
 
 /* on the closed 3D circuit: optimised < minimum curvature < centreline; the starts centre, minimum curvature and
- * a perturbed line (the centreline plus 2 m at 7 waves per lap) end within 0.1 % and 0.15 %, the adaptive knot
- * density within 0.3 %; the result passes the boundary check */
+ * a perturbed line (the centreline plus 2 m at 7 waves per lap), and the adaptive knot density, end within
+ * 0.05 % of each other; the result passes the boundary check */
 static void optimise_circuit(void **state) {
     (void)state;
-    double T[4];
-    static const char *const names[4] = {"mincurv", "centre", "mincurv, adaptive knots", "perturbed"};
-    for (int start = 0; start < 4; ++start) {
+    double T[5];
+    static const char *const names[5] = {"mincurv", "centre", "mincurv, adaptive knots", "perturbed",
+                                         "perturbed, one stage"};
+    for (int start = 0; start < 5; ++start) {
         fixture f;
         setup(&f, 2.0);
         const rbl_path_stations *st = rbl_path_get(f.path);
@@ -241,7 +242,8 @@ static void optimise_circuit(void **state) {
         o.tolerance = 2e-6; /* converged well past the default stop, so that the starts can be compared */
         o.init = start == 1 ? RBL_INIT_CENTRE : RBL_INIT_MINCURV;
         o.adaptive_knots = start == 2;
-        if (start == 3) {
+        o.init_stages = start == 4 ? -1 : 0;
+        if (start >= 3) {
             init = malloc(st->count * sizeof *init);
             for (size_t i = 0; i < st->count; ++i) init[i] = 2.0 * sin(7.0 * RBL_TWO_PI * st->s[i] / st->length);
             o.init = RBL_INIT_GIVEN;
@@ -258,6 +260,16 @@ static void optimise_circuit(void **state) {
         assert_true(r.lap_time < r.mincurv_lap_time);
         assert_true(r.lap_time < r.init_lap_time);
         assert_int_equal(r.returned_start, -1);
+        if (start == 3) { /* not a line of the spline: through the coarse stages, itself the fourth start */
+            assert_int_equal(r.start_count, 4);
+            assert_string_equal(r.starts[3].name, "init");
+            assert_true(r.lap_time <= r.starts[3].lap_time);
+            assert_true(r.first_stage_iterations > 0);
+        }
+        if (start == 4) { /* asked to refine it in one stage: the three starts, no coarse stage */
+            assert_int_equal(r.start_count, 3);
+            assert_int_equal(r.first_stage_iterations, 0);
+        }
         T[start] = r.lap_time;
         rbl_profile_options po = rbl_profile_options_default();
         po.integrator = RBL_INTEGRATOR_GRID;
@@ -270,12 +282,12 @@ static void optimise_circuit(void **state) {
         assert_true(br.min_clearance >= 0.0);
         teardown(&f);
     }
-    /* the issue's target is 5e-4 for the three starts; coarse to fine (the default; a given start, here the
-     * perturbed one, is refined in one stage): -1.0e-4 (centre) and 4.9e-4 (perturbed), against 6.3e-4 and
-     * 1.2e-3 before */
-    assert_rel(T[1], T[0], 5e-4);
-    assert_rel(T[3], T[0], 5e-4);
-    assert_rel(T[2], T[0], 3e-3);
+    /* the issue's target is 5e-4 between any two of the three starts; coarse to fine from every start (the
+     * perturbed one is not a line of the spline, 1.5e-4 m from its fit, so it goes through the coarse stages
+     * too): 31.5363 / 31.5330 / 31.5321 s (widest pair 1.3e-4, adaptive knots 31.5358 s), against 5.9e-4 when
+     * the perturbed start was refined in one stage */
+    for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b) assert_rel(T[a], T[b], 5e-4);
 }
 
 /* Write the path's line and lap as optimize does, read it back as lap --path does, and run CVODE at level on

@@ -72,6 +72,7 @@ static double local_shift2(opt_work *w, size_t a, size_t b, double delta) {
         w->tddn[k] = w->ddn[i];
     }
     rbl_path_update_range(w->path, first, count, w->tn, w->tdn, w->tddn);
+    w->lap_valid = 0; /* (the local re-run may have used the workspace) */
     return T;
 }
 
@@ -166,7 +167,7 @@ static rbl_status newton_direction(opt_work *w, const double *H, const int *free
 static rbl_status line_search(opt_work *w, const double *c0, const double *dir, double T, rbl_jerk_level level,
                               double *T_new, double *alpha_out, rbl_error *err) {
     size_t K = w->line.knot_count;
-    double alpha = 1.0, Tn = T;
+    double alpha = 1.0, Tn = T, a_last = NAN; /* a_last: the step of the line the path holds */
     int accepted = 0;
     rbl_status stt = RBL_OK;
 #define SET_LINE(a)                                                                                            \
@@ -174,6 +175,7 @@ static rbl_status line_search(opt_work *w, const double *c0, const double *dir, 
         for (size_t j = 0; j < K; ++j) w->line.c[j] = c0[j] + (a) * dir[j];                                     \
         line_project(&w->line, w->cons, w->cons_count);                                                                                     \
         opt_apply_line(w);                                                                                         \
+        a_last = (a);                                                                                          \
     } while (0)
     for (int bt = 0; bt < 8 && !stt; ++bt) {
         SET_LINE(alpha);
@@ -193,7 +195,9 @@ static rbl_status line_search(opt_work *w, const double *c0, const double *dir, 
         alpha *= 2.0;
     }
     if (!accepted) alpha = 0.0;
-    if (!stt) SET_LINE(alpha);
+    /* (the path already holds the accepted line when it was the last one tried: its lap stays in the
+     * workspace for the next baseline) */
+    if (!stt && !(alpha == a_last)) SET_LINE(alpha);
 #undef SET_LINE
     *T_new = accepted ? Tn : T;
     *alpha_out = alpha;

@@ -55,6 +55,7 @@ void opt_apply_line(opt_work *w) {
     const rbl_path_stations *st = rbl_path_get(w->path);
     for (size_t i = 0; i < w->N; ++i) rbl_line_eval(&w->line, st, i, &w->n[i], &w->dn[i], &w->ddn[i]);
     rbl_path_set_offsets(w->path, w->n, w->dn, w->ddn);
+    ++w->line_gen;
 }
 
 /* A full lap at level; the Level-0 baselines of the local differences carry the lateral-jerk speed cap
@@ -71,10 +72,24 @@ static rbl_status lap_run(opt_work *w, rbl_jerk_level level, int channels, rbl_i
     rbl_status st = rbl_profile_run(w->prof, err);
     ++w->laps;
     if (!st) *T = rbl_profile_lap(w->prof)->lap_time;
+    /* the workspace now holds this lap (the cache of opt_lap_time: grid laps without channels only) */
+    w->lap_valid = !st && !channels && integ == RBL_INTEGRATOR_GRID;
+    w->lap_gen = w->line_gen;
+    w->lap_level = (int)level;
+    w->lap_cap = po.lateral_cap;
+    w->lap_T = st ? 0.0 : *T;
     return st;
 }
 
+/* A grid lap at level; where the workspace already holds that lap of the current line (the line search's
+ * last trial, which the next iteration's baseline asks for again), its time without re-running it: the run
+ * is deterministic, so the workspace is the one a re-run would leave. */
 rbl_status opt_lap_time(opt_work *w, rbl_jerk_level level, double *T, rbl_error *err) {
+    if (w->lap_valid && w->lap_gen == w->line_gen && w->lap_level == (int)level &&
+        w->lap_cap == (level == RBL_JERK_NONE && w->cap)) {
+        *T = w->lap_T;
+        return RBL_OK;
+    }
     return lap_run(w, level, 0, RBL_INTEGRATOR_GRID, T, err);
 }
 

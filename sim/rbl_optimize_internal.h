@@ -89,6 +89,11 @@ typedef struct opt_work {
     rbl_sparse_solver *solver;
     rbl_boundary_walls *walls; /* FCL wall meshes, built at the first check */
     long laps, locals, gradients;
+    /* the lap in the profile's workspace: the line's generation (every change of the path's offsets bumps
+     * line_gen) and the options it ran with, so that a lap asked again on the same line is not re-run */
+    unsigned long line_gen, lap_gen;
+    int lap_valid, lap_level, lap_cap;
+    double lap_T;
     int cap;                 /* the objective is a jerk Level: Level-0 baselines with the lateral-jerk cap */
     double t0;               /* s, wall clock at the start */
 } opt_work;

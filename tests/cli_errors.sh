@@ -115,6 +115,7 @@ expect_fail "optimize margin range" out.csv "margin" -- "$rbl" optimize --road r
 expect_fail "optimize margin too wide" out.csv "narrower" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --margin 6
 expect_fail "optimize hessian-every" out.csv "hessian-every" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --hessian-every -3
 expect_fail "optimize knots range" out.csv "knots" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --knots 0.5
+expect_fail "optimize init-stages with init-warm" out.csv "not both" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o out.csv --init-stages --init-warm
 # optimize checks every output before the work starts: a missing folder, a folder for a file, an input as output
 expect_fail "optimize -o missing folder" nodir/out.csv "does not exist" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o nodir/out.csv
 expect_fail "optimize -o a folder" out.csv "names a folder" -- "$rbl" optimize --road road.csv --vehicle "$veh" -o .

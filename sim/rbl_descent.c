@@ -187,10 +187,19 @@ static rbl_status line_search(opt_work *w, const double *c0, const double *dir, 
         alpha *= 0.3;
     }
     for (int ex = 0; !stt && accepted && alpha >= 1.0 && ex < 3; ++ex) {
+        /* the trial in the spare workspace: where it is rejected, the accepted line's lap is still there */
         double T2;
+        opt_swap_workspace(w);
         SET_LINE(2.0 * alpha);
         stt = opt_lap_time(w, level, &T2, err);
-        if (stt || !(T2 < Tn)) break;
+        if (stt || !(T2 < Tn)) {
+            opt_swap_workspace(w);
+            if (!stt) {
+                SET_LINE(alpha); /* the same offsets, bit for bit, as when its lap ran */
+                w->lap_gen = w->line_gen;
+            }
+            break;
+        }
         Tn = T2;
         alpha *= 2.0;
     }

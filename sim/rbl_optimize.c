@@ -81,6 +81,25 @@ static rbl_status lap_run(opt_work *w, rbl_jerk_level level, int channels, rbl_i
     return st;
 }
 
+void opt_swap_workspace(opt_work *w) {
+    rbl_profile *p = w->prof;
+    w->prof = w->spare;
+    w->spare = p;
+    unsigned long g = w->lap_gen;
+    w->lap_gen = w->spare_gen;
+    w->spare_gen = g;
+    int v = w->lap_valid, l = w->lap_level, c = w->lap_cap;
+    w->lap_valid = w->spare_valid;
+    w->lap_level = w->spare_level;
+    w->lap_cap = w->spare_cap;
+    w->spare_valid = v;
+    w->spare_level = l;
+    w->spare_cap = c;
+    double T = w->lap_T;
+    w->lap_T = w->spare_T;
+    w->spare_T = T;
+}
+
 /* A grid lap at level; where the workspace already holds that lap of the current line (the line search's
  * last trial, which the next iteration's baseline asks for again), its time without re-running it: the run
  * is deterministic, so the workspace is the one a re-run would leave. */
@@ -240,6 +259,7 @@ static void tighten(opt_work *w, const rbl_boundary_report *br, int round) {
 
 static void work_free(opt_work *w) {
     rbl_profile_destroy(w->prof);
+    rbl_profile_destroy(w->spare);
     rbl_sparse_destroy(w->solver);
     rbl_boundary_walls_destroy(w->walls);
     free(w->block);
@@ -291,7 +311,8 @@ static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehic
     rbl_profile_options po = rbl_profile_options_default();
     po.integrator = RBL_INTEGRATOR_GRID;
     w->prof = rbl_profile_create(path, veh, &po);
-    if (!w->block || !w->iblock || !w->cons || !w->solver || !w->prof)
+    w->spare = rbl_profile_create(path, veh, &po);
+    if (!w->block || !w->iblock || !w->cons || !w->solver || !w->prof || !w->spare)
         return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
     double *b = w->block;
     double **station_arrays[6] = {&w->n, &w->dn, &w->ddn, &w->tn, &w->tdn, &w->tddn};

@@ -94,6 +94,12 @@ typedef struct opt_work {
     unsigned long line_gen, lap_gen;
     int lap_valid, lap_level, lap_cap;
     double lap_T;
+    /* a second workspace on the same path (and its lap's tags): the line search's extrapolation trial runs
+     * there, so that the accepted line's lap survives a rejected trial for the next baseline */
+    rbl_profile *spare;
+    unsigned long spare_gen;
+    int spare_valid, spare_level, spare_cap;
+    double spare_T;
     int cap;                 /* the objective is a jerk Level: Level-0 baselines with the lateral-jerk cap */
     double t0;               /* s, wall clock at the start */
 } opt_work;
@@ -102,6 +108,8 @@ typedef struct opt_work {
 
 /* the line's offsets onto the path */
 void opt_apply_line(opt_work *w);
+/* swap the two profile workspaces with their lap tags */
+void opt_swap_workspace(opt_work *w);
 /* a full lap at level (grid integrator, no channels): its time */
 rbl_status opt_lap_time(opt_work *w, rbl_jerk_level level, double *T, rbl_error *err);
 /* the footprint bounds from the current lap's lean (after a lap on the current line); returns the largest

@@ -105,7 +105,9 @@ static void *worker_main(void *arg) {
         pthread_mutex_lock(&q->mu);
         int bad = t.failed || push_row(q, id, t.data);
         if (bad) rbl_error_set(&e, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory for a row");
-        pthread_cond_signal(&q->cv);
+        /* wake the caller's thread only for a batch of rows: it polls at its interval anyway, and a wake-up per
+         * row (a case takes ~2 ms) preempts a worker on a machine with as many cores as workers */
+        if (bad || q->done_count >= 64) pthread_cond_signal(&q->cv);
         pthread_mutex_unlock(&q->mu);
         if (bad) break;
     }

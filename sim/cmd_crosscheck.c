@@ -77,20 +77,6 @@ static rbl_status ocp_read(const char *file, ocp_data *o, rbl_error *err) {
     return st;
 }
 
-/* The OCP's speed at arc length s: linear between its rows (periodic on a closed road of length L). */
-static double ocp_speed_at(const ocp_data *o, double s, double L, int closed, size_t *hint) {
-    size_t n = o->count, k = *hint < n ? *hint : 0;
-    if (closed) s = o->s[0] + fmod(fmod(s - o->s[0], L) + L, L);
-    if (s <= o->s[0]) return o->v[0];
-    while (k > 0 && o->s[k] > s) --k;
-    while (k + 1 < n && o->s[k + 1] <= s) ++k;
-    *hint = k;
-    if (k + 1 < n) return o->v[k] + (s - o->s[k]) / (o->s[k + 1] - o->s[k]) * (o->v[k + 1] - o->v[k]);
-    if (!closed) return o->v[n - 1];
-    double s1 = o->s[0] + L; /* between the last row and the first one a lap on */
-    return s1 > o->s[k] ? o->v[k] + (s - o->s[k]) / (s1 - o->s[k]) * (o->v[0] - o->v[k]) : o->v[k];
-}
-
 /* The comparison, station by station, and its statistics. */
 typedef struct cmp {
     size_t n;
@@ -118,7 +104,7 @@ static void compare(const rbl_path_stations *st, const rbl_lap *lap, const ocp_d
     c->i_worst = 0;
     c->above = c->below = c->above_vlim = 0;
     for (size_t i = 0; i < N; ++i) {
-        c->v_ocp[i] = ocp_speed_at(o, st->s[i], st->length, st->closed, &hint);
+        c->v_ocp[i] = rbl_sim_ocp_speed_at(o->s, o->v, o->count, st->s[i], st->length, st->closed, &hint);
         c->dv[i] = c->v_ocp[i] - lap->v[i];
         c->rms += c->dv[i] * c->dv[i];
         if (fabs(c->dv[i]) > fabs(c->worst)) {

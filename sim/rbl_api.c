@@ -516,28 +516,13 @@ ribbonlap_status ribbonlap_check(const ribbonlap_road *road, const ribbonlap_veh
 
 /* ---- the cross-check of an OCP ---- */
 
-/* The OCP's speed at arc length s: linear between its points (periodic on a closed road of length L), as
- * 'ribbonlap crosscheck' interpolates it. */
-static double ocp_speed_at(const ribbonlap_ocp *o, double s, double L, int closed, size_t *hint) {
-    size_t n = o->count, k = *hint < n ? *hint : 0;
-    if (closed) s = o->s[0] + fmod(fmod(s - o->s[0], L) + L, L);
-    if (s <= o->s[0]) return o->v[0];
-    while (k > 0 && o->s[k] > s) --k;
-    while (k + 1 < n && o->s[k + 1] <= s) ++k;
-    *hint = k;
-    if (k + 1 < n) return o->v[k] + (s - o->s[k]) / (o->s[k + 1] - o->s[k]) * (o->v[k + 1] - o->v[k]);
-    if (!closed) return o->v[n - 1];
-    double s1 = o->s[0] + L;
-    return s1 > o->s[k] ? o->v[k] + (s - o->s[k]) / (s1 - o->s[k]) * (o->v[0] - o->v[k]) : o->v[k];
-}
-
 /* The OCP's speeds at the stations, their difference from the QSS lap and the summary's statistics. */
 static void ocp_compare(const rbl_path_stations *st, const rbl_lap *lap, const ribbonlap_ocp *o, double *v_ocp,
                         double *dv, rbl_text *t) {
     size_t N = st->count, hint = 0;
     double rms = 0.0, dmax = -INFINITY, dmin = INFINITY, T = 0.0;
     for (size_t i = 0; i < N; ++i) {
-        v_ocp[i] = ocp_speed_at(o, st->s[i], st->length, st->closed, &hint);
+        v_ocp[i] = rbl_sim_ocp_speed_at(o->s, o->v, o->count, st->s[i], st->length, st->closed, &hint);
         dv[i] = v_ocp[i] - lap->v[i];
         rms += dv[i] * dv[i];
         dmax = fmax(dmax, dv[i]);

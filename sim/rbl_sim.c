@@ -184,6 +184,19 @@ rbl_status rbl_sim_apply_set(rbl_vehicle_def *def, const char *const *set, int c
     return rbl_vehicle_def_validate(def, file, err);
 }
 
+double rbl_sim_ocp_speed_at(const double *s, const double *v, size_t n, double at, double L, int closed, size_t *hint) {
+    size_t k = *hint < n ? *hint : 0;
+    if (closed) at = s[0] + fmod(fmod(at - s[0], L) + L, L);
+    if (at <= s[0]) return v[0];
+    while (k > 0 && s[k] > at) --k;
+    while (k + 1 < n && s[k + 1] <= at) ++k;
+    *hint = k;
+    if (k + 1 < n) return v[k] + (at - s[k]) / (s[k + 1] - s[k]) * (v[k + 1] - v[k]);
+    if (!closed) return v[n - 1];
+    double s1 = s[0] + L; /* between the last row and the first one a lap on */
+    return s1 > s[k] ? v[k] + (at - s[k]) / (s1 - s[k]) * (v[0] - v[k]) : v[k];
+}
+
 void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, double seconds) {
     const rbl_path_stations *st = rbl_path_get(run->path);
     fprintf(f, "lap time    %.3f s  (jerk %s, %zu stations every %.3f m, %.2f ms)\n", lap->lap_time,

@@ -88,6 +88,11 @@ void rbl_sim_free(rbl_sim_run *run);
 /* The CLI's human-readable summary of a lap of run (lap time, speeds, accelerations, warnings; seconds is the
  * run time to report) to f. */
 void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, double seconds);
+
+/* An OCP's speed at arc length at, linear between its n rows (s increasing), periodic on a closed road of length
+ * L (between the last row and the first one a lap on); *hint holds the last row found, for a walk along the
+ * lap (start it at 0). The interpolation of 'ribbonlap crosscheck' and of ribbonlap_crosscheck. */
+double rbl_sim_ocp_speed_at(const double *s, const double *v, size_t n, double at, double L, int closed, size_t *hint);
 /* Run the lap with run's profile options; where CVODE fails (a noisy road: too many steps between
  * stations), retry it at rtol 1e-6, then run the station grid, each time with a one-line warning on warn
  * naming cmd. *evaluator names what gave the lap ("CVODE", "CVODE (rtol 1e-6)", "station grid"). The same

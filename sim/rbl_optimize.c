@@ -509,6 +509,18 @@ static rbl_status optimize_at(const rbl_road *road, const rbl_vehicle *veh, rbl_
     return stt;
 }
 
+
+/* The result of a stage started from an earlier stage's line r1: that stage's iterations and lap time, and the
+ * work of both (laps, local evaluations, gradients) and the wall time since t0. */
+static void add_first_stage(rbl_optimize_result *res, const rbl_optimize_result *r1, int first_iterations,
+                            double t0) {
+    res->first_stage_iterations = first_iterations;
+    res->first_stage_lap_time = r1->lap_time;
+    res->laps_evaluated += r1->laps_evaluated;
+    res->local_evaluations += r1->local_evaluations;
+    res->adjoint_gradients += r1->adjoint_gradients;
+    res->seconds = rbl_seconds() - t0;
+}
 /* Two stages, the first one's line the second one's given start (the second still tries the centreline and
  * the minimum-curvature line, so the result is never slower than those): at Level 2 always Level 1 first. Level 2's lap time is
  * rough in the line (its lateral-jerk coupling switches bounds along the whole lap), so its descent stalls
@@ -527,12 +539,7 @@ static rbl_status two_stages(const rbl_road *road, const rbl_vehicle *veh, rbl_p
         rbl_optimize_options o2 = *second;
         o2.init = RBL_INIT_GIVEN;
         stt = optimize_at(road, veh, path, line, NULL, &o2, 2, n_out, res, err);
-        res->first_stage_iterations = r1.iterations;
-        res->first_stage_lap_time = r1.lap_time;
-        res->laps_evaluated += r1.laps_evaluated;
-        res->local_evaluations += r1.local_evaluations;
-        res->adjoint_gradients += r1.adjoint_gradients;
-        res->seconds = rbl_seconds() - t0;
+        add_first_stage(res, &r1, r1.iterations, t0);
     }
     free(line);
     return stt;
@@ -560,12 +567,7 @@ static rbl_status chain(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
         rbl_optimize_options o2 = *o;
         o2.init = RBL_INIT_GIVEN;
         stt = optimize_at(road, veh, path, line, extra_n, &o2, cons_per, n_out, res, err);
-        res->first_stage_iterations = r1.iterations + r1.first_stage_iterations;
-        res->first_stage_lap_time = r1.lap_time;
-        res->laps_evaluated += r1.laps_evaluated;
-        res->local_evaluations += r1.local_evaluations;
-        res->adjoint_gradients += r1.adjoint_gradients;
-        res->seconds = rbl_seconds() - t0;
+        add_first_stage(res, &r1, r1.iterations + r1.first_stage_iterations, t0);
     }
     free(line);
     return stt;

@@ -401,18 +401,28 @@ static int get_path(PyObject *const obj[4], dbuf b[4], ribbonlap_path *p) {
     return 0;
 }
 
+/* The arguments of a call on a fixed path (lap, check): the road and vehicle handles, the path's four columns
+ * (s, n, n', n''; None for the centreline) and the lap options. 0, or -1 with a Python exception set; b is
+ * initialised first, so the caller releases it either way. */
+static int path_call_args(PyObject *args, PyObject *kw, RoadObject **r, VehicleObject **v, ribbonlap_lap_options *o,
+                          dbuf b[4], ribbonlap_path *path) {
+    PyObject *obj[4];
+    for (int k = 0; k < 4; ++k) b[k].held = 0;
+    if (!PyArg_ParseTuple(args, "O!O!OOOO", &RoadType, r, &VehicleType, v, &obj[0], &obj[1], &obj[2], &obj[3]))
+        return -1;
+    if (lap_options(kw, o) != 0) return -1;
+    return get_path(obj, b, path);
+}
+
 static PyObject *lap(PyObject *mod, PyObject *args, PyObject *kw) {
     (void)mod;
     RoadObject *r;
     VehicleObject *v;
-    PyObject *obj[4];
-    if (!PyArg_ParseTuple(args, "O!O!OOOO", &RoadType, &r, &VehicleType, &v, &obj[0], &obj[1], &obj[2], &obj[3]))
-        return NULL;
     ribbonlap_lap_options o;
     dbuf b[4];
     ribbonlap_path path;
     PyObject *out = NULL;
-    if (lap_options(kw, &o) == 0 && get_path(obj, b, &path) == 0) {
+    if (path_call_args(args, kw, &r, &v, &o, b, &path) == 0) {
         ribbonlap_result *res = NULL;
         ribbonlap_error e;
         ribbonlap_status st;
@@ -510,14 +520,11 @@ static PyObject *check(PyObject *mod, PyObject *args, PyObject *kw) {
     (void)mod;
     RoadObject *r;
     VehicleObject *v;
-    PyObject *obj[4];
-    if (!PyArg_ParseTuple(args, "O!O!OOOO", &RoadType, &r, &VehicleType, &v, &obj[0], &obj[1], &obj[2], &obj[3]))
-        return NULL;
     ribbonlap_lap_options o;
     dbuf b[4];
     ribbonlap_path path;
     PyObject *out = NULL;
-    if (lap_options(kw, &o) == 0 && get_path(obj, b, &path) == 0) {
+    if (path_call_args(args, kw, &r, &v, &o, b, &path) == 0) {
         ribbonlap_check_report rep;
         ribbonlap_error e;
         ribbonlap_status st;

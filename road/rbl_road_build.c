@@ -37,6 +37,7 @@ rbl_road_build_options rbl_road_build_options_default(void) {
     o.allow_crossing = 0;
     o.camber_flat = 0;
     o.min_vertical_radius = 0.0;
+    o.keep_edges = 0;
     return o;
 }
 
@@ -903,6 +904,42 @@ static void reproject(const fit *f, const double *x, pairs *p) {
     }
 }
 
+/* The half-widths of the fitted nodes re-measured to the data's own edges (options.keep_edges): at each node
+ * the crossing of its normal plane with each edge polyline (the one nearest the spine, searched along the
+ * edge from the previous node's crossing), measured along the node's right normal. The spine stays the
+ * smooth fitted one; the edges are the data's, so margins taken from them are the data's margins (a peer's
+ * track given as a rough centreline and widths). A node whose normal misses an edge, or a spine off the
+ * road, is an RBL_ERR_GEOMETRY. */
+static rbl_status keep_data_edges(const rbl_edges *e, rbl_ribbon_node *nodes, size_t count, int closed,
+                                  rbl_error *err) {
+    long cur_r = 0, cur_l = 0;
+    for (size_t i = 0; i < count; ++i) {
+        rbl_ribbon_node *nd = &nodes[i];
+        double ct = cos(nd->theta), st = sin(nd->theta), cm = cos(nd->mu), sm = sin(nd->mu);
+        double cp = cos(nd->phi), sp = sin(nd->phi);
+        double t[3] = {ct * cm, st * cm, -sm};
+        double nr[3] = {ct * sm * sp - st * cp, st * sm * sp + ct * cp, cm * sp};
+        double qr[3], ql[3];
+        int okr = plane_crossing(e->right, e->right_count, closed, nd->pos, t, &cur_r, i == 0, qr);
+        int okl = plane_crossing(e->left, e->left_count, closed, nd->pos, t, &cur_l, i == 0, ql);
+        if (!okr || !okl)
+            return rbl_error_set(err, RBL_ERR_GEOMETRY, e->source, -1, "the spine's normal crossing both edges",
+                                 "the normal at s = %.1f m misses the %s edge", nd->s, okr ? "left" : "right");
+        double wr = 0.0, wl = 0.0;
+        for (int k = 0; k < 3; ++k) {
+            wr += (qr[k] - nd->pos[k]) * nr[k];
+            wl -= (ql[k] - nd->pos[k]) * nr[k];
+        }
+        if (!(wr > 0.0 && wl > 0.0))
+            return rbl_error_set(err, RBL_ERR_GEOMETRY, e->source, -1, "a fitted spine between the edges",
+                                 "at s = %.1f m the spine is %.2f m outside the %s edge", nd->s,
+                                 -rbl_min(wr, wl), wr <= 0.0 ? "right" : "left");
+        nd->w_right = wr;
+        nd->w_left = wl;
+    }
+    return RBL_OK;
+}
+
 rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *opt_in, rbl_road **out,
                           rbl_road_build_report *rep, rbl_error *err) {
     *out = NULL;
@@ -935,9 +972,11 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
     }
     pairs p;
     rbl_status st = preprocess(&e, edges, &o, &p, rep, err);
-    free(rz);
-    free(lz);
-    if (st) return st;
+    if (st) {
+        free(rz);
+        free(lz);
+        return st;
+    }
     rep->preprocess_length = p.length;
 
     fit f;
@@ -1081,7 +1120,8 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
                 cr->w_theta = wmin;
             }
         }
-        st = rbl_road_create(nodes, f.nodes, f.closed, rep->length, out, err);
+        if (o.keep_edges) st = keep_data_edges(&e, nodes, f.nodes, f.closed, err);
+        if (!st) st = rbl_road_create(nodes, f.nodes, f.closed, rep->length, out, err);
         if (!st) rbl_road_set_georef(*out, &edges->geo);
         /* a crossing the data or the user accepted is recorded, so that the written ribbon reads back */
         double sa, sb, sep;
@@ -1090,6 +1130,8 @@ rbl_status rbl_road_build(const rbl_edges *edges, const rbl_road_build_options *
     }
 cleanup:
     rep->seconds = rbl_seconds() - t0;
+    free(rz);
+    free(lz);
     pairs_free(&p);
     free(f.dr);
     free(f.dl);

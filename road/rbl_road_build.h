@@ -50,6 +50,9 @@ typedef struct rbl_road_build_options {
     int max_iterations;   /* Gauss-Newton iterations per pass (default 40) */
     int allow_crossing;   /* 1: accept a centreline that crosses itself in plan (a figure-8 without 3D data
                            * of its bridge); the ribbon then carries crossing=allowed (default 0) */
+    int keep_edges;       /* 1: the half-widths re-measured along the fitted spine's normals to the input's own
+                           * edges, so the edges stay where the data put them while the spine is the smooth
+                           * fitted one (default 0: the fitted width, whose edges may miss the data's) */
 } rbl_road_build_options;
 
 /* The defaults of docs/model.md §1.5 with the project's revisions (docs/model-notes.md): step 2 m, w = 4e6 (4e4 in

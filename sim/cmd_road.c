@@ -54,6 +54,7 @@ static const char *const build_help =
     "  --no-fit                 a centreline CSV taken as it is (splines through the points, heading from\n"
     "                           psi_rad when present): to use a racing line as a flat road\n"
     "  --corner-tol M           edge error that lowers w_theta (default 0.5 m)\n"
+    "  --keep-edges             half-widths re-measured to the input's edges along the fitted spine's normals\n"
     "  --report REPORT.json     length, elevation, camber, pitch, width, edge errors per corner, weights, and\n"
     "                           the plausibility findings with the limits (docs/road-data.md)\n"
     "  --strict                 a plausibility warning is exit 2 (nothing written)\n"
@@ -245,7 +246,7 @@ static int road_build(int argc, char **argv) {
                                        "w-phi", "w-width", "corner-tol", "report", "output-step", "layer",
                                        "feature", "part", "camber", "min-vertical-radius", "g-floor",
                                        "ref-speed", NULL};
-    static const char *const flags[] = {"2d", "open", "no-auto-weights", "no-fit", "allow-crossing", "strict", "help", NULL};
+    static const char *const flags[] = {"2d", "open", "no-auto-weights", "no-fit", "allow-crossing", "strict", "keep-edges", "help", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, build_help, &a, &err);
@@ -309,6 +310,7 @@ static int road_build(int argc, char **argv) {
         else return rbl_cli_usage("road build", "--part %s: expected a line number (1, 2, ...) or join", part);
     }
     o.auto_weights = !rbl_args_flag(&a, "no-auto-weights");
+    o.keep_edges = rbl_args_flag(&a, "keep-edges");
     in.dem = rbl_args_get(&a, "dem");
     const char *origin = rbl_args_get(&a, "origin");
     if (origin) {

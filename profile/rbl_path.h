@@ -144,6 +144,21 @@ long rbl_path_file_line(const char *path, size_t k);
 rbl_status rbl_path_read_derivatives(const char *path, double **s, double **n, double **dn, double **ddn,
                                      size_t *count, rbl_error *err);
 
+/* 1 when the file at path is a racing line given by its plan positions: x_m and y_m columns and no n column
+ * (TUM GRTO's traj_race_cl, ';'-separated, is one); 0 otherwise or when it cannot be read. */
+int rbl_path_file_is_xy(const char *path);
+
+/* Read such a line (a closed lap, ENU metres) and express it over the closed road: its points splined by chord
+ * length and met by the road's normals (in plan) at four points per station of a path at the given step (m, as
+ * rbl_path_options.step), so that each station takes its values exactly, with the n' and n'' that give the path the line's own heading and plan curvature (docs/model.md §2.2: kappa_g = (chi' + Oz) /
+ * lambda), so that its lap time depends on the line, not on the road it is written over (on a flat road
+ * exactly; on a 3D one the plan heading is taken on the surface). Arrays as rbl_path_read_derivatives
+ * (internal sign), for rbl_path_set_hermite. Errors: an open road (RBL_ERR_USAGE); a line the road's
+ * coordinates cannot hold, at or beyond the spine's centre of curvature or across the road, naming the point
+ * (RBL_ERR_GEOMETRY); the file's (missing columns, bad numbers, fewer than 4 points). */
+rbl_status rbl_path_read_xy(const char *path, const rbl_road *road, double step, double **s, double **n, double **dn,
+                            double **ddn, size_t *count, rbl_error *err);
+
 /* Set the path's offsets from values and derivatives at points s[k] (count >= 2, increasing, within one lap
  * of a closed road): a quintic Hermite interpolant between consecutive points (C2, and exactly the given
  * n, n', n'' at a station that coincides with a point, to 1e-3 of a station spacing), so that a line

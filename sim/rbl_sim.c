@@ -118,7 +118,11 @@ rbl_status rbl_sim_load(const rbl_sim_inputs *in, rbl_sim_run *run, rbl_error *e
     double *s = NULL, *n = NULL, *dn = NULL, *ddn = NULL;
     size_t count = 0;
     if (in->path_path) {
-        st = rbl_path_read_derivatives(in->path_path, &s, &n, &dn, &ddn, &count, err);
+        /* a line of plan positions (x_m, y_m) is expressed over this road; otherwise n(s) as written */
+        if (rbl_path_file_is_xy(in->path_path))
+            st = rbl_path_read_xy(in->path_path, run->road, in->path.step, &s, &n, &dn, &ddn, &count, err);
+        else
+            st = rbl_path_read_derivatives(in->path_path, &s, &n, &dn, &ddn, &count, err);
         if (st) {
             rbl_sim_free(run);
             return st;

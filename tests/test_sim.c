@@ -13,6 +13,8 @@
 #include "rbl_path.h"
 #include "rbl_profile.h"
 #include "rbl_road.h"
+#include "rbl_road_build.h"
+#include "rbl_road_input.h"
 #include "rbl_synth.h"
 #include "rbl_vehicle.h"
 
@@ -447,6 +449,100 @@ static void boundary_known_interval(void **state) {
     teardown(&f);
 }
 
+/* TUM GRTO's Berlin 2018 (issue 12): Level 0, CVODE, 1 m stations, its ggv car. A line's lap time is the line's,
+ * whatever reference road it is written over: GRTO's iterated minimum-curvature and minimum-time lines (their
+ * x_m, y_m read from ../shared) run on the raw centreline taken as it is, and on the smooth road fitted to it
+ * whose edges are GRTO's (keep_edges), within 1e-3 of the lines taken as roads of their own (measured 80.783 /
+ * 80.465 s and 80.803 / 80.475 s against 80.763 / 80.514 s; through a spline of n at their 2 m points the raw
+ * road gave 84.25 / 84.54 s). On the smooth road, margin 1.7 m from GRTO's edges, the optimised line is at or
+ * below GRTO's minimum-time line (measured 79.03 s). */
+static double berlin_lap(const rbl_road *road, const rbl_vehicle *veh, const char *line) {
+    rbl_error e;
+    double *s = NULL, *n = NULL, *dn = NULL, *ddn = NULL;
+    size_t count = 0;
+    if (line) assert_int_equal(rbl_path_read_xy(line, road, 1.0, &s, &n, &dn, &ddn, &count, &e), RBL_OK);
+    rbl_path_options po = rbl_path_options_default();
+    rbl_path *path;
+    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, &po, &path, &e), RBL_OK);
+    if (line) rbl_path_set_hermite(path, s, n, dn, ddn, count);
+    free(s);
+    free(n);
+    free(dn);
+    free(ddn);
+    rbl_profile_options o = rbl_profile_options_default();
+    rbl_profile *prof = rbl_profile_create(path, veh, &o);
+    assert_int_equal(rbl_profile_run(prof, &e), RBL_OK);
+    double T = rbl_profile_lap(prof)->lap_time;
+    rbl_profile_destroy(prof);
+    rbl_path_destroy(path);
+    return T;
+}
+
+static void berlin_peer_lines(void **state) {
+    (void)state;
+    char cl[512], iqp[512], mt[512];
+    rbl_shared("peer-results/grto-berlin-2018/grto_berlin_2018_track_centerline.csv", cl, sizeof cl);
+    rbl_shared("peer-results/grto-berlin-2018/grto_mincurv_iqp_berlin_2018.csv", iqp, sizeof iqp);
+    rbl_shared("peer-results/grto-berlin-2018/grto_mintime_berlin_2018.csv", mt, sizeof mt);
+    rbl_error e;
+    rbl_vehicle_def d;
+    assert_int_equal(rbl_vehicle_def_load(RBL_SOURCE_DIR "/examples/vehicles/grto_ggv.yaml", &d, &e), RBL_OK);
+    rbl_vehicle *veh = rbl_vehicle_create(&d);
+    rbl_vehicle_def_free(&d);
+    /* the smooth road with GRTO's edges, and the raw centreline as it is */
+    rbl_input_options in = rbl_input_options_default();
+    in.flat = 1;
+    const char *inputs[1] = {cl};
+    rbl_edges edges;
+    assert_int_equal(rbl_edges_read(inputs, 1, &in, &edges, &e), RBL_OK);
+    rbl_road_build_options bo = rbl_road_build_options_default();
+    bo.flat = 1;
+    bo.keep_edges = 1;
+    bo.auto_weights = 0;
+    rbl_road *smooth, *raw;
+    assert_int_equal(rbl_road_build(&edges, &bo, &smooth, NULL, &e), RBL_OK);
+    rbl_edges_free(&edges);
+    assert_int_equal(rbl_road_from_line(cl, 0.0, &raw, &e), RBL_OK);
+    const char *lines[2] = {iqp, mt};
+    double T_smooth[2];
+    for (int k = 0; k < 2; ++k) {
+        rbl_road *own;
+        assert_int_equal(rbl_road_from_line(lines[k], 6.0, &own, &e), RBL_OK);
+        double T_own = berlin_lap(own, veh, NULL);
+        double T_raw = berlin_lap(raw, veh, lines[k]);
+        T_smooth[k] = berlin_lap(smooth, veh, lines[k]);
+        print_message("Berlin GRTO %s: as its own road %.3f s, over the raw centreline %.3f s, over the smooth road "
+                      "%.3f s\n", k ? "mintime" : "mincurv_iqp", T_own, T_raw, T_smooth[k]);
+        assert_rel(T_raw, T_own, 1e-3);
+        assert_rel(T_smooth[k], T_own, 1e-3);
+        rbl_road_destroy(own);
+    }
+    /* the optimiser on the smooth road, 1.7 m from GRTO's edges, against both peer lines on the same road */
+    rbl_path_options po = rbl_path_options_default();
+    rbl_path *path;
+    assert_int_equal(rbl_path_create(smooth, NULL, NULL, 0, &po, &path, &e), RBL_OK);
+    rbl_optimize_options o = rbl_optimize_options_default();
+    o.margin = 1.7;
+    rbl_optimize_result r;
+    assert_int_equal(rbl_optimize(smooth, veh, path, NULL, &o, NULL, &r, &e), RBL_OK);
+    rbl_profile_options pr = rbl_profile_options_default();
+    rbl_profile *prof = rbl_profile_create(path, veh, &pr);
+    assert_int_equal(rbl_profile_run(prof, &e), RBL_OK);
+    double T_opt = rbl_profile_lap(prof)->lap_time;
+    print_message("Berlin optimised %.3f s (CVODE; GRTO mintime %.3f s, mincurv_iqp %.3f s); minimum-curvature start "
+                  "%.3f s (grid; %+.2f %% from GRTO's iterated line, the issue's target 0.3 %%)\n", T_opt, T_smooth[1],
+                  T_smooth[0], r.mincurv_lap_time, 100.0 * (r.mincurv_lap_time / T_smooth[0] - 1.0));
+    assert_true(T_opt <= T_smooth[1]);
+    assert_true(T_opt <= T_smooth[0]);
+    /* not yet the issue's 0.3 %: measured +2.7 %; held here against getting worse */
+    assert_true(r.mincurv_lap_time <= 1.03 * T_smooth[0]);
+    rbl_profile_destroy(prof);
+    rbl_path_destroy(path);
+    rbl_road_destroy(raw);
+    rbl_road_destroy(smooth);
+    rbl_vehicle_destroy(veh);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(local_equals_full),
@@ -456,6 +552,7 @@ int main(void) {
         cmocka_unit_test(optimise_esses),
         cmocka_unit_test(level_k_best_at_k),
         cmocka_unit_test(boundary_known_interval),
+        cmocka_unit_test(berlin_peer_lines),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -455,7 +455,8 @@ static void boundary_known_interval(void **state) {
  * whose edges are GRTO's (keep_edges), within 1e-3 of the lines taken as roads of their own (measured 80.783 /
  * 80.465 s and 80.803 / 80.475 s against 80.763 / 80.514 s; through a spline of n at their 2 m points the raw
  * road gave 84.25 / 84.54 s). On the smooth road, margin 1.7 m from GRTO's edges, the optimised line is at or
- * below GRTO's minimum-time line (measured 79.03 s). */
+ * below GRTO's minimum-time line (measured 79.01 s), and the minimum-curvature start within 0.3 % of GRTO's
+ * iterated minimum-curvature line. */
 static double berlin_lap(const rbl_road *road, const rbl_vehicle *veh, const char *line) {
     rbl_error e;
     double *s = NULL, *n = NULL, *dn = NULL, *ddn = NULL;
@@ -504,11 +505,12 @@ static void berlin_peer_lines(void **state) {
     rbl_edges_free(&edges);
     assert_int_equal(rbl_road_from_line(cl, 0.0, &raw, &e), RBL_OK);
     const char *lines[2] = {iqp, mt};
-    double T_smooth[2];
+    double T_smooth[2], T_iqp_own = 0.0;
     for (int k = 0; k < 2; ++k) {
         rbl_road *own;
         assert_int_equal(rbl_road_from_line(lines[k], 6.0, &own, &e), RBL_OK);
         double T_own = berlin_lap(own, veh, NULL);
+        if (k == 0) T_iqp_own = T_own;
         double T_raw = berlin_lap(raw, veh, lines[k]);
         T_smooth[k] = berlin_lap(smooth, veh, lines[k]);
         print_message("Berlin GRTO %s: as its own road %.3f s, over the raw centreline %.3f s, over the smooth road "
@@ -529,13 +531,24 @@ static void berlin_peer_lines(void **state) {
     rbl_profile *prof = rbl_profile_create(path, veh, &pr);
     assert_int_equal(rbl_profile_run(prof, &e), RBL_OK);
     double T_opt = rbl_profile_lap(prof)->lap_time;
-    print_message("Berlin optimised %.3f s (CVODE; GRTO mintime %.3f s, mincurv_iqp %.3f s); minimum-curvature start "
-                  "%.3f s (grid; %+.2f %% from GRTO's iterated line, the issue's target 0.3 %%)\n", T_opt, T_smooth[1],
-                  T_smooth[0], r.mincurv_lap_time, 100.0 * (r.mincurv_lap_time / T_smooth[0] - 1.0));
     assert_true(T_opt <= T_smooth[1]);
     assert_true(T_opt <= T_smooth[0]);
-    /* not yet the 0.3 %: measured +2.7 %; held here against getting worse */
-    assert_true(r.mincurv_lap_time <= 1.03 * T_smooth[0]);
+    rbl_profile_destroy(prof);
+    /* the minimum-curvature start itself (one stage at 12 m, no descent: the fastest start is returned), by CVODE,
+     * within 0.3 % of GRTO's iterated minimum-curvature line as a road of its own (measured 80.96 s against
+     * 80.763 s, +0.25 %; GRTO's plain minimum-curvature line 81.92 s); before the straightened model 82.9 s */
+    o.max_iterations = 0;
+    o.coarse_to_fine = 0;
+    rbl_optimize_result r0;
+    assert_int_equal(rbl_optimize(smooth, veh, path, NULL, &o, NULL, &r0, &e), RBL_OK);
+    assert_int_equal(r0.start_index, 1); /* the minimum-curvature start, not improved on */
+    prof = rbl_profile_create(path, veh, &pr);
+    assert_int_equal(rbl_profile_run(prof, &e), RBL_OK);
+    double T_mc = rbl_profile_lap(prof)->lap_time;
+    print_message("Berlin optimised %.3f s (CVODE; GRTO mintime %.3f s, mincurv_iqp %.3f s over the same road); "
+                  "minimum-curvature start %.3f s (CVODE; %+.2f %% from GRTO's iterated line as its own road, %.3f s)\n",
+                  T_opt, T_smooth[1], T_smooth[0], T_mc, 100.0 * (T_mc / T_iqp_own - 1.0), T_iqp_own);
+    assert_true(T_mc <= 1.003 * T_iqp_own);
     rbl_profile_destroy(prof);
     rbl_path_destroy(path);
     rbl_road_destroy(raw);

@@ -38,6 +38,10 @@ awk -F, 'BEGIN{OFS=","} /^[0-9]/{n++; if(n==3){$2="nan"}} {print}' road.csv > na
 awk 'NR==10{$0="1,2,3"}1' road.csv > malformed.csv
 printf 's_m,n_m\n0,0\n10,nan\n20,0\n30,0\n' > nan_path.csv
 printf 's_m,n_m\n0,0\n10,50\n20,0\n30,0\n' > far_path.csv
+# racing lines of plan positions (x_m,y_m): too few points, a NaN, a line nowhere near the road
+printf 'x_m,y_m\n0,0\n10,0\n10,10\n' > xy_short.csv
+printf 'x_m,y_m\n0,0\n10,0\nnan,10\n0,10\n' > xy_nan.csv
+printf 'x_m,y_m\n50000,50000\n50010,50000\n50010,50010\n50000,50010\n' > xy_far.csv
 sed 's/  mass: 255 /  mass: -3 /' "$veh" > neg_mass.yaml
 printf '' > empty.yaml
 
@@ -103,6 +107,9 @@ expect_fail "envelope query nan" table.csv "query" -- "$rbl" envelope --vehicle 
 expect_fail "lap negative mass" ch.csv "chassis.mass" -- "$rbl" lap --road road.csv --vehicle neg_mass.yaml -o ch.csv
 expect_fail "lap path nan" ch.csv "nan_path.csv" -- "$rbl" lap --road road.csv --vehicle "$veh" --path nan_path.csv -o ch.csv
 expect_fail "lap path off road" ch.csv "far_path.csv" -- "$rbl" lap --road road.csv --vehicle "$veh" --path far_path.csv -o ch.csv
+expect_fail "lap xy path short" ch.csv "xy_short.csv: 3 points" -- "$rbl" lap --road road.csv --vehicle "$veh" --path xy_short.csv -o ch.csv
+expect_fail "lap xy path nan" ch.csv "xy_nan.csv:4: column x_m" -- "$rbl" lap --road road.csv --vehicle "$veh" --path xy_nan.csv -o ch.csv
+expect_fail "lap xy path far" ch.csv "xy_far.csv" -- "$rbl" lap --road road.csv --vehicle "$veh" --path xy_far.csv -o ch.csv
 expect_fail "lap step range" ch.csv "step" -- "$rbl" lap --road road.csv --vehicle "$veh" --step 1000 -o ch.csv
 expect_fail "lap jerk value" ch.csv "jerk" -- "$rbl" lap --road road.csv --vehicle "$veh" --jerk sometimes -o ch.csv
 expect_fail "lap integrator value" ch.csv "integrator" -- "$rbl" lap --road road.csv --vehicle "$veh" --integrator rk4 -o ch.csv

@@ -19,16 +19,16 @@ typedef struct qp {
 
 #define JJ(j, d) ((size_t)((((long)(j) + (d)) % (long)K + (long)K) % (long)K))
 
-/* The quadratic model about the current line: kappa_i ~ (kappa_i(c0) - a_i . c0) + a_i . c with a_i = B''_i,
- * the curvature's change as on a straightened road (n'' alone: the form of the minimum-curvature QP of Heilmeier
- * et al., which TUM's GRTO solves), so that sum_i kappa_i^2 ds = 1/2 c^T H c + b0^T c + const. The first-order
- * term in n, Omega_z^2/q^2 B_i, is left out on purpose: it makes each pass push the line away from a corner's
- * inside (where q = 1 - n Omega_z is small the spine-relative curvature grows fastest), and the relinearised
- * passes settled on the outside of every hairpin: on GRTO's Berlin (margin 1.7 m) a line 97 m longer and 2.7 %
- * slower than GRTO's iterated minimum-curvature line (82.99 s against 80.80 s on the same road); on Mugello
- * 130.27 s against 129.09 s now. The full Jacobian of kappa_g in n, n', n'' did no better on Berlin (83.2 s):
- * the exact relinearisation converges to the same outside line. */
-static void assemble(opt_work *w, qp *m) {
+/* The quadratic model about the current line: kappa_i ~ (kappa_i(c0) - a_i . c0) + a_i . c, so that
+ * sum_i kappa_i^2 ds = 1/2 c^T H c + b0^T c + const, in one of two forms (opt_mincurv says when each):
+ *   straight: a_i = B''_i, the curvature's change as on a straightened road (n'' alone: the form of the
+ *             minimum-curvature QP of Heilmeier et al. that TUM's GRTO solves), which cuts a hairpin's inside;
+ *   spine:    a_i = (Omega_z^2/q^2) B_i + B''_i, the first-order change in n about the spine too, which pushes
+ *             each pass away from a corner's inside (where q = 1 - n Omega_z is small the curvature grows
+ *             fastest) and on a wide road settles on the outside of the hairpins (on GRTO's Berlin, margin
+ *             1.7 m, a line 97 m longer and 2.7 % slower than GRTO's iterated minimum-curvature line; the full
+ *             Jacobian of kappa_g in n, n', n'' found the same outside line). */
+static void assemble(opt_work *w, qp *m, int straight) {
     const rbl_path_stations *st = rbl_path_get(w->path);
     size_t K = w->line.knot_count, N = w->N;
     double h = w->line.spacing, *H = m->H, *b0 = m->b0;
@@ -41,9 +41,11 @@ static void assemble(opt_work *w, qp *m) {
         line_locate_u(&w->line, line_u_at(&w->line, st, i), idx, &t);
         line_basis(P, t, b, d1, d2);
         double du = w->line.u ? w->line.du[i] : 1.0 / h, ddu = w->line.u ? w->line.ddu[i] : 0.0;
+        double q = 1.0 - st->n[i] * st->omega_z[i];
+        double dk = straight ? 0.0 : rbl_sq(st->omega_z[i] / q);
         double a[5], ac = 0.0;
         for (int k = 0; k <= P; ++k) {
-            a[k] = d2[k] * du * du + d1[k] * ddu;
+            a[k] = dk * b[k] + d2[k] * du * du + d1[k] * ddu;
             ac += a[k] * w->line.c[idx[k]];
         }
         /* kappa ~ (kappa0 - a.c0) + a.c: f = 1/2 c^T H c + b0^T c */
@@ -145,13 +147,14 @@ static double curvature_energy(const opt_work *w) {
     return f * st->ds;
 }
 
-/* Minimum curvature: minimise sum_i kappa_i^2 ds with kappa_i linearised about the current line, subject to
- * the box on c (the bounds at the peaks); relinearised up to `passes` times. Each pass is kept only where the
+/* Minimum curvature: minimise sum_i kappa_i^2 ds with kappa_i linearised about the current line (the straight or
+ * the spine form of assemble), subject to the box on c (the bounds at the peaks); relinearised up to `passes`
+ * times. Each pass is kept only where the
  * true objective falls (halving the step toward it up to four times; a convex combination of lines in the box
  * stays in it), and the passes stop when one gains less than 1e-4: undamped, the passes of the straightened
  * model diverged on Berlin at 8 m control points (sum kappa^2 ds 0.826 after the first, 1.07 after ten; the
  * start's lap time spread 80.9-81.9 s over control-point spacings of 8-13 m). */
-rbl_status opt_mincurv(opt_work *w, int passes, rbl_error *err) {
+rbl_status opt_mincurv(opt_work *w, int passes, int straight, rbl_error *err) {
     size_t K = w->line.knot_count;
     qp q;
     q.P = w->line.degree;
@@ -177,7 +180,7 @@ rbl_status opt_mincurv(opt_work *w, int passes, rbl_error *err) {
     double f = stt ? 0.0 : curvature_energy(w);
     for (int pass = 0; pass < passes && !stt; ++pass) {
         memcpy(c_old, w->line.c, K * sizeof *c_old);
-        assemble(w, &q);
+        assemble(w, &q, straight);
         stt = active_set(w, &q, err);
         if (stt) break;
         memcpy(c_new, w->line.c, K * sizeof *c_new);

@@ -358,6 +358,48 @@ static rbl_status record_start(opt_work *w, const char *name, double T, rbl_opti
     return RBL_OK;
 }
 
+/* The minimum-curvature start from the centreline's band (the bounds as the centreline start left them): the
+ * faster, settled into the band at the objective's Level, of two minimum-curvature lines: GRTO's form (one QP
+ * about the centreline with kappa ~ kappa0 + dn'', which cuts a hairpin's inside) and the spine-relative form
+ * relinearised mincurv_passes times (which keeps to a wide hairpin's outside). Neither is the faster start
+ * everywhere: GRTO's Berlin (margin 1.7 m) 80.86 against 83.13 s, Mugello 128.96 against 130.40 s, Bathurst
+ * 130.21 against 130.15 s. *T: its lap time; the line and the band are left as settle left them. */
+static rbl_status mincurv_start(opt_work *w, double *T, rbl_error *err) {
+    size_t K = w->line.knot_count, C = w->cons_count;
+    double *band = malloc((2 * K + 2 * C) * sizeof *band);
+    if (!band) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    /* the centreline's band, to start both lines from it */
+    memcpy(band, w->line.lo, K * sizeof *band);
+    memcpy(band + K, w->line.hi, K * sizeof *band);
+    for (size_t p = 0; p < C; ++p) {
+        band[2 * K + 2 * p] = w->cons[p].lo;
+        band[2 * K + 2 * p + 1] = w->cons[p].hi;
+    }
+    double T_form[2] = {INFINITY, INFINITY};
+    rbl_status stt = RBL_OK;
+    for (int form = 0; form < 3 && !stt; ++form) {
+        /* form 0: GRTO's, 1: spine-relative, 2: GRTO's again when it was the faster (the same steps, so the
+         * same line, lap time and band) */
+        if (form == 2 && !(T_form[0] <= T_form[1])) break;
+        memcpy(w->line.lo, band, K * sizeof *band);
+        memcpy(w->line.hi, band + K, K * sizeof *band);
+        for (size_t p = 0; p < C; ++p) {
+            w->cons[p].lo = band[2 * K + 2 * p];
+            w->cons[p].hi = band[2 * K + 2 * p + 1];
+        }
+        memset(w->line.c, 0, K * sizeof(double));
+        int straight = form != 1;
+        stt = opt_mincurv(w, straight ? 1 : w->o.mincurv_passes, straight, err);
+        if (!stt) stt = margin_bounds(w, err);
+        double Tk = INFINITY;
+        if (!stt) stt = settle(w, &Tk, err);
+        if (form < 2) T_form[form] = Tk;
+        *T = Tk;
+    }
+    free(band);
+    return stt;
+}
+
 /* The centreline, the minimum-curvature line and the given line, each settled into the band at its own
  * lean, evaluated and checked; the line is left at the start the options chose, c_best at the fastest
  * feasible start (*T_best, or INFINITY if none is). */
@@ -375,8 +417,7 @@ static rbl_status run_starts(opt_work *w, const double *init_n, const double *ex
         if (k == 0) {
             memset(w->line.c, 0, K * sizeof(double));
         } else if (k == 1) {
-            memset(w->line.c, 0, K * sizeof(double)); /* from the centreline's band */
-            stt = opt_mincurv(w, w->o.mincurv_passes, err);
+            stt = mincurv_start(w, &Ts[k], err); /* settled already */
         } else if (k == 2) {
             if (!init_n) break;
             stt = line_fit(&w->line, st, init_n, err);
@@ -388,8 +429,8 @@ static rbl_status run_starts(opt_work *w, const double *init_n, const double *ex
         }
         /* into the margin's band first, not the band the previous start's lean left: that one moved a given
          * line that fits its own lean (a coarse stage's or a written line: 0.08 s on Mugello) */
-        if (!stt) stt = margin_bounds(w, err);
-        if (!stt) stt = settle(w, &Ts[k], err);
+        if (!stt && k != 1) stt = margin_bounds(w, err);
+        if (!stt && k != 1) stt = settle(w, &Ts[k], err);
         if (!stt) stt = record_start(w, names[k], Ts[k], res, err);
         if (stt) return stt;
         int want = (k == 0 && w->o.init == RBL_INIT_CENTRE) || (k == 1 && w->o.init == RBL_INIT_MINCURV) ||

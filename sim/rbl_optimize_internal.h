@@ -118,7 +118,9 @@ double opt_update_bounds(opt_work *w);
 
 /* ---- rbl_mincurv.c ---- */
 
-rbl_status opt_mincurv(opt_work *w, int passes, rbl_error *err);
+/* The minimum-curvature line from the current one (see rbl_mincurv.c): straight != 0 the straightened-road
+ * linearisation (GRTO's form), 0 the spine-relative one; up to passes relinearisations. */
+rbl_status opt_mincurv(opt_work *w, int passes, int straight, rbl_error *err);
 
 /* ---- rbl_descent.c ---- */
 

@@ -535,8 +535,8 @@ static void berlin_peer_lines(void **state) {
     assert_true(T_opt <= T_smooth[0]);
     rbl_profile_destroy(prof);
     /* the minimum-curvature start itself (one stage at 12 m, no descent: the fastest start is returned), by CVODE,
-     * within 0.3 % of GRTO's iterated minimum-curvature line as a road of its own (measured 80.96 s against
-     * 80.763 s, +0.25 %; GRTO's plain minimum-curvature line 81.92 s); before the straightened model 82.9 s */
+     * within 0.3 % of GRTO's iterated minimum-curvature line as a road of its own (measured 80.876 s against
+     * 80.763 s, +0.14 %; GRTO's plain minimum-curvature line 81.92 s); the spine-relative form alone 82.9 s */
     o.max_iterations = 0;
     o.coarse_to_fine = 0;
     rbl_optimize_result r0;

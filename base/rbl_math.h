@@ -11,6 +11,14 @@ extern "C" {
 /* 2 pi, to double precision. */
 #define RBL_TWO_PI 6.28318530717958647692
 
+/* A rarely taken path kept out of line (GCC, Clang): inlined into a hot function, its registers are saved and
+ * restored on every call of that function. */
+#if defined(__GNUC__)
+#define RBL_NOINLINE __attribute__((noinline))
+#else
+#define RBL_NOINLINE
+#endif
+
 /* x squared. */
 static inline double rbl_sq(double x) { return x * x; }
 /* x limited to [lo, hi] (lo <= hi); a NaN x stays NaN. */

@@ -1,7 +1,9 @@
 # Warnings, determinism and sanitizers for every ribbonlap target, through one interface target.
 add_library(rbl_flags INTERFACE)
+# -fno-math-errno: sqrt becomes the one instruction without the branch to libm that sets errno (nothing reads a
+# math function's errno); the values are the same bits, and the envelope's hot paths keep their registers.
 target_compile_options(rbl_flags INTERFACE
-  -Wall -Wextra -Wpedantic -Wshadow -Wvla -ffp-contract=off
+  -Wall -Wextra -Wpedantic -Wshadow -Wvla -ffp-contract=off -fno-math-errno
   $<$<COMPILE_LANGUAGE:C>:-Wstrict-prototypes -Wmissing-prototypes>)
 if(RBL_WERROR)
   target_compile_options(rbl_flags INTERFACE -Werror)

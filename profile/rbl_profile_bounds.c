@@ -233,6 +233,16 @@ void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, 
 /* The bound a curve of direction dir follows: A_hi forward, A_lo backward. */
 double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
     double A;
+    if (p->opt.jerk != RBL_JERK_FULL && c->cax == 0.0 && c->aya == 0.0 && c->axa == 1.0 && c->axu == 0.0) {
+        /* no A inside g~ or ay~ and no CoG-height terms: env_bounds' one iteration, A = b + g_t, without its
+         * bookkeeping (about a third of an evaluation; the passes and channels evaluate one side ~3 times per
+         * station). The same expressions, so the same numbers */
+        double u = V * V;
+        double ay = u * c->ayu - c->gb;
+        double b = rbl_vehicle_ax_bound(p->veh, dir > 0 ? 1 : -1, V, c->gnu + u * c->kn + c->cax * guess,
+                                        ay + c->aya * guess, lim, NULL, NULL);
+        return b + c->gt;
+    }
     if (p->opt.jerk != RBL_JERK_FULL) {
         /* without Level 2's coupling the bound is the envelope's own side (prof_a_bounds' path, inlined) */
         int feas, cl;

@@ -259,28 +259,45 @@ static void engine_table(rbl_vehicle *veh) {
     }
 }
 
-double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+/* The search of the segment beyond the buckets, and the direct evaluation outside the table, kept out of line:
+ * inlined, their registers made every call of rbl_vehicle_engine_force save six (the profile's passes call it
+ * at every station). */
+static RBL_NOINLINE double engine_outside(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+    return engine_direct(veh, v, gear, rpm);
+}
+
+static RBL_NOINLINE size_t engine_search(const rbl_vehicle *veh, double v) {
+    size_t hi = veh->engine_count - 1, lo = 0;
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (veh->engine_v[mid] <= v) lo = mid;
+        else hi = mid;
+    }
+    return lo;
+}
+
+/* (inline in the envelope's bounds below: a call there made them save their state around it) */
+static inline double engine_force_at(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
     size_t n = veh->engine_count;
-    if (n < 2 || v < 0.0 || v >= veh->engine_v[n - 1]) return engine_direct(veh, v, gear, rpm);
+    if (n < 2 || v < 0.0 || v >= veh->engine_v[n - 1]) return engine_outside(veh, v, gear, rpm);
     size_t lo;
-    size_t b = (size_t)(v * 10.0);
-    if (b < 1024) {
-        lo = veh->bucket[b];
+    /* (the bucket from the scaled speed, compared as a double: v >= 0 here, and a bucket below 1024 fits an int) */
+    double vb = v * 10.0;
+    if (vb < 1024.0) {
+        lo = veh->bucket[(int)vb];
         while (lo + 2 < n && veh->engine_v[lo + 1] <= v) ++lo;
     } else {
-        size_t hi = n - 1;
-        lo = 0;
-        while (hi - lo > 1) {
-            size_t mid = (lo + hi) / 2;
-            if (veh->engine_v[mid] <= v) lo = mid;
-            else hi = mid;
-        }
+        lo = engine_search(veh, v);
     }
     int g = veh->engine_gear[lo];
     double f = veh->engine_f[lo] + veh->engine_slope[lo] * (v - veh->engine_v[lo]);
     if (gear) *gear = g;
     if (rpm) *rpm = g ? v * veh->rpm_per_v[g - veh->def.first_gear] : 0.0;
     return f;
+}
+
+double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+    return engine_force_at(veh, v, gear, rpm);
 }
 
 double rbl_vehicle_resistance(const rbl_vehicle *veh, double v, double g_tilde) {
@@ -322,6 +339,10 @@ void rbl_vehicle_loads(const rbl_vehicle *veh, double v, double g_tilde, double 
 /* The two sides of the motorcycle's bounds; the traction side needs the engine force f_eng (the braking
  * side does not: pass f_eng < 0 when only ax_min is wanted, ax_max is then meaningless). Returns 0 when
  * infeasible (contact loss or |ay~| beyond the lateral limit), with both bounds at the coasting point. */
+/* (1 - |r|^p)^(1/p), the braking ellipse's shrink for p != 2: out of line, since a call inside moto_sides made
+ * it keep its values in saved registers on every evaluation */
+static RBL_NOINLINE double brake_shrink(double ar, double p) { return pow(1.0 - pow(ar, p), 1.0 / p); }
+
 static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, double f_eng, double *ax_max,
                       double *ax_min, rbl_limit *limit_max, rbl_limit *limit_min) {
     const rbl_vehicle_def *d = &veh->def;
@@ -346,7 +367,7 @@ static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, do
     *limit_min = fric < s0 ? RBL_LIMIT_GRIP : RBL_LIMIT_STOPPIE;
     if (fb0 < 0.0) fb0 = 0.0;
     double p = d->brake_exponent;
-    double shrink = ar >= 1.0 ? 0.0 : (p == 2.0 ? k : pow(1.0 - pow(ar, p), 1.0 / p));
+    double shrink = ar >= 1.0 ? 0.0 : (p == 2.0 ? k : brake_shrink(ar, p));
     double amin = -(fb0 * shrink + fd + frr) * im;
     *ax_min = amin;
     if (f_eng < 0.0) return 1;
@@ -383,7 +404,7 @@ static void bounds_motorcycle(const rbl_vehicle *veh, double v, double gt, doubl
     const rbl_vehicle_def *d = &veh->def;
     o->drag_force = veh->drag_half * v * v;
     o->rolling_force = d->rolling_coeff * d->mass * gt;
-    o->engine_force = rbl_vehicle_engine_force(veh, v, &o->gear, &o->engine_rpm);
+    o->engine_force = engine_force_at(veh, v, &o->gear, &o->engine_rpm);
     o->feasible = moto_sides(veh, v, gt, ay, o->engine_force, &o->ax_max, &o->ax_min, &o->limit_max, &o->limit_min);
     if (gt < d->contact_min)
         o->n_front = o->n_rear = 0.0;
@@ -559,7 +580,7 @@ void rbl_vehicle_bounds(const rbl_vehicle *veh, double v, double g_tilde, double
 double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g_tilde, double ay_tilde,
                             rbl_limit *limit, int *feasible, int *clamped) {
     if (veh->def.kind == RBL_VEHICLE_MOTORCYCLE) {
-        double f = side > 0 ? rbl_vehicle_engine_force(veh, v, NULL, NULL) : -1.0;
+        double f = side > 0 ? engine_force_at(veh, v, NULL, NULL) : -1.0;
         double amax = 0.0, amin = 0.0;
         rbl_limit lmax = RBL_LIMIT_NONE, lmin = RBL_LIMIT_NONE;
         int feas = moto_sides(veh, v, g_tilde, ay_tilde, f, &amax, &amin, &lmax, &lmin);
@@ -582,7 +603,7 @@ void rbl_vehicle_ax_range(const rbl_vehicle *veh, double v, double g_tilde, doub
     int feas, cl = 0;
     if (veh->def.kind == RBL_VEHICLE_MOTORCYCLE) {
         /* the braking side does not depend on the engine force: one moto_sides gives both */
-        double f = rbl_vehicle_engine_force(veh, v, NULL, NULL);
+        double f = engine_force_at(veh, v, NULL, NULL);
         feas = moto_sides(veh, v, g_tilde, ay_tilde, f, ax_max, ax_min, &lmax, &lmin);
     } else {
         rbl_bounds b;

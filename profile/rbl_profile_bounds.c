@@ -231,18 +231,8 @@ void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, 
 }
 
 /* The bound a curve of direction dir follows: A_hi forward, A_lo backward. */
-double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
+double prof_a_side_general(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
     double A;
-    if (p->opt.jerk != RBL_JERK_FULL && c->cax == 0.0 && c->aya == 0.0 && c->axa == 1.0 && c->axu == 0.0) {
-        /* no A inside g~ or ay~ and no CoG-height terms: env_bounds' one iteration, A = b + g_t, without its
-         * bookkeeping (about a third of an evaluation; the passes and channels evaluate one side ~3 times per
-         * station). The same expressions, so the same numbers */
-        double u = V * V;
-        double ay = u * c->ayu - c->gb;
-        double b = rbl_vehicle_ax_bound(p->veh, dir > 0 ? 1 : -1, V, c->gnu + u * c->kn + c->cax * guess,
-                                        ay + c->aya * guess, lim, NULL, NULL);
-        return b + c->gt;
-    }
     if (p->opt.jerk != RBL_JERK_FULL) {
         /* without Level 2's coupling the bound is the envelope's own side (prof_a_bounds' path, inlined) */
         int feas, cl;
@@ -260,8 +250,20 @@ double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, 
 /* The apex (coasting) acceleration A at speed V: the middle of the envelope at V_lim (the single point of
  * §7 item 10 for the motorcycle). */
 double prof_apex_bounds(const rbl_profile *p, const coef *c, double V, double *lo, double *hi, int *feasible) {
-    prof_a_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn), lo, hi, NULL, NULL, feasible,
-             NULL);
+    double guess = c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn);
+    if (p->opt.jerk != RBL_JERK_FULL && coef_plain(c)) {
+        /* prof_a_bounds' path through env_bounds' two-sided evaluation, without its bookkeeping (the curves ask
+         * it at every station they reach V_lim at); the same expressions, so the same numbers */
+        double u = V * V, ay = u * c->ayu - c->gb, bl, bh;
+        int feas;
+        rbl_vehicle_ax_range(p->veh, V, c->gnu + u * c->kn + c->cax * guess, ay + c->aya * guess, &bl, &bh, NULL, NULL,
+                             &feas, NULL);
+        *hi = bh + c->gt;
+        *lo = bl + c->gt;
+        if (feasible) *feasible = feas && *lo <= *hi + 1e-12;
+        return 0.5 * (*lo + *hi);
+    }
+    prof_a_bounds(p, c, V, guess, lo, hi, NULL, NULL, feasible, NULL);
     return 0.5 * (*lo + *hi);
 }
 

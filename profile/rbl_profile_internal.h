@@ -154,7 +154,24 @@ PROF_HIDDEN void prof_interp_coef_smooth(const rbl_path_stations *st, double s, 
 PROF_HIDDEN void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
                                rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped);
 /* the bound a curve of direction dir follows: A_hi forward, A_lo backward */
-PROF_HIDDEN double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim);
+PROF_HIDDEN double prof_a_side_general(const rbl_profile *p, const coef *c, double V, double guess, int dir,
+                                       rbl_limit *lim);
+/* 1 where A enters neither g~ nor ay~ and ax~ = A - g_t (no CoG-height terms): the envelope's bounds are then one
+ * evaluation each, A = b + g_t, which the fast paths compute directly */
+static inline int coef_plain(const coef *c) { return c->cax == 0.0 && c->aya == 0.0 && c->axa == 1.0 && c->axu == 0.0; }
+static inline double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
+    if (p->opt.jerk != RBL_JERK_FULL && coef_plain(c)) {
+        /* env_bounds' one iteration without its bookkeeping (about a third of an evaluation; the passes and the
+         * channels evaluate one side about three times per station), inline in the passes: the same
+         * expressions, so the same numbers */
+        double u = V * V;
+        double ay = u * c->ayu - c->gb;
+        double b = rbl_vehicle_ax_bound(p->veh, dir > 0 ? 1 : -1, V, c->gnu + u * c->kn + c->cax * guess,
+                                        ay + c->aya * guess, lim, NULL, NULL);
+        return b + c->gt;
+    }
+    return prof_a_side_general(p, c, V, guess, dir, lim);
+}
 /* the apex (coasting) acceleration at V, the middle of the envelope there, with both bounds */
 PROF_HIDDEN double prof_apex_bounds(const rbl_profile *p, const coef *c, double V, double *lo, double *hi,
                                     int *feasible);

@@ -260,8 +260,7 @@ static void engine_table(rbl_vehicle *veh) {
 }
 
 /* The search of the segment beyond the buckets, and the direct evaluation outside the table, kept out of line:
- * inlined, their registers made every call of rbl_vehicle_engine_force save six (the profile's passes call it
- * at every station). */
+ * inlined, their registers made every call of rbl_vehicle_engine_force save six. */
 static RBL_NOINLINE double engine_outside(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
     return engine_direct(veh, v, gear, rpm);
 }
@@ -276,24 +275,37 @@ static RBL_NOINLINE size_t engine_search(const rbl_vehicle *veh, double v) {
     return lo;
 }
 
-/* (inline in the envelope's bounds below: a call there made them save their state around it) */
-static inline double engine_force_at(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+/* 1 where the speed v lies in the breakpoint table's buckets (0 <= v < the last breakpoint, 10 v < 1024), where
+ * the force is engine_bucket_force's. */
+static inline int engine_in_buckets(const rbl_vehicle *veh, double v) {
     size_t n = veh->engine_count;
-    if (n < 2 || v < 0.0 || v >= veh->engine_v[n - 1]) return engine_outside(veh, v, gear, rpm);
-    size_t lo;
-    /* (the bucket from the scaled speed, compared as a double: v >= 0 here, and a bucket below 1024 fits an int) */
-    double vb = v * 10.0;
-    if (vb < 1024.0) {
-        lo = veh->bucket[(int)vb];
-        while (lo + 2 < n && veh->engine_v[lo + 1] <= v) ++lo;
-    } else {
-        lo = engine_search(veh, v);
-    }
+    return n >= 2 && v >= 0.0 && v < veh->engine_v[n - 1] && v * 10.0 < 1024.0;
+}
+
+/* The force (and gear, rpm) on the segment lo of the table at v. */
+static inline double engine_segment_force(const rbl_vehicle *veh, size_t lo, double v, int *gear, double *rpm) {
     int g = veh->engine_gear[lo];
     double f = veh->engine_f[lo] + veh->engine_slope[lo] * (v - veh->engine_v[lo]);
     if (gear) *gear = g;
     if (rpm) *rpm = g ? v * veh->rpm_per_v[g - veh->def.first_gear] : 0.0;
     return f;
+}
+
+/* The force at a speed in the buckets (engine_in_buckets): the bucket's first segment, then forward. No calls,
+ * so that the envelope's bounds around it stay in registers. */
+static inline double engine_bucket_force(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+    size_t n = veh->engine_count;
+    /* (the bucket from the scaled speed: below 1024, so it fits an int) */
+    size_t lo = veh->bucket[(int)(v * 10.0)];
+    while (lo + 2 < n && veh->engine_v[lo + 1] <= v) ++lo;
+    return engine_segment_force(veh, lo, v, gear, rpm);
+}
+
+static inline double engine_force_at(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+    if (engine_in_buckets(veh, v)) return engine_bucket_force(veh, v, gear, rpm);
+    size_t n = veh->engine_count;
+    if (n < 2 || v < 0.0 || v >= veh->engine_v[n - 1]) return engine_outside(veh, v, gear, rpm);
+    return engine_segment_force(veh, engine_search(veh, v), v, gear, rpm);
 }
 
 double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
@@ -343,8 +355,9 @@ void rbl_vehicle_loads(const rbl_vehicle *veh, double v, double g_tilde, double 
  * it keep its values in saved registers on every evaluation */
 static RBL_NOINLINE double brake_shrink(double ar, double p) { return pow(1.0 - pow(ar, p), 1.0 / p); }
 
-static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, double f_eng, double *ax_max,
-                      double *ax_min, rbl_limit *limit_max, rbl_limit *limit_min) {
+/* (ellipse: 1 when the caller knows the braking exponent is 2, so that the evaluation makes no call) */
+static inline int moto_sides_at(const rbl_vehicle *veh, double v, double gt, double ay, double f_eng, double *ax_max,
+                                double *ax_min, rbl_limit *limit_max, rbl_limit *limit_min, int ellipse) {
     const rbl_vehicle_def *d = &veh->def;
     double m = d->mass, h = d->cog_height, b = d->cog_rear, hp = d->cop_height;
     double im = veh->inv_mass, ih = veh->inv_cog_height, iw = veh->inv_wheelbase;
@@ -367,7 +380,7 @@ static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, do
     *limit_min = fric < s0 ? RBL_LIMIT_GRIP : RBL_LIMIT_STOPPIE;
     if (fb0 < 0.0) fb0 = 0.0;
     double p = d->brake_exponent;
-    double shrink = ar >= 1.0 ? 0.0 : (p == 2.0 ? k : brake_shrink(ar, p));
+    double shrink = ar >= 1.0 ? 0.0 : (ellipse || p == 2.0 ? k : brake_shrink(ar, p));
     double amin = -(fb0 * shrink + fd + frr) * im;
     *ax_min = amin;
     if (f_eng < 0.0) return 1;
@@ -398,6 +411,18 @@ static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, do
     *ax_max = amax;
     *limit_max = lim;
     return 1;
+}
+
+static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, double f_eng, double *ax_max,
+                      double *ax_min, rbl_limit *limit_max, rbl_limit *limit_min) {
+    return moto_sides_at(veh, v, gt, ay, f_eng, ax_max, ax_min, limit_max, limit_min, 0);
+}
+
+/* 1 where the motorcycle's bounds at v need no call (the profile's inner loop): the braking ellipse (p = 2)
+ * and, for the traction side (side > 0), a speed in the engine table's buckets. */
+static inline int moto_call_free(const rbl_vehicle *veh, int side, double v) {
+    return veh->def.kind == RBL_VEHICLE_MOTORCYCLE && veh->def.brake_exponent == 2.0 &&
+           (side <= 0 || engine_in_buckets(veh, v));
 }
 
 static void bounds_motorcycle(const rbl_vehicle *veh, double v, double gt, double ay, rbl_bounds *o) {
@@ -577,8 +602,10 @@ void rbl_vehicle_bounds(const rbl_vehicle *veh, double v, double g_tilde, double
     }
 }
 
-double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g_tilde, double ay_tilde,
-                            rbl_limit *limit, int *feasible, int *clamped) {
+/* The general case of rbl_vehicle_ax_bound: out of line, so that the common one below makes no call and keeps its
+ * values in registers (it is most of a motorcycle's lap). */
+static RBL_NOINLINE double ax_bound_general(const rbl_vehicle *veh, int side, double v, double g_tilde, double ay_tilde,
+                                            rbl_limit *limit, int *feasible, int *clamped) {
     if (veh->def.kind == RBL_VEHICLE_MOTORCYCLE) {
         double f = side > 0 ? engine_force_at(veh, v, NULL, NULL) : -1.0;
         double amax = 0.0, amin = 0.0;
@@ -597,12 +624,31 @@ double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g
     return side > 0 ? b.ax_max : b.ax_min;
 }
 
+double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g_tilde, double ay_tilde,
+                            rbl_limit *limit, int *feasible, int *clamped) {
+    if (!moto_call_free(veh, side, v)) return ax_bound_general(veh, side, v, g_tilde, ay_tilde, limit, feasible, clamped);
+    /* the general case's motorcycle branch, with the engine force from the buckets and the ellipse's shrink: the
+     * same numbers */
+    double f = side > 0 ? engine_bucket_force(veh, v, NULL, NULL) : -1.0;
+    double amax = 0.0, amin = 0.0;
+    rbl_limit lmax = RBL_LIMIT_NONE, lmin = RBL_LIMIT_NONE;
+    int feas = moto_sides_at(veh, v, g_tilde, ay_tilde, f, &amax, &amin, &lmax, &lmin, 1);
+    if (feasible) *feasible = feas;
+    if (clamped) *clamped = 0;
+    if (limit) *limit = side > 0 ? lmax : lmin;
+    return side > 0 ? amax : amin;
+}
+
 void rbl_vehicle_ax_range(const rbl_vehicle *veh, double v, double g_tilde, double ay_tilde, double *ax_min,
                           double *ax_max, rbl_limit *limit_min, rbl_limit *limit_max, int *feasible, int *clamped) {
     rbl_limit lmax = RBL_LIMIT_NONE, lmin = RBL_LIMIT_NONE;
     int feas, cl = 0;
-    if (veh->def.kind == RBL_VEHICLE_MOTORCYCLE) {
-        /* the braking side does not depend on the engine force: one moto_sides gives both */
+    if (moto_call_free(veh, 1, v)) {
+        /* the braking side does not depend on the engine force: one moto_sides gives both (here without a call,
+         * as in rbl_vehicle_ax_bound) */
+        double f = engine_bucket_force(veh, v, NULL, NULL);
+        feas = moto_sides_at(veh, v, g_tilde, ay_tilde, f, ax_max, ax_min, &lmax, &lmin, 1);
+    } else if (veh->def.kind == RBL_VEHICLE_MOTORCYCLE) {
         double f = engine_force_at(veh, v, NULL, NULL);
         feas = moto_sides(veh, v, g_tilde, ay_tilde, f, ax_max, ax_min, &lmax, &lmin);
     } else {

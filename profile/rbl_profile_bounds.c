@@ -89,6 +89,28 @@ void prof_interp_coef_smooth(const rbl_path_stations *st, double s, coef *c) {
  * their active limits, feasibility and table clamping. */
 static inline void env_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
                               rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped) {
+    if (coef_plain(c)) {
+        /* one evaluation, A = b + g_t: the general code's numbers and flags without its bookkeeping */
+        double u = V * V, ay = u * c->ayu - c->gb;
+        double g = c->gnu + u * c->kn + c->cax * guess, y = ay + c->aya * guess;
+        if (hi && lo) {
+            double bl, bh;
+            rbl_vehicle_ax_range(p->veh, V, g, y, &bl, &bh, llo, lhi, feasible, clamped);
+            *hi = bh + c->gt;
+            *lo = bl + c->gt;
+        } else if (hi) {
+            *hi = rbl_vehicle_ax_bound(p->veh, 1, V, g, y, lhi, feasible, clamped) + c->gt;
+        } else if (lo) {
+            int f1 = 1, c1 = 0;
+            *lo = rbl_vehicle_ax_bound(p->veh, -1, V, g, y, llo, &f1, &c1) + c->gt;
+            *feasible = f1 != 0;
+            *clamped = c1 != 0;
+        } else {
+            *feasible = 1;
+            *clamped = 0;
+        }
+        return;
+    }
     double u = V * V;
     double ay = u * c->ayu - c->gb;
     double ah = guess, al = guess;

@@ -402,8 +402,7 @@ double prof_speed_limit_coef(const rbl_profile *p, const coef *c, rbl_limit *lim
     /* any kind of envelope: make sure the interval is non-empty at V (tables, Level 2, wdot); for the
      * motorcycle without the ẇ coupling and the lateral-jerk bound the closed form is exact */
     int feas = 1;
-    int check = c->cax != 0.0 || c->aya != 0.0 || c->axa != 1.0 || c->axu != 0.0 || p->opt.jerk == RBL_JERK_FULL ||
-                rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
+    int check = !coef_plain(c) || p->opt.jerk == RBL_JERK_FULL || rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
     /* (1e-12 below the closed form: at V_lim the envelope is a single point, which round-off can miss); the
      * bounds at V_lim are kept for prof_vlim_state where they are computed here (else NaN: when needed) */
     if (check) V *= 1.0 - 1e-12;

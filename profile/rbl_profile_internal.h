@@ -13,6 +13,8 @@
 #define RBL_PROFILE_INTERNAL_H
 
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_nonlinearsolver.h>
@@ -158,7 +160,16 @@ PROF_HIDDEN double prof_a_side_general(const rbl_profile *p, const coef *c, doub
                                        rbl_limit *lim);
 /* 1 where A enters neither g~ nor ay~ and ax~ = A - g_t (no CoG-height terms): the envelope's bounds are then one
  * evaluation each, A = b + g_t, which the fast paths compute directly */
-static inline int coef_plain(const coef *c) { return c->cax == 0.0 && c->aya == 0.0 && c->axa == 1.0 && c->axu == 0.0; }
+static inline int coef_plain(const coef *c) {
+    /* on the bit patterns (the same test as c_ax == 0, ay_a == 0, ax_u == 0, ax_a == 1: shifted left, the
+     * patterns of +0 and -0 are 0 and a NaN's is not), in half the instructions of four double compares */
+    uint64_t cax, aya, axu, axa;
+    memcpy(&cax, &c->cax, 8);
+    memcpy(&aya, &c->aya, 8);
+    memcpy(&axu, &c->axu, 8);
+    memcpy(&axa, &c->axa, 8);
+    return ((cax | aya | axu) << 1) == 0 && axa == 0x3ff0000000000000ull;
+}
 static inline double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
     if (p->opt.jerk != RBL_JERK_FULL && coef_plain(c)) {
         /* env_bounds' one iteration without its bookkeeping (about a third of an evaluation; the passes and the

@@ -24,6 +24,7 @@ struct rbl_vehicle {
     double drag_half;                      /* 0.5 rho C_d A */
     double inv_mass, inv_cog_height, inv_wheelbase; /* reciprocals: the bounds run in the profile's inner loop */
     double rpm_min, rpm_max;
+    double v_limiter; /* the limiter's speed in top gear (a motorcycle with gears and a torque table), else 0 */
 };
 
 static const char *const limit_names[RBL_LIMIT_COUNT] = {
@@ -138,6 +139,9 @@ rbl_vehicle *rbl_vehicle_create(const rbl_vehicle_def *def) {
         veh->rpm_max = def->torque_rpm[def->torque_count - 1];
     }
     engine_table(veh);
+    /* (once here: rbl_vehicle_speed_limit, at every station of every lap, needs it) */
+    if (def->gear_count > 0 && def->torque_count > 0)
+        veh->v_limiter = veh->rpm_max * RBL_PI / 30.0 * def->wheel_radius / veh->overall[def->gear_count - 1];
     return veh;
 }
 
@@ -719,12 +723,9 @@ double rbl_vehicle_speed_limit(const rbl_vehicle *veh, const rbl_path_point *pt,
     if (d->kind == RBL_VEHICLE_MOTORCYCLE) {
         /* the limiter in top gear is a speed cap: beyond it there is no drive force at all, and a bang-bang
          * right-hand side there would make the integrators chatter */
-        if (d->gear_count > 0 && d->torque_count > 0) {
-            double v_limiter = veh->rpm_max * RBL_PI / 30.0 * d->wheel_radius / veh->overall[d->gear_count - 1];
-            if (v_limiter < cap) {
-                cap = v_limiter;
-                lim = RBL_LIMIT_TOP_SPEED;
-            }
+        if (d->gear_count > 0 && d->torque_count > 0 && veh->v_limiter < cap) {
+            cap = veh->v_limiter;
+            lim = RBL_LIMIT_TOP_SPEED;
         }
         double umax = cap * cap;
         double c1 = pt->kappa_g - d->mu_y * pt->kappa_n, r1 = d->mu_y * pt->g_nu + pt->g_b;

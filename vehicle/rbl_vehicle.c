@@ -25,6 +25,10 @@ struct rbl_vehicle {
     double inv_mass, inv_cog_height, inv_wheelbase; /* reciprocals: the bounds run in the profile's inner loop */
     double rpm_min, rpm_max;
     double v_limiter; /* the limiter's speed in top gear (a motorcycle with gears and a torque table), else 0 */
+    /* the bounds' common case without a call (moto_call_free): a motorcycle with the braking ellipse (p = 2) and
+     * an engine table, and for the traction side a speed 0 <= v < bucket_vmax, the speeds in the table's buckets */
+    int call_free;
+    double bucket_vmax;
 };
 
 static const char *const limit_names[RBL_LIMIT_COUNT] = {
@@ -91,6 +95,7 @@ rbl_vehicle_def rbl_vehicle_def_default(void) {
 }
 
 static void engine_table(rbl_vehicle *veh);
+static void call_free_range(rbl_vehicle *veh);
 
 rbl_vehicle *rbl_vehicle_create(const rbl_vehicle_def *def) {
     rbl_vehicle *veh = calloc(1, sizeof *veh);
@@ -142,6 +147,7 @@ rbl_vehicle *rbl_vehicle_create(const rbl_vehicle_def *def) {
     /* (once here: rbl_vehicle_speed_limit, at every station of every lap, needs it) */
     if (def->gear_count > 0 && def->torque_count > 0)
         veh->v_limiter = veh->rpm_max * RBL_PI / 30.0 * def->wheel_radius / veh->overall[def->gear_count - 1];
+    call_free_range(veh);
     return veh;
 }
 
@@ -286,6 +292,18 @@ static inline int engine_in_buckets(const rbl_vehicle *veh, double v) {
     return n >= 2 && v >= 0.0 && v < veh->engine_v[n - 1] && v * 10.0 < 1024.0;
 }
 
+/* call_free and bucket_vmax (see struct rbl_vehicle): v < bucket_vmax exactly where v is below the last breakpoint
+ * and 10 v < 1024 in floating point, which is monotonic in v, so below the least double T with 10 T >= 1024. */
+static void call_free_range(rbl_vehicle *veh) {
+    size_t n = veh->engine_count;
+    veh->call_free = veh->def.kind == RBL_VEHICLE_MOTORCYCLE && veh->def.brake_exponent == 2.0 && n >= 2;
+    if (!veh->call_free) return;
+    double t = 102.4;
+    while (t * 10.0 < 1024.0) t = nextafter(t, INFINITY);
+    while (nextafter(t, -INFINITY) * 10.0 >= 1024.0) t = nextafter(t, -INFINITY);
+    veh->bucket_vmax = rbl_min(veh->engine_v[n - 1], t);
+}
+
 /* The force (and gear, rpm) on the segment lo of the table at v. */
 static inline double engine_segment_force(const rbl_vehicle *veh, size_t lo, double v, int *gear, double *rpm) {
     int g = veh->engine_gear[lo];
@@ -425,8 +443,7 @@ static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, do
 /* 1 where the motorcycle's bounds at v need no call (the profile's inner loop): the braking ellipse (p = 2)
  * and, for the traction side (side > 0), a speed in the engine table's buckets. */
 static inline int moto_call_free(const rbl_vehicle *veh, int side, double v) {
-    return veh->def.kind == RBL_VEHICLE_MOTORCYCLE && veh->def.brake_exponent == 2.0 &&
-           (side <= 0 || engine_in_buckets(veh, v));
+    return veh->call_free && (side <= 0 || (v >= 0.0 && v < veh->bucket_vmax));
 }
 
 static void bounds_motorcycle(const rbl_vehicle *veh, double v, double gt, double ay, rbl_bounds *o) {

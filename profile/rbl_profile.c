@@ -126,6 +126,7 @@ static rbl_status speed_limits(rbl_profile *p, size_t *imin_out, rbl_error *err)
     size_t N = st->count;
     rbl_lap *lap = &p->lap;
     size_t imin = 0;
+    double umin = 0.0; /* u_lim[imin], in a register: reloaded, it chained every station to the previous one */
     for (size_t i = 0; i < N; ++i) {
         rbl_limit l;
         double V = prof_speed_limit(p, i, &l, &p->a_vlo[i], &p->a_vhi[i]); /* NaN: computed when needed */
@@ -136,7 +137,10 @@ static rbl_status speed_limits(rbl_profile *p, size_t *imin_out, rbl_error *err)
         p->lim_v[i] = (int)l;
         lap->v_lim[i] = V;
         if (l == RBL_LIMIT_CONTACT) prof_warn_at(lap, RBL_WARN_CONTACT, i, V, -1);
-        if (p->u_lim[i] < p->u_lim[imin]) imin = i;
+        if (i == 0 || p->u_lim[i] < umin) {
+            umin = p->u_lim[i];
+            imin = i;
+        }
     }
     /* apexes: strict local minima of V_lim (counted for the report) */
     lap->apex_count = 0;

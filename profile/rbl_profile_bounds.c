@@ -271,7 +271,8 @@ double prof_a_side_general(const rbl_profile *p, const coef *c, double V, double
 
 /* The apex (coasting) acceleration A at speed V: the middle of the envelope at V_lim (the single point of
  * §7 item 10 for the motorcycle). */
-double prof_apex_bounds(const rbl_profile *p, const coef *c, double V, double *lo, double *hi, int *feasible) {
+static inline double apex_bounds_at(const rbl_profile *p, const coef *c, double V, double *lo, double *hi,
+                                    int *feasible) {
     double guess = c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn);
     if (p->opt.jerk != RBL_JERK_FULL && coef_plain(c)) {
         /* prof_a_bounds' path through env_bounds' two-sided evaluation, without its bookkeeping (the curves ask
@@ -287,6 +288,10 @@ double prof_apex_bounds(const rbl_profile *p, const coef *c, double V, double *l
     }
     prof_a_bounds(p, c, V, guess, lo, hi, NULL, NULL, feasible, NULL);
     return 0.5 * (*lo + *hi);
+}
+
+double prof_apex_bounds(const rbl_profile *p, const coef *c, double V, double *lo, double *hi, int *feasible) {
+    return apex_bounds_at(p, c, V, lo, hi, feasible);
 }
 
 double prof_apex_a(const rbl_profile *p, const coef *c, double V, int *feasible) {
@@ -438,7 +443,8 @@ double prof_vlim_state(rbl_profile *p, size_t i, int dir) {
     const coef *cp = NULL;
     if (isnan(p->a_vlo[i])) {
         cp = prof_coef(p, st, i, &tmp);
-        prof_apex_bounds(p, cp, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
+        /* (inline: the curves ask it at every station where they reach V_lim, ~60 % of a lap's stations) */
+        apex_bounds_at(p, cp, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
     }
     double lo = p->a_vlo[i], hi = p->a_vhi[i];
     /* at the jerk Levels, on the motorcycle's closed-form grip limit (no A inside g~ or ay~), the envelope is

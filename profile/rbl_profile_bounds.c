@@ -89,6 +89,28 @@ void prof_interp_coef_smooth(const rbl_path_stations *st, double s, coef *c) {
  * their active limits, feasibility and table clamping. */
 static inline void env_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi,
                               rbl_limit *lhi, rbl_limit *llo, int *feasible, int *clamped) {
+    if (coef_plain(c)) {
+        /* one evaluation, A = b + g_t: the general code's numbers and flags without its bookkeeping */
+        double u = V * V, ay = u * c->ayu - c->gb;
+        double g = c->gnu + u * c->kn + c->cax * guess, y = ay + c->aya * guess;
+        if (hi && lo) {
+            double bl, bh;
+            rbl_vehicle_ax_range(p->veh, V, g, y, &bl, &bh, llo, lhi, feasible, clamped);
+            *hi = bh + c->gt;
+            *lo = bl + c->gt;
+        } else if (hi) {
+            *hi = rbl_vehicle_ax_bound(p->veh, 1, V, g, y, lhi, feasible, clamped) + c->gt;
+        } else if (lo) {
+            int f1 = 1, c1 = 0;
+            *lo = rbl_vehicle_ax_bound(p->veh, -1, V, g, y, llo, &f1, &c1) + c->gt;
+            *feasible = f1 != 0;
+            *clamped = c1 != 0;
+        } else {
+            *feasible = 1;
+            *clamped = 0;
+        }
+        return;
+    }
     double u = V * V;
     double ay = u * c->ayu - c->gb;
     double ah = guess, al = guess;
@@ -231,7 +253,7 @@ void prof_a_bounds(const rbl_profile *p, const coef *c, double V, double guess, 
 }
 
 /* The bound a curve of direction dir follows: A_hi forward, A_lo backward. */
-double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
+double prof_a_side_general(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
     double A;
     if (p->opt.jerk != RBL_JERK_FULL) {
         /* without Level 2's coupling the bound is the envelope's own side (prof_a_bounds' path, inlined) */
@@ -249,10 +271,27 @@ double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, 
 
 /* The apex (coasting) acceleration A at speed V: the middle of the envelope at V_lim (the single point of
  * §7 item 10 for the motorcycle). */
-double prof_apex_bounds(const rbl_profile *p, const coef *c, double V, double *lo, double *hi, int *feasible) {
-    prof_a_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn), lo, hi, NULL, NULL, feasible,
-             NULL);
+static inline double apex_bounds_at(const rbl_profile *p, const coef *c, double V, double *lo, double *hi,
+                                    int *feasible) {
+    double guess = c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn);
+    if (p->opt.jerk != RBL_JERK_FULL && coef_plain(c)) {
+        /* prof_a_bounds' path through env_bounds' two-sided evaluation, without its bookkeeping (the curves ask
+         * it at every station they reach V_lim at); the same expressions, so the same numbers */
+        double u = V * V, ay = u * c->ayu - c->gb, bl, bh;
+        int feas;
+        rbl_vehicle_ax_range(p->veh, V, c->gnu + u * c->kn + c->cax * guess, ay + c->aya * guess, &bl, &bh, NULL, NULL,
+                             &feas, NULL);
+        *hi = bh + c->gt;
+        *lo = bl + c->gt;
+        if (feasible) *feasible = feas && *lo <= *hi + 1e-12;
+        return 0.5 * (*lo + *hi);
+    }
+    prof_a_bounds(p, c, V, guess, lo, hi, NULL, NULL, feasible, NULL);
     return 0.5 * (*lo + *hi);
+}
+
+double prof_apex_bounds(const rbl_profile *p, const coef *c, double V, double *lo, double *hi, int *feasible) {
+    return apex_bounds_at(p, c, V, lo, hi, feasible);
 }
 
 double prof_apex_a(const rbl_profile *p, const coef *c, double V, int *feasible) {
@@ -368,8 +407,7 @@ double prof_speed_limit_coef(const rbl_profile *p, const coef *c, rbl_limit *lim
     /* any kind of envelope: make sure the interval is non-empty at V (tables, Level 2, wdot); for the
      * motorcycle without the ẇ coupling and the lateral-jerk bound the closed form is exact */
     int feas = 1;
-    int check = c->cax != 0.0 || c->aya != 0.0 || c->axa != 1.0 || c->axu != 0.0 || p->opt.jerk == RBL_JERK_FULL ||
-                rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
+    int check = !coef_plain(c) || p->opt.jerk == RBL_JERK_FULL || rbl_vehicle_get_def(p->veh)->kind != RBL_VEHICLE_MOTORCYCLE;
     /* (1e-12 below the closed form: at V_lim the envelope is a single point, which round-off can miss); the
      * bounds at V_lim are kept for prof_vlim_state where they are computed here (else NaN: when needed) */
     if (check) V *= 1.0 - 1e-12;
@@ -405,7 +443,8 @@ double prof_vlim_state(rbl_profile *p, size_t i, int dir) {
     const coef *cp = NULL;
     if (isnan(p->a_vlo[i])) {
         cp = prof_coef(p, st, i, &tmp);
-        prof_apex_bounds(p, cp, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
+        /* (inline: the curves ask it at every station where they reach V_lim, ~60 % of a lap's stations) */
+        apex_bounds_at(p, cp, sqrt(V2), &p->a_vlo[i], &p->a_vhi[i], NULL);
     }
     double lo = p->a_vlo[i], hi = p->a_vhi[i];
     /* at the jerk Levels, on the motorcycle's closed-form grip limit (no A inside g~ or ay~), the envelope is

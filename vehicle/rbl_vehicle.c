@@ -24,6 +24,11 @@ struct rbl_vehicle {
     double drag_half;                      /* 0.5 rho C_d A */
     double inv_mass, inv_cog_height, inv_wheelbase; /* reciprocals: the bounds run in the profile's inner loop */
     double rpm_min, rpm_max;
+    double v_limiter; /* the limiter's speed in top gear (a motorcycle with gears and a torque table), else 0 */
+    /* the bounds' common case without a call (moto_call_free): a motorcycle with the braking ellipse (p = 2) and
+     * an engine table, and for the traction side a speed 0 <= v < bucket_vmax, the speeds in the table's buckets */
+    int call_free;
+    double bucket_vmax;
 };
 
 static const char *const limit_names[RBL_LIMIT_COUNT] = {
@@ -90,6 +95,7 @@ rbl_vehicle_def rbl_vehicle_def_default(void) {
 }
 
 static void engine_table(rbl_vehicle *veh);
+static void call_free_range(rbl_vehicle *veh);
 
 rbl_vehicle *rbl_vehicle_create(const rbl_vehicle_def *def) {
     rbl_vehicle *veh = calloc(1, sizeof *veh);
@@ -138,6 +144,10 @@ rbl_vehicle *rbl_vehicle_create(const rbl_vehicle_def *def) {
         veh->rpm_max = def->torque_rpm[def->torque_count - 1];
     }
     engine_table(veh);
+    /* (once here: rbl_vehicle_speed_limit, at every station of every lap, needs it) */
+    if (def->gear_count > 0 && def->torque_count > 0)
+        veh->v_limiter = veh->rpm_max * RBL_PI / 30.0 * def->wheel_radius / veh->overall[def->gear_count - 1];
+    call_free_range(veh);
     return veh;
 }
 
@@ -259,28 +269,69 @@ static void engine_table(rbl_vehicle *veh) {
     }
 }
 
-double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
-    size_t n = veh->engine_count;
-    if (n < 2 || v < 0.0 || v >= veh->engine_v[n - 1]) return engine_direct(veh, v, gear, rpm);
-    size_t lo;
-    size_t b = (size_t)(v * 10.0);
-    if (b < 1024) {
-        lo = veh->bucket[b];
-        while (lo + 2 < n && veh->engine_v[lo + 1] <= v) ++lo;
-    } else {
-        size_t hi = n - 1;
-        lo = 0;
-        while (hi - lo > 1) {
-            size_t mid = (lo + hi) / 2;
-            if (veh->engine_v[mid] <= v) lo = mid;
-            else hi = mid;
-        }
+/* The search of the segment beyond the buckets, and the direct evaluation outside the table, kept out of line:
+ * inlined, their registers made every call of rbl_vehicle_engine_force save six. */
+static RBL_NOINLINE double engine_outside(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+    return engine_direct(veh, v, gear, rpm);
+}
+
+static RBL_NOINLINE size_t engine_search(const rbl_vehicle *veh, double v) {
+    size_t hi = veh->engine_count - 1, lo = 0;
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (veh->engine_v[mid] <= v) lo = mid;
+        else hi = mid;
     }
+    return lo;
+}
+
+/* 1 where the speed v lies in the breakpoint table's buckets (0 <= v < the last breakpoint, 10 v < 1024), where
+ * the force is engine_bucket_force's. */
+static inline int engine_in_buckets(const rbl_vehicle *veh, double v) {
+    size_t n = veh->engine_count;
+    return n >= 2 && v >= 0.0 && v < veh->engine_v[n - 1] && v * 10.0 < 1024.0;
+}
+
+/* call_free and bucket_vmax (see struct rbl_vehicle): v < bucket_vmax exactly where v is below the last breakpoint
+ * and 10 v < 1024 in floating point, which is monotonic in v, so below the least double T with 10 T >= 1024. */
+static void call_free_range(rbl_vehicle *veh) {
+    size_t n = veh->engine_count;
+    veh->call_free = veh->def.kind == RBL_VEHICLE_MOTORCYCLE && veh->def.brake_exponent == 2.0 && n >= 2;
+    if (!veh->call_free) return;
+    double t = 102.4;
+    while (t * 10.0 < 1024.0) t = nextafter(t, INFINITY);
+    while (nextafter(t, -INFINITY) * 10.0 >= 1024.0) t = nextafter(t, -INFINITY);
+    veh->bucket_vmax = rbl_min(veh->engine_v[n - 1], t);
+}
+
+/* The force (and gear, rpm) on the segment lo of the table at v. */
+static inline double engine_segment_force(const rbl_vehicle *veh, size_t lo, double v, int *gear, double *rpm) {
     int g = veh->engine_gear[lo];
     double f = veh->engine_f[lo] + veh->engine_slope[lo] * (v - veh->engine_v[lo]);
     if (gear) *gear = g;
     if (rpm) *rpm = g ? v * veh->rpm_per_v[g - veh->def.first_gear] : 0.0;
     return f;
+}
+
+/* The force at a speed in the buckets (engine_in_buckets): the bucket's first segment, then forward. No calls,
+ * so that the envelope's bounds around it stay in registers. */
+static inline double engine_bucket_force(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+    size_t n = veh->engine_count;
+    /* (the bucket from the scaled speed: below 1024, so it fits an int) */
+    size_t lo = veh->bucket[(int)(v * 10.0)];
+    while (lo + 2 < n && veh->engine_v[lo + 1] <= v) ++lo;
+    return engine_segment_force(veh, lo, v, gear, rpm);
+}
+
+static inline double engine_force_at(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+    if (engine_in_buckets(veh, v)) return engine_bucket_force(veh, v, gear, rpm);
+    size_t n = veh->engine_count;
+    if (n < 2 || v < 0.0 || v >= veh->engine_v[n - 1]) return engine_outside(veh, v, gear, rpm);
+    return engine_segment_force(veh, engine_search(veh, v), v, gear, rpm);
+}
+
+double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, double *rpm) {
+    return engine_force_at(veh, v, gear, rpm);
 }
 
 double rbl_vehicle_resistance(const rbl_vehicle *veh, double v, double g_tilde) {
@@ -322,8 +373,13 @@ void rbl_vehicle_loads(const rbl_vehicle *veh, double v, double g_tilde, double 
 /* The two sides of the motorcycle's bounds; the traction side needs the engine force f_eng (the braking
  * side does not: pass f_eng < 0 when only ax_min is wanted, ax_max is then meaningless). Returns 0 when
  * infeasible (contact loss or |ay~| beyond the lateral limit), with both bounds at the coasting point. */
-static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, double f_eng, double *ax_max,
-                      double *ax_min, rbl_limit *limit_max, rbl_limit *limit_min) {
+/* (1 - |r|^p)^(1/p), the braking ellipse's shrink for p != 2: out of line, since a call inside moto_sides made
+ * it keep its values in saved registers on every evaluation */
+static RBL_NOINLINE double brake_shrink(double ar, double p) { return pow(1.0 - pow(ar, p), 1.0 / p); }
+
+/* (ellipse: 1 when the caller knows the braking exponent is 2, so that the evaluation makes no call) */
+static inline int moto_sides_at(const rbl_vehicle *veh, double v, double gt, double ay, double f_eng, double *ax_max,
+                                double *ax_min, rbl_limit *limit_max, rbl_limit *limit_min, int ellipse) {
     const rbl_vehicle_def *d = &veh->def;
     double m = d->mass, h = d->cog_height, b = d->cog_rear, hp = d->cop_height;
     double im = veh->inv_mass, ih = veh->inv_cog_height, iw = veh->inv_wheelbase;
@@ -346,7 +402,7 @@ static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, do
     *limit_min = fric < s0 ? RBL_LIMIT_GRIP : RBL_LIMIT_STOPPIE;
     if (fb0 < 0.0) fb0 = 0.0;
     double p = d->brake_exponent;
-    double shrink = ar >= 1.0 ? 0.0 : (p == 2.0 ? k : pow(1.0 - pow(ar, p), 1.0 / p));
+    double shrink = ar >= 1.0 ? 0.0 : (ellipse || p == 2.0 ? k : brake_shrink(ar, p));
     double amin = -(fb0 * shrink + fd + frr) * im;
     *ax_min = amin;
     if (f_eng < 0.0) return 1;
@@ -379,11 +435,22 @@ static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, do
     return 1;
 }
 
+static int moto_sides(const rbl_vehicle *veh, double v, double gt, double ay, double f_eng, double *ax_max,
+                      double *ax_min, rbl_limit *limit_max, rbl_limit *limit_min) {
+    return moto_sides_at(veh, v, gt, ay, f_eng, ax_max, ax_min, limit_max, limit_min, 0);
+}
+
+/* 1 where the motorcycle's bounds at v need no call (the profile's inner loop): the braking ellipse (p = 2)
+ * and, for the traction side (side > 0), a speed in the engine table's buckets. */
+static inline int moto_call_free(const rbl_vehicle *veh, int side, double v) {
+    return veh->call_free && (side <= 0 || (v >= 0.0 && v < veh->bucket_vmax));
+}
+
 static void bounds_motorcycle(const rbl_vehicle *veh, double v, double gt, double ay, rbl_bounds *o) {
     const rbl_vehicle_def *d = &veh->def;
     o->drag_force = veh->drag_half * v * v;
     o->rolling_force = d->rolling_coeff * d->mass * gt;
-    o->engine_force = rbl_vehicle_engine_force(veh, v, &o->gear, &o->engine_rpm);
+    o->engine_force = engine_force_at(veh, v, &o->gear, &o->engine_rpm);
     o->feasible = moto_sides(veh, v, gt, ay, o->engine_force, &o->ax_max, &o->ax_min, &o->limit_max, &o->limit_min);
     if (gt < d->contact_min)
         o->n_front = o->n_rear = 0.0;
@@ -556,10 +623,12 @@ void rbl_vehicle_bounds(const rbl_vehicle *veh, double v, double g_tilde, double
     }
 }
 
-double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g_tilde, double ay_tilde,
-                            rbl_limit *limit, int *feasible, int *clamped) {
+/* The general case of rbl_vehicle_ax_bound: out of line, so that the common one below makes no call and keeps its
+ * values in registers (it is most of a motorcycle's lap). */
+static RBL_NOINLINE double ax_bound_general(const rbl_vehicle *veh, int side, double v, double g_tilde, double ay_tilde,
+                                            rbl_limit *limit, int *feasible, int *clamped) {
     if (veh->def.kind == RBL_VEHICLE_MOTORCYCLE) {
-        double f = side > 0 ? rbl_vehicle_engine_force(veh, v, NULL, NULL) : -1.0;
+        double f = side > 0 ? engine_force_at(veh, v, NULL, NULL) : -1.0;
         double amax = 0.0, amin = 0.0;
         rbl_limit lmax = RBL_LIMIT_NONE, lmin = RBL_LIMIT_NONE;
         int feas = moto_sides(veh, v, g_tilde, ay_tilde, f, &amax, &amin, &lmax, &lmin);
@@ -576,13 +645,32 @@ double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g
     return side > 0 ? b.ax_max : b.ax_min;
 }
 
+double rbl_vehicle_ax_bound(const rbl_vehicle *veh, int side, double v, double g_tilde, double ay_tilde,
+                            rbl_limit *limit, int *feasible, int *clamped) {
+    if (!moto_call_free(veh, side, v)) return ax_bound_general(veh, side, v, g_tilde, ay_tilde, limit, feasible, clamped);
+    /* the general case's motorcycle branch, with the engine force from the buckets and the ellipse's shrink: the
+     * same numbers */
+    double f = side > 0 ? engine_bucket_force(veh, v, NULL, NULL) : -1.0;
+    double amax = 0.0, amin = 0.0;
+    rbl_limit lmax = RBL_LIMIT_NONE, lmin = RBL_LIMIT_NONE;
+    int feas = moto_sides_at(veh, v, g_tilde, ay_tilde, f, &amax, &amin, &lmax, &lmin, 1);
+    if (feasible) *feasible = feas;
+    if (clamped) *clamped = 0;
+    if (limit) *limit = side > 0 ? lmax : lmin;
+    return side > 0 ? amax : amin;
+}
+
 void rbl_vehicle_ax_range(const rbl_vehicle *veh, double v, double g_tilde, double ay_tilde, double *ax_min,
                           double *ax_max, rbl_limit *limit_min, rbl_limit *limit_max, int *feasible, int *clamped) {
     rbl_limit lmax = RBL_LIMIT_NONE, lmin = RBL_LIMIT_NONE;
     int feas, cl = 0;
-    if (veh->def.kind == RBL_VEHICLE_MOTORCYCLE) {
-        /* the braking side does not depend on the engine force: one moto_sides gives both */
-        double f = rbl_vehicle_engine_force(veh, v, NULL, NULL);
+    if (moto_call_free(veh, 1, v)) {
+        /* the braking side does not depend on the engine force: one moto_sides gives both (here without a call,
+         * as in rbl_vehicle_ax_bound) */
+        double f = engine_bucket_force(veh, v, NULL, NULL);
+        feas = moto_sides_at(veh, v, g_tilde, ay_tilde, f, ax_max, ax_min, &lmax, &lmin, 1);
+    } else if (veh->def.kind == RBL_VEHICLE_MOTORCYCLE) {
+        double f = engine_force_at(veh, v, NULL, NULL);
         feas = moto_sides(veh, v, g_tilde, ay_tilde, f, ax_max, ax_min, &lmax, &lmin);
     } else {
         rbl_bounds b;
@@ -652,12 +740,9 @@ double rbl_vehicle_speed_limit(const rbl_vehicle *veh, const rbl_path_point *pt,
     if (d->kind == RBL_VEHICLE_MOTORCYCLE) {
         /* the limiter in top gear is a speed cap: beyond it there is no drive force at all, and a bang-bang
          * right-hand side there would make the integrators chatter */
-        if (d->gear_count > 0 && d->torque_count > 0) {
-            double v_limiter = veh->rpm_max * RBL_PI / 30.0 * d->wheel_radius / veh->overall[d->gear_count - 1];
-            if (v_limiter < cap) {
-                cap = v_limiter;
-                lim = RBL_LIMIT_TOP_SPEED;
-            }
+        if (d->gear_count > 0 && d->torque_count > 0 && veh->v_limiter < cap) {
+            cap = veh->v_limiter;
+            lim = RBL_LIMIT_TOP_SPEED;
         }
         double umax = cap * cap;
         double c1 = pt->kappa_g - d->mu_y * pt->kappa_n, r1 = d->mu_y * pt->g_nu + pt->g_b;

@@ -524,8 +524,8 @@ static int stalled(const rbl_optimize_result *res) { return strstr(res->stop_rea
  * see the same function); then phase 2, local differences (banded Newton and diagonal candidates) at the
  * objective's Level from its line: they step across the kinks of the lap time (a curve meeting V_lim, the
  * governing curve changing) where the exact gradient stalls, and see the jerk Levels. At a jerk Level phase 2
- * runs in rounds with phase 1 while they gain. At Level 0 it runs only after a stall on a kink, for at most 10
- * iterations (with polish also 5 after phase 1 met its tolerance; one costs about 2K local re-evaluations: 3 s
+ * runs in rounds with phase 1 while they gain. At Level 0 it runs only after a stall on a kink in the finest
+ * stage, for at most 10 iterations (with polish also 5 after phase 1 met its tolerance; one costs about 2K local re-evaluations: 3 s
  * on Bathurst's table vehicle), and phase 1 resumes after it while it gains, up to 20 times. Without the
  * adjoint, phase 2 alone. */
 rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_result *res, rbl_error *err) {
@@ -586,6 +586,10 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
         /* phase 1 met its tolerance (not a kink): done, unless asked to polish (the local differences gain
          * little for much: Bathurst 124.948 s in 17 s of CPU, polished 124.575 s in 100 s) */
         if (!stalled(res) && !o->polish) break;
+        /* a coarse stage's line is only the next stage's start, and that stage crosses its own kinks: the
+         * local differences there cost more than they gain (Bathurst, after the minimum-curvature start became
+         * the faster of two forms: 124.657 s in 35 s of CPU with them, 124.779 s in 18 s without) */
+        if (w->cons_per > 2 && !o->polish) break;
         /* Level 0: a few iterations of local differences (across the kink where phase 1 stalled, or out of the
          * slow region where its steps became too small to count), then phase 1 again while they gain */
         phase_init(&ds, w, RBL_JERK_NONE, 0);

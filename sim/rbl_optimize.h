@@ -82,9 +82,10 @@ typedef struct rbl_optimize_options {
                             * line of the finest stage's spline (farther than 1 mm from its fit: a perturbed or
                             * foreign line; a line written at the same options is refined in one stage) */
     int polish;            /* 1: at Level 0, local-difference iterations also after the adjoint phase met its
-                            * tolerance, and its rounds while they gain (default 0: only across a kink where the
-                            * adjoint phase stalled; Bathurst 124.948 s in 17 s of CPU, polished 124.575 s in
-                            * 100 s; Mugello 126.046 s in 2.6 s, polished 126.020 s in 5.5 s) */
+                            * tolerance, and its rounds while they gain, in every stage (default 0: only across a
+                            * kink where the finest stage's adjoint phase stalled; Bathurst 124.779 s in 18 s of
+                            * CPU, polished 124.575 s in 100 s; Mugello 126.058 s in 2.9 s, polished 126.020 s in
+                            * 5.5 s) */
     /* progress: called with iteration 0 at the start of the descent, then after every accepted iteration, when
      * non-NULL (lap_time at the objective's Level on
      * the station grid, step = the largest control-point move in m, seconds since the start) */

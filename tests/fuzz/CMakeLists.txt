@@ -4,12 +4,13 @@
 #    builds alike.
 #  - -DRBL_FUZZ=ON with clang (CC=clang CXX=clang++): fuzz_<name> libFuzzer binaries under ASan+UBSan, and the
 #    developers' target `fuzz` (RBL_FUZZ_SECONDS per harness, default 600); .ci/test runs 30 s of each.
-set(RBL_FUZZ_HARNESSES csv ribbon edges vehicle npy)
+set(RBL_FUZZ_HARNESSES csv ribbon edges vehicle npy xyline)
 set(RBL_FUZZ_LIBS_csv rbl_base)
 set(RBL_FUZZ_LIBS_ribbon rbl_road rbl_profile)
 set(RBL_FUZZ_LIBS_edges rbl_road)
 set(RBL_FUZZ_LIBS_vehicle rbl_vehicle)
 set(RBL_FUZZ_LIBS_npy rbl_vehicle)
+set(RBL_FUZZ_LIBS_xyline rbl_road rbl_profile)
 
 foreach(h ${RBL_FUZZ_HARNESSES})
   add_executable(fuzz_replay_${h} fuzz_${h}.c fuzz_replay.c)

@@ -9,7 +9,7 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:allocator_m
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 status=0
 mkdir -p "$work"
-for h in csv ribbon edges vehicle npy; do
+for h in csv ribbon edges vehicle npy xyline; do
   rm -rf "$work/$h"; mkdir -p "$work/$h/corpus" "$work/$h/artifacts" "$work/$h/tmp"
   cp "$here/corpus/$h/"* "$work/$h/corpus/" 2> /dev/null
   cp "$here/regressions/$h/"* "$work/$h/corpus/" 2> /dev/null

@@ -102,32 +102,7 @@ static rbl_status write_summary(const char *file, const rbl_sim_run *run, const 
     rbl_json_begin(&t);
     rbl_sim_summary_json(&t, run, lap);
     rbl_json_string(&t, "lap_time_evaluator", evaluator);
-    rbl_json_number(&t, "optimizer_lap_time_s", res->lap_time);
-    rbl_json_string(&t, "optimizer_evaluator", "station grid");
-    rbl_json_number(&t, "centreline_lap_time_s", res->centreline_lap_time);
-    rbl_json_number(&t, "mincurv_lap_time_s", res->mincurv_lap_time);
-    rbl_text_printf(&t, ",\n  \"starts\": [");
-    for (int k = 0; k < res->start_count; ++k)
-        rbl_text_printf(&t, "%s{\"name\": \"%s\", \"lap_time_s\": %.6f, \"min_clearance_m\": %.4f, \"feasible\": %s}",
-                        k ? ", " : "", res->starts[k].name, res->starts[k].lap_time, res->starts[k].min_clearance,
-                        res->starts[k].feasible ? "true" : "false");
-    rbl_text_printf(&t, "]");
-    rbl_json_string(&t, "start_used", res->start_index >= 0 ? res->starts[res->start_index].name : "");
-    rbl_json_string(&t, "returned", res->returned_start >= 0 ? res->starts[res->returned_start].name : "descent");
-    rbl_json_int(&t, "iterations", res->iterations);
-    rbl_json_int(&t, "laps_evaluated", res->laps_evaluated);
-    rbl_json_int(&t, "local_evaluations", res->local_evaluations);
-    rbl_json_number(&t, "min_clearance_m", br->min_clearance);
-    rbl_json_int(&t, "boundary_violations", (long)br->interval_count);
-    rbl_json_bool(&t, "converged", res->converged);
-    rbl_json_string(&t, "stop_reason", res->stop_reason);
-    rbl_json_number(&t, "margin_m", res->margin);
-    rbl_json_int(&t, "control_points", (long)res->knot_count);
-    rbl_json_number(&t, "control_point_spacing_m", res->line_spacing);
-    rbl_json_int(&t, "spline_degree", res->spline_degree);
-    rbl_json_int(&t, "boundary_tightening_rounds", res->boundary_rounds);
-    rbl_json_string(&t, "warning", res->warning);
-    rbl_json_number(&t, "seconds", res->seconds);
+    rbl_sim_optimize_json(&t, res, br);
     rbl_json_end(&t);
     rbl_status stt = rbl_text_write(&t, file, err);
     rbl_text_free(&t);

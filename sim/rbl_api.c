@@ -392,23 +392,6 @@ ribbonlap_optimize_options ribbonlap_optimize_options_default(void) {
     return o;
 }
 
-/* The optimiser's summary members, as 'ribbonlap optimize --summary' writes them. */
-static void optimize_summary(rbl_text *t, const rbl_optimize_result *res, const rbl_boundary_report *br) {
-    rbl_json_number(t, "optimizer_lap_time_s", res->lap_time);
-    rbl_json_number(t, "centreline_lap_time_s", res->centreline_lap_time);
-    rbl_json_number(t, "mincurv_lap_time_s", res->mincurv_lap_time);
-    rbl_json_int(t, "iterations", res->iterations);
-    rbl_json_int(t, "laps_evaluated", res->laps_evaluated);
-    rbl_json_number(t, "min_clearance_m", br->min_clearance);
-    rbl_json_int(t, "boundary_violations", (long)br->interval_count);
-    rbl_json_bool(t, "converged", res->converged);
-    rbl_json_string(t, "stop_reason", res->stop_reason);
-    rbl_json_number(t, "margin_m", res->margin);
-    rbl_json_int(t, "control_points", (long)res->knot_count);
-    rbl_json_string(t, "warning", res->warning);
-    rbl_json_number(t, "seconds", res->seconds);
-}
-
 /* The given start's offsets at the stations of run's path (model sign), malloc'd into *init_n. */
 static rbl_status start_offsets(const ribbonlap_road *road, const ribbonlap_vehicle *vehicle,
                                 const ribbonlap_path *init, const rbl_sim_inputs *in, const rbl_sim_run *run,
@@ -473,7 +456,7 @@ ribbonlap_status ribbonlap_optimize(const ribbonlap_road *road, const ribbonlap_
         rbl_text t;
         rbl_text_init(&t);
         lap_summary(&t, &run, rbl_profile_lap(run.profile), evaluator, res.seconds);
-        optimize_summary(&t, &res, &br);
+        rbl_sim_optimize_json(&t, &res, &br);
         rs = finish(&run, &t, 0, NULL, NULL, NULL, out, e);
     }
     run_release(&run);

@@ -12,6 +12,8 @@
 #include <string.h>
 
 #include "rbl_csv.h"
+#include "rbl_fcl.h"
+#include "rbl_optimize.h"
 #include "rbl_vehicle_keys.h"
 
 void rbl_sim_inputs_default(rbl_sim_inputs *in) {
@@ -275,6 +277,35 @@ void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *la
         first = 0;
     }
     rbl_text_printf(t, "}");
+}
+
+void rbl_sim_optimize_json(rbl_text *t, const rbl_optimize_result *res, const rbl_boundary_report *br) {
+    rbl_json_number(t, "optimizer_lap_time_s", res->lap_time);
+    rbl_json_string(t, "optimizer_evaluator", "station grid");
+    rbl_json_number(t, "centreline_lap_time_s", res->centreline_lap_time);
+    rbl_json_number(t, "mincurv_lap_time_s", res->mincurv_lap_time);
+    rbl_text_printf(t, ",\n  \"starts\": [");
+    for (int k = 0; k < res->start_count; ++k)
+        rbl_text_printf(t, "%s{\"name\": \"%s\", \"lap_time_s\": %.6f, \"min_clearance_m\": %.4f, \"feasible\": %s}",
+                        k ? ", " : "", res->starts[k].name, res->starts[k].lap_time, res->starts[k].min_clearance,
+                        res->starts[k].feasible ? "true" : "false");
+    rbl_text_printf(t, "]");
+    rbl_json_string(t, "start_used", res->start_index >= 0 ? res->starts[res->start_index].name : "");
+    rbl_json_string(t, "returned", res->returned_start >= 0 ? res->starts[res->returned_start].name : "descent");
+    rbl_json_int(t, "iterations", res->iterations);
+    rbl_json_int(t, "laps_evaluated", res->laps_evaluated);
+    rbl_json_int(t, "local_evaluations", res->local_evaluations);
+    rbl_json_number(t, "min_clearance_m", br->min_clearance);
+    rbl_json_int(t, "boundary_violations", (long)br->interval_count);
+    rbl_json_bool(t, "converged", res->converged);
+    rbl_json_string(t, "stop_reason", res->stop_reason);
+    rbl_json_number(t, "margin_m", res->margin);
+    rbl_json_int(t, "control_points", (long)res->knot_count);
+    rbl_json_number(t, "control_point_spacing_m", res->line_spacing);
+    rbl_json_int(t, "spline_degree", res->spline_degree);
+    rbl_json_int(t, "boundary_tightening_rounds", res->boundary_rounds);
+    rbl_json_string(t, "warning", res->warning);
+    rbl_json_number(t, "seconds", res->seconds);
 }
 
 rbl_status rbl_sim_mkdir(const char *dir, rbl_error *err) {

@@ -101,6 +101,12 @@ rbl_status rbl_sim_run_lap(rbl_sim_run *run, const char *cmd, FILE *warn, const 
 /* The summary's members (lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings, ...)
  * appended to a JSON object the caller opened with rbl_json_begin. */
 void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *lap);
+/* The optimiser's members of a summary (optimizer_lap_time_s, every start tried, the work done, the boundary
+ * check, the stop reason, ...), appended after rbl_sim_summary_json: one list for 'ribbonlap optimize
+ * --summary' and ribbonlap_optimize's result, so that the two say the same. */
+struct rbl_optimize_result;
+struct rbl_boundary_report;
+void rbl_sim_optimize_json(rbl_text *t, const struct rbl_optimize_result *res, const struct rbl_boundary_report *br);
 
 /* Plots of one lap into dir (created if missing), in the options' format and units: <prefix>_speed (with
  * lean, gear, engine speed and active limit), _map, _map_gear, _map_limit, _gg (with the envelope), _loads,

@@ -368,6 +368,12 @@ void rbl_csv_writer_row(rbl_csv_writer *w, const double *values, int precise) {
     if (fputc('\n', w->file) == EOF) w->failed = 1;
 }
 
+double rbl_csv_as_written(double x) {
+    char text[40];
+    snprintf(text, sizeof text, "%.9g", x);
+    return strtod(text, NULL);
+}
+
 void rbl_csv_writer_line(rbl_csv_writer *w, const char *text) {
     if (!w->file) return;
     if (fputs(text, w->file) == EOF || fputc('\n', w->file) == EOF) w->failed = 1;

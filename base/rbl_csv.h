@@ -81,6 +81,8 @@ rbl_status rbl_csv_writer_open(rbl_csv_writer *w, const char *path, const char *
 /* Write one row of column_count numbers (printed with %.17g when precise != 0, else %.9g). Errors are
  * remembered for the commit. */
 void rbl_csv_writer_row(rbl_csv_writer *w, const double *values, int precise);
+/* x as a row that is not precise holds it (%.9g), read back: what a reader of the file gets. */
+double rbl_csv_as_written(double x);
 
 /* Write a raw, already formatted line (a comment, a header); the newline is added. */
 void rbl_csv_writer_line(rbl_csv_writer *w, const char *text);

@@ -40,6 +40,7 @@ rbl_path_options rbl_path_options_default(void) {
 
 const rbl_path_stations *rbl_path_get(const rbl_path *p) { return &p->st; }
 const rbl_road *rbl_path_road(const rbl_path *p) { return p->road; }
+rbl_path_options rbl_path_get_options(const rbl_path *p) { return p->opt; }
 
 void rbl_path_destroy(rbl_path *p) {
     if (!p) return;

@@ -127,6 +127,8 @@ typedef struct rbl_path_coefs {
 void rbl_path_station_coefs(const rbl_path *path, size_t i, double n, double dn, double ddn, rbl_path_coefs *out);
 /* The road the path lies on (the pointer given to rbl_path_create). */
 const rbl_road *rbl_path_road(const rbl_path *path);
+/* The options the path was made with (its step as given, before the rounding to whole steps per lap). */
+rbl_path_options rbl_path_get_options(const rbl_path *path);
 
 /* Read a path file: ribbonlap's own (s_m, n_m), TUM's racing line (s_opt, n_opt) or a generic s,n; n in the
  * file is positive to the LEFT (§0.5) and is returned in the internal sign (> 0 right). On success *s and *n

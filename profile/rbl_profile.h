@@ -179,6 +179,11 @@ void rbl_lap_channel_row(const rbl_lap *lap, const rbl_path *path, size_t i, dou
 /* Write all channels of lap (from a profile on path) at every station to file (atomic CSV, file signs of
  * docs/model.md §0.5; docs/channels.md lists the columns). RBL_ERR_IO when file cannot be written. */
 rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, const char *file, rbl_error *err);
+/* Put path at its line as the channel file gives it back: s, n, n' and n'' at the written digits
+ * (rbl_csv_as_written), rebuilt as a reader of that file rebuilds it (rbl_path_set_hermite), so that a lap on
+ * path next gives, bit for bit, what a lap on the written line gives (the line itself differs from it at the
+ * 9th digit, which can move a marginal station in or out of a warning, or a CVODE event). RBL_ERR_NOMEM. */
+rbl_status rbl_path_round_to_channels(rbl_path *path, rbl_error *err);
 
 #ifdef __cplusplus
 }

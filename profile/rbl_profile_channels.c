@@ -2,6 +2,7 @@
 #include "rbl_profile_internal.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "rbl_csv.h"
@@ -71,6 +72,24 @@ rbl_status rbl_lap_write_channels(const rbl_lap *lap, const rbl_path *path, cons
         rbl_csv_writer_row(&w, row, 0);
     }
     return rbl_csv_writer_commit(&w, err);
+}
+
+rbl_status rbl_path_round_to_channels(rbl_path *path, rbl_error *err) {
+    const rbl_path_stations *st = rbl_path_get(path);
+    size_t N = st->count;
+    double *buf = malloc(4 * N * sizeof *buf);
+    if (!buf) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    double *s = buf, *n = buf + N, *dn = buf + 2 * N, *ddn = buf + 3 * N;
+    /* (the file's offsets are positive to the left: the sign flips on the way out and back, exactly) */
+    for (size_t i = 0; i < N; ++i) {
+        s[i] = rbl_csv_as_written(st->s[i]);
+        n[i] = -rbl_csv_as_written(-st->n[i]);
+        dn[i] = -rbl_csv_as_written(-st->dn[i]);
+        ddn[i] = -rbl_csv_as_written(-st->ddn[i]);
+    }
+    rbl_path_set_hermite(path, s, n, dn, ddn, N);
+    free(buf);
+    return RBL_OK;
 }
 
 /* The channels of the lap from its speeds and accelerations (docs/model.md §5.5 item 4), after a run: the

@@ -39,6 +39,8 @@ static const char *const help =
     "                         line goes through them too unless it is a line of the finest spline, e.g. one written\n"
     "                         at the same options, which is refined in one stage); --single-stage: 0;\n"
     "                         --coarse-to-fine: the default\n"
+    "  --coarse-step M        station spacing of the coarse stages (default 4 m; their line is only the next stage's\n"
+    "                         start; the finest stage runs on --step); 0: every stage on --step\n"
     "  --init-stages          an --init line through the coarse stages always; --init-warm: never (one stage)\n"
     "  --hessian-every N      iterations between banded-Hessian estimates for the Newton candidate (default 5;\n"
     "                         0: diagonal steps with momentum only)\n"
@@ -119,8 +121,9 @@ static void print_result(const rbl_lap *lap, const rbl_optimize_result *res, con
                res->starts[k].min_clearance, res->starts[k].feasible ? "feasible" : "touches a wall",
                k == res->start_index ? "  <- descent started here" : (k == res->returned_start ? "  <- returned" : ""));
     if (res->first_stage_iterations)
-        printf("first stage (%s): %d iterations to %.4f s (grid); its line is the start \"given\" below\n",
-               first_stage, res->first_stage_iterations, res->first_stage_lap_time);
+        printf("first stage (%s, stations every %.2f m): %d iterations to %.4f s (grid, there); its line is the "
+               "start \"given\" below\n",
+               first_stage, res->coarse_step, res->first_stage_iterations, res->first_stage_lap_time);
     printf("%d iterations, %ld laps + %ld local evaluations, %.2f s: %s\n", res->iterations, res->laps_evaluated,
            res->local_evaluations, res->seconds, res->stop_reason);
     printf("boundaries  min clearance %.3f m, %zu violation interval(s); margin %.3f m, %zu control points every %.2f m "
@@ -146,6 +149,7 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
         rbl_args_double(a, "lbfgs", 10, 0, 64, &lbm, &err) ||
         rbl_args_double(a, "degree", 0, 0, 4, &degree, &err) ||
         rbl_args_double(a, "coarse-stages", rbl_optimize_options_default().coarse_to_fine, 0, 4, &coarse, &err) ||
+        rbl_args_double(a, "coarse-step", rbl_optimize_options_default().coarse_step, 0.0, 20.0, &oo->coarse_step, &err) ||
         rbl_args_double(a, "step", 1.0, 0.1, 10.0, &in->path.step, &err))
         return rbl_cli_fail(&err);
     if (!rbl_args_get(a, "margin")) oo->margin = -1.0;
@@ -216,7 +220,7 @@ static rbl_status write_report(const char *report, const rbl_sim_run *run, const
 
 int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
-                                       "hessian-every", "lbfgs", "coarse-stages", "degree", "o", "summary", "plot-dir", "plot-format", "set",
+                                       "hessian-every", "lbfgs", "coarse-stages", "coarse-step", "degree", "o", "summary", "plot-dir", "plot-format", "set",
                                        "units", "sectors", "report", NULL};
     static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", "polish", "init-stages", "init-warm", NULL};
     rbl_args a;
@@ -289,6 +293,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     /* the final evaluation, as 'lap --path' runs it on the written line, and the boundary check on it */
     const char *evaluator = "CVODE";
     double t_final = rbl_seconds();
+    if (!stt) stt = rbl_path_round_to_channels(run.path, &err);
     if (!stt) stt = rbl_sim_run_lap(&run, "optimize", stderr, &evaluator, &err);
     t_final = rbl_seconds() - t_final; /* the summary's time: this final lap, as 'lap' reports its own */
     const rbl_lap *lap = rbl_profile_lap(run.profile);

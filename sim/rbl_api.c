@@ -442,6 +442,7 @@ ribbonlap_status ribbonlap_optimize(const ribbonlap_road *road, const ribbonlap_
     if (!st) st = rbl_optimize(run.road, run.vehicle, run.path, init_n, &oo, NULL, &res, &err);
     free(init_n);
     const char *evaluator = "CVODE";
+    if (!st) st = rbl_path_round_to_channels(run.path, &err);
     if (!st) st = rbl_sim_run_lap(&run, "optimize", NULL, &evaluator, &err);
     rbl_boundary_report br;
     if (!st) st = rbl_boundary_check(run.road, run.path, rbl_profile_lap(run.profile), run.vehicle, &br, &err);

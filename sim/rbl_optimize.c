@@ -37,6 +37,7 @@ rbl_optimize_options rbl_optimize_options_default(void) {
     o.coarse_to_fine = 2;
     o.lbfgs_memory = 10;
     o.gradient = RBL_GRADIENT_ADJOINT;
+    o.coarse_step = 4.0;
     return o;
 }
 
@@ -581,8 +582,45 @@ static rbl_status two_stages(const rbl_road *road, const rbl_vehicle *veh, rbl_p
         o2.init = RBL_INIT_GIVEN;
         stt = optimize_at(road, veh, path, line, NULL, &o2, 2, n_out, res, err);
         add_first_stage(res, &r1, r1.iterations, t0);
+        res->coarse_step = r1.coarse_step;
     }
     free(line);
+    return stt;
+}
+
+static rbl_status chain(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
+                        const double *extra_n, const rbl_optimize_options *o, int cons_per, int levels,
+                        double *n_out, rbl_optimize_result *res, rbl_error *err);
+
+/* n at dst's stations (into out, dst's station count) from n_src at src's, through the periodic cubic spline
+ * that rbl_path_set_line builds; dst is left holding that line. */
+static rbl_status resample(const rbl_path *src, const double *n_src, rbl_path *dst, double *out, rbl_error *err) {
+    const rbl_path_stations *a = rbl_path_get(src);
+    rbl_status stt = rbl_path_set_line(dst, a->s, n_src, a->count, err);
+    if (!stt) memcpy(out, rbl_path_get(dst)->n, rbl_path_get(dst)->count * sizeof *out);
+    return stt;
+}
+
+/* The coarse stages (chain at o, levels of them) on stations o->coarse_step apart: a path of their own over
+ * the same road with the caller's path options but the step, the start resampled onto it and their line
+ * resampled back into n_out (path's stations). */
+static rbl_status coarse_on_own_stations(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path,
+                                         const double *init_n, const rbl_optimize_options *o, int cons_per,
+                                         int levels, double *n_out, rbl_optimize_result *res, rbl_error *err) {
+    rbl_path_options po = rbl_path_get_options(path);
+    po.step = o->coarse_step;
+    rbl_path *cp = NULL;
+    rbl_status stt = rbl_path_create(road, NULL, NULL, 0, &po, &cp, err);
+    if (stt) return stt;
+    size_t Nc = rbl_path_get(cp)->count;
+    double *buf = malloc(2 * Nc * sizeof *buf);
+    if (!buf) stt = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    if (!stt && init_n) stt = resample(path, init_n, cp, buf, err);
+    if (!stt) stt = chain(road, veh, cp, init_n ? buf : NULL, NULL, o, cons_per, levels, buf + Nc, res, err);
+    if (!stt) stt = resample(cp, buf + Nc, path, n_out, err);
+    if (!stt) res->coarse_step = rbl_path_get(cp)->ds;
+    free(buf);
+    rbl_path_destroy(cp);
     return stt;
 }
 
@@ -603,12 +641,17 @@ static rbl_status chain(const rbl_road *road, const rbl_vehicle *veh, rbl_path *
     oc.knot_spacing = 2.0 * o->knot_spacing;
     oc.max_iterations = o->max_iterations / 2;
     rbl_optimize_result r1;
-    rbl_status stt = chain(road, veh, path, init_n, NULL, &oc, 2 * cons_per, levels - 1, line, &r1, err);
+    /* (on stations of their own when they are coarser than the path's: a coarse stage's line is only the next
+     * stage's start) */
+    rbl_status stt = o->coarse_step >= 1.5 * st->ds
+                         ? coarse_on_own_stations(road, veh, path, init_n, &oc, 2 * cons_per, levels - 1, line, &r1, err)
+                         : chain(road, veh, path, init_n, NULL, &oc, 2 * cons_per, levels - 1, line, &r1, err);
     if (!stt) {
         rbl_optimize_options o2 = *o;
         o2.init = RBL_INIT_GIVEN;
         stt = optimize_at(road, veh, path, line, extra_n, &o2, cons_per, n_out, res, err);
         add_first_stage(res, &r1, r1.iterations + r1.first_stage_iterations, t0);
+        res->coarse_step = r1.coarse_step > 0.0 ? r1.coarse_step : st->ds;
     }
     free(line);
     return stt;

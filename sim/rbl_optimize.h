@@ -81,6 +81,13 @@ typedef struct rbl_optimize_options {
                             * always, -1 never (refined in one stage, a warm start), 0 (default) when it is not a
                             * line of the finest stage's spline (farther than 1 mm from its fit: a perturbed or
                             * foreign line; a line written at the same options is refined in one stage) */
+    double coarse_step;    /* m, the station spacing of the coarse stages (default 4): where it is coarser than the
+                            * path's (by half a station or more) they run on a path of their own with that spacing
+                            * over the same road, and their line is resampled onto the path for the finest stage,
+                            * which runs on the path's own stations; 0: every stage on the path's stations. A
+                            * coarse stage's line is only the next stage's start: from 4 m stations the finest
+                            * stage ended as fast or faster on Mugello and Catalunya at Levels 0 and 1 and on Laguna
+                            * Seca at Level 1 (Laguna Seca Level 0 0.1 % slower), for 0.47-0.82 of the CPU time */
     int polish;            /* 1: at Level 0, local-difference iterations also after the adjoint phase met its
                             * tolerance, and its rounds while they gain, in every stage (default 0: only across a
                             * kink where the finest stage's adjoint phase stalled; Bathurst 124.779 s in 18 s of
@@ -133,6 +140,7 @@ typedef struct rbl_optimize_result {
     int boundary_rounds;   /* times the bounds were tightened where the body touched a wall (a fallback) */
     double line_spacing;   /* m, the control-point spacing actually used (length / knot_count) */
     char warning[160];     /* a fallback taken (a lap integrator that failed), or "" */
+    double coarse_step;    /* m, the station spacing the coarse stages ran on; 0 without coarse stages */
 } rbl_optimize_result;
 
 /* The B-spline line: control points c[knot_count] (internal sign, > 0 right); evaluates n, n', n'' at the

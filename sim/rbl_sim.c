@@ -304,6 +304,7 @@ void rbl_sim_optimize_json(rbl_text *t, const rbl_optimize_result *res, const rb
     rbl_json_number(t, "control_point_spacing_m", res->line_spacing);
     rbl_json_int(t, "spline_degree", res->spline_degree);
     rbl_json_int(t, "boundary_tightening_rounds", res->boundary_rounds);
+    rbl_json_number(t, "coarse_station_step_m", res->coarse_step);
     rbl_json_string(t, "warning", res->warning);
     rbl_json_number(t, "seconds", res->seconds);
 }

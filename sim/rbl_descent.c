@@ -317,6 +317,7 @@ typedef struct descent {
     rbl_jerk_level level; /* the Level of this phase's lap times (the line search's) */
     int adjoint;     /* 1: the adjoint gradient and the L-BFGS candidate alone */
     int polish;      /* 1: the second phase at a jerk Level (local differences, banded Newton and diagonal) */
+    int between;     /* 1 (phase 2 with the adjoint available): the adjoint gradient between Hessian estimates */
 } descent;
 
 /* One iteration: the gradient on a Level-0 baseline, the candidates, their line searches. *accepted = 1
@@ -425,9 +426,16 @@ static rbl_status iterate(opt_work *w, descent *ds, double *T, double *T_start, 
     if (stt) return stt;
     *T_start = *T;
     /* the gradient: the adjoint in phase 1, else local central differences (which also give the diagonal
-     * curvature for the diagonal candidate) */
+     * curvature for the diagonal candidate, and the Hessian's diagonal). In phase 2 the local differences run
+     * where the banded Hessian is estimated (every hessian_every iterations, and after a step that failed),
+     * the adjoint gradient of the same Level-0 lap between them, with the curvature of the last estimate:
+     * 2K local re-evaluations saved per iteration between (Mugello Level 1 126.719 s in 4.4 s of CPU against
+     * 126.800 s in 7.4 s, Catalunya 121.073 s in 4.7 s against 121.281 s in 7.1 s, Laguna Seca 93.186
+     * against 93.231 s in the same time) */
     int adjoint = ds->adjoint && adjoint_gradient(w);
-    if (!adjoint) gradient(w, w->o.fd_step, T0, w->curv, w->tp);
+    int between = !adjoint && ds->between && ds->newton_ok && ds->hess_age > 0 && ds->hess_age < w->o.hessian_every &&
+                  adjoint_gradient(w);
+    if (!adjoint && !between) gradient(w, w->o.fd_step, T0, w->curv, w->tp);
     double gmax = free_set(w);
     if (gmax == 0.0) {
         *stop = 1;
@@ -508,6 +516,7 @@ static rbl_status phase(opt_work *w, descent *ds, double *T, int *iterations, rb
 /* A fresh descent state for a phase at level. */
 static void phase_init(descent *ds, opt_work *w, rbl_jerk_level level, int adjoint) {
     memset(ds, 0, sizeof *ds);
+    ds->between = !adjoint;
     ds->hess_age = 1 << 20;
     ds->newton_ok = 1;
     ds->level = level;
@@ -536,6 +545,7 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
     int adjoint = o->lbfgs_memory > 0 && o->gradient == RBL_GRADIENT_ADJOINT && !rbl_path_get(w->path)->cog;
     if (!adjoint) {
         phase_init(&ds, w, o->jerk, 0);
+        ds.between = 0; /* (no adjoint: local differences throughout) */
         return phase(w, &ds, T, iterations, res, err);
     }
     rbl_status stt = RBL_OK;

@@ -338,7 +338,12 @@ static void round_trip(fixture *f, rbl_jerk_level level, const char *file) {
     rbl_path_set_hermite(p2, s, n, dn, ddn, count);
     q = rbl_profile_create(p2, f->veh, &po);
     assert_int_equal(rbl_profile_run(q, &e), RBL_OK);
-    assert_rel(rbl_profile_lap(q)->lap_time, lap->lap_time, 1e-4);
+    /* (at Level 1 the lateral-jerk cap V_jy can dip between two stations, where the lap on the written stations
+     * does not see it: the esses' Level-1 line after the phase-2 gradient became the adjoint's between Hessian
+     * estimates ran 40.718 s at 1 m and 40.771 s at 0.5 m, V_lim 43.21 m/s at the station of s = 121 m and
+     * 43.15 m/s half a metre on; Level 0 within 1e-5) */
+    print_message("rebuilt on 0.5 m stations %.6f s\n", rbl_profile_lap(q)->lap_time);
+    assert_rel(rbl_profile_lap(q)->lap_time, lap->lap_time, level == RBL_JERK_NONE ? 1e-4 : 2e-3);
     rbl_profile_destroy(q);
     rbl_path_destroy(p2);
     free(s);

@@ -47,7 +47,7 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->opt = opt ? *opt : rbl_profile_options_default();
     size_t n = rbl_path_get(path)->count;
     p->n = n;
-    enum { D = 32, I = 9 };
+    enum { D = 32, I = 10 };
     p->block = calloc(D * n, sizeof(double));
     p->iblock = calloc(I * n, sizeof(int));
     p->coefs = calloc(n, sizeof(coef));
@@ -73,6 +73,8 @@ rbl_profile *rbl_profile_create(const rbl_path *path, const rbl_vehicle *veh, co
     p->save_i = p->iblock + 5 * n; /* 3 n ints */
     p->save_d = b + 21 * n;        /* 7 n doubles */
     p->lim_l = p->iblock + 8 * n;
+    p->vlim_same = p->iblock + 9 * n;
+    p->vlim_key = -1;
     p->lap.count = n;
     if (prof_cv_setup(p) != 0) {
         rbl_profile_destroy(p);
@@ -100,6 +102,7 @@ void rbl_profile_set_vehicle(rbl_profile *p, const rbl_vehicle *veh) {
      * re-evaluations: every per-run array is rewritten by the run */
     p->veh = veh;
     p->base_valid = 0;
+    p->vlim_key = -1;
 }
 
 const rbl_lap *rbl_profile_lap(const rbl_profile *p) { return &p->lap; }
@@ -129,13 +132,22 @@ static rbl_status speed_limits(rbl_profile *p, size_t *imin_out, rbl_error *err)
     double umin = 0.0; /* u_lim[imin], in a register: reloaded, it chained every station to the previous one */
     for (size_t i = 0; i < N; ++i) {
         rbl_limit l;
-        double V = prof_speed_limit(p, i, &l, &p->a_vlo[i], &p->a_vhi[i]); /* NaN: computed when needed */
-        if (!(V > 0.05))
-            return rbl_error_set(err, RBL_ERR_INFEASIBLE, NULL, (long)i, "a vehicle that can take every station",
-                                 "no admissible speed at s = %.1f m (station %zu)", st->s[i], i);
-        p->u_lim[i] = V * V;
-        p->lim_v[i] = (int)l;
-        lap->v_lim[i] = V;
+        double V;
+        if (p->vlim_same[i]) {
+            /* the coefficients of the run that computed it: the same V_lim, its limit and bounds */
+            V = lap->v_lim[i];
+            l = (rbl_limit)p->lim_v[i];
+        } else {
+            V = prof_speed_limit(p, i, &l, &p->a_vlo[i], &p->a_vhi[i]); /* NaN: computed when needed */
+            if (!(V > 0.05)) {
+                p->vlim_key = -1; /* the stations after i keep the limits of other coefficients */
+                return rbl_error_set(err, RBL_ERR_INFEASIBLE, NULL, (long)i, "a vehicle that can take every station",
+                                     "no admissible speed at s = %.1f m (station %zu)", st->s[i], i);
+            }
+            p->u_lim[i] = V * V;
+            p->lim_v[i] = (int)l;
+            lap->v_lim[i] = V;
+        }
         if (l == RBL_LIMIT_CONTACT) prof_warn_at(lap, RBL_WARN_CONTACT, i, V, -1);
         if (i == 0 || p->u_lim[i] < umin) {
             umin = p->u_lim[i];
@@ -335,8 +347,18 @@ rbl_status rbl_profile_run(rbl_profile *p, rbl_error *err) {
         return rbl_error_set(err, RBL_ERR_VALUE, NULL, -1, "1e-14 <= rtol < 1", "CVODE's relative tolerance rtol = %g",
                              p->opt.rtol);
     reset_run(p);
-    /* the station coefficients, gathered once for the run (the path does not change while it runs) */
-    for (size_t i = 0; i < st->count; ++i) station_coef(st, i, &p->coefs[i]);
+    /* the station coefficients, gathered once for the run (the path does not change while it runs), marking the
+     * stations whose stored speed limit was computed at the same ones (vlim_same) */
+    int reuse = vlim_reusable(p);
+    for (size_t i = 0; i < st->count; ++i) {
+        coef c;
+        station_coef(st, i, &c);
+        p->vlim_same[i] = reuse && memcmp(&c, &p->coefs[i], sizeof c) == 0;
+        if (!p->vlim_same[i]) p->coefs[i] = c;
+    }
+    p->vlim_key = vlim_class(&p->opt);
+    p->vlim_veh = p->veh;
+    p->vlim_cap = p->opt.v_cap;
     p->coefs_live = 1;
     rbl_status s = run_stages(p, err);
     p->coefs_live = 0;

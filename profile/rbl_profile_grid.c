@@ -179,15 +179,20 @@ double rbl_profile_local_time(rbl_profile *p, size_t first, size_t count) {
     double *save_ub = p->save_d + 3 * N, *save_ab = p->save_d + 4 * N;
     double *save_vlo = p->save_d + 5 * N, *save_vhi = p->save_d + 6 * N;
     int *save_lim = p->save_i;
-    /* new speed limits in the window */
+    /* new speed limits in the window (a station whose coefficients the change left as the baseline's keeps its
+     * V_lim: the baseline's coefficients are the run's gathered copy) */
+    int reuse = vlim_reusable(p);
     for (size_t k = 0; k < count; ++k) {
         size_t i = (first + k) % N;
         rbl_limit l;
         save_vlo[k] = p->a_vlo[i];
         save_vhi[k] = p->a_vhi[i];
-        double V = prof_speed_limit(p, i, &l, &p->a_vlo[i], &p->a_vhi[i]);
         save_ulim[k] = p->u_lim[i];
         save_lim[k] = p->lim_v[i];
+        coef c;
+        station_coef(st, i, &c);
+        if (reuse && memcmp(&c, &p->coefs[i], sizeof c) == 0) continue;
+        double V = prof_speed_limit_coef(p, &c, &l, &p->a_vlo[i], &p->a_vhi[i]);
         p->u_lim[i] = V * V;
         p->lim_v[i] = (int)l;
     }

@@ -63,6 +63,16 @@ struct rbl_profile {
      * caller may have changed it since. */
     coef *coefs;
     int coefs_live;
+    /* Design: V_lim of a station depends only on its coefficients, the vehicle and the options' speed-limit
+     * class (vlim_class), so a run keeps the speed limit (u_lim, lim_v, lap.v_lim, a_vlo, a_vhi) of every
+     * station whose gathered coefficients are bit for bit those of the run that computed it: the optimiser runs
+     * each line at its Level and at Level 0 with the lateral-jerk cap (the same V_lim), and its local
+     * re-evaluations leave most stations as they were. vlim_same[i] = 1 where station i kept its coefficients at
+     * this run's gather; vlim_key the class they were computed for (-1: none, e.g. after a failed run). */
+    int *vlim_same;
+    int vlim_key;
+    const rbl_vehicle *vlim_veh;
+    double vlim_cap;
     /* CVODE */
     SUNContext sun;
     void *cv;
@@ -113,6 +123,17 @@ static inline const coef *prof_coef(const rbl_profile *p, const rbl_path_station
     if (p->coefs_live) return p->coefs + i;
     station_coef(st, i, tmp);
     return tmp;
+}
+
+/* The options' class of V_lim (prof_speed_limit_coef and the bounds it asks): the lateral-jerk cap V_jy (Levels
+ * 1-2 or the Level-0 cap) and Level 2's coupling; the integrator, tolerance, start speed and channels do not
+ * enter it. */
+static inline int vlim_class(const rbl_profile_options *o) {
+    return o->jerk == RBL_JERK_FULL ? 2 : (o->jerk != RBL_JERK_NONE || o->lateral_cap ? 1 : 0);
+}
+/* 1 where the speed limits stored in the workspace were computed for the current vehicle and options */
+static inline int vlim_reusable(const rbl_profile *p) {
+    return p->vlim_key == vlim_class(&p->opt) && p->vlim_veh == p->veh && p->vlim_cap == p->opt.v_cap;
 }
 
 /* the next and previous station (closed: periodic; open: held at the ends), without integer division */

@@ -25,6 +25,7 @@ struct rbl_path {
     rbl_path_stations st;
     double *block; /* one allocation for all arrays */
     station_road *sr;
+    int fresh; /* 1: every station's geometry is that of its n, n', n'' (0 while they are being rewritten) */
 };
 
 rbl_path_options rbl_path_options_default(void) {
@@ -272,10 +273,10 @@ void rbl_path_update_range(rbl_path *p, size_t first, size_t count, const double
     }
 }
 
-static void finish(rbl_path *p) {
+/* kappa_g', the CoG-height terms and sigma of every station from the stations' geometry */
+static void finish_rates(rbl_path *p) {
     rbl_path_stations *s = &p->st;
     size_t N = s->count;
-    for (size_t i = 0; i < N; ++i) compute_station(p, i);
     /* kappa_g' by central differences (one-sided at open ends) */
     for (size_t i = 0; i < N; ++i) {
         dkappa_at(p, i);
@@ -283,27 +284,45 @@ static void finish(rbl_path *p) {
     }
     s->sigma[0] = 0.0;
     for (size_t i = 1; i < N; ++i) s->sigma[i] = s->sigma[i - 1] + 0.5 * s->ds * (s->lambda[i - 1] + s->lambda[i]);
+    p->fresh = 1;
 }
+
+/* every station from its n, n', n'' */
+static void finish(rbl_path *p) {
+    for (size_t i = 0; i < p->st.count; ++i) compute_station(p, i);
+    finish_rates(p);
+}
+
+/* 1 where a and b have the same bits (a station's inputs unchanged: its geometry is the same function of them) */
+static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
 
 void rbl_path_set_offsets(rbl_path *p, const double *n, const double *dn, const double *ddn) {
     rbl_path_stations *s = &p->st;
     size_t N = s->count;
-    memcpy(s->n, n, N * sizeof *n);
+    /* a station whose n, n', n'' keep their bits keeps its geometry (the optimiser's line searches and restores
+     * move only the stations under the control points they change); the rates need the neighbours: all */
+    int keep = p->fresh;
+    p->fresh = 0;
     for (size_t i = 0; i < N; ++i) {
         size_t ip, im;
-        double span = neighbours(s, i, &ip, &im), h = s->ds;
+        double span = neighbours(s, i, &ip, &im), h = s->ds, d1, d2;
         if (dn)
-            s->dn[i] = dn[i];
+            d1 = dn[i];
         else
-            s->dn[i] = (n[ip] - n[im]) / span;
+            d1 = (n[ip] - n[im]) / span;
         if (ddn)
-            s->ddn[i] = ddn[i];
+            d2 = ddn[i];
         else if (s->closed || (i > 0 && i + 1 < N))
-            s->ddn[i] = (n[ip] - 2.0 * n[i] + n[im]) / (h * h);
+            d2 = (n[ip] - 2.0 * n[i] + n[im]) / (h * h);
         else
-            s->ddn[i] = 0.0;
+            d2 = 0.0;
+        int same = keep && same_bits(s->n[i], n[i]) && same_bits(s->dn[i], d1) && same_bits(s->ddn[i], d2);
+        s->n[i] = n[i];
+        s->dn[i] = d1;
+        s->ddn[i] = d2;
+        if (!same) compute_station(p, i);
     }
-    finish(p);
+    finish_rates(p);
 }
 
 /* n, n', n'' at the stations from a periodic (closed road) or natural cubic spline through the path's points.
@@ -419,6 +438,7 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
 
 rbl_status rbl_path_set_line(rbl_path *p, const double *n_s, const double *n_val, size_t n_count, rbl_error *err) {
     rbl_path_stations *s = &p->st;
+    p->fresh = 0; /* (a failure leaves the offsets partly rewritten) */
     /* the offsets as rbl_path_create forms them (its zeroed block for the centreline), then every station:
      * finish() reads nothing but the cached road, n, n' and n'', so the path equals a new one bit for bit */
     if (n_count > 0) {
@@ -548,6 +568,7 @@ void rbl_path_set_hermite(rbl_path *p, const double *s, const double *n, const d
     size_t N = st->count, k = 0;
     double L = st->length, snap = 1e-3 * st->ds;
     double *v = st->kappa_g, *v1 = st->dkappa_g, *v2 = st->sigma; /* scratch until finish() recomputes them */
+    p->fresh = 0;
     for (size_t i = 0; i < N; ++i) {
         double x = st->s[i];
         while (k + 1 < count && s[k + 1] <= x + snap) ++k;

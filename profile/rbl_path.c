@@ -2,6 +2,7 @@
 #include "rbl_path.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -19,6 +20,15 @@ typedef struct station_road {
     double mu, phi, w_left, w_right;
 } station_road;
 
+/* A station's geometry for given n, n', n'' (what compute_station writes that depends on them), kept by
+ * rbl_path_update_range: the optimiser's local differences move a window and then put it back. */
+enum { MEMO_OUT = 14, MEMO_CAP = 4096 };
+typedef struct station_memo {
+    size_t i;           /* the station (SIZE_MAX: empty) */
+    double in[3];       /* n, n', n'' */
+    double out[MEMO_OUT]; /* chi, zeta, lambda, kappa_g, kappa_n, c_ax, g_t, g_b, g_nu, fx, fy, x, y, z */
+} station_memo;
+
 struct rbl_path {
     const rbl_road *road;
     rbl_path_options opt;
@@ -26,6 +36,8 @@ struct rbl_path {
     double *block; /* one allocation for all arrays */
     station_road *sr;
     int fresh; /* 1: every station's geometry is that of its n, n', n'' (0 while they are being rewritten) */
+    station_memo *memo; /* memo_cap entries, station i in entry i % memo_cap */
+    size_t memo_cap;
 };
 
 rbl_path_options rbl_path_options_default(void) {
@@ -46,6 +58,7 @@ void rbl_path_destroy(rbl_path *p) {
     if (!p) return;
     free(p->block);
     free(p->sr);
+    free(p->memo);
     free(p);
 }
 
@@ -253,16 +266,45 @@ static void dkappa_at(rbl_path *p, size_t i) {
     s->dkappa_g[i] = (s->kappa_g[ip] - s->kappa_g[im]) / span;
 }
 
+/* 1 where a and b have the same bits (a station's inputs unchanged: its geometry is the same function of them) */
+static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
+
+/* the station arrays compute_station writes from n, n', n'' (station_memo.out's order) */
+static void memo_arrays(rbl_path_stations *s, double *a[MEMO_OUT]) {
+    double *v[MEMO_OUT] = {s->chi, s->zeta, s->lambda, s->kappa_g, s->kappa_n, s->c_ax, s->g_t,
+                           s->g_b, s->g_nu, s->fx,   s->fy,     s->x,       s->y,       s->z};
+    memcpy(a, v, sizeof v);
+}
+
 void rbl_path_update_range(rbl_path *p, size_t first, size_t count, const double *n, const double *dn,
                            const double *ddn) {
     rbl_path_stations *s = &p->st;
     size_t N = s->count;
+    double *a[MEMO_OUT];
+    memo_arrays(s, a);
     for (size_t k = 0; k < count; ++k) {
         size_t i = (first + k) % N;
+        /* a station set back to the n, n', n'' it had before the last change takes that geometry from the memo
+         * (compute_station is a function of them and the cached road); the geometry it leaves goes there */
+        station_memo *m = &p->memo[i % p->memo_cap], prev;
+        int hit = m->i == i && same_bits(m->in[0], n[k]) && same_bits(m->in[1], dn[k]) && same_bits(m->in[2], ddn[k]);
+        if (p->fresh) {
+            prev.i = i;
+            prev.in[0] = s->n[i];
+            prev.in[1] = s->dn[i];
+            prev.in[2] = s->ddn[i];
+            for (int q = 0; q < MEMO_OUT; ++q) prev.out[q] = a[q][i];
+        } else {
+            prev.i = SIZE_MAX;
+        }
         s->n[i] = n[k];
         s->dn[i] = dn[k];
         s->ddn[i] = ddn[k];
-        compute_station(p, i);
+        if (hit)
+            for (int q = 0; q < MEMO_OUT; ++q) a[q][i] = m->out[q];
+        else
+            compute_station(p, i);
+        *m = prev;
     }
     for (long k = -1; k <= (long)count; ++k) {
         long i = (long)first + k;
@@ -293,8 +335,6 @@ static void finish(rbl_path *p) {
     finish_rates(p);
 }
 
-/* 1 where a and b have the same bits (a station's inputs unchanged: its geometry is the same function of them) */
-static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
 
 void rbl_path_set_offsets(rbl_path *p, const double *n, const double *dn, const double *ddn) {
     rbl_path_stations *s = &p->st;
@@ -374,10 +414,13 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
     enum { ARRAYS = 31 };
     double *block = p ? malloc(ARRAYS * count * sizeof *block) : NULL;
     station_road *sr = p ? malloc(count * sizeof *sr) : NULL;
-    if (!p || !block || !sr) {
+    size_t memo_cap = count < MEMO_CAP ? count : MEMO_CAP;
+    station_memo *memo = p ? malloc(memo_cap * sizeof *memo) : NULL;
+    if (!p || !block || !sr || !memo) {
         free(p);
         free(block);
         free(sr);
+        free(memo);
         return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
     }
     memset(block, 0, ARRAYS * count * sizeof *block);
@@ -385,6 +428,9 @@ rbl_status rbl_path_create(const rbl_road *road, const double *n_s, const double
     p->opt = o;
     p->block = block;
     p->sr = sr;
+    p->memo = memo;
+    p->memo_cap = memo_cap;
+    for (size_t k = 0; k < memo_cap; ++k) memo[k].i = SIZE_MAX;
     rbl_path_stations *s = &p->st;
     s->count = count;
     s->closed = closed;

@@ -134,21 +134,8 @@ static inline void env_bounds(const rbl_profile *p, const coef *c, double V, dou
         *clamped = cl;
         return;
     }
-    int it0 = 0;
-    if (hi && lo) {
-        /* both sides start from the same state (A = guess): their first iteration is one two-sided evaluation
-         * (the numbers of the two one-sided ones; its limits and flags are the next iteration's anyway). The
-         * V_lim check and its search ask both sides at every station. (bh, bl = 0: a one-sided evaluation's
-         * default where the motorcycle's engine force is negative and the traction side is not formed) */
-        double bh = 0.0, bl = 0.0;
-        rbl_vehicle_ax_range(p->veh, V, c->gnu + u * c->kn + c->cax * guess, ay + c->aya * guess, &bl, &bh, NULL, NULL,
-                             NULL, NULL);
-        ah = cog ? (bh + ax_off) * ax_inv : bh + c->gt;
-        al = cog ? (bl + ax_off) * ax_inv : bl + c->gt;
-        it0 = 1;
-    }
     if (hi) {
-        for (int it = it0; it < iters; ++it) {
+        for (int it = 0; it < iters; ++it) {
             double b = rbl_vehicle_ax_bound(p->veh, 1, V, c->gnu + u * c->kn + c->cax * ah, ay + c->aya * ah, &l1, &f1, &c1);
             ah = cog ? (b + ax_off) * ax_inv : b + c->gt;
         }
@@ -158,7 +145,7 @@ static inline void env_bounds(const rbl_profile *p, const coef *c, double V, dou
         *hi = ah;
     }
     if (lo) {
-        for (int it = it0; it < iters; ++it) {
+        for (int it = 0; it < iters; ++it) {
             double b = rbl_vehicle_ax_bound(p->veh, -1, V, c->gnu + u * c->kn + c->cax * al, ay + c->aya * al, &l1, &f1, &c1);
             al = cog ? (b + ax_off) * ax_inv : b + c->gt;
         }

@@ -269,6 +269,24 @@ double prof_a_side_general(const rbl_profile *p, const coef *c, double V, double
     return A;
 }
 
+/* env_bounds' two sides on a station with the ẇ term alone (coef_wdot_only, not coef_plain: two iterations of
+ * each side, A = b + g_t), without its bookkeeping: the same expressions, so the same numbers; returns its
+ * feasibility (both sides' last evaluations). The V_lim check, its search and the curves' restarts on V_lim ask it
+ * at most stations of a 3D road. */
+static inline int wdot_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi) {
+    double u = V * V, ay = u * c->ayu - c->gb, ah = guess, al = guess;
+    int fh = 1, fl = 1;
+    for (int it = 0; it < 2; ++it)
+        ah = rbl_vehicle_ax_bound(p->veh, 1, V, c->gnu + u * c->kn + c->cax * ah, ay + c->aya * ah, NULL, &fh, NULL) +
+             c->gt;
+    for (int it = 0; it < 2; ++it)
+        al = rbl_vehicle_ax_bound(p->veh, -1, V, c->gnu + u * c->kn + c->cax * al, ay + c->aya * al, NULL, &fl, NULL) +
+             c->gt;
+    *hi = ah;
+    *lo = al;
+    return fh && fl;
+}
+
 /* The apex (coasting) acceleration A at speed V: the middle of the envelope at V_lim (the single point of
  * §7 item 10 for the motorcycle). */
 static inline double apex_bounds_at(const rbl_profile *p, const coef *c, double V, double *lo, double *hi,
@@ -283,6 +301,11 @@ static inline double apex_bounds_at(const rbl_profile *p, const coef *c, double 
                              &feas, NULL);
         *hi = bh + c->gt;
         *lo = bl + c->gt;
+        if (feasible) *feasible = feas && *lo <= *hi + 1e-12;
+        return 0.5 * (*lo + *hi);
+    }
+    if (p->opt.jerk != RBL_JERK_FULL && coef_wdot_only(c)) {
+        int feas = wdot_bounds(p, c, V, guess, lo, hi);
         if (feasible) *feasible = feas && *lo <= *hi + 1e-12;
         return 0.5 * (*lo + *hi);
     }
@@ -305,8 +328,11 @@ double prof_apex_a(const rbl_profile *p, const coef *c, double V, int *feasible)
 static double apex_margin(const rbl_profile *p, const coef *c, double V) {
     double lo, hi, jl = -INFINITY, jh = INFINITY;
     int feas, cl, ok = 1;
-    env_bounds(p, c, V, c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn), &lo, &hi, NULL, NULL, &feas,
-               &cl);
+    double guess = c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn);
+    if (p->opt.jerk != RBL_JERK_FULL && !coef_plain(c) && coef_wdot_only(c))
+        feas = wdot_bounds(p, c, V, guess, &lo, &hi);
+    else
+        env_bounds(p, c, V, guess, &lo, &hi, NULL, NULL, &feas, &cl);
     if (p->opt.jerk == RBL_JERK_FULL) coupling_window(p, c, V, &jl, &jh, &ok);
     if (!feas || !ok) return NAN;
     return rbl_min(hi, jh) - rbl_max(lo, jl);

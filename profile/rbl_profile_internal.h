@@ -191,7 +191,28 @@ static inline int coef_plain(const coef *c) {
     memcpy(&axa, &c->axa, 8);
     return ((cax | aya | axu) << 1) == 0 && axa == 0x3ff0000000000000ull;
 }
+/* 1 where A enters g~ (the ẇ term, c_ax) but not ay~, and ax~ = A - g_t (no CoG-height terms): a 3D road's
+ * stations with the ẇ term, where env_bounds iterates twice on one side (the same bit tests as coef_plain) */
+static inline int coef_wdot_only(const coef *c) {
+    uint64_t aya, axu, axa;
+    memcpy(&aya, &c->aya, 8);
+    memcpy(&axu, &c->axu, 8);
+    memcpy(&axa, &c->axa, 8);
+    return ((aya | axu) << 1) == 0 && axa == 0x3ff0000000000000ull;
+}
 static inline double prof_a_side(const rbl_profile *p, const coef *c, double V, double guess, int dir, rbl_limit *lim) {
+    if (p->opt.jerk != RBL_JERK_FULL && !coef_plain(c) && coef_wdot_only(c)) {
+        /* env_bounds' two iterations of one side on such a station (the common case of a 3D road: every pass
+         * step, re-run and adjoint partial), without its bookkeeping and the calls around it; the same
+         * expressions, so the same numbers */
+        double u = V * V;
+        double ay = u * c->ayu - c->gb, A = guess;
+        for (int it = 0; it < 2; ++it)
+            A = rbl_vehicle_ax_bound(p->veh, dir > 0 ? 1 : -1, V, c->gnu + u * c->kn + c->cax * A, ay + c->aya * A, lim,
+                                     NULL, NULL) +
+                c->gt;
+        return A;
+    }
     if (p->opt.jerk != RBL_JERK_FULL && coef_plain(c)) {
         /* env_bounds' one iteration without its bookkeeping (about a third of an evaluation; the passes and the
          * channels evaluate one side about three times per station), inline in the passes: the same

@@ -1102,6 +1102,112 @@ static void cvode_never_prints(void **state) {
     rbl_road_destroy(road);
 }
 
+/* The work a workspace and a path keep between calls changes no number: a workspace that ran Level 0 with the
+ * lateral-jerk cap and then runs Level 1 (the same V_lim, kept), then another top speed, then a line changed
+ * over part of the lap, gives bitwise the lap of a fresh workspace; a path whose offsets changed over part of the
+ * lap (its other stations kept) equals a fresh path with those offsets; a local re-evaluation's window put back
+ * (its geometry from the path's memo) leaves the path as it was, and its lap time is a fresh baseline's. */
+static void path_arrays_equal(const rbl_path_stations *a, const rbl_path_stations *b) {
+    size_t n = a->count;
+    assert_int_equal(n, b->count);
+    const double *da[] = {a->n, a->dn, a->ddn, a->zeta, a->lambda, a->chi, a->kappa_g, a->dkappa_g, a->kappa_n,
+                          a->c_ax, a->g_t, a->g_b, a->g_nu, a->x, a->y, a->z, a->sigma, a->fx, a->fy, a->ay_u};
+    const double *db[] = {b->n, b->dn, b->ddn, b->zeta, b->lambda, b->chi, b->kappa_g, b->dkappa_g, b->kappa_n,
+                          b->c_ax, b->g_t, b->g_b, b->g_nu, b->x, b->y, b->z, b->sigma, b->fx, b->fy, b->ay_u};
+    for (size_t k = 0; k < sizeof da / sizeof da[0]; ++k) assert_memory_equal(da[k], db[k], n * sizeof(double));
+}
+
+/* n, n', n'' of a line three waves of 1 m across the lap, plus a bump of height h over stations [i0, i0 + w) */
+static void bump_offsets(const rbl_path_stations *st, size_t i0, size_t w, double h, double *n, double *dn, double *ddn) {
+    for (size_t i = 0; i < st->count; ++i) {
+        double q = 6.0 * RBL_PI / st->length, y = q * st->s[i];
+        n[i] = sin(y);
+        dn[i] = q * cos(y);
+        ddn[i] = -q * q * sin(y);
+        if (i < i0 || i >= i0 + w) continue;
+        double L = (double)w * st->ds, x = (double)(i - i0) * st->ds, k = 2.0 * RBL_PI / L;
+        n[i] += 0.5 * h * (1.0 - cos(k * x));
+        dn[i] += 0.5 * h * k * sin(k * x);
+        ddn[i] += 0.5 * h * k * k * cos(k * x);
+    }
+}
+
+static void reuse_bitwise(void **state) {
+    (void)state;
+    synth sy = synth_circuit3d();
+    rbl_road *road = road_from(&sy, 2000);
+    rbl_error e;
+    rbl_path *path;
+    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, NULL, &path, &e), RBL_OK);
+    const rbl_path_stations *st = rbl_path_get(path);
+    size_t N = st->count;
+    double *nv = malloc(6 * N * sizeof *nv);
+    assert_non_null(nv);
+    /* the line without the bump (a 3D circuit off the centreline: the ẇ term's c_ax is not zero, the common case
+     * of the envelope) */
+    bump_offsets(st, 0, 0, 0.0, nv, nv + N, nv + 2 * N);
+    rbl_path_set_offsets(path, nv, nv + N, nv + 2 * N);
+    int wdot = 0;
+    for (size_t i = 0; i < N; ++i) wdot += st->c_ax[i] != 0.0;
+    assert_true(wdot > (int)N / 2);
+    rbl_vehicle_def d = rbl_vehicle_def_default();
+    rbl_vehicle *veh = rbl_vehicle_create(&d);
+    rbl_profile_options cap = rbl_profile_options_default(), l1 = cap;
+    cap.integrator = l1.integrator = RBL_INTEGRATOR_GRID;
+    cap.lateral_cap = 1;
+    l1.jerk = RBL_JERK_LONG;
+    rbl_profile *reused = rbl_profile_create(path, veh, &cap);
+    /* Level 0 with the cap, then Level 1 on the same line; then another top speed */
+    assert_int_equal(rbl_profile_run(reused, &e), RBL_OK);
+    rbl_profile_options opts[2] = {l1, l1};
+    opts[1].v_cap = 60.0;
+    for (int k = 0; k < 2; ++k) {
+        rbl_profile_set_options(reused, &opts[k]);
+        assert_int_equal(rbl_profile_run(reused, &e), RBL_OK);
+        rbl_profile *fresh = rbl_profile_create(path, veh, &opts[k]);
+        assert_int_equal(rbl_profile_run(fresh, &e), RBL_OK);
+        lap_equal(rbl_profile_lap(reused), rbl_profile_lap(fresh));
+        rbl_profile_destroy(fresh);
+    }
+    /* a line changed over part of the lap: the path equals a fresh one, the lap a fresh workspace's */
+    bump_offsets(st, N / 3, 150, 1.5, nv, nv + N, nv + 2 * N);
+    rbl_path_set_offsets(path, nv, nv + N, nv + 2 * N);
+    rbl_path *fpath;
+    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, NULL, &fpath, &e), RBL_OK);
+    rbl_path_set_offsets(fpath, nv, nv + N, nv + 2 * N);
+    path_arrays_equal(st, rbl_path_get(fpath));
+    rbl_profile_set_options(reused, &cap);
+    assert_int_equal(rbl_profile_run(reused, &e), RBL_OK);
+    rbl_profile *fresh = rbl_profile_create(fpath, veh, &cap);
+    assert_int_equal(rbl_profile_run(fresh, &e), RBL_OK);
+    lap_equal(rbl_profile_lap(reused), rbl_profile_lap(fresh));
+    /* a local re-evaluation on both (the same change of the same baseline), then the window put back */
+    size_t first = N / 3 + 20, count = 60;
+    double *w = nv + 3 * N;
+    for (size_t k = 0; k < count; ++k) {
+        w[k] = nv[first + k] + 0.05 * sin(RBL_PI * (double)k / (double)count);
+        w[count + k] = nv[N + first + k];
+        w[2 * count + k] = nv[2 * N + first + k];
+    }
+    rbl_path_update_range(path, first, count, w, w + count, w + 2 * count);
+    rbl_path_update_range(fpath, first, count, w, w + count, w + 2 * count);
+    double Tr = rbl_profile_local_time(reused, first, count), Tf = rbl_profile_local_time(fresh, first, count);
+    assert_true(isfinite(Tr) && Tr == Tf && Tr != rbl_profile_lap(fresh)->lap_time);
+    rbl_path_update_range(path, first, count, nv + first, nv + N + first, nv + 2 * N + first);
+    rbl_path *bpath;
+    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, NULL, &bpath, &e), RBL_OK);
+    rbl_path_set_offsets(bpath, nv, nv + N, nv + 2 * N);
+    path_arrays_equal(st, rbl_path_get(bpath));
+    rbl_profile_destroy(fresh);
+    rbl_profile_destroy(reused);
+    rbl_path_destroy(bpath);
+    rbl_path_destroy(fpath);
+    rbl_path_destroy(path);
+    rbl_vehicle_destroy(veh);
+    rbl_road_destroy(road);
+    free(nv);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(circles),          cmocka_unit_test(straight_acceleration), cmocka_unit_test(stoppie_braking),
@@ -1112,6 +1218,7 @@ int main(void) {
         cmocka_unit_test(bathurst_cross_check),
         cmocka_unit_test(berlin_peer),
         cmocka_unit_test(set_vehicle_bitwise),
+        cmocka_unit_test(reuse_bitwise),
         cmocka_unit_test(cvode_never_prints),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -392,6 +392,99 @@ static double feasible_below(const rbl_profile *p, const coef *c, double V) {
     return a;
 }
 
+/* Without Level 2's coupling (the apex bounds are the envelope's own) the search keeps the bounds of every
+ * speed it evaluates: apex_env gives prof_apex_bounds' bounds and feasibility at V with the envelope's own
+ * feasibility in *env (apex_margin's), margin_of apex_margin's number from them, so that the search's margins at
+ * its bracket's ends and the bounds at the speed it returns are not evaluated again (the same numbers). */
+static inline int apex_env(const rbl_profile *p, const coef *c, double V, double *lo, double *hi, int *env) {
+    double guess = c->gt - rbl_vehicle_resistance(p->veh, V, c->gnu + V * V * c->kn);
+    int feas, cl;
+    if (coef_plain(c)) {
+        double u = V * V, ay = u * c->ayu - c->gb, bl, bh;
+        rbl_vehicle_ax_range(p->veh, V, c->gnu + u * c->kn + c->cax * guess, ay + c->aya * guess, &bl, &bh, NULL, NULL,
+                             &feas, NULL);
+        *hi = bh + c->gt;
+        *lo = bl + c->gt;
+    } else if (coef_wdot_only(c)) {
+        feas = wdot_bounds(p, c, V, guess, lo, hi);
+    } else {
+        env_bounds(p, c, V, guess, lo, hi, NULL, NULL, &feas, &cl);
+    }
+    *env = feas;
+    return feas && *lo <= *hi + 1e-12;
+}
+static inline double margin_of(double lo, double hi, int env) {
+    return env ? rbl_min(hi, INFINITY) - rbl_max(lo, -INFINITY) : NAN;
+}
+
+/* feasible_below without Level 2's coupling, with the bounds at the speed it returns in *lo_out, *hi_out */
+static double feasible_below_env(const rbl_profile *p, const coef *c, double V, double *lo_out, double *hi_out) {
+    static const double rel[4] = {1e-9, 1e-7, 1e-4, 1e-2};
+    double a = 0.0, b = V, la = NAN, ha = NAN, lb = NAN, hb = NAN, l, h;
+    int feas = 0, t = 0, ea = 0, eb = 0, e;
+    for (; t < 4; ++t) {
+        double a_try = V * (1.0 - rel[t]);
+        feas = apex_env(p, c, a_try, &l, &h, &e);
+        if (feas) {
+            a = a_try;
+            la = l;
+            ha = h;
+            ea = e;
+            break;
+        }
+        b = a_try;
+        lb = l;
+        hb = h;
+        eb = e;
+    }
+    int have = t < 4; /* (no speed tried was feasible: a = 0, not evaluated) */
+    if (t == 1) {
+        /* between 1e-9 and 1e-7 below: bisection to 1e-9 V */
+        for (int it = 0; it < 7; ++it) {
+            double mid = 0.5 * (a + b);
+            if (apex_env(p, c, mid, &l, &h, &e)) {
+                a = mid;
+                la = l;
+                ha = h;
+            } else {
+                b = mid;
+            }
+        }
+    } else if (t > 1) {
+        /* Illinois on the signed width m (m(a) >= 0 > m(b)); a stays the feasible end */
+        double ma = have ? margin_of(la, ha, ea) : apex_margin(p, c, a), mb = margin_of(lb, hb, eb);
+        int side = 0;
+        for (int it = 0; it < 60 && b - a > 1e-9 * V; ++it) {
+            double x = 0.5 * (a + b);
+            if (isfinite(ma) && isfinite(mb) && ma >= 0.0 && mb < 0.0) x = a + (b - a) * ma / (ma - mb);
+            x = rbl_clamp(x, a + 1e-10 * V, b - 1e-10 * V);
+            apex_env(p, c, x, &l, &h, &e);
+            double mx = margin_of(l, h, e);
+            if (isfinite(mx) && mx >= 0.0) {
+                a = x;
+                ma = mx;
+                la = l;
+                ha = h;
+                have = 1;
+                if (side == +1) mb *= 0.5;
+                side = +1;
+            } else {
+                b = x;
+                if (isfinite(mx)) mb = mx;
+                if (side == -1) ma *= 0.5;
+                side = -1;
+            }
+        }
+    }
+    if (have) {
+        *lo_out = la;
+        *hi_out = ha;
+    } else {
+        prof_apex_bounds(p, c, a, lo_out, hi_out, NULL);
+    }
+    return a;
+}
+
 /* V_lim at a station: the §3.5 closed form with g_nu corrected for the ẇ term at the apex acceleration,
  * iterated; Level 1 caps by V_jy; where the interval of A is empty there (tables, ẇ, Level 2's coupling),
  * the largest speed below it where it is not. The bounds at V_lim go to lo_out, hi_out when computed here. */
@@ -439,10 +532,12 @@ double prof_speed_limit_coef(const rbl_profile *p, const coef *c, rbl_limit *lim
     if (check) V *= 1.0 - 1e-12;
     *lo_out = *hi_out = NAN;
     if (check) prof_apex_bounds(p, c, V, lo_out, hi_out, &feas);
-    if (!feas) {
+    if (!feas && p->opt.jerk != RBL_JERK_FULL) {
+        V = feasible_below_env(p, c, V, lo_out, hi_out);
+    } else if (!feas) {
         V = feasible_below(p, c, V);
         prof_apex_bounds(p, c, V, lo_out, hi_out, NULL);
-        if (p->opt.jerk == RBL_JERK_FULL) l = RBL_LIMIT_JERK;
+        l = RBL_LIMIT_JERK;
     }
     if (l == RBL_LIMIT_NONE) l = RBL_LIMIT_TOP_SPEED;
     *lim = l;

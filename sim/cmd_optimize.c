@@ -14,6 +14,7 @@
 #include "rbl_plot.h"
 #include "rbl_lap_figures.h"
 #include "rbl_sim.h"
+#include "rbl_time.h"
 
 static const char *const help =
     "usage: ribbonlap optimize --road ROAD.csv --vehicle V.yaml -o PATH.csv [options]\n\n"
@@ -67,10 +68,13 @@ typedef struct progress_state {
     int bar_open;     /* a bar line is on screen (a message must start a new line) */
     int max_iterations;
     double last_T;    /* s, lap time of the previous report (NAN before the first) */
+    double t0;        /* s (rbl_seconds), when the optimisation started: the elapsed time runs across its stages */
 } progress_state;
 
-static void progress(void *ctx, int it, double T, double step, double sec) {
+static void progress(void *ctx, int it, double T, double step, double stage_sec) {
     progress_state *ps = ctx;
+    (void)stage_sec; /* (the stage's own clock restarts with each stage) */
+    double sec = rbl_seconds() - ps->t0;
     double gain = isnan(ps->last_T) ? 0.0 : ps->last_T - T;
     ps->last_T = T;
     if (!ps->tty) {
@@ -253,7 +257,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     if (rbl_cli_plot_format(&a, "optimize", &plot.format) || rbl_cli_units(&a, "optimize", &plot.units) ||
         rbl_cli_report(&a, "optimize", &report))
         return 2;
-    progress_state ps = {rbl_cli_tty(), 0, oo.max_iterations, NAN};
+    progress_state ps = {rbl_cli_tty(), 0, oo.max_iterations, NAN, 0.0};
     if (!rbl_args_flag(&a, "quiet")) {
         oo.progress = progress;
         oo.message = message;
@@ -287,6 +291,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     }
     rbl_profile_set_options(run.profile, &run.inputs.profile);
     rbl_optimize_result res;
+    ps.t0 = rbl_seconds();
     rbl_status stt = rbl_optimize(run.road, run.vehicle, run.path, init_n, &oo, NULL, &res, &err);
     free(init_n);
     if (ps.bar_open) fputc('\n', stderr);

@@ -338,6 +338,32 @@ static double apex_margin(const rbl_profile *p, const coef *c, double V) {
     return rbl_min(hi, jh) - rbl_max(lo, jl);
 }
 
+/* The next point of an Illinois search on [a, b] with the margins ma >= 0 > mb at its ends: regula falsi where
+ * both say something, else the midpoint; strictly inside, never closer than 1e-10 V to an end, so that the
+ * bracket shrinks. */
+static inline double illinois_point(double a, double b, double ma, double mb, double V) {
+    double x = 0.5 * (a + b);
+    if (isfinite(ma) && isfinite(mb) && ma >= 0.0 && mb < 0.0) x = a + (b - a) * ma / (ma - mb);
+    return rbl_clamp(x, a + 1e-10 * V, b - 1e-10 * V);
+}
+
+/* The bracket after the margin mx at x: x becomes the feasible end a (returns 1) or the other end b; the end
+ * that stays twice in a row has its margin halved (Illinois). */
+static inline int illinois_update(double x, double mx, double *a, double *ma, double *b, double *mb, int *side) {
+    if (isfinite(mx) && mx >= 0.0) {
+        *a = x;
+        *ma = mx;
+        if (*side == +1) *mb *= 0.5;
+        *side = +1;
+        return 1;
+    }
+    *b = x;
+    if (isfinite(mx)) *mb = mx;
+    if (*side == -1) *ma *= 0.5;
+    *side = -1;
+    return 0;
+}
+
 /* The largest feasible speed below V (infeasible) to about 1e-9 V. The excess is usually tiny (the closed
  * form's fixed point in the ẇ coupling converges to about 1e-8), so narrow brackets are tried first: the
  * optimiser's local re-evaluations land here at one station in ten. Wider ones (Level 2's coupling, which
@@ -372,22 +398,8 @@ static double feasible_below(const rbl_profile *p, const coef *c, double V) {
     double ma = apex_margin(p, c, a), mb = apex_margin(p, c, b);
     int side = 0;
     for (int it = 0; it < 60 && b - a > 1e-9 * V; ++it) {
-        double x = 0.5 * (a + b);
-        if (isfinite(ma) && isfinite(mb) && ma >= 0.0 && mb < 0.0) x = a + (b - a) * ma / (ma - mb);
-        /* stay strictly inside, and never closer than 1e-10 V to an end, so that the bracket shrinks */
-        x = rbl_clamp(x, a + 1e-10 * V, b - 1e-10 * V);
-        double mx = apex_margin(p, c, x);
-        if (isfinite(mx) && mx >= 0.0) {
-            a = x;
-            ma = mx;
-            if (side == +1) mb *= 0.5;
-            side = +1;
-        } else {
-            b = x;
-            if (isfinite(mx)) mb = mx;
-            if (side == -1) ma *= 0.5;
-            side = -1;
-        }
+        double x = illinois_point(a, b, ma, mb, V);
+        illinois_update(x, apex_margin(p, c, x), &a, &ma, &b, &mb, &side);
     }
     return a;
 }
@@ -455,24 +467,12 @@ static double feasible_below_env(const rbl_profile *p, const coef *c, double V, 
         double ma = have ? margin_of(la, ha, ea) : apex_margin(p, c, a), mb = margin_of(lb, hb, eb);
         int side = 0;
         for (int it = 0; it < 60 && b - a > 1e-9 * V; ++it) {
-            double x = 0.5 * (a + b);
-            if (isfinite(ma) && isfinite(mb) && ma >= 0.0 && mb < 0.0) x = a + (b - a) * ma / (ma - mb);
-            x = rbl_clamp(x, a + 1e-10 * V, b - 1e-10 * V);
+            double x = illinois_point(a, b, ma, mb, V);
             apex_env(p, c, x, &l, &h, &e);
-            double mx = margin_of(l, h, e);
-            if (isfinite(mx) && mx >= 0.0) {
-                a = x;
-                ma = mx;
+            if (illinois_update(x, margin_of(l, h, e), &a, &ma, &b, &mb, &side)) {
                 la = l;
                 ha = h;
                 have = 1;
-                if (side == +1) mb *= 0.5;
-                side = +1;
-            } else {
-                b = x;
-                if (isfinite(mx)) mb = mx;
-                if (side == -1) ma *= 0.5;
-                side = -1;
             }
         }
     }

@@ -115,8 +115,10 @@ static rbl_status write_summary(const char *file, const rbl_sim_run *run, const 
     return stt;
 }
 
+/* first_stage names the stage before the last; first_step > 0: the station spacing it ran on, when that is not
+ * the lap's (the coarse stages' own stations; 0 for Level 2's first stage, the whole Level-1 optimisation) */
 static void print_result(const rbl_lap *lap, const rbl_optimize_result *res, const rbl_boundary_report *br,
-                         const char *evaluator, const char *first_stage) {
+                         const char *evaluator, const char *first_stage, double first_step) {
     printf("optimised lap %.3f s (%s at the chosen Level, as 'lap --path' gives it); optimiser objective %.4f s "
            "(station grid)\n",
            lap->lap_time, evaluator, res->lap_time);
@@ -124,10 +126,13 @@ static void print_result(const rbl_lap *lap, const rbl_optimize_result *res, con
         printf("  start %-10s %.4f s (grid)  clearance %.3f m  %s%s\n", res->starts[k].name, res->starts[k].lap_time,
                res->starts[k].min_clearance, res->starts[k].feasible ? "feasible" : "touches a wall",
                k == res->start_index ? "  <- descent started here" : (k == res->returned_start ? "  <- returned" : ""));
-    if (res->first_stage_iterations)
+    if (res->first_stage_iterations && first_step > 0.0)
         printf("first stage (%s, stations every %.2f m): %d iterations to %.4f s (grid, there); its line is the "
                "start \"given\" below\n",
-               first_stage, res->coarse_step, res->first_stage_iterations, res->first_stage_lap_time);
+               first_stage, first_step, res->first_stage_iterations, res->first_stage_lap_time);
+    else if (res->first_stage_iterations)
+        printf("first stage (%s): %d iterations to %.4f s (grid); its line is the start \"given\" below\n",
+               first_stage, res->first_stage_iterations, res->first_stage_lap_time);
     printf("%d iterations, %ld laps + %ld local evaluations, %.2f s: %s\n", res->iterations, res->laps_evaluated,
            res->local_evaluations, res->seconds, res->stop_reason);
     printf("boundaries  min clearance %.3f m, %zu violation interval(s); margin %.3f m, %zu control points every %.2f m "
@@ -309,7 +314,9 @@ int rbl_cmd_optimize(int argc, char **argv) {
         return rbl_cli_fail(&err);
     }
     print_result(lap, &res, &br, evaluator,
-                 oo.jerk == RBL_JERK_FULL ? "the line at Level 1" : "control points twice as far apart");
+                 oo.jerk == RBL_JERK_FULL ? "the line at Level 1" : "control points twice as far apart",
+                 oo.jerk == RBL_JERK_FULL || !(res.coarse_step > 1.5 * rbl_path_get(run.path)->ds) ? 0.0
+                                              : res.coarse_step);
     rbl_sim_print_summary(stdout, &run, lap, t_final);
     if (br.interval_count > 0) {
         rbl_error_set(&err, RBL_ERR_GEOMETRY, rbl_cli_target(out), -1, "a line inside the track boundaries",

@@ -354,8 +354,8 @@ static rbl_status record_start(opt_work *w, const char *name, double T, rbl_opti
     s->lap_time = T;
     s->min_clearance = br.min_clearance;
     s->feasible = br.interval_count == 0;
-    say(w, "start %-10s %.4f s (grid), clearance %.3f m, %s", name, T, br.min_clearance,
-        s->feasible ? "feasible" : "touches a wall");
+    say(w, "start %-10s %.4f s (grid, stations every %.2f m), clearance %.3f m, %s", name, T, rbl_path_get(w->path)->ds,
+        br.min_clearance, s->feasible ? "feasible" : "touches a wall");
     return RBL_OK;
 }
 

@@ -513,10 +513,11 @@ static rbl_status phase(opt_work *w, descent *ds, double *T, int *iterations, rb
     return RBL_OK;
 }
 
-/* A fresh descent state for a phase at level. */
-static void phase_init(descent *ds, opt_work *w, rbl_jerk_level level, int adjoint) {
+/* A fresh descent state for a phase at level: phase 1 (adjoint), or phase 2 with the adjoint gradient between
+ * its Hessian estimates (between) or local differences throughout. */
+static void phase_init(descent *ds, opt_work *w, rbl_jerk_level level, int adjoint, int between) {
     memset(ds, 0, sizeof *ds);
-    ds->between = !adjoint;
+    ds->between = between;
     ds->hess_age = 1 << 20;
     ds->newton_ok = 1;
     ds->level = level;
@@ -544,15 +545,14 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
     if (o->progress && *iterations == 0) o->progress(o->progress_ctx, 0, *T, 0.0, rbl_seconds() - w->t0);
     int adjoint = o->lbfgs_memory > 0 && o->gradient == RBL_GRADIENT_ADJOINT && !rbl_path_get(w->path)->cog;
     if (!adjoint) {
-        phase_init(&ds, w, o->jerk, 0);
-        ds.between = 0; /* (no adjoint: local differences throughout) */
+        phase_init(&ds, w, o->jerk, 0, 0); /* (no adjoint: local differences throughout) */
         return phase(w, &ds, T, iterations, res, err);
     }
     rbl_status stt = RBL_OK;
     double Ts = *T, T_best = INFINITY;
     if (o->jerk != RBL_JERK_NONE) stt = opt_lap_time(w, RBL_JERK_NONE, &Ts, err);
     for (int round = 0; round < 20 && !stt; ++round) {
-        phase_init(&ds, w, RBL_JERK_NONE, 1);
+        phase_init(&ds, w, RBL_JERK_NONE, 1, 0);
         stt = phase(w, &ds, &Ts, iterations, res, err);
         if (stt) return stt;
         *T = Ts;
@@ -573,7 +573,7 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
              * goes on from phase 1's line even where that is slower at the Level for now (going back to the
              * best line there made the next round repeat the last one: the test circuit's Level-1 line stopped
              * 2.5 ms above the Level-2 line's time at Level 1) */
-            phase_init(&ds, w, o->jerk, 0);
+            phase_init(&ds, w, o->jerk, 0, 1);
             stt = phase(w, &ds, T, iterations, res, err);
             if (stt) return stt;
             int gained = *T < T_best * (1.0 - o->tolerance);
@@ -602,7 +602,7 @@ rbl_status opt_descend(opt_work *w, double *T, int *iterations, rbl_optimize_res
         if (w->cons_per > 2 && !o->polish) break;
         /* Level 0: a few iterations of local differences (across the kink where phase 1 stalled, or out of the
          * slow region where its steps became too small to count), then phase 1 again while they gain */
-        phase_init(&ds, w, RBL_JERK_NONE, 0);
+        phase_init(&ds, w, RBL_JERK_NONE, 0, 1);
         double T_before = *T;
         int cap = o->max_iterations, it0 = *iterations;
         w->o.max_iterations = rbl_min(cap, it0 + (stalled(res) ? 10 : 5));

@@ -9,9 +9,25 @@
 
 struct rbl_sparse_solver {
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
-    bool analyzed = false;
+    bool analyzed = false;     // the Gauss-Newton solve's pattern is the one analysed
+    bool spd_analyzed = false; // the SPD solve's pattern (spd_outer, spd_inner) is the one analysed
     Eigen::Index size = 0;
+    // the pattern rbl_sparse_solve_spd last analysed (its compressed column starts and row indices)
+    std::vector<int> spd_outer, spd_inner;
 };
+
+// 1 when A has the pattern the SPD solve analysed last: the ordering (AMD) and the symbolic factorisation are
+// then reused, the same numbers as computing them again (the optimiser's Newton steps keep their free set for
+// many iterations, and AMD was a third of the solve)
+static bool same_spd_pattern(const rbl_sparse_solver *solver, const Eigen::SparseMatrix<double> &A) {
+    Eigen::Index n = A.cols(), nnz = A.nonZeros();
+    if (!solver->spd_analyzed || solver->size != n || (Eigen::Index)solver->spd_inner.size() != nnz) return false;
+    for (Eigen::Index j = 0; j <= n; ++j)
+        if (solver->spd_outer[(size_t)j] != A.outerIndexPtr()[j]) return false;
+    for (Eigen::Index k = 0; k < nnz; ++k)
+        if (solver->spd_inner[(size_t)k] != A.innerIndexPtr()[k]) return false;
+    return true;
+}
 
 extern "C" rbl_sparse_solver *rbl_sparse_create(void) {
     try {
@@ -44,6 +60,7 @@ extern "C" rbl_status rbl_sparse_gauss_newton(rbl_sparse_solver *solver, size_t 
         if (!same_pattern || !solver->analyzed || solver->size != A.rows()) {
             solver->ldlt.analyzePattern(A);
             solver->analyzed = true;
+            solver->spd_analyzed = false;
             solver->size = A.rows();
         }
         solver->ldlt.factorize(A);
@@ -75,8 +92,16 @@ extern "C" rbl_status rbl_sparse_solve_spd(rbl_sparse_solver *solver, size_t n, 
         for (size_t k = 0; k < nnz; ++k) trip.emplace_back(row_index[k], col_index[k], values[k]);
         SpMat A((Eigen::Index)n, (Eigen::Index)n);
         A.setFromTriplets(trip.begin(), trip.end());
-        solver->ldlt.compute(A);
+        A.makeCompressed();
+        if (!same_spd_pattern(solver, A)) {
+            solver->ldlt.analyzePattern(A);
+            solver->spd_analyzed = true;
+            solver->size = A.rows();
+            solver->spd_outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.cols() + 1);
+            solver->spd_inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+        }
         solver->analyzed = false;
+        solver->ldlt.factorize(A);
         if (solver->ldlt.info() != Eigen::Success)
             return rbl_error_set(err, RBL_ERR_NUMERIC, nullptr, -1, "a positive definite system",
                                  "sparse factorisation failed");

@@ -409,11 +409,15 @@ static rbl_status run_starts(opt_work *w, const double *init_n, const double *ex
     size_t K = w->line.knot_count;
     const rbl_path_stations *st = rbl_path_get(w->path);
     double *c_start = w->c_try; /* the chosen start, parked */
-    double Ts[4];
+    double Ts[4] = {NAN, NAN, NAN, NAN};
     int chosen = -1;
     *T_best = INFINITY;
     static const char *const names[4] = {"centreline", "mincurv", "given", "init"};
-    for (int k = 0; k < 4; ++k) {
+    /* a coarse stage from the line of the stage before (cons_per > 2): its line is only the next stage's start,
+     * and the finest stage tries the centreline and the minimum-curvature line itself, so they are not run
+     * here (two settled laps, two minimum-curvature solves and two boundary checks) */
+    int from_given = w->cons_per > 2 && init_n && w->o.init == RBL_INIT_GIVEN;
+    for (int k = from_given ? 2 : 0; k < 4; ++k) {
         rbl_status stt = RBL_OK;
         if (k == 0) {
             memset(w->line.c, 0, K * sizeof(double));

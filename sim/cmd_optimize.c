@@ -28,6 +28,7 @@ static const char *const help =
     "  --margin M             distance kept from each edge (default: half the vehicle width + its safety margin);\n"
     "                         where the leaned body reaches further, that reach + 5 cm\n"
     "  --init centre|mincurv|PATH.csv   start line (default mincurv)\n"
+    "  --multi-start          optimise from the centreline, mincurv and --init starts, keep the fastest (2-3x time)\n"
     "  --knots M              control-point spacing (default 12 m)\n"
     "  --max-iter N           iteration cap (default 200); --tol T relative improvement to stop (1e-5)\n"
     "  --adaptive-knots       control points 1.5x denser in corners and where the curvature changes fast\n"
@@ -133,6 +134,9 @@ static void print_result(const rbl_lap *lap, const rbl_optimize_result *res, con
     else if (res->first_stage_iterations)
         printf("first stage (%s): %d iterations to %.4f s (grid); its line is the start \"given\" below\n",
                first_stage, res->first_stage_iterations, res->first_stage_lap_time);
+    for (int k = 0; k < res->descent_count; ++k)
+        printf("  optimised from the %-10s %.4f s (grid)%s\n", res->descent_start[k], res->descent_lap_time[k],
+               k == res->descent_returned ? "  <- returned (its stages and starts above)" : "");
     printf("%d iterations, %ld laps + %ld local evaluations, %.2f s: %s\n", res->iterations, res->laps_evaluated,
            res->local_evaluations, res->seconds, res->stop_reason);
     printf("boundaries  min clearance %.3f m, %zu violation interval(s); margin %.3f m, %zu control points every %.2f m "
@@ -167,6 +171,7 @@ static int parse_options(const rbl_args *a, rbl_optimize_options *oo, rbl_sim_in
     oo->lbfgs_memory = (int)lbm;
     oo->adaptive_knots = rbl_args_flag(a, "adaptive-knots");
     oo->polish = rbl_args_flag(a, "polish");
+    oo->multi_start = rbl_args_flag(a, "multi-start");
     if (rbl_args_flag(a, "init-stages") && rbl_args_flag(a, "init-warm"))
         return rbl_cli_usage("optimize", "--init-stages and --init-warm: expected one of them, not both");
     oo->init_stages = rbl_args_flag(a, "init-stages") ? 1 : (rbl_args_flag(a, "init-warm") ? -1 : 0);
@@ -231,7 +236,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
                                        "hessian-every", "lbfgs", "coarse-stages", "coarse-step", "degree", "o", "summary", "plot-dir", "plot-format", "set",
                                        "units", "sectors", "report", NULL};
-    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", "polish", "init-stages", "init-warm", NULL};
+    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", "polish", "init-stages", "init-warm", "multi-start", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);

@@ -694,10 +694,79 @@ static rbl_status spline_gap(const rbl_path_stations *st, const rbl_optimize_opt
     return stt;
 }
 
+/* multi_start: the whole optimisation (rbl_optimize without multi_start) from the centreline, the
+ * minimum-curvature line and the given line when there is one, each from scratch; the fastest on the objective
+ * is returned, its line put back on the path (n, n', n'' as its optimisation left them) and in n_out, and its
+ * result in *res with the work of all and every optimisation's lap time. */
+static rbl_status several_starts(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
+                                 const rbl_optimize_options *o, double *n_out, rbl_optimize_result *res,
+                                 rbl_error *err) {
+    static const rbl_init inits[3] = {RBL_INIT_CENTRE, RBL_INIT_MINCURV, RBL_INIT_GIVEN};
+    static const char *const names[3] = {"centreline", "mincurv", "given"};
+    const rbl_path_stations *st = rbl_path_get(path);
+    size_t N = st->count;
+    double t0 = rbl_seconds(), *best = malloc(3 * N * sizeof *best);
+    if (!best) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    int count = init_n ? 3 : 2, ib = -1;
+    double times[3] = {NAN, NAN, NAN};
+    long laps = 0, locals = 0, grads = 0;
+    rbl_status stt = RBL_OK;
+    for (int k = 0; k < count && !stt; ++k) {
+        rbl_optimize_options ok = *o;
+        ok.multi_start = 0;
+        ok.init = inits[k];
+        if (o->message) {
+            char text[96];
+            snprintf(text, sizeof text, "optimisation %d of %d: from the %s start", k + 1, count, names[k]);
+            o->message(o->progress_ctx, text);
+        }
+        rbl_optimize_result r;
+        stt = rbl_optimize(road, veh, path, k == 2 ? init_n : NULL, &ok, NULL, &r, err);
+        if (stt) break;
+        times[k] = r.lap_time;
+        laps += r.laps_evaluated;
+        locals += r.local_evaluations;
+        grads += r.adjoint_gradients;
+        if (ib < 0 || r.lap_time < times[ib]) {
+            ib = k;
+            *res = r;
+            memcpy(best, st->n, N * sizeof *best);
+            memcpy(best + N, st->dn, N * sizeof *best);
+            memcpy(best + 2 * N, st->ddn, N * sizeof *best);
+        }
+    }
+    if (!stt) {
+        rbl_path_set_offsets(path, best, best + N, best + 2 * N);
+        if (n_out) memcpy(n_out, best, N * sizeof *n_out);
+        res->laps_evaluated = laps;
+        res->local_evaluations = locals;
+        res->adjoint_gradients = grads;
+        res->seconds = rbl_seconds() - t0;
+        res->descent_count = count;
+        res->descent_returned = ib;
+        for (int k = 0; k < count; ++k) {
+            snprintf(res->descent_start[k], sizeof res->descent_start[k], "%s", names[k]);
+            res->descent_lap_time[k] = times[k];
+        }
+        if (o->message) {
+            char text[200];
+            int n = snprintf(text, sizeof text, "optimisations:");
+            for (int k = 0; k < count && n < (int)sizeof text; ++k)
+                n += snprintf(text + n, sizeof text - (size_t)n, " from the %s %.4f s%s", names[k], times[k],
+                              k + 1 < count ? "," : "");
+            if (n < (int)sizeof text) snprintf(text + n, sizeof text - (size_t)n, "; returned the %s one", names[ib]);
+            o->message(o->progress_ctx, text);
+        }
+    }
+    free(best);
+    return stt;
+}
+
 rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
                         const rbl_optimize_options *opt_in, double *n_out, rbl_optimize_result *res,
                         rbl_error *err) {
     rbl_optimize_options o = opt_in ? *opt_in : rbl_optimize_options_default();
+    if (o.multi_start) return several_starts(road, veh, path, init_n, &o, n_out, res, err);
     const rbl_path_stations *st = rbl_path_get(path);
     if (!st->closed) return optimize_at(road, veh, path, init_n, NULL, &o, 2, n_out, res, err);
     /* Coarse to fine: up to coarse_to_fine + 1 stages, the coarsest at most 100 m apart and at least 8 control

@@ -93,6 +93,12 @@ typedef struct rbl_optimize_options {
                             * kink where the finest stage's adjoint phase stalled; Bathurst 124.779 s in 18 s of
                             * CPU, polished 124.575 s in 100 s; Mugello 126.058 s in 2.9 s, polished 126.020 s in
                             * 5.5 s) */
+    int multi_start;       /* 1: the whole optimisation from each start (the centreline, the minimum-curvature line
+                            * and the given line when there is one), the fastest line returned (default 0: from
+                            * init alone). From one start the descent ends in the basin it started in: Mugello at
+                            * Level 1 126.857 s from the centreline, 126.719 s from the minimum-curvature line,
+                            * 126.673 s from the latter's line moved by a 0.5 m sine (0.15 % apart); from several,
+                            * the result no longer depends on init among them. About as many times the work. */
     /* progress: called with iteration 0 at the start of the descent, then after every accepted iteration, when
      * non-NULL (lap_time at the objective's Level on
      * the station grid, step = the largest control-point move in m, seconds since the start) */
@@ -141,6 +147,12 @@ typedef struct rbl_optimize_result {
     double line_spacing;   /* m, the control-point spacing actually used (length / knot_count) */
     char warning[160];     /* a fallback taken (a lap integrator that failed), or "" */
     double coarse_step;    /* m, the station spacing the coarse stages ran on; 0 without coarse stages */
+    /* with multi_start: the optimisation from each start, in the order run (the other fields are those of the
+     * returned one, plus the work of all) */
+    int descent_count;          /* 0 without multi_start, else 2 or 3 */
+    char descent_start[3][16];  /* "centreline", "mincurv", "given" */
+    double descent_lap_time[3]; /* s, each optimisation's lap time (the objective: station grid, its Level) */
+    int descent_returned;       /* the index returned (the fastest) */
 } rbl_optimize_result;
 
 /* The B-spline line: control points c[knot_count] (internal sign, > 0 right); evaluates n, n', n'' at the

@@ -290,6 +290,11 @@ void rbl_sim_optimize_json(rbl_text *t, const rbl_optimize_result *res, const rb
                         k ? ", " : "", res->starts[k].name, res->starts[k].lap_time, res->starts[k].min_clearance,
                         res->starts[k].feasible ? "true" : "false");
     rbl_text_printf(t, "]");
+    rbl_text_printf(t, ",\n  \"optimisations\": [");
+    for (int k = 0; k < res->descent_count; ++k)
+        rbl_text_printf(t, "%s{\"start\": \"%s\", \"lap_time_s\": %.6f, \"returned\": %s}", k ? ", " : "",
+                        res->descent_start[k], res->descent_lap_time[k], k == res->descent_returned ? "true" : "false");
+    rbl_text_printf(t, "]");
     rbl_json_string(t, "start_used", res->start_index >= 0 ? res->starts[res->start_index].name : "");
     rbl_json_string(t, "returned", res->returned_start >= 0 ? res->starts[res->returned_start].name : "descent");
     rbl_json_int(t, "iterations", res->iterations);

@@ -292,6 +292,65 @@ static void optimise_circuit(void **state) {
         for (int b = a + 1; b < 4; ++b) assert_rel(T[a], T[b], 5e-4);
 }
 
+/* Several starts (multi_start) at Level 1 on the closed 3D circuit: the optimisation from each start is the one a
+ * single-start run from it gives, bit for bit; the fastest is returned, the path holds its line, and the result
+ * is the same whichever of the centreline and the minimum-curvature line init names */
+static void optimise_multi_start(void **state) {
+    (void)state;
+    double T_single[2];
+    for (int k = 0; k < 2; ++k) {
+        fixture f;
+        setup(&f, 2.0);
+        rbl_optimize_options o = rbl_optimize_options_default();
+        o.knot_spacing = 20.0;
+        o.jerk = RBL_JERK_LONG;
+        o.init = k == 0 ? RBL_INIT_CENTRE : RBL_INIT_MINCURV;
+        rbl_optimize_result r;
+        rbl_error e;
+        assert_int_equal(rbl_optimize(f.road, f.veh, f.path, NULL, &o, NULL, &r, &e), RBL_OK);
+        assert_int_equal(r.descent_count, 0);
+        T_single[k] = r.lap_time;
+        teardown(&f);
+    }
+    double T_multi[2];
+    for (int k = 0; k < 2; ++k) {
+        fixture f;
+        setup(&f, 2.0);
+        const rbl_path_stations *st = rbl_path_get(f.path);
+        rbl_optimize_options o = rbl_optimize_options_default();
+        o.knot_spacing = 20.0;
+        o.jerk = RBL_JERK_LONG;
+        o.multi_start = 1;
+        o.init = k == 0 ? RBL_INIT_CENTRE : RBL_INIT_MINCURV;
+        rbl_optimize_result r;
+        rbl_error e;
+        double *n_out = malloc(st->count * sizeof *n_out);
+        assert_int_equal(rbl_optimize(f.road, f.veh, f.path, NULL, &o, n_out, &r, &e), RBL_OK);
+        print_message("multi-start (init %s): centreline %.6f s, mincurv %.6f s (single starts %.6f / %.6f s), "
+                      "returned %d, %.2f s\n", k == 0 ? "centre" : "mincurv", r.descent_lap_time[0],
+                      r.descent_lap_time[1], T_single[0], T_single[1], r.descent_returned, r.seconds);
+        assert_int_equal(r.descent_count, 2);
+        assert_string_equal(r.descent_start[0], "centreline");
+        assert_string_equal(r.descent_start[1], "mincurv");
+        assert_true(r.descent_lap_time[0] == T_single[0]);
+        assert_true(r.descent_lap_time[1] == T_single[1]);
+        assert_true(r.lap_time == fmin(T_single[0], T_single[1]));
+        assert_true(r.lap_time == r.descent_lap_time[r.descent_returned]);
+        /* the path holds the returned line (its lap at the objective's Level on the grid), and n_out is it */
+        rbl_profile_options po = rbl_profile_options_default();
+        po.integrator = RBL_INTEGRATOR_GRID;
+        po.jerk = RBL_JERK_LONG;
+        rbl_profile_set_options(f.prof, &po);
+        assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+        assert_rel(rbl_profile_lap(f.prof)->lap_time, r.lap_time, 1e-12);
+        for (size_t i = 0; i < st->count; ++i) assert_true(n_out[i] == st->n[i]);
+        T_multi[k] = r.lap_time;
+        free(n_out);
+        teardown(&f);
+    }
+    assert_true(T_multi[0] == T_multi[1]);
+}
+
 /* Write the path's line and lap as optimize does (the line rounded to the written digits first, its lap run
  * on that), read it back as lap --path does, and run CVODE at level on both: the same lap time, bit for bit,
  * and the same boundary clearance; the optimiser's own line, before the rounding, within 1e-4. */
@@ -574,6 +633,7 @@ int main(void) {
         cmocka_unit_test(gradient_check),
         cmocka_unit_test(adjoint_check),
         cmocka_unit_test(optimise_circuit),
+        cmocka_unit_test(optimise_multi_start),
         cmocka_unit_test(optimise_esses),
         cmocka_unit_test(level_k_best_at_k),
         cmocka_unit_test(boundary_known_interval),

@@ -389,6 +389,10 @@ ribbonlap_optimize_options ribbonlap_optimize_options_default(void) {
     o.tolerance = d.tolerance;
     o.step = 1.0;
     o.init = RIBBONLAP_INIT_MINCURV;
+    /* (the CLI's two coarse stages: with 0 here the library's default was one stage, 126.290 against the CLI's
+     * 126.039 s on Mugello at Level 0, 127.690 against 126.719 s at Level 1) */
+    o.coarse_to_fine = d.coarse_to_fine;
+    o.multi_start = d.multi_start;
     return o;
 }
 
@@ -428,6 +432,7 @@ ribbonlap_status ribbonlap_optimize(const ribbonlap_road *road, const ribbonlap_
     oo.tolerance = o.tolerance;
     oo.adaptive_knots = o.adaptive_knots;
     oo.coarse_to_fine = o.coarse_to_fine;
+    oo.multi_start = o.multi_start;
     oo.init = o.init == RIBBONLAP_INIT_CENTRE ? RBL_INIT_CENTRE : (o.init == RIBBONLAP_INIT_GIVEN ? RBL_INIT_GIVEN : RBL_INIT_MINCURV);
     rbl_error err;
     rbl_sim_inputs in;

@@ -252,6 +252,50 @@ static void test_check(void **state) {
     assert_int_equal(rep.first_side, +1);
 }
 
+/* The CLI's 'optimize' summary JSON on road with the given extra arguments, into buf (empty on failure). */
+static void cli_optimize(const char *road, const char *args, char *buf, size_t size) {
+    char cmd[2048], sum[512], line[512];
+    snprintf(sum, sizeof sum, "%s/api_opt.json", RBL_TEST_TMP);
+    snprintf(line, sizeof line, "%s/api_opt.csv", RBL_TEST_TMP);
+    remove(sum);
+    snprintf(cmd, sizeof cmd, "%s optimize --road %s --vehicle %s %s --quiet -o %s --summary %s > /dev/null 2> %s/api_opt.err",
+             RBL_CLI, road, vehicle_file, args, line, sum, RBL_TEST_TMP);
+    buf[0] = '\0';
+    if (system(cmd) != 0) return;
+    FILE *f = fopen(sum, "r");
+    if (!f) return;
+    size_t k = fread(buf, 1, size - 1, f);
+    buf[k] = '\0';
+    fclose(f);
+}
+
+/* ribbonlap_optimize with the default options is 'ribbonlap optimize' without flags: the same coarse stages
+ * (the library's default was one stage: 126.290 against the CLI's 126.039 s on Mugello), the same lap time;
+ * multi_start as --multi-start */
+static void test_optimize_defaults(void **state) {
+    fixture *f = *state;
+    static char cli[16384];
+    for (int multi = 0; multi < 2; ++multi) {
+        ribbonlap_optimize_options o = ribbonlap_optimize_options_default();
+        o.step = 2.0;
+        o.max_iterations = 10;
+        o.multi_start = multi;
+        ribbonlap_result *r = NULL;
+        ribbonlap_error e;
+        assert_int_equal(ribbonlap_optimize(f->road, f->vehicle, &o, NULL, &r, &e), RIBBONLAP_OK);
+        const char *sum = ribbonlap_result_summary_json(r);
+        cli_optimize(f->road_file, multi ? "--step 2 --max-iter 10 --multi-start" : "--step 2 --max-iter 10", cli,
+                     sizeof cli);
+        assert_true(cli[0] != '\0');
+        assert_true(fabs(json_number(sum, "coarse_station_step_m") - 4.0) < 0.01); /* (the lap in whole stations) */
+        assert_true(json_number(sum, "coarse_station_step_m") == json_number(cli, "coarse_station_step_m"));
+        assert_true(json_number(sum, "lap_time_s") == json_number(cli, "lap_time_s"));
+        assert_true(json_number(sum, "optimizer_lap_time_s") == json_number(cli, "optimizer_lap_time_s"));
+        assert_int_equal(strstr(sum, "\"optimisations\": []") == NULL, multi);
+        ribbonlap_result_destroy(r);
+    }
+}
+
 /* The cross-check against the QSS lap itself: no difference, the same lap time. */
 static void test_crosscheck(void **state) {
     fixture *f = *state;
@@ -364,6 +408,7 @@ int main(void) {
         cmocka_unit_test(test_left_offset),      cmocka_unit_test(test_channels_round_trip),
         cmocka_unit_test(test_errors),           cmocka_unit_test(test_envelope),
         cmocka_unit_test(test_check),            cmocka_unit_test(test_crosscheck),
+        cmocka_unit_test(test_optimize_defaults),
         cmocka_unit_test(test_session),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

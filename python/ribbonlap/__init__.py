@@ -337,15 +337,21 @@ def check(road: Road, vehicle: Vehicle, path: PathLike = None, *, jerk: Union[st
 
 def optimize(road: Road, vehicle: Vehicle, *, jerk: Union[str, int] = "none", margin: Optional[float] = None,
              knots: float = 12.0, max_iterations: int = 200, tolerance: float = 1e-5, step: float = 1.0,
-             adaptive_knots: bool = False, coarse_to_fine: bool = False,
-             init: Union[str, PathLike] = "mincurv") -> Result:
-    """The optimised racing line and its lap, as ``ribbonlap optimize`` gives them (the same options).
+             adaptive_knots: bool = False, coarse_stages: int = 2, multi_start: bool = False,
+             init: Union[str, PathLike] = "mincurv", coarse_to_fine: Optional[bool] = None) -> Result:
+    """The optimised racing line and its lap, as ``ribbonlap optimize`` gives them (the same options and
+    defaults).
 
-    init: "mincurv" (default), "centre", or a start line in any form :func:`lap` takes as a path. The
-    result's :attr:`Result.line` is the line the CLI writes. Takes seconds; releases the GIL.
+    init: "mincurv" (default), "centre", or a start line in any form :func:`lap` takes as a path.
+    coarse_stages: the coarse stages before the finest (``--coarse-stages``, default 2; 0: one stage).
+    multi_start: ``--multi-start`` (the whole optimisation from every start, the fastest kept).
+    coarse_to_fine: the earlier name, True for the default stages, False for one stage. The result's
+    :attr:`Result.line` is the line the CLI writes. Takes seconds; releases the GIL.
     """
     if jerk not in _JERK:
         raise ValueError(f"jerk {jerk!r}: expected 'none', 'long' or 'full'")
+    if coarse_to_fine is not None:
+        coarse_stages = 2 if coarse_to_fine else 0
     s = n = None
     if isinstance(init, str) and init in ("mincurv", "centre", "center"):
         mode = 0 if init == "mincurv" else 1
@@ -355,7 +361,7 @@ def optimize(road: Road, vehicle: Vehicle, *, jerk: Union[str, int] = "none", ma
     return Result(_core.optimize(road._h, vehicle._h, s, n, jerk=_JERK[jerk], margin=-1.0 if margin is None else margin,
                                  knot_spacing=float(knots), max_iterations=int(max_iterations),
                                  tolerance=float(tolerance), step=float(step), adaptive_knots=adaptive_knots,
-                                 coarse_to_fine=coarse_to_fine, init=mode))
+                                 coarse_stages=int(coarse_stages), init=mode, multi_start=bool(multi_start)))
 
 
 def crosscheck(road: Road, vehicle: Vehicle, ocp: Union[Tuple[Any, Any, Any], Mapping[str, Any], str, os.PathLike],

@@ -545,15 +545,15 @@ static PyObject *check(PyObject *mod, PyObject *args, PyObject *kw) {
 static PyObject *optimize(PyObject *mod, PyObject *args, PyObject *kw) {
     (void)mod;
     static char *keys[] = {"road", "vehicle", "init_s", "init_n", "jerk", "margin", "knot_spacing", "max_iterations",
-                           "tolerance", "step", "adaptive_knots", "coarse_to_fine", "init", NULL};
+                           "tolerance", "step", "adaptive_knots", "coarse_stages", "init", "multi_start", NULL};
     RoadObject *r;
     VehicleObject *v;
     PyObject *obj[4] = {Py_None, Py_None, Py_None, Py_None};
     ribbonlap_optimize_options o = ribbonlap_optimize_options_default();
     int jerk = (int)o.jerk, init = (int)o.init;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "O!O!|OOiddiddppi", keys, &RoadType, &r, &VehicleType, &v, &obj[0],
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O!O!|OOiddiddpiip", keys, &RoadType, &r, &VehicleType, &v, &obj[0],
                                      &obj[1], &jerk, &o.margin, &o.knot_spacing, &o.max_iterations, &o.tolerance,
-                                     &o.step, &o.adaptive_knots, &o.coarse_to_fine, &init))
+                                     &o.step, &o.adaptive_knots, &o.coarse_to_fine, &init, &o.multi_start))
         return NULL;
     o.jerk = (ribbonlap_jerk)jerk;
     o.init = (ribbonlap_init)init;

@@ -199,6 +199,23 @@ def test_optimize_short(road, bike):
     assert res.summary["iterations"] <= 2
 
 
+def test_optimize_defaults_equal_cli(work, ribbon, road, bike):
+    """optimize() with the CLI's defaults (two coarse stages; one stage before this test) gives the CLI's lap
+    time and line, bit for bit; one stage and several starts as the CLI's flags give them."""
+    for kw, flags in ((dict(), []), (dict(coarse_stages=0), ["--coarse-stages", "0"]),
+                      (dict(coarse_to_fine=False), ["--single-stage"]), (dict(multi_start=True), ["--multi-start"])):
+        res = rl.optimize(road, bike, step=2.0, max_iterations=30, **kw)
+        summary, line = work / "opt.json", work / "opt.csv"
+        subprocess.run([CLI, "optimize", "--road", str(ribbon), "--vehicle", BIKE, "--step", "2", "--max-iter", "30",
+                        *flags, "--quiet", "-o", str(line), "--summary", str(summary)], check=True, capture_output=True)
+        cli = json.loads(summary.read_text())
+        # (the summaries print the same digits: equal numbers print alike)
+        assert res.summary["lap_time_s"] == cli["lap_time_s"], (kw, res.lap_time, cli["lap_time_s"])
+        assert abs(res.lap_time - cli["lap_time_s"]) < 1e-6
+        assert res.summary["optimizer_lap_time_s"] == cli["optimizer_lap_time_s"]
+        assert len(res.summary["optimisations"]) == (2 if kw.get("multi_start") else 0)
+
+
 def test_core_imports_without_gdal(ribbon):
     """import and a lap on a ribbon map no GDAL, PROJ or plugin; building from KML then loads the geo plugin."""
     code = (

@@ -61,15 +61,20 @@ static rbl_status read_points(const char *path, double **X, double **Y, size_t *
     return RBL_OK;
 }
 
-/* The line where the road's normal plane at s meets it: Newton on g(a) = (P(a) - p(s)) . t(s) along the line's
- * chord-length parameter a from *a (updated; wrapped into the period). Returns 0 when it does not converge. */
+/* The line where the road's cross-section at s meets it in plan: the ribbon's points p(s) + n n^(s) project onto
+ * the plan line through p(s) along n^'s plan components, so Newton on g(a) = (P(a) - p(s)) x n^(s) (plan cross
+ * product, signed so that it grows along the road) along the line's chord-length parameter a from *a (updated;
+ * wrapped into the period). On a road both pitched and banked n^ and t are not perpendicular in plan: the
+ * plane through p(s) normal to t's plan components missed the cross-section by up to 2 mm in n on Mugello.
+ * Returns 0 when it does not converge. */
 static int meet_normal(const rbl_spline *sx, const rbl_spline *sy, double period, const rbl_road_point *r, double *a,
                        double fx[3], double fy[3]) {
+    double sg = r->t[0] * r->n[1] - r->t[1] * r->n[0] > 0.0 ? 1.0 : -1.0;
     for (int it = 0; it < 30; ++it) {
         rbl_spline_eval(sx, *a, 2, fx, NULL);
         rbl_spline_eval(sy, *a, 2, fy, NULL);
-        double g = (fx[0] - r->pos[0]) * r->t[0] + (fy[0] - r->pos[1]) * r->t[1];
-        double dg = fx[1] * r->t[0] + fy[1] * r->t[1];
+        double g = sg * ((fx[0] - r->pos[0]) * r->n[1] - (fy[0] - r->pos[1]) * r->n[0]);
+        double dg = sg * (fx[1] * r->n[1] - fy[1] * r->n[0]);
         if (!(dg > 0.05)) dg = 0.05;
         double step = rbl_clamp(-g / dg, -5.0, 5.0);
         *a = fmod(*a + step, period);
@@ -83,28 +88,48 @@ static int meet_normal(const rbl_spline *sx, const rbl_spline *sy, double period
     return 0;
 }
 
-/* One sample: the line's point P on the normal at s, its unit tangent T and signed plan curvature kl (> 0
- * turning right), over the road point r: its n and the n', n'' that make the path's heading and curvature the
- * line's. With the road's plan tangent t and right normal n^, chi = atan2(T.n^, T.t), q = 1 - n Oz:
- *   n' = q tan chi,  lambda = q / cos chi,  chi' = kl lambda - Oz  (so that kappa_g = (chi' + Oz)/lambda = kl),
- *   n'' = (chi' lambda^2 + n' q') / q  with  q' = -n' Oz - n Oz'.
+static inline double cross2(const double a[2], const double b[2]) { return a[0] * b[1] - a[1] * b[0]; }
+
+/* One sample: the line's point P on the cross-section at s, its plan tangent P' and plan curvature kl (> 0
+ * turning right), over the road point r: its n (P = p(s) + n n^ in plan) and the n', n'' with which the path
+ * on the surface, r = p + n n^, projects onto the line. With the frame derivatives of docs/model.md §1.2
+ * (t' = Oz n^ - Oy m, n^' = -Oz t + Ox m, m' = Oy t - Ox n^) and q = 1 - n Oz:
+ *   r'  = q t + n' n^ + n Ox m,
+ *   r'' = n'' n^ + [q' - n' Oz + n Ox Oy] t + [q Oz - n Ox^2] n^ + [-q Oy + 2 n' Ox + n Ox'] m,  q' = -n' Oz - n Oz',
+ * the plan components (subscript p) must satisfy r'_p x P' = 0 (the same heading) and r'_p x r''_p = kl |r'_p|^3
+ * (the same plan curvature), both linear in the unknown: n' from the first, n'' from the second. On a flat road
+ * these are n' = q tan chi and n'' = (chi' lambda^2 + n' q') / q with chi' = kl lambda - Oz, which this sample
+ * used on every road: on a pitched or banked one they miss, and Mugello's optimised line written as x_m,y_m ran
+ * 126.70 s at Level 0 where its s_m,n_m form runs 126.51 s. (n' and n'' from a spline of n(s) instead met the 3D
+ * road but not a rippled one: GRTO's Berlin line over their raw 1 cm-rounded centreline 102.8 s against 80.8 s.)
  * Returns 0 where the line cannot be written over the road there (q <= 0.05: at or past the spine's centre of
  * curvature; |chi| >= 80 deg: running across the road). */
 static int sample_over_road(const rbl_road_point *r, const double fx[3], const double fy[3], double out[4]) {
-    double v = hypot(fx[1], fy[1]);
-    double T[2] = {fx[1] / v, fy[1] / v}, kl = (fx[1] * fy[2] - fy[1] * fx[2]) / (v * v * v);
-    double nh2 = r->n[0] * r->n[0] + r->n[1] * r->n[1], th = hypot(r->t[0], r->t[1]);
-    double n = ((fx[0] - r->pos[0]) * r->n[0] + (fy[0] - r->pos[1]) * r->n[1]) / nh2;
-    double ct = (T[0] * r->t[0] + T[1] * r->t[1]) / th, sn = (T[0] * r->n[0] + T[1] * r->n[1]) / sqrt(nh2);
-    double chi = atan2(sn, ct), Oz = r->omega[2], dOz = r->domega[2];
-    double q = 1.0 - n * Oz;
-    if (!(q > 0.05) || !(fabs(chi) < 80.0 * RBL_PI / 180.0)) return 0;
-    double dn = q * tan(chi), lam = q / cos(chi);
-    double dchi = kl * lam - Oz, dq = -dn * Oz - n * dOz;
+    double v = hypot(fx[1], fy[1]), P1[2] = {fx[1], fy[1]};
+    double kl = (fx[1] * fy[2] - fy[1] * fx[2]) / (v * v * v);
+    const double tp[2] = {r->t[0], r->t[1]}, np[2] = {r->n[0], r->n[1]}, mp[2] = {r->m[0], r->m[1]};
+    double nh2 = np[0] * np[0] + np[1] * np[1];
+    double n = ((fx[0] - r->pos[0]) * np[0] + (fy[0] - r->pos[1]) * np[1]) / nh2;
+    double chi = atan2(cross2(tp, P1), tp[0] * P1[0] + tp[1] * P1[1]);
+    double Ox = r->omega[0], Oy = r->omega[1], Oz = r->omega[2];
+    double q = 1.0 - n * Oz, den1 = cross2(np, P1);
+    if (!(q > 0.05) || !(fabs(chi) < 80.0 * RBL_PI / 180.0) || !(fabs(den1) > 1e-9 * v)) return 0;
+    /* the heading: (q t_p + n' n^_p + n Ox m_p) x P' = 0 */
+    double dn = -(q * cross2(tp, P1) + n * Ox * cross2(mp, P1)) / den1;
+    /* the plan curvature: r'_p x (A + n'' n^_p) = kl |r'_p|^3 */
+    double dq = -dn * Oz - n * r->domega[2];
+    double ct = dq - dn * Oz + n * Ox * Oy, cn = q * Oz - n * Ox * Ox, cm = -q * Oy + 2.0 * dn * Ox + n * r->domega[0];
+    double r1[2], A[2];
+    for (int k = 0; k < 2; ++k) {
+        r1[k] = q * tp[k] + dn * np[k] + n * Ox * mp[k];
+        A[k] = ct * tp[k] + cn * np[k] + cm * mp[k];
+    }
+    double w = hypot(r1[0], r1[1]), den2 = cross2(r1, np);
+    if (!(fabs(den2) > 1e-9)) return 0;
     out[0] = r->s;
     out[1] = n;
     out[2] = dn;
-    out[3] = (dchi * lam * lam + dn * dq) / q;
+    out[3] = (kl * w * w * w - cross2(r1, A)) / den2;
     return 1;
 }
 

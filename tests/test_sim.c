@@ -351,6 +351,57 @@ static void optimise_multi_start(void **state) {
     assert_true(T_multi[0] == T_multi[1]);
 }
 
+/* A line given by its plan positions (x_m, y_m) over a pitched and banked road (synth_circuit3d: pitch up to
+ * 2.3 deg, camber 0.6-2.9 deg) reads back as the path it was written from: at every station (every fourth
+ * sample) the same n, n' and n'' (measured: 6.6e-10 m, 1.1e-9, 1.7e-7 1/m). Meeting the plane normal to the
+ * spine's plan tangent and taking the heading and the curvature in plan (exact on a flat road only) missed n by
+ * 6.2e-5 m, n' by 8.7e-4 and n'' by 1.5e-5 1/m here; on Mugello's 3D ribbon its optimised line ran 126.70 s at
+ * Level 0 against 126.51 s. */
+static void xy_line_on_3d_road(void **state) {
+    (void)state;
+    fixture f;
+    setup_on(&f, synth_circuit3d(), 1.0);
+    const rbl_path_stations *st = rbl_path_get(f.path);
+    size_t N = st->count;
+    double *n = malloc(3 * N * sizeof *n), *dn = n + N, *ddn = n + 2 * N, k = RBL_TWO_PI / st->length;
+    for (size_t i = 0; i < N; ++i) {
+        n[i] = 3.0 * sin(5.0 * k * st->s[i]);
+        dn[i] = 15.0 * k * cos(5.0 * k * st->s[i]);
+        ddn[i] = -75.0 * k * k * sin(5.0 * k * st->s[i]);
+    }
+    rbl_path_set_offsets(f.path, n, dn, ddn);
+    char file[512];
+    snprintf(file, sizeof file, "%s/xy_line_3d.csv", RBL_TEST_TMP);
+    FILE *out = fopen(file, "w");
+    assert_non_null(out);
+    fprintf(out, "x_m,y_m\n");
+    for (size_t i = 0; i < N; ++i) fprintf(out, "%.9f,%.9f\n", st->x[i], st->y[i]);
+    fclose(out);
+    double *s, *rn, *rdn, *rddn;
+    size_t count;
+    rbl_error e;
+    assert_int_equal(rbl_path_read_xy(file, f.road, st->ds, &s, &rn, &rdn, &rddn, &count, &e), RBL_OK);
+    assert_int_equal(count % N, 0);
+    size_t per = count / N;
+    double e0 = 0.0, e1 = 0.0, e2 = 0.0;
+    for (size_t i = 0; i < N; ++i) {
+        assert_true(fabs(s[per * i] - st->s[i]) < 1e-9);
+        e0 = fmax(e0, fabs(rn[per * i] - n[i]));
+        e1 = fmax(e1, fabs(rdn[per * i] - dn[i]));
+        e2 = fmax(e2, fabs(rddn[per * i] - ddn[i]));
+    }
+    print_message("x_m,y_m line over the 3D road: |dn| <= %.2g m, |dn'| <= %.2g, |dn''| <= %.2g 1/m\n", e0, e1, e2);
+    assert_true(e0 < 1e-6);
+    assert_true(e1 < 1e-6);
+    assert_true(e2 < 1e-6);
+    free(s);
+    free(rn);
+    free(rdn);
+    free(rddn);
+    free(n);
+    teardown(&f);
+}
+
 /* Write the path's line and lap as optimize does (the line rounded to the written digits first, its lap run
  * on that), read it back as lap --path does, and run CVODE at level on both: the same lap time, bit for bit,
  * and the same boundary clearance; the optimiser's own line, before the rounding, within 1e-4. */
@@ -638,6 +689,7 @@ int main(void) {
         cmocka_unit_test(level_k_best_at_k),
         cmocka_unit_test(boundary_known_interval),
         cmocka_unit_test(berlin_peer_lines),
+        cmocka_unit_test(xy_line_on_3d_road),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -372,8 +372,13 @@ static rbl_status prepare_circuits(rbl_sweep *sw, rbl_error *err) {
                                      d->models[m] == RBL_ROAD_2D ? "2D" : "3D", L);
         }
         if (ci->path[0]) {
-            rbl_status st = rbl_path_read_derivatives(ci->path, &cd->path_s, &cd->path_n, &cd->path_dn, &cd->path_ddn,
-                                                      &cd->path_count, err);
+            /* a line of plan positions (x_m, y_m) is expressed over the ribbon at the spec's step, as lap --path
+             * does; otherwise n(s) as written */
+            rbl_status st = rbl_path_file_is_xy(ci->path)
+                                ? rbl_path_read_xy(ci->path, cd->road[0], d->step, &cd->path_s, &cd->path_n, &cd->path_dn,
+                                                   &cd->path_ddn, &cd->path_count, err)
+                                : rbl_path_read_derivatives(ci->path, &cd->path_s, &cd->path_n, &cd->path_dn,
+                                                            &cd->path_ddn, &cd->path_count, err);
             if (st) return st;
             for (size_t k = 0; k < cd->path_count; ++k) {
                 rbl_road_point p;

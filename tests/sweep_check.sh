@@ -119,6 +119,20 @@ T_row=$(awk -F, 'NR == 3 { print $8 }' opt.csv); T_lap=$(sed -n 's/.*"lap_time_s
 if [ -s lines/case_0_channels.csv ] && awk -v a="$T_row" -v b="$T_lap" 'BEGIN { d = a - b; exit !(d < 1e-6 && d > -1e-6 && a > 100) }'; then
   ok; else bad "optimised case: row $T_row s, lap --path $T_lap s"; fi
 
+# a fixed line given by its plan positions (x_m,y_m, as GRTO writes lines): the x_m,y_m columns of the optimised
+# line's channels, as a line of its own, run as its s_m,n_m form does (the 3D ribbon: within 1e-4 relative; the
+# sweep used to refuse such a line)
+awk -F, '!/^#/ { if (!h) { for (i = 1; i <= NF; ++i) { if ($i == "x_m") x = i; if ($i == "y_m") y = i }; h = 1;
+  print "x_m,y_m"; next } print $x "," $y }' lines/case_0_channels.csv > xyline.csv
+for form in lines/case_0.csv xyline.csv; do
+  sed -e "s|^    ribbon: road.csv|    ribbon: road.csv\n    path: $PWD/$form|" -e 's/^lines: \[optimised\]/lines: [fixed]/' \
+    -e '/^optimise:/d' opt.yaml > fixed_form.yaml
+  "$rbl" sweep fixed_form.yaml -o "fixed_$(basename "$form")" --quiet > /dev/null || bad "sweep on the fixed line $form"
+done
+T_sn=$(awk -F, 'NR == 3 { print $8 }' fixed_case_0.csv); T_xy=$(awk -F, 'NR == 3 { print $8 }' fixed_xyline.csv)
+if awk -v a="$T_sn" -v b="$T_xy" 'BEGIN { d = (a - b) / a; exit !(d < 1e-4 && d > -1e-4 && a > 100) }'; then ok; else
+  bad "x_m,y_m line in a sweep: $T_xy s against its s_m,n_m form $T_sn s"; fi
+
 # bad specs: exit 2, one line naming the spec and the value, no table or journal left
 expect_fail() {
   local name=$1 pat=$2 yaml=$3

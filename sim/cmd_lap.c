@@ -36,20 +36,23 @@ static const char *const help =
     "                         roads: entering on the speed limit)\n"
     "  --off-road error|warn  a path that leaves the road at any station: exit 2 (default), or a warning and the lap\n"
     "  -o CHANNELS.csv        every channel at every station (docs/channels.md)\n"
-    "  --summary SUMMARY.json lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings\n"
+    "  --summary SUMMARY.json lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings,\n"
+    "                         half_step_lap_time_s (the check below), step_converged\n"
     "  --plot-dir DIR         plots (docs/plots.md): speed over lean, gear, rpm and active limit; track maps by\n"
     "                         speed, gear and limit; g-g-g with the envelope; loads; road profile; sector table;\n"
     "                         and the sector and corner tables as CSV\n"
     "  --plot-format F        png (default), svg or pdf\n"
     "  --units kmh|si         plot and report units: km/h and g (default) or m/s and m/s^2\n"
     "  --sectors D1,D2,...    sector boundaries along the spine from the line (m); default: thirds of the lap\n"
-    "  --report FILE          a one-page report (.pdf or .html): summary, sectors, corners, warnings, key plots\n";
+    "  --report FILE          a one-page report (.pdf or .html): summary, sectors, corners, warnings, key plots\n"
+    "  --no-step-check        skip the lap at half the station spacing (default: run on a closed road, a warning\n"
+    "                         where it differs by more than 0.05 %)\n";
 
 int rbl_cmd_lap(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "path", "jerk", "integrator", "step", "v-start", "o",
                                        "omega-rate", "geometry", "summary", "plot-dir", "plot-format", "units",
                                        "sectors", "report", "off-road", "set", NULL};
-    static const char *const flags[] = {"help", "no-wdot", "cog-terms", NULL};
+    static const char *const flags[] = {"help", "no-wdot", "cog-terms", "no-step-check", NULL};
     rbl_args a;
     rbl_error err;
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
@@ -123,6 +126,15 @@ int rbl_cmd_lap(int argc, char **argv) {
     }
     const rbl_lap *lap = rbl_profile_lap(run.profile);
     rbl_sim_print_summary(stdout, &run, lap, dt);
+    /* the station-spacing check (a closed road, unless --no-step-check): the same line at half the spacing */
+    double T_half = NAN, step_half = 0.0;
+    if (rbl_path_get(run.path)->closed && !rbl_args_flag(&a, "no-step-check")) {
+        rbl_error e2;
+        if (rbl_sim_half_step_lap(&in, in.path_path, &T_half, &step_half, &e2) == RBL_OK)
+            rbl_sim_print_half_step(stdout, lap->lap_time, T_half, step_half);
+        else
+            fprintf(stdout, "half step   not run: %s\n", e2.what);
+    }
     int code = 0;
     const char *out = rbl_args_get(&a, "o");
     if (out && rbl_lap_write_channels(lap, run.path, out, &err)) code = rbl_cli_fail(&err);
@@ -134,6 +146,7 @@ int rbl_cmd_lap(int argc, char **argv) {
         rbl_sim_summary_json(&t, &run, lap);
         rbl_json_number(&t, "run_seconds", dt);
         rbl_json_string(&t, "lap_time_evaluator", evaluator);
+        if (isfinite(T_half)) rbl_sim_half_step_json(&t, lap->lap_time, T_half, step_half);
         rbl_json_end(&t);
         if (rbl_text_write(&t, sum, &err)) code = rbl_cli_fail(&err);
         rbl_text_free(&t);

@@ -103,12 +103,13 @@ static void message(void *ctx, const char *text) {
 
 static rbl_status write_summary(const char *file, const rbl_sim_run *run, const rbl_lap *lap,
                                 const rbl_optimize_result *res, const rbl_boundary_report *br, const char *evaluator,
-                                rbl_error *err) {
+                                double T_half, double step_half, rbl_error *err) {
     rbl_text t;
     rbl_text_init(&t);
     rbl_json_begin(&t);
     rbl_sim_summary_json(&t, run, lap);
     rbl_json_string(&t, "lap_time_evaluator", evaluator);
+    if (isfinite(T_half)) rbl_sim_half_step_json(&t, lap->lap_time, T_half, step_half);
     rbl_sim_optimize_json(&t, res, br);
     rbl_json_end(&t);
     rbl_status stt = rbl_text_write(&t, file, err);
@@ -330,7 +331,16 @@ int rbl_cmd_optimize(int argc, char **argv) {
         code = rbl_cli_fail(&err);
     }
     if (!code && rbl_lap_write_channels(lap, run.path, out, &err)) code = rbl_cli_fail(&err);
-    if (!code && sum && write_summary(sum, &run, lap, &res, &br, evaluator, &err)) code = rbl_cli_fail(&err);
+    /* the station-spacing check of the written line, as 'lap --path' on it at half the spacing gives it */
+    double T_half = NAN, step_half = 0.0;
+    if (!code) {
+        rbl_error e2;
+        if (rbl_sim_half_step_lap(&run.inputs, out, &T_half, &step_half, &e2) == RBL_OK)
+            rbl_sim_print_half_step(stdout, lap->lap_time, T_half, step_half);
+        else
+            printf("half step   not run: %s\n", e2.what);
+    }
+    if (!code && sum && write_summary(sum, &run, lap, &res, &br, evaluator, T_half, step_half, &err)) code = rbl_cli_fail(&err);
     if (!code && pdir && rbl_sim_plots(&run, lap, pdir, "optimized", &plot, sectors, nsec, &err)) code = rbl_cli_fail(&err);
     if (!code && report && write_report(report, &run, lap, &res, &br, &plot, sectors, nsec, &err)) code = rbl_cli_fail(&err);
     rbl_sim_free(&run);

@@ -369,6 +369,47 @@ rbl_status rbl_sim_run_lap(rbl_sim_run *run, const char *cmd, FILE *warn, const 
     return rbl_sim_check_lap(run, rbl_profile_run(run->profile, err), err);
 }
 
+/* ---- the station-spacing check ---- */
+
+rbl_status rbl_sim_half_step_lap(const rbl_sim_inputs *in, const char *path_file, double *T_half, double *step_half,
+                                 rbl_error *err) {
+    rbl_sim_inputs half = *in;
+    half.path_path = path_file;
+    half.path.step = 0.5 * in->path.step;
+    *T_half = NAN;
+    *step_half = half.path.step;
+    rbl_sim_run run;
+    rbl_status stt = rbl_sim_load(&half, &run, err);
+    if (stt) return stt;
+    const char *evaluator;
+    if (!rbl_path_get(run.path)->closed)
+        stt = rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "a closed road", "the station-spacing check on an open road");
+    if (!stt) stt = rbl_sim_run_lap(&run, "lap", NULL, &evaluator, err);
+    if (!stt) {
+        *T_half = rbl_profile_lap(run.profile)->lap_time;
+        *step_half = rbl_path_get(run.path)->ds;
+    }
+    rbl_sim_free(&run);
+    return stt;
+}
+
+void rbl_sim_print_half_step(FILE *f, double T, double T_half, double step_half) {
+    double rel = (T_half - T) / T;
+    if (fabs(rel) > RBL_SIM_STEP_TOL)
+        fprintf(f, "warning     step_convergence: at stations %.3f m apart the lap takes %.3f s (%+.3f %%): the lap time "
+                "has not converged in the station spacing; compare --step %.3g\n", step_half, T_half, 100.0 * rel,
+                step_half);
+    else
+        fprintf(f, "half step   %.3f s at stations %.3f m apart (%+.3f %%)\n", T_half, step_half, 100.0 * rel);
+}
+
+void rbl_sim_half_step_json(rbl_text *t, double T, double T_half, double step_half) {
+    rbl_json_number(t, "half_step_lap_time_s", T_half);
+    rbl_json_number(t, "half_step_m", step_half);
+    rbl_json_number(t, "half_step_relative_change", (T_half - T) / T);
+    rbl_json_bool(t, "step_converged", fabs((T_half - T) / T) <= RBL_SIM_STEP_TOL);
+}
+
 /* ---- an infeasible vehicle: the key most likely responsible ---- */
 
 /* One suspect: how far the value lies from the Supersport's in the direction that slows a lap (dir +1: larger is

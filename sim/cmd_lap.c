@@ -37,7 +37,8 @@ static const char *const help =
     "  --off-road error|warn  a path that leaves the road at any station: exit 2 (default), or a warning and the lap\n"
     "  -o CHANNELS.csv        every channel at every station (docs/channels.md)\n"
     "  --summary SUMMARY.json lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings,\n"
-    "                         half_step_lap_time_s (the check below), step_converged\n"
+    "                         half_step_lap_time_s, half_step_m, half_step_change_percent, step_converged (the\n"
+    "                         check below; a step_convergence entry in warnings where it did not converge)\n"
     "  --plot-dir DIR         plots (docs/plots.md): speed over lean, gear, rpm and active limit; track maps by\n"
     "                         speed, gear and limit; g-g-g with the envelope; loads; road profile; sector table;\n"
     "                         and the sector and corner tables as CSV\n"
@@ -124,17 +125,10 @@ int rbl_cmd_lap(int argc, char **argv) {
         rbl_sim_free(&run);
         return rbl_cli_fail(&err);
     }
+    /* the station-spacing check (unless --no-step-check): the same line at half the spacing, for the summaries */
+    if (!rbl_args_flag(&a, "no-step-check")) rbl_sim_step_check(&run, in.path_path);
     const rbl_lap *lap = rbl_profile_lap(run.profile);
     rbl_sim_print_summary(stdout, &run, lap, dt);
-    /* the station-spacing check (a closed road, unless --no-step-check): the same line at half the spacing */
-    double T_half = NAN, step_half = 0.0;
-    if (rbl_path_get(run.path)->closed && !rbl_args_flag(&a, "no-step-check")) {
-        rbl_error e2;
-        if (rbl_sim_half_step_lap(&in, in.path_path, &T_half, &step_half, &e2) == RBL_OK)
-            rbl_sim_print_half_step(stdout, lap->lap_time, T_half, step_half);
-        else
-            fprintf(stdout, "half step   not run: %s\n", e2.what);
-    }
     int code = 0;
     const char *out = rbl_args_get(&a, "o");
     if (out && rbl_lap_write_channels(lap, run.path, out, &err)) code = rbl_cli_fail(&err);
@@ -146,7 +140,6 @@ int rbl_cmd_lap(int argc, char **argv) {
         rbl_sim_summary_json(&t, &run, lap);
         rbl_json_number(&t, "run_seconds", dt);
         rbl_json_string(&t, "lap_time_evaluator", evaluator);
-        if (isfinite(T_half)) rbl_sim_half_step_json(&t, lap->lap_time, T_half, step_half);
         rbl_json_end(&t);
         if (rbl_text_write(&t, sum, &err)) code = rbl_cli_fail(&err);
         rbl_text_free(&t);

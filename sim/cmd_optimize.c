@@ -16,7 +16,8 @@
 #include "rbl_sim.h"
 #include "rbl_time.h"
 
-static const char *const help =
+/* (in two parts: one string literal may hold at most 4095 characters in ISO C) */
+static const char help_options[] =
     "usage: ribbonlap optimize --road ROAD.csv --vehicle V.yaml -o PATH.csv [options]\n\n"
     "Optimise the racing line n(s) (a periodic quartic B-spline over the ribbon, in three stages from coarse to\n"
     "fine) for the minimum lap time of the inner stage. Every start (centreline, minimum curvature, --init) and\n"
@@ -53,14 +54,18 @@ static const char *const help =
     "  -o PATH.csv            the line: s_m, n_m (+ left), dn_ds, ddn_ds2 (which rebuild it exactly), x/y/z and\n"
     "                         every profile channel\n"
     "  --summary SUMMARY.json lap_time_s, every start with its lap time and feasibility, iterations, min_clearance_m,\n"
-    "                         boundary_violations, converged, stop_reason\n"
+    "                         boundary_violations, converged, stop_reason, optimisations (--multi-start: each\n"
+    "                         one's optimizer_lap_time_s, station grid), half_step_lap_time_s, step_converged\n"
     "  --plot-dir DIR, --plot-format F   plots of the optimised lap (as lap --plot-dir)\n"
     "  --units kmh|si         plot and report units: km/h and g (default) or m/s and m/s^2\n"
-    "  --sectors D1,D2,...    sector boundaries along the spine from the line (m); default: thirds of the lap\n"
+    "  --sectors D1,D2,...    sector boundaries along the spine from the line (m); default: thirds of the lap\n";
+static const char help_output[] =
     "  --report FILE          a one-page report (.pdf or .html) of the optimised lap\n"
     "  --quiet                no progress on stderr (default: a bar on a terminal, one line per iteration\n"
     "                         otherwise)\n"
-    "  --set KEY=VALUE        change one value of the vehicle file (repeatable), e.g. --set tyres.mu_y=1.08\n";
+    "  --set KEY=VALUE        change one value of the vehicle file (repeatable), e.g. --set tyres.mu_y=1.08\n"
+    "  --no-step-check        skip the lap of the written line at half the station spacing (default: run it; a\n"
+    "                         step_convergence warning where it differs by more than 0.05 %)\n";
 
 /* ---- progress on stderr ---- */
 
@@ -103,13 +108,12 @@ static void message(void *ctx, const char *text) {
 
 static rbl_status write_summary(const char *file, const rbl_sim_run *run, const rbl_lap *lap,
                                 const rbl_optimize_result *res, const rbl_boundary_report *br, const char *evaluator,
-                                double T_half, double step_half, rbl_error *err) {
+                                rbl_error *err) {
     rbl_text t;
     rbl_text_init(&t);
     rbl_json_begin(&t);
     rbl_sim_summary_json(&t, run, lap);
     rbl_json_string(&t, "lap_time_evaluator", evaluator);
-    if (isfinite(T_half)) rbl_sim_half_step_json(&t, lap->lap_time, T_half, step_half);
     rbl_sim_optimize_json(&t, res, br);
     rbl_json_end(&t);
     rbl_status stt = rbl_text_write(&t, file, err);
@@ -237,9 +241,11 @@ int rbl_cmd_optimize(int argc, char **argv) {
     static const char *const vals[] = {"road", "vehicle", "jerk", "margin", "init", "knots", "max-iter", "tol", "step",
                                        "hessian-every", "lbfgs", "coarse-stages", "coarse-step", "degree", "o", "summary", "plot-dir", "plot-format", "set",
                                        "units", "sectors", "report", NULL};
-    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", "polish", "init-stages", "init-warm", "multi-start", NULL};
+    static const char *const flags[] = {"help", "quiet", "progress", "adaptive-knots", "coarse-to-fine", "single-stage", "polish", "init-stages", "init-warm", "multi-start", "no-step-check", NULL};
     rbl_args a;
     rbl_error err;
+    static char help[sizeof help_options + sizeof help_output];
+    snprintf(help, sizeof help, "%s%s", help_options, help_output);
     int done = rbl_cli_begin(argc, argv, vals, flags, help, &a, &err);
     if (done >= 0) return done;
     if ((done = rbl_cli_no_positional(&a, "optimize")) >= 0) return done;
@@ -323,6 +329,10 @@ int rbl_cmd_optimize(int argc, char **argv) {
                  oo.jerk == RBL_JERK_FULL ? "the line at Level 1" : "control points twice as far apart",
                  oo.jerk == RBL_JERK_FULL || !(res.coarse_step > 1.5 * rbl_path_get(run.path)->ds) ? 0.0
                                               : res.coarse_step);
+    /* the line written first: the station-spacing check reads it back, as 'lap --path' on it at half the spacing
+     * does (unless --no-step-check), for the summaries */
+    if (br.interval_count == 0 && rbl_lap_write_channels(lap, run.path, out, &err)) code = rbl_cli_fail(&err);
+    if (!code && br.interval_count == 0 && !rbl_args_flag(&a, "no-step-check")) rbl_sim_step_check(&run, out);
     rbl_sim_print_summary(stdout, &run, lap, t_final);
     if (br.interval_count > 0) {
         rbl_error_set(&err, RBL_ERR_GEOMETRY, rbl_cli_target(out), -1, "a line inside the track boundaries",
@@ -330,17 +340,7 @@ int rbl_cmd_optimize(int argc, char **argv) {
                       "not written", br.interval_count, br.intervals[0].s_start);
         code = rbl_cli_fail(&err);
     }
-    if (!code && rbl_lap_write_channels(lap, run.path, out, &err)) code = rbl_cli_fail(&err);
-    /* the station-spacing check of the written line, as 'lap --path' on it at half the spacing gives it */
-    double T_half = NAN, step_half = 0.0;
-    if (!code) {
-        rbl_error e2;
-        if (rbl_sim_half_step_lap(&run.inputs, out, &T_half, &step_half, &e2) == RBL_OK)
-            rbl_sim_print_half_step(stdout, lap->lap_time, T_half, step_half);
-        else
-            printf("half step   not run: %s\n", e2.what);
-    }
-    if (!code && sum && write_summary(sum, &run, lap, &res, &br, evaluator, T_half, step_half, &err)) code = rbl_cli_fail(&err);
+    if (!code && sum && write_summary(sum, &run, lap, &res, &br, evaluator, &err)) code = rbl_cli_fail(&err);
     if (!code && pdir && rbl_sim_plots(&run, lap, pdir, "optimized", &plot, sectors, nsec, &err)) code = rbl_cli_fail(&err);
     if (!code && report && write_report(report, &run, lap, &res, &br, &plot, sectors, nsec, &err)) code = rbl_cli_fail(&err);
     rbl_sim_free(&run);

@@ -203,6 +203,9 @@ double rbl_sim_ocp_speed_at(const double *s, const double *v, size_t n, double a
     return s1 > s[k] ? v[k] + (at - s[k]) / (s1 - s[k]) * (v[0] - v[k]) : v[k];
 }
 
+static void print_step_check(FILE *f, const rbl_sim_run *run, const rbl_lap *lap);
+static double step_change_percent(const rbl_sim_run *run, const rbl_lap *lap);
+
 void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, double seconds) {
     const rbl_path_stations *st = rbl_path_get(run->path);
     fprintf(f, "lap time    %.3f s  (jerk %s, %zu stations every %.3f m, %.2f ms)\n", lap->lap_time,
@@ -241,6 +244,7 @@ void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, 
                     st->s[lap->warning_worst[w]]);
         fprintf(f, "\n");
     }
+    print_step_check(f, run, lap);
 }
 
 void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *lap) {
@@ -276,7 +280,18 @@ void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *la
         rbl_text_printf(t, "}");
         first = 0;
     }
+    if (run->step_check.state > 0 && fabs(step_change_percent(run, lap)) > 100.0 * RBL_SIM_STEP_TOL)
+        rbl_text_printf(t, "%s\"step_convergence\": {\"half_step_lap_time_s\": %.7f, \"half_step_m\": %.6g, "
+                           "\"change_percent\": %.4f}", first ? "" : ", ", run->step_check.lap_time, run->step_check.step,
+                        step_change_percent(run, lap));
     rbl_text_printf(t, "}");
+    if (run->step_check.state > 0) {
+        /* the station-spacing check: the lap at half the spacing, its spacing, the change in per cent */
+        rbl_json_number(t, "half_step_lap_time_s", run->step_check.lap_time);
+        rbl_json_number(t, "half_step_m", run->step_check.step);
+        rbl_json_number(t, "half_step_change_percent", step_change_percent(run, lap));
+        rbl_json_bool(t, "step_converged", !(fabs(step_change_percent(run, lap)) > 100.0 * RBL_SIM_STEP_TOL));
+    }
 }
 
 void rbl_sim_optimize_json(rbl_text *t, const rbl_optimize_result *res, const rbl_boundary_report *br) {
@@ -292,7 +307,7 @@ void rbl_sim_optimize_json(rbl_text *t, const rbl_optimize_result *res, const rb
     rbl_text_printf(t, "]");
     rbl_text_printf(t, ",\n  \"optimisations\": [");
     for (int k = 0; k < res->descent_count; ++k)
-        rbl_text_printf(t, "%s{\"start\": \"%s\", \"lap_time_s\": %.6f, \"returned\": %s}", k ? ", " : "",
+        rbl_text_printf(t, "%s{\"start\": \"%s\", \"optimizer_lap_time_s\": %.6f, \"returned\": %s}", k ? ", " : "",
                         res->descent_start[k], res->descent_lap_time[k], k == res->descent_returned ? "true" : "false");
     rbl_text_printf(t, "]");
     rbl_json_string(t, "start_used", res->start_index >= 0 ? res->starts[res->start_index].name : "");
@@ -371,43 +386,49 @@ rbl_status rbl_sim_run_lap(rbl_sim_run *run, const char *cmd, FILE *warn, const 
 
 /* ---- the station-spacing check ---- */
 
-rbl_status rbl_sim_half_step_lap(const rbl_sim_inputs *in, const char *path_file, double *T_half, double *step_half,
-                                 rbl_error *err) {
-    rbl_sim_inputs half = *in;
+void rbl_sim_step_check(rbl_sim_run *run, const char *path_file) {
+    rbl_sim_inputs half = run->inputs;
     half.path_path = path_file;
-    half.path.step = 0.5 * in->path.step;
-    *T_half = NAN;
-    *step_half = half.path.step;
-    rbl_sim_run run;
-    rbl_status stt = rbl_sim_load(&half, &run, err);
-    if (stt) return stt;
-    const char *evaluator;
-    if (!rbl_path_get(run.path)->closed)
-        stt = rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "a closed road", "the station-spacing check on an open road");
-    if (!stt) stt = rbl_sim_run_lap(&run, "lap", NULL, &evaluator, err);
-    if (!stt) {
-        *T_half = rbl_profile_lap(run.profile)->lap_time;
-        *step_half = rbl_path_get(run.path)->ds;
+    half.path.step = 0.5 * run->inputs.path.step;
+    run->step_check.state = 0;
+    if (!rbl_path_get(run->path)->closed) return; /* (a lap of an open road has no loop to compare: not asked) */
+    run->step_check.state = -1;
+    if (half.path.step < 0.05) {
+        snprintf(run->step_check.note, sizeof run->step_check.note,
+                 "half the station spacing, %.3g m, is below the finest the commands take (0.05 m)", half.path.step);
+        return;
     }
-    rbl_sim_free(&run);
-    return stt;
+    rbl_sim_run hr;
+    rbl_error err;
+    const char *evaluator;
+    rbl_status stt = rbl_sim_load(&half, &hr, &err);
+    if (!stt) stt = rbl_sim_run_lap(&hr, "lap", NULL, &evaluator, &err);
+    if (stt) {
+        snprintf(run->step_check.note, sizeof run->step_check.note, "%.150s", err.what);
+    } else {
+        run->step_check.state = 1;
+        run->step_check.lap_time = rbl_profile_lap(hr.profile)->lap_time;
+        run->step_check.step = rbl_path_get(hr.path)->ds;
+    }
+    rbl_sim_free(&hr);
 }
 
-void rbl_sim_print_half_step(FILE *f, double T, double T_half, double step_half) {
-    double rel = (T_half - T) / T;
-    if (fabs(rel) > RBL_SIM_STEP_TOL)
-        fprintf(f, "warning     step_convergence: at stations %.3f m apart the lap takes %.3f s (%+.3f %%): the lap time "
-                "has not converged in the station spacing; compare --step %.3g\n", step_half, T_half, 100.0 * rel,
-                step_half);
+/* The check's relative change in per cent (0 where it rounds to 0 at the printed digits: no "-0.000 %") */
+static double step_change_percent(const rbl_sim_run *run, const rbl_lap *lap) {
+    double pc = 100.0 * (run->step_check.lap_time - lap->lap_time) / lap->lap_time;
+    return fabs(pc) < 5e-4 ? 0.0 : pc;
+}
+
+static void print_step_check(FILE *f, const rbl_sim_run *run, const rbl_lap *lap) {
+    if (run->step_check.state < 0) fprintf(f, "half step   not run: %s\n", run->step_check.note);
+    if (run->step_check.state <= 0) return;
+    double pc = step_change_percent(run, lap), h = run->step_check.step;
+    if (fabs(pc) > 100.0 * RBL_SIM_STEP_TOL)
+        fprintf(f, "warning     step_convergence: at stations %.3f m apart the same line takes %.3f s (%+.3f %%): the lap "
+                "time above has not converged in the station spacing; for a finer figure run the lap (or optimise) "
+                "with --step %.3g\n", h, run->step_check.lap_time, pc, 0.5 * run->inputs.path.step);
     else
-        fprintf(f, "half step   %.3f s at stations %.3f m apart (%+.3f %%)\n", T_half, step_half, 100.0 * rel);
-}
-
-void rbl_sim_half_step_json(rbl_text *t, double T, double T_half, double step_half) {
-    rbl_json_number(t, "half_step_lap_time_s", T_half);
-    rbl_json_number(t, "half_step_m", step_half);
-    rbl_json_number(t, "half_step_relative_change", (T_half - T) / T);
-    rbl_json_bool(t, "step_converged", fabs((T_half - T) / T) <= RBL_SIM_STEP_TOL);
+        fprintf(f, "half step   %.3f s at stations %.3f m apart (%+.3f %%)\n", run->step_check.lap_time, h, pc);
 }
 
 /* ---- an infeasible vehicle: the key most likely responsible ---- */

@@ -49,6 +49,13 @@ typedef struct rbl_sim_run {
     rbl_profile *profile;  /* the speed-profile workspace on that path (owned) */
     rbl_sim_inputs inputs; /* a copy of what was loaded */
     rbl_sim_off_road off_road; /* the path's stations outside the edges, found by rbl_sim_load */
+    /* the station-spacing check (rbl_sim_step_check): the lap at half the spacing, for the summaries */
+    struct {
+        int state;         /* 0: not asked; 1: run; -1: asked, not run (reason in note) */
+        double lap_time;   /* s, the lap at half the spacing */
+        double step;       /* m, its station spacing */
+        char note[160];
+    } step_check;
 } rbl_sim_run;
 
 /* Fill *in with no files and the default path and profile options. */
@@ -98,19 +105,15 @@ double rbl_sim_ocp_speed_at(const double *s, const double *v, size_t n, double a
  * naming cmd. *evaluator names what gave the lap ("CVODE", "CVODE (rtol 1e-6)", "station grid"). The same
  * fallback in every command, so that 'lap --path' reproduces what 'optimize' reported. */
 rbl_status rbl_sim_run_lap(rbl_sim_run *run, const char *cmd, FILE *warn, const char **evaluator, rbl_error *err);
-/* The station-spacing check of a lap: what 'lap --path FILE --step h/2' gives with in's other options (the line
- * read from path_file, NULL for the centreline, on stations half as far apart as in->path.step), on a run of its
- * own. *T_half: its lap time; *step_half: its station spacing. A closed road only (RBL_ERR_USAGE otherwise). At
- * Level 1 the lap time at 1 m stations was 0.05-0.45 % below the one at 0.25 m on optimised lines (Laguna Seca's
- * centreline 105.657 against 106.003 s), while Level 0 agreed to 1e-4: the check says so where it happens. */
-rbl_status rbl_sim_half_step_lap(const rbl_sim_inputs *in, const char *path_file, double *T_half, double *step_half,
-                                 rbl_error *err);
-/* The relative change beyond which the check warns: the agreement tolerance, 0.05 % */
+/* The station-spacing check of run's lap, into run->step_check for rbl_sim_print_summary and
+ * rbl_sim_summary_json: what 'lap --path FILE --step h/2' gives with run's other options (the line read from
+ * path_file, NULL for the centreline, on stations half as far apart as run's), on a run of its own. Not run on an
+ * open road, or where h/2 is below the finest step the CLI takes (0.05 m); the reason goes to the note. At Level
+ * 1 the lap time at 1 m stations was 0.05-0.45 % below the one at 0.25 m on optimised lines (Laguna Seca's
+ * centreline 105.657 against 106.003 s), while Level 0 agreed to 1e-4: the summaries say so (a step_convergence
+ * warning beyond RBL_SIM_STEP_TOL, the issue's agreement tolerance). */
+void rbl_sim_step_check(rbl_sim_run *run, const char *path_file);
 #define RBL_SIM_STEP_TOL 5e-4
-/* The check's line of the summary (a warning beyond RBL_SIM_STEP_TOL), and its JSON members
- * (half_step_lap_time_s, half_step_m, half_step_relative_change, step_converged). */
-void rbl_sim_print_half_step(FILE *f, double T, double T_half, double step_half);
-void rbl_sim_half_step_json(rbl_text *t, double T, double T_half, double step_half);
 /* The summary's members (lap_time_s, length_m, distance_m, v_min_mps, v_max_mps, jerk_level, warnings, ...)
  * appended to a JSON object the caller opened with rbl_json_begin. */
 void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *lap);

@@ -4,7 +4,8 @@ A thin layer over libribbonlap's public C API (``<ribbonlap/ribbonlap.h>``), in 
 ribbonlap's files: x east, y north, z up; the lateral offset ``n``, ``ay``, lean and heading positive to the
 left. Results carry every channel of the CLI's channel CSV as a numpy array under the same column name
 (``v_mps``, ``t_s``, ``n_m``, ...; docs/channels.md), the summary as a dict (the members of the CLI's
-``--summary`` JSON), and ``to_pandas()``.
+``--summary`` JSON but the station-spacing check, a second lap that the CLI's ``lap`` and ``optimize`` run and
+the library does not: run ``lap(..., step=step / 2)`` for it), and ``to_pandas()``.
 
     >>> import ribbonlap as rl
     >>> road = rl.Road.read("mugello_ribbon.csv")

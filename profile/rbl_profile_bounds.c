@@ -274,14 +274,16 @@ double prof_a_side_general(const rbl_profile *p, const coef *c, double V, double
  * feasibility (both sides' last evaluations). The V_lim check, its search and the curves' restarts on V_lim ask it
  * at most stations of a 3D road. */
 static inline int wdot_bounds(const rbl_profile *p, const coef *c, double V, double guess, double *lo, double *hi) {
-    double u = V * V, ay = u * c->ayu - c->gb, ah = guess, al = guess;
+    double u = V * V, ay = u * c->ayu - c->gb, ah, al, bl, bh;
     int fh = 1, fl = 1;
-    for (int it = 0; it < 2; ++it)
-        ah = rbl_vehicle_ax_bound(p->veh, 1, V, c->gnu + u * c->kn + c->cax * ah, ay + c->aya * ah, NULL, &fh, NULL) +
-             c->gt;
-    for (int it = 0; it < 2; ++it)
-        al = rbl_vehicle_ax_bound(p->veh, -1, V, c->gnu + u * c->kn + c->cax * al, ay + c->aya * al, NULL, &fl, NULL) +
-             c->gt;
+    /* both sides' first iterations are at the same state (A = guess): one two-sided evaluation gives both
+     * (rbl_vehicle_ax_range's sides are rbl_vehicle_ax_bound's numbers) */
+    rbl_vehicle_ax_range(p->veh, V, c->gnu + u * c->kn + c->cax * guess, ay + c->aya * guess, &bl, &bh, NULL, NULL,
+                         NULL, NULL);
+    ah = bh + c->gt;
+    al = bl + c->gt;
+    ah = rbl_vehicle_ax_bound(p->veh, 1, V, c->gnu + u * c->kn + c->cax * ah, ay + c->aya * ah, NULL, &fh, NULL) + c->gt;
+    al = rbl_vehicle_ax_bound(p->veh, -1, V, c->gnu + u * c->kn + c->cax * al, ay + c->aya * al, NULL, &fl, NULL) + c->gt;
     *hi = ah;
     *lo = al;
     return fh && fl;

@@ -303,6 +303,9 @@ int rbl_cmd_optimize(int argc, char **argv) {
     rbl_profile_set_options(run.profile, &run.inputs.profile);
     rbl_optimize_result res;
     ps.t0 = rbl_seconds();
+    /* the wall meshes of the path's stations, once for the optimiser's stages and the final check (NULL where
+     * FCL does not load: the optimiser's first check reports why) */
+    oo.walls = rbl_boundary_walls_create(run.road, run.path);
     rbl_status stt = rbl_optimize(run.road, run.vehicle, run.path, init_n, &oo, NULL, &res, &err);
     free(init_n);
     if (ps.bar_open) fputc('\n', stderr);
@@ -314,7 +317,11 @@ int rbl_cmd_optimize(int argc, char **argv) {
     t_final = rbl_seconds() - t_final; /* the summary's time: this final lap, as 'lap' reports its own */
     const rbl_lap *lap = rbl_profile_lap(run.profile);
     rbl_boundary_report br;
-    if (!stt) stt = rbl_boundary_check(run.road, run.path, lap, run.vehicle, &br, &err);
+    if (!stt)
+        stt = oo.walls ? rbl_boundary_check_walls(oo.walls, run.road, run.path, lap, run.vehicle, &br, &err)
+                       : rbl_boundary_check(run.road, run.path, lap, run.vehicle, &br, &err);
+    rbl_boundary_walls_destroy(oo.walls);
+    oo.walls = NULL;
     if (stt) {
         rbl_sim_free(&run);
         return rbl_cli_fail(&err);

@@ -226,6 +226,7 @@ static rbl_status check_line(opt_work *w, rbl_integrator integ, rbl_boundary_rep
         rbl_status ld = rbl_fcl_require(err); /* the plugin, with its reason when it will not load */
         if (ld) return ld;
         w->walls = rbl_boundary_walls_create(w->road, w->path);
+        w->walls_own = 1;
     }
     if (!w->walls) return rbl_error_set(err, RBL_ERR_INTERNAL, NULL, -1, NULL, "cannot build the FCL wall meshes");
     return rbl_boundary_check_walls(w->walls, w->road, w->path, rbl_profile_lap(w->prof), w->veh, br, err);
@@ -262,7 +263,7 @@ static void work_free(opt_work *w) {
     rbl_profile_destroy(w->prof);
     rbl_profile_destroy(w->spare);
     rbl_sparse_destroy(w->solver);
-    rbl_boundary_walls_destroy(w->walls);
+    if (w->walls_own) rbl_boundary_walls_destroy(w->walls);
     free(w->block);
     free(w->iblock);
     free(w->cons);
@@ -279,6 +280,7 @@ static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehic
     w->veh = veh;
     w->path = path;
     w->o = *o;
+    w->walls = o->walls; /* (the path's walls when the caller built them: borrowed, walls_own 0) */
     w->N = st->count;
     w->cap = o->jerk != RBL_JERK_NONE;
     w->margin = o->margin >= 0.0 ? o->margin : 0.5 * vd->body_width + vd->safety_margin;
@@ -620,7 +622,11 @@ static rbl_status coarse_on_own_stations(const rbl_road *road, const rbl_vehicle
     double *buf = malloc(2 * Nc * sizeof *buf);
     if (!buf) stt = rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
     if (!stt && init_n) stt = resample(path, init_n, cp, buf, err);
-    if (!stt) stt = chain(road, veh, cp, init_n ? buf : NULL, NULL, o, cons_per, levels, buf + Nc, res, err);
+    /* the stages on these stations share their walls (o's are the caller's path's) */
+    rbl_optimize_options oc = *o;
+    oc.walls = stt ? NULL : rbl_boundary_walls_create(road, cp);
+    if (!stt) stt = chain(road, veh, cp, init_n ? buf : NULL, NULL, &oc, cons_per, levels, buf + Nc, res, err);
+    rbl_boundary_walls_destroy(oc.walls);
     if (!stt) stt = resample(cp, buf + Nc, path, n_out, err);
     if (!stt) res->coarse_step = rbl_path_get(cp)->ds;
     free(buf);
@@ -762,10 +768,26 @@ static rbl_status several_starts(const rbl_road *road, const rbl_vehicle *veh, r
     return stt;
 }
 
+static rbl_status optimize_stages(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path,
+                                  const double *init_n, rbl_optimize_options o, double *n_out,
+                                  rbl_optimize_result *res, rbl_error *err);
+
 rbl_status rbl_optimize(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path, const double *init_n,
                         const rbl_optimize_options *opt_in, double *n_out, rbl_optimize_result *res,
                         rbl_error *err) {
     rbl_optimize_options o = opt_in ? *opt_in : rbl_optimize_options_default();
+    /* the wall meshes of the path's stations, once for every stage and start on them (the caller's when given) */
+    rbl_boundary_walls *own = o.walls ? NULL : rbl_boundary_walls_create(road, path);
+    if (own) o.walls = own;
+    rbl_status stt = optimize_stages(road, veh, path, init_n, o, n_out, res, err);
+    rbl_boundary_walls_destroy(own);
+    return stt;
+}
+
+/* rbl_optimize with the path's walls in o */
+static rbl_status optimize_stages(const rbl_road *road, const rbl_vehicle *veh, rbl_path *path,
+                                  const double *init_n, rbl_optimize_options o, double *n_out,
+                                  rbl_optimize_result *res, rbl_error *err) {
     if (o.multi_start) return several_starts(road, veh, path, init_n, &o, n_out, res, err);
     const rbl_path_stations *st = rbl_path_get(path);
     if (!st->closed) return optimize_at(road, veh, path, init_n, NULL, &o, 2, n_out, res, err);

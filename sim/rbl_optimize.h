@@ -106,6 +106,10 @@ typedef struct rbl_optimize_options {
     /* stage messages (each start and its lap time, the boundary check, fallbacks) when non-NULL */
     void (*message)(void *ctx, const char *text);
     void *progress_ctx;    /* passed to both as ctx (borrowed) */
+    /* the FCL wall meshes of the road at the path's stations (rbl_boundary_walls_create(road, path), borrowed),
+     * or NULL (the default): rbl_optimize builds them once for the stages on the path's stations. A caller that
+     * checks the returned line itself (the command's final check) builds them once for both. */
+    struct rbl_boundary_walls *walls;
 } rbl_optimize_options;
 
 /* Knots every 12 m (uniform; the spacing is adjusted to nest the 48 m and 24 m coarse stages), the quartic line,

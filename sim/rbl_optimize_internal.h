@@ -87,7 +87,8 @@ typedef struct opt_work {
     double *block;           /* the double arrays above, one allocation */
     int *iblock;             /* the int arrays */
     rbl_sparse_solver *solver;
-    rbl_boundary_walls *walls; /* FCL wall meshes, built at the first check */
+    rbl_boundary_walls *walls; /* FCL wall meshes: the options' (borrowed), else built at the first check */
+    int walls_own;             /* 1: walls built here (destroyed with the work) */
     long laps, locals, gradients;
     /* the lap in the profile's workspace: the line's generation (every change of the path's offsets bumps
      * line_gen) and the options it ran with, so that a lap asked again on the same line is not re-run */

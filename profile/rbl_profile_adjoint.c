@@ -42,9 +42,11 @@ static void moved_coef(const rbl_profile *p, const rbl_path_stations *st, size_t
 /* The state A of a curve restarting on V_lim = sqrt(V2) at station i with coefficients c: prof_vlim_state
  * without its cache (the neighbours' speed limits as they are). */
 static double vlim_state_at(const rbl_profile *p, const rbl_path_stations *st, size_t i, const coef *c, double V2,
-                            int dir) {
-    double lo, hi;
-    prof_apex_bounds(p, c, sqrt(V2), &lo, &hi, NULL);
+                            int dir, double V_known, double lo_known, double hi_known) {
+    double lo = lo_known, hi = hi_known, V = sqrt(V2);
+    /* the bounds V_lim's search left at V_known are prof_apex_bounds' at V_known: kept where that is this V
+     * (the same bits; sqrt(V^2) can differ from V in the last bit) and they were computed (not NaN) */
+    if (isnan(lo) || isnan(hi) || memcmp(&V, &V_known, sizeof V) != 0) prof_apex_bounds(p, c, V, &lo, &hi, NULL);
     if (!(hi > lo + 1e-6 * (1.0 + fabs(lo)))) return 0.5 * (lo + hi);
     size_t ip = next_station(st, i), im = prev_station(st, i);
     double k = 1.0 / (2.0 * c->lam * st->ds);
@@ -62,7 +64,7 @@ static void restart_at(const rbl_profile *p, const rbl_path_stations *st, size_t
     double lo, hi;
     double V = prof_speed_limit_coef(p, c, &l, &lo, &hi);
     *U = V * V;
-    *A = vlim_state_at(p, st, i, c, *U, dir);
+    *A = vlim_state_at(p, st, i, c, *U, dir, V, lo, hi);
 }
 
 /* The adjoint (bu, ba) of a restart at station i onto n, n', n'' there (g[0..2][i]) and, through kappa_g' (the

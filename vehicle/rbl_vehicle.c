@@ -23,6 +23,9 @@ struct rbl_vehicle {
     double overall[RBL_VEHICLE_MAX_GEARS]; /* i_p * i_g * i_s per gear */
     double drag_half;                      /* 0.5 rho C_d A */
     double inv_mass, inv_cog_height, inv_wheelbase; /* reciprocals: the bounds run in the profile's inner loop */
+    /* the mass products the bounds' expressions start with, (w - b) m, C_rr m and mu_x m: evaluated left to right,
+     * x m g~ is (x m) g~, so the same bits as computing them there */
+    double wb_mass, rolling_mass, mux_mass;
     double rpm_min, rpm_max;
     double v_limiter; /* the limiter's speed in top gear (a motorcycle with gears and a torque table), else 0 */
     /* the bounds' common case without a call (moto_call_free): a motorcycle with the braking ellipse (p = 2) and
@@ -139,6 +142,9 @@ rbl_vehicle *rbl_vehicle_create(const rbl_vehicle_def *def) {
     veh->inv_mass = def->mass > 0.0 ? 1.0 / def->mass : 0.0;
     veh->inv_cog_height = def->cog_height > 0.0 ? 1.0 / def->cog_height : 0.0;
     veh->inv_wheelbase = def->wheelbase > 0.0 ? 1.0 / def->wheelbase : 0.0;
+    veh->wb_mass = (def->wheelbase - def->cog_rear) * def->mass;
+    veh->rolling_mass = def->rolling_coeff * def->mass;
+    veh->mux_mass = def->mu_x * def->mass;
     if (def->torque_count > 0) {
         veh->rpm_min = def->torque_rpm[0];
         veh->rpm_max = def->torque_rpm[def->torque_count - 1];
@@ -337,7 +343,7 @@ double rbl_vehicle_engine_force(const rbl_vehicle *veh, double v, int *gear, dou
 double rbl_vehicle_resistance(const rbl_vehicle *veh, double v, double g_tilde) {
     const rbl_vehicle_def *d = &veh->def;
     switch (d->kind) {
-    case RBL_VEHICLE_MOTORCYCLE: return (veh->drag_half * v * v + d->rolling_coeff * d->mass * g_tilde) / d->mass;
+    case RBL_VEHICLE_MOTORCYCLE: return (veh->drag_half * v * v + veh->rolling_mass * g_tilde) / d->mass;
     case RBL_VEHICLE_GGV: return d->ggv_drag_coeff * v * v / d->mass;
     case RBL_VEHICLE_GG_TABLE: return 0.0; /* drag and power are inside the table */
     }
@@ -384,7 +390,7 @@ static inline int moto_sides_at(const rbl_vehicle *veh, double v, double gt, dou
     double m = d->mass, h = d->cog_height, b = d->cog_rear, hp = d->cop_height;
     double im = veh->inv_mass, ih = veh->inv_cog_height, iw = veh->inv_wheelbase;
     double fd = veh->drag_half * v * v;
-    double frr = d->rolling_coeff * m * gt;
+    double frr = veh->rolling_mass * gt;
     double coast = -(fd + frr) * im;
     double r = ay / (d->mu_y * gt);
     double ar = fabs(r);
@@ -394,10 +400,10 @@ static inline int moto_sides_at(const rbl_vehicle *veh, double v, double gt, dou
         return 0;
     }
     double k = sqrt(1.0 - r * r);
-    double wb_m_gt = (d->wheelbase - b) * m * gt; /* (w - b) m g~ */
+    double wb_m_gt = veh->wb_mass * gt; /* (w - b) m g~ */
     /* braking side */
     double s0 = (wb_m_gt + fd * hp) * ih - fd - frr;
-    double fric = d->mu_x * m * gt;
+    double fric = veh->mux_mass * gt;
     double fb0 = fric < s0 ? fric : s0;
     *limit_min = fric < s0 ? RBL_LIMIT_GRIP : RBL_LIMIT_STOPPIE;
     if (fb0 < 0.0) fb0 = 0.0;

@@ -292,6 +292,56 @@ static void optimise_circuit(void **state) {
         for (int b = a + 1; b < 4; ++b) assert_rel(T[a], T[b], 5e-4);
 }
 
+/* Wall meshes given to the optimiser (rbl_optimize_options.walls, the command's final check reuses them): the same
+ * line, bit for bit, as the optimiser building its own for every stage (the coarse stages on stations of their own
+ * build theirs), and the given meshes are still the caller's afterwards: the check through them reports what a
+ * fresh check does */
+static void optimise_given_walls(void **state) {
+    (void)state;
+    double T[2], clear[2];
+    double *line[2] = {NULL, NULL};
+    size_t N = 0;
+    for (int k = 0; k < 2; ++k) {
+        fixture f;
+        setup(&f, 2.0);
+        const rbl_path_stations *st = rbl_path_get(f.path);
+        N = st->count;
+        rbl_optimize_options o = rbl_optimize_options_default();
+        o.knot_spacing = 20.0;
+        o.jerk = RBL_JERK_LONG;
+        o.walls = k == 1 ? rbl_boundary_walls_create(f.road, f.path) : NULL;
+        if (k == 1) assert_non_null(o.walls);
+        rbl_optimize_result r;
+        rbl_error e;
+        line[k] = malloc(st->count * sizeof *line[k]);
+        assert_int_equal(rbl_optimize(f.road, f.veh, f.path, NULL, &o, line[k], &r, &e), RBL_OK);
+        assert_true(r.coarse_step > 1.5 * st->ds); /* (the coarse stages ran on stations of their own) */
+        T[k] = r.lap_time;
+        rbl_profile_options po = rbl_profile_options_default();
+        po.integrator = RBL_INTEGRATOR_GRID;
+        po.jerk = RBL_JERK_LONG;
+        rbl_profile_set_options(f.prof, &po);
+        assert_int_equal(rbl_profile_run(f.prof, &e), RBL_OK);
+        rbl_boundary_report b1;
+        assert_int_equal(rbl_boundary_check(f.road, f.path, rbl_profile_lap(f.prof), f.veh, &b1, &e), RBL_OK);
+        clear[k] = b1.min_clearance;
+        if (k == 1) {
+            rbl_boundary_report b2;
+            assert_int_equal(rbl_boundary_check_walls(o.walls, f.road, f.path, rbl_profile_lap(f.prof), f.veh, &b2, &e),
+                             RBL_OK);
+            assert_true(b2.min_clearance == b1.min_clearance);
+            assert_int_equal(b2.interval_count, b1.interval_count);
+            rbl_boundary_walls_destroy(o.walls);
+        }
+        teardown(&f);
+    }
+    assert_true(T[0] == T[1]);
+    assert_true(clear[0] == clear[1]);
+    assert_memory_equal(line[0], line[1], N * sizeof *line[0]);
+    free(line[0]);
+    free(line[1]);
+}
+
 /* Several starts (multi_start) at Level 1 on the closed 3D circuit: the optimisation from each start is the one a
  * single-start run from it gives, bit for bit; the fastest is returned, the path holds its line, and the result
  * is the same whichever of the centreline and the minimum-curvature line init names */
@@ -685,6 +735,7 @@ int main(void) {
         cmocka_unit_test(adjoint_check),
         cmocka_unit_test(optimise_circuit),
         cmocka_unit_test(optimise_multi_start),
+        cmocka_unit_test(optimise_given_walls),
         cmocka_unit_test(optimise_esses),
         cmocka_unit_test(level_k_best_at_k),
         cmocka_unit_test(boundary_known_interval),

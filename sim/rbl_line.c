@@ -57,20 +57,34 @@ double line_u_at(const rbl_line *L, const rbl_path_stations *st, size_t i) {
     return L->u ? L->u[i] : st->s[i] / L->spacing;
 }
 
+/* the basis at station i (rbl_line_eval's) */
+static void station_basis(const rbl_line *L, const rbl_path_stations *st, size_t i, rbl_line_basis *q) {
+    double t;
+    line_locate_u(L, line_u_at(L, st, i), q->idx, &t);
+    line_basis(L->degree, t, q->b, q->d1, q->d2);
+    q->du = L->u ? L->du[i] : 1.0 / L->spacing;
+    q->ddu = L->u ? L->ddu[i] : 0.0;
+}
+
+void rbl_line_basis_cache(const rbl_line *L, const rbl_path_stations *st, rbl_line_basis *out) {
+    for (size_t i = 0; i < st->count; ++i) station_basis(L, st, i, &out[i]);
+}
+
 void rbl_line_eval(const rbl_line *L, const rbl_path_stations *st, size_t i, double *n, double *dn, double *ddn) {
-    size_t idx[5];
-    double t, b[5], d1[5], d2[5];
-    line_locate_u(L, line_u_at(L, st, i), idx, &t);
-    line_basis(L->degree, t, b, d1, d2);
+    /* the station's basis from the cache where there is one (the optimiser evaluates the line at every change
+     * of a control point: the same numbers as computing it here) */
+    rbl_line_basis tmp;
+    const rbl_line_basis *q = L->basis ? &L->basis[i] : &tmp;
+    if (!L->basis) station_basis(L, st, i, &tmp);
     double v = 0, v1 = 0, v2 = 0;
     for (int k = 0; k <= L->degree; ++k) {
-        double c = L->c[idx[k]];
-        v += b[k] * c;
-        v1 += d1[k] * c;
-        v2 += d2[k] * c;
+        double c = L->c[q->idx[k]];
+        v += q->b[k] * c;
+        v1 += q->d1[k] * c;
+        v2 += q->d2[k] * c;
     }
     /* chain rule through u(s) */
-    double du = L->u ? L->du[i] : 1.0 / L->spacing, ddu = L->u ? L->ddu[i] : 0.0;
+    double du = q->du, ddu = q->ddu;
     *n = v;
     *dn = v1 * du;
     *ddn = v2 * du * du + v1 * ddu;

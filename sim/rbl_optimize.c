@@ -268,6 +268,7 @@ static void work_free(opt_work *w) {
     free(w->iblock);
     free(w->cons);
     free(w->umap);
+    free(w->basis);
 }
 
 static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehicle *veh, rbl_path *path,
@@ -302,6 +303,10 @@ static rbl_status work_create(opt_work *w, const rbl_road *road, const rbl_vehic
     w->line.knot_count = K;
     w->line.degree = o->degree ? o->degree : 4;
     w->line.spacing = st->length / (double)K;
+    w->basis = malloc(N * sizeof *w->basis);
+    if (!w->basis) return rbl_error_set(err, RBL_ERR_NOMEM, NULL, -1, NULL, "out of memory");
+    rbl_line_basis_cache(&w->line, st, w->basis);
+    w->line.basis = w->basis;
     /* every array in two blocks: 6 N station arrays, 16 K + 7 K (Hessian) + 7 K (sparse values) + 2 cons_per K
      * (tightening) + (2 m + 2) K + m (L-BFGS) doubles; 2 x 7 K + 2 K ints */
     size_t m = o->lbfgs_memory > 0 ? (size_t)o->lbfgs_memory : 0;

@@ -161,6 +161,14 @@ typedef struct rbl_optimize_result {
 
 /* The B-spline line: control points c[knot_count] (internal sign, > 0 right); evaluates n, n', n'' at the
  * path's stations. */
+/* One station's B-spline basis (rbl_line_eval's): the control points idx, the weights of n and of its first
+ * two derivatives in u, and du/ds, d2u/ds2 there. */
+typedef struct rbl_line_basis {
+    size_t idx[5];
+    double b[5], d1[5], d2[5];
+    double du, ddu;
+} rbl_line_basis;
+
 typedef struct rbl_line {
     size_t knot_count; /* control points */
     int degree;      /* 3: cubic (C2); 4: quartic (C3), for the Level-2 lateral jerk */
@@ -170,11 +178,16 @@ typedef struct rbl_line {
     /* the knot coordinate u(s) at the path's stations and its derivatives du/ds, d2u/ds2: knots at integer u,
      * denser where du/ds is larger; NULL: uniform, u = s / spacing */
     const double *u, *du, *ddu;
+    /* the basis at every station of the stations the line was made for (rbl_line_basis_cache), or NULL:
+     * rbl_line_eval computes it. It depends on the knots and the stations only, not on the control points */
+    const rbl_line_basis *basis;
 } rbl_line;
 
 /* n, n' and n'' (m, -, 1/m; internal sign) of the line at station i of st (the stations the line was made
  * for); all three outputs required. */
 void rbl_line_eval(const rbl_line *line, const rbl_path_stations *st, size_t i, double *n, double *dn, double *ddn);
+/* The basis of line at each of st's stations into out (st->count entries), what rbl_line_eval computes there. */
+void rbl_line_basis_cache(const rbl_line *line, const rbl_path_stations *st, rbl_line_basis *out);
 
 /* Optimise the racing line of path (on road, a closed circuit) for vehicle. init_n: offsets at the path's
  * stations (internal sign) for RBL_INIT_GIVEN (fitted to the B-spline), else NULL. options may be NULL (the

@@ -84,6 +84,7 @@ typedef struct opt_work {
     int lb_count, lb_head, have_last;
     double *tight;           /* m, 2 per constraint point (left, right): added by failed boundary checks */
     double *umap;            /* adaptive knot coordinate (4 N) or NULL */
+    rbl_line_basis *basis;   /* the line's basis at every station (N), line.basis */
     double *block;           /* the double arrays above, one allocation */
     int *iblock;             /* the int arrays */
     rbl_sparse_solver *solver;

@@ -184,10 +184,15 @@ rbl_status rbl_sim_apply_set(rbl_vehicle_def *def, const char *const *set, int c
         if (!eq || eq == set[k] || (size_t)(eq - set[k]) >= sizeof key || rbl_parse_double(eq + 1, &v) != 0)
             return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "KEY=NUMBER, e.g. chassis.mass=260", "--set %s", set[k]);
         snprintf(key, sizeof key, "%.*s", (int)(eq - set[k]), set[k]);
-        rbl_status st = rbl_vehicle_key_set(def, key, v, file, err);
+        /* (errors name the option, not the file: the file was valid as it was) */
+        char label[600];
+        snprintf(label, sizeof label, "--set %s", set[k]);
+        rbl_status st = rbl_vehicle_key_set(def, key, v, label, err);
         if (st) return st;
     }
-    return rbl_vehicle_def_validate(def, file, err);
+    char label[600];
+    snprintf(label, sizeof label, count == 1 ? "--set %s" : "%s with its --set values", count == 1 ? set[0] : file);
+    return rbl_vehicle_def_validate(def, label, err);
 }
 
 double rbl_sim_ocp_speed_at(const double *s, const double *v, size_t n, double at, double L, int closed, size_t *hint) {

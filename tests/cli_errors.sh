@@ -105,6 +105,9 @@ expect_fail "envelope negative mass" table.csv "chassis.mass = -3" -- "$rbl" env
 expect_fail "envelope query nan" table.csv "query" -- "$rbl" envelope --vehicle "$veh" --query nan,9.81,0
 # lap with bad vehicle / path
 expect_fail "lap negative mass" ch.csv "chassis.mass" -- "$rbl" lap --road road.csv --vehicle neg_mass.yaml -o ch.csv
+# a bad --set value names the option, not the (valid) file
+expect_fail "lap --set negative mass" ch.csv "^ribbonlap: --set chassis.mass=-5: chassis.mass = -5" -- "$rbl" lap --road road.csv --vehicle "$veh" --set chassis.mass=-5 -o ch.csv
+expect_fail "lap --set unknown key" ch.csv "^ribbonlap: --set chassis.mas=200: unknown vehicle key" -- "$rbl" lap --road road.csv --vehicle "$veh" --set chassis.mas=200 -o ch.csv
 expect_fail "lap path nan" ch.csv "nan_path.csv" -- "$rbl" lap --road road.csv --vehicle "$veh" --path nan_path.csv -o ch.csv
 expect_fail "lap path off road" ch.csv "far_path.csv" -- "$rbl" lap --road road.csv --vehicle "$veh" --path far_path.csv -o ch.csv
 expect_fail "lap xy path short" ch.csv "xy_short.csv: 3 points" -- "$rbl" lap --road road.csv --vehicle "$veh" --path xy_short.csv -o ch.csv

@@ -133,11 +133,11 @@ static void print_result(const rbl_lap *lap, const rbl_optimize_result *res, con
                res->starts[k].min_clearance, res->starts[k].feasible ? "feasible" : "touches a wall",
                k == res->start_index ? "  <- descent started here" : (k == res->returned_start ? "  <- returned" : ""));
     if (res->first_stage_iterations && first_step > 0.0)
-        printf("first stage (%s, stations every %.2f m): %d iterations to %.4f s (grid, there); its line is the "
-               "start \"given\" below\n",
+        printf("coarse stages (%s, stations every %.2f m): %d iterations to %.4f s (grid, there); their line is the "
+               "start \"given\" above\n",
                first_stage, first_step, res->first_stage_iterations, res->first_stage_lap_time);
     else if (res->first_stage_iterations)
-        printf("first stage (%s): %d iterations to %.4f s (grid); its line is the start \"given\" below\n",
+        printf("first stage (%s): %d iterations to %.4f s (grid); its line is the start \"given\" above\n",
                first_stage, res->first_stage_iterations, res->first_stage_lap_time);
     for (int k = 0; k < res->descent_count; ++k)
         printf("  optimised from the %-10s %.4f s (grid)%s\n", res->descent_start[k], res->descent_lap_time[k],
@@ -332,8 +332,15 @@ int rbl_cmd_optimize(int argc, char **argv) {
         rbl_sim_free(&run);
         return rbl_cli_fail(&err);
     }
-    print_result(lap, &res, &br, evaluator,
-                 oo.jerk == RBL_JERK_FULL ? "the line at Level 1" : "control points twice as far apart",
+    /* the coarse stages' control points: 2x (one stage), 4x then 2x (the default two), ... as far apart */
+    char coarse_label[64];
+    if (oo.coarse_to_fine <= 1)
+        snprintf(coarse_label, sizeof coarse_label, "control points twice as far apart");
+    else if (oo.coarse_to_fine == 2)
+        snprintf(coarse_label, sizeof coarse_label, "control points 4x, then 2x as far apart");
+    else
+        snprintf(coarse_label, sizeof coarse_label, "control points %dx, ..., 2x as far apart", 1 << oo.coarse_to_fine);
+    print_result(lap, &res, &br, evaluator, oo.jerk == RBL_JERK_FULL ? "the line at Level 1" : coarse_label,
                  oo.jerk == RBL_JERK_FULL || !(res.coarse_step > 1.5 * rbl_path_get(run.path)->ds) ? 0.0
                                               : res.coarse_step);
     /* the line written first: the station-spacing check reads it back, as 'lap --path' on it at half the spacing

@@ -301,9 +301,10 @@ void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *la
 
 void rbl_sim_optimize_json(rbl_text *t, const rbl_optimize_result *res, const rbl_boundary_report *br) {
     rbl_json_number(t, "optimizer_lap_time_s", res->lap_time);
-    rbl_json_string(t, "optimizer_evaluator", "station grid");
+    rbl_json_string(t, "optimizer_evaluator", "station grid"); /* (also the starts' and the optimisations' figures) */
     rbl_json_number(t, "centreline_lap_time_s", res->centreline_lap_time);
     rbl_json_number(t, "mincurv_lap_time_s", res->mincurv_lap_time);
+    rbl_json_string(t, "starts_evaluator", "station grid");
     rbl_text_printf(t, ",\n  \"starts\": [");
     for (int k = 0; k < res->start_count; ++k)
         rbl_text_printf(t, "%s{\"name\": \"%s\", \"lap_time_s\": %.6f, \"min_clearance_m\": %.4f, \"feasible\": %s}",

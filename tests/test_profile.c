@@ -36,6 +36,15 @@ static rbl_road *road_from(const synth *sy, size_t nodes) {
     return road;
 }
 
+/* The closed 3D test circuit (synth_circuit3d, 2000 nodes) and its centreline path at the default options, into
+ * *road and *path (the caller destroys both) */
+static void circuit3d_centreline(rbl_road **road, rbl_path **path) {
+    synth sy = synth_circuit3d();
+    *road = road_from(&sy, 2000);
+    rbl_error e;
+    assert_int_equal(rbl_path_create(*road, NULL, NULL, 0, NULL, path, &e), RBL_OK);
+}
+
 static void run_lap(run *r, rbl_road *road, const rbl_vehicle_def *d, double step, rbl_profile_options po) {
     memset(r, 0, sizeof *r);
     r->road = road;
@@ -1009,11 +1018,10 @@ static void lap_equal(const rbl_lap *a, const rbl_lap *b) {
 
 static void set_vehicle_bitwise(void **state) {
     (void)state;
-    synth sy = synth_circuit3d();
-    rbl_road *road = road_from(&sy, 2000);
-    rbl_error e;
+    rbl_road *road;
     rbl_path *path;
-    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, NULL, &path, &e), RBL_OK);
+    circuit3d_centreline(&road, &path);
+    rbl_error e;
     rbl_vehicle_def d1 = rbl_vehicle_def_default(), d2 = rbl_vehicle_def_default(), d3;
     d2.mass = 231.0;
     d2.mu_y = 1.05;
@@ -1060,13 +1068,12 @@ static void set_vehicle_bitwise(void **state) {
  * the run, naming it. stderr is captured in a temporary file around the calls. */
 static void cvode_never_prints(void **state) {
     (void)state;
-    synth sy = synth_circuit3d();
-    rbl_road *road = road_from(&sy, 2000);
+    rbl_road *road;
+    rbl_path *path;
+    circuit3d_centreline(&road, &path);
     rbl_vehicle_def d = rbl_vehicle_def_default();
     rbl_vehicle *veh = rbl_vehicle_create(&d);
     rbl_error e;
-    rbl_path *path;
-    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, NULL, &path, &e), RBL_OK);
     FILE *cap = tmpfile();
     assert_non_null(cap);
     fflush(stderr);
@@ -1134,11 +1141,10 @@ static void bump_offsets(const rbl_path_stations *st, size_t i0, size_t w, doubl
 
 static void reuse_bitwise(void **state) {
     (void)state;
-    synth sy = synth_circuit3d();
-    rbl_road *road = road_from(&sy, 2000);
-    rbl_error e;
+    rbl_road *road;
     rbl_path *path;
-    assert_int_equal(rbl_path_create(road, NULL, NULL, 0, NULL, &path, &e), RBL_OK);
+    circuit3d_centreline(&road, &path);
+    rbl_error e;
     const rbl_path_stations *st = rbl_path_get(path);
     size_t N = st->count;
     double *nv = malloc(6 * N * sizeof *nv);

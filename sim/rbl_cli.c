@@ -20,6 +20,43 @@ static int in_list(const char *const *list, const char *name) {
     return 0;
 }
 
+/* Levenshtein distance between a and b (each at most 63 characters; longer: a large number) */
+static int edit_distance(const char *a, const char *b) {
+    size_t na = strlen(a), nb = strlen(b);
+    if (na > 63 || nb > 63) return 1000;
+    int row[64];
+    for (size_t j = 0; j <= nb; ++j) row[j] = (int)j;
+    for (size_t i = 1; i <= na; ++i) {
+        int diag = row[0];
+        row[0] = (int)i;
+        for (size_t j = 1; j <= nb; ++j) {
+            int up = row[j], best = diag + (a[i - 1] != b[j - 1]);
+            if (up + 1 < best) best = up + 1;
+            if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
+            diag = up;
+            row[j] = best;
+        }
+    }
+    return row[nb];
+}
+
+/* The option of spec closest to name by edit distance, when it is close enough to be a slip (at most 2 edits,
+ * and fewer than half the name's length), else NULL: "--multistart" suggests "multi-start" */
+static const char *closest_option(const rbl_optspec *spec, const char *name) {
+    const char *best = NULL;
+    int bd = 3;
+    const char *const *lists[2] = {spec->with_value, spec->flags};
+    for (int l = 0; l < 2; ++l)
+        for (const char *const *o = lists[l]; o && *o; ++o) {
+            int d = edit_distance(name, *o);
+            if (d < bd && 2 * d < (int)strlen(name)) {
+                bd = d;
+                best = *o;
+            }
+        }
+    return best;
+}
+
 rbl_status rbl_args_parse(int argc, char **argv, const rbl_optspec *spec, rbl_args *a, rbl_error *err) {
     memset(a, 0, sizeof *a);
     for (int i = 0; i < argc; ++i) {
@@ -40,6 +77,10 @@ rbl_status rbl_args_parse(int argc, char **argv, const rbl_optspec *spec, rbl_ar
                 a->value[a->count] = NULL;
                 ++a->count;
             } else {
+                const char *near = closest_option(spec, name);
+                if (near)
+                    return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "an option listed by --help",
+                                         "unknown option %s (did you mean %s%s?)", s, strcmp(near, "o") ? "--" : "-", near);
                 return rbl_error_set(err, RBL_ERR_USAGE, NULL, -1, "an option listed by --help", "unknown option %s", s);
             }
         } else {

@@ -137,6 +137,10 @@ if cmp -s road.csv road_copy.csv; then pass=$((pass + 1)); else fail=$((fail + 1
 expect_fail "check jerk value" none "jerk" -- "$rbl" check --road road.csv --vehicle "$veh" --path far_path.csv --jerk half
 expect_fail "unknown command" none "unknown command" -- "$rbl" fly
 expect_fail "unknown option" none "unknown option" -- "$rbl" lap --road road.csv --vehicle "$veh" --speed 3
+# a slip of one or two characters is answered with the option meant (and only then)
+expect_fail "misspelt option" line.csv "unknown option --multistart (did you mean --multi-start?)" -- "$rbl" optimize --road road.csv --vehicle "$veh" --multistart -o line.csv
+expect_fail "misspelt option" ch.csv "unknown option --sumary (did you mean --summary?)" -- "$rbl" lap --road road.csv --vehicle "$veh" --sumary s.json -o ch.csv
+expect_fail "far from any option" none "unknown option --speed, expected" -- "$rbl" lap --road road.csv --vehicle "$veh" --speed 3
 
 # plots and reports
 expect_fail "lap report format" ch.csv "report" -- "$rbl" lap --road road.csv --vehicle "$veh" -o ch.csv --report r.docx

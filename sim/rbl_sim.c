@@ -210,6 +210,7 @@ double rbl_sim_ocp_speed_at(const double *s, const double *v, size_t n, double a
 
 static void print_step_check(FILE *f, const rbl_sim_run *run, const rbl_lap *lap);
 static double step_change_percent(const rbl_sim_run *run, const rbl_lap *lap);
+static int step_unconverged(const rbl_sim_run *run, const rbl_lap *lap);
 
 void rbl_sim_print_summary(FILE *f, const rbl_sim_run *run, const rbl_lap *lap, double seconds) {
     const rbl_path_stations *st = rbl_path_get(run->path);
@@ -285,7 +286,7 @@ void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *la
         rbl_text_printf(t, "}");
         first = 0;
     }
-    if (run->step_check.state > 0 && fabs(step_change_percent(run, lap)) > 100.0 * RBL_SIM_STEP_TOL)
+    if (step_unconverged(run, lap))
         rbl_text_printf(t, "%s\"step_convergence\": {\"half_step_lap_time_s\": %.7f, \"half_step_m\": %.6g, "
                            "\"change_percent\": %.4f}", first ? "" : ", ", run->step_check.lap_time, run->step_check.step,
                         step_change_percent(run, lap));
@@ -295,7 +296,7 @@ void rbl_sim_summary_json(rbl_text *t, const rbl_sim_run *run, const rbl_lap *la
         rbl_json_number(t, "half_step_lap_time_s", run->step_check.lap_time);
         rbl_json_number(t, "half_step_m", run->step_check.step);
         rbl_json_number(t, "half_step_change_percent", step_change_percent(run, lap));
-        rbl_json_bool(t, "step_converged", !(fabs(step_change_percent(run, lap)) > 100.0 * RBL_SIM_STEP_TOL));
+        rbl_json_bool(t, "step_converged", !step_unconverged(run, lap));
     }
 }
 
@@ -425,11 +426,16 @@ static double step_change_percent(const rbl_sim_run *run, const rbl_lap *lap) {
     return fabs(pc) < 5e-4 ? 0.0 : pc;
 }
 
+/* 1 where the check ran and the lap at half the spacing differs by more than RBL_SIM_STEP_TOL */
+static int step_unconverged(const rbl_sim_run *run, const rbl_lap *lap) {
+    return run->step_check.state > 0 && fabs(step_change_percent(run, lap)) > 100.0 * RBL_SIM_STEP_TOL;
+}
+
 static void print_step_check(FILE *f, const rbl_sim_run *run, const rbl_lap *lap) {
     if (run->step_check.state < 0) fprintf(f, "half step   not run: %s\n", run->step_check.note);
     if (run->step_check.state <= 0) return;
     double pc = step_change_percent(run, lap), h = run->step_check.step;
-    if (fabs(pc) > 100.0 * RBL_SIM_STEP_TOL)
+    if (step_unconverged(run, lap))
         fprintf(f, "warning     step_convergence: at stations %.3f m apart the same line takes %.3f s (%+.3f %%): the lap "
                 "time above has not converged in the station spacing; for a finer figure run the lap (or optimise) "
                 "with --step %.3g\n", h, run->step_check.lap_time, pc, 0.5 * run->inputs.path.step);
